@@ -1,0 +1,162 @@
+# tooltransfer — default configuration (the embedded default run).
+#
+# Validated against workflow/schemas/config.schema.yaml when the workflow loads.
+# config/paper.yaml overrides the keys that differ for the paper's full protocol:
+#   snakemake --cores 2 --configfile config/paper.yaml
+# The default run is a REDUCED but complete grid on SIMULATED data (every task, method,
+# classifier and setting), sized to finish in about 10 minutes on a 2-core machine.
+# Every reduction relative to the paper is marked "reduced" below.
+
+dataset:
+  # Where the raw or discretized data come from:
+  #   simulated — the built-in physically-motivated simulator writes the real raw layout
+  #               into resources/raw/simulated/ (the default; results are SIMULATED);
+  #   raw       — `path` is a local folder, .zip, .tar or .tar.gz of the real dataset in its
+  #               original layout (ur5_<tool>/<object>/trial-<N>_<time>/<behavior>/…);
+  #   features  — `path` is a local copy of the released dataset_discretized.bin (or any
+  #               pickle of that shape: any subset of behaviors, tools, modalities, objects);
+  #   download  — fetch `url` into resources/download/, verified against `sha256`, then
+  #               read it as `format`.
+  source: simulated
+  # Local path for source raw/features (relative to the working directory or absolute).
+  path: null
+  # URL for source download (e.g. a direct link to a file in the authors' Tufts Box folder).
+  url: null
+  # Required sha256 (64 hex digits) of the file at `url`; the download is refused otherwise.
+  sha256: null
+  # What the downloaded file is: raw (an archive of the raw layout) or features (a pickle).
+  format: raw
+
+simulation:
+  # Seed of the simulator; every recording derives its own stream from it.
+  seed: 0
+  # Recording lengths relative to the real ones (1.0 = real lengths, e.g. 50.5 s for
+  # stirring-slow). Reduced: 0.15 keeps the default run's featurization to about a minute.
+  length_scale: 0.15
+  # Trials simulated per object and context (the real dataset has 10).
+  trials: 10
+  # Behaviors written for each simulated tool; the real dataset holds all six, 1-look included.
+  behaviors: [1-look, 2-stirring-slow, 3-stirring-fast, 4-stirring-twist, 5-whisk, 6-poke]
+
+contexts:
+  # Tools used (subset of the six). Reduced: the paper uses all six; these three cover the
+  # contexts of Fig. 2 and the features figure.
+  tools: [metal-scissor, plastic-spoon, wooden-fork]
+  # Behaviors used. Reduced: the paper uses the five interactive ones (1-look excluded);
+  # these three include those of Fig. 2 and the features figure.
+  behaviors: [2-stirring-slow, 3-stirring-fast, 6-poke]
+  # Non-visual modalities; each is aligned separately and fused at the classifier output.
+  modalities: [audio, effort, force]
+  # Objects used (null = all 15 of the dataset).
+  objects: null
+
+features:
+  # The paper's discretization recipe (raw_format.md). Audio is resampled to this rate.
+  audio_sample_rate: 44100
+  # Mel spectrogram FFT window, hop length and number of mel bands.
+  n_fft: 1024
+  hop_length: 512
+  n_mels: 60
+  # Time bins for every modality (frames // bins rows each, remainder dropped).
+  time_bins: 10
+  # Frequency bins of the audio histogram (n_mels / freq_bins consecutive bands each).
+  freq_bins: 10
+  # Per-context overrides of the keys above, e.g. {metal-scissor_6-poke: {time_bins: 20}};
+  # only the contexts named here are refeaturized when an override changes.
+  overrides: {}
+
+protocol:
+  # Seeded repeats per projection (paper: 10). Reduced: 2.
+  repeats: 2
+  # Master seed of splits, augmentation, encoders and classifiers.
+  seed: 0
+  # Objects shared by source and target (paper: 10 of 15); the rest are novel to the target.
+  shared_objects: 10
+  # Trial folds (5 folds of 2 trials: 8 train / 2 test). Folds are contiguous in trial
+  # order (trials 0-1, 2-3, …); each repeat picks one fold at random.
+  folds: 5
+  # Augmented trials drawn per object (setting "aug").
+  augment_trials: 10
+  # Decision (the paper is silent): the transfer classifier's extra trials are drawn in the
+  # space it is trained in (latent), from its own training trials, like every classifier.
+  # Standard deviation of the augmentation Normal: population (ddof 0) per dimension.
+  augment_ddof: 0
+
+# Transfer tasks: cross_tool (150 projections on the full grid), cross_behavior (120),
+# all_pairs (870, includes the other two; feeds the context map of Fig. 3).
+tasks: [cross_tool, cross_behavior, all_pairs]
+# Alignment methods: tl (triplet loss, the paper's) and kema (the baseline).
+methods: [tl, kema]
+# Object classifiers: mlp (the main setting) and svm (ablation).
+classifiers: [mlp, svm]
+# Settings: aug (augmented alignment and classifier training sets; the main setting) and noaug.
+settings: [aug, noaug]
+
+tl:
+  # Encoder hidden layers (ReLU between) and latent size: D -> 1000 -> 500 -> 250 -> 125.
+  hidden: [1000, 500, 250]
+  latent_dim: 125
+  # Triplet margin (alpha) of max(0, d(A,P) - d(A,N) + alpha), Euclidean distance.
+  margin: 1.0
+  # Adam learning rate, epochs and mini-batch size (the paper does not give the batch size).
+  lr: 1.0e-4
+  # Reduced: the paper trains 500 epochs; 100 keep the default run near 10 minutes.
+  epochs: 100
+  batch_size: 32
+  # Redraw the triplet set every epoch (default: drawn once per training).
+  redraw_each_epoch: false
+  # One encoder per context instead of one shared by both (same modality, same D).
+  per_context: false
+  # Encoder input standardisation: pooled (statistics over both contexts' alignment data),
+  # per_context, or none.
+  standardize: pooled
+  # Device: auto (CUDA when present, else CPU), cpu or cuda.
+  device: auto
+  # Precision: auto (bf16 on CPUs with AMX/AVX512-BF16 and on GPUs, else fp32), fp32 or bf16.
+  precision: auto
+  # Log training progress every this many epochs.
+  log_every: 25
+
+kema:
+  # RBF width = sigma_scale x the mean pairwise distance of each domain.
+  sigma_scale: 15.0
+  # Neighbours of the kNN manifold graph.
+  k: 10
+  # Weight of the class-similarity term against the manifold term.
+  mu: 0.5
+  # At most this many latent dimensions.
+  n_components: 100
+  # Named variant: flip each target dimension's sign to match the source (not the paper's).
+  align_signs: false
+
+mlp:
+  # Object classifier: one hidden layer of 100 ReLU units, softmax output.
+  hidden: 100
+  # Adam learning rate and epochs, as in the paper.
+  lr: 1.0e-4
+  epochs: 500
+  # Mini-batch size (the paper does not say; same as the encoder's).
+  batch_size: 32
+
+svm:
+  # scikit-learn SVC with an RBF kernel, gamma='auto', probability=True.
+  C: 1.0
+
+recognition:
+  # Table I: 15-object recognition per context, 5-fold CV over trials, MLP, fused,
+  # training folds augmented as in setting "aug".
+  augment: true
+
+figures:
+  # Fig. 2: the illustrative projection (source -> target), its modality and how many objects.
+  illustrative_source: plastic-spoon_2-stirring-slow
+  illustrative_target: plastic-spoon_3-stirring-fast
+  illustrative_modality: effort
+  illustrative_objects: 6
+  # Features figure: one object in three contexts.
+  features_object: metal-nut-bolt
+  features_contexts: [metal-scissor_3-stirring-fast, plastic-spoon_3-stirring-fast, metal-scissor_6-poke]
+
+resources:
+  # Threads of one transfer or recognition job (torch and BLAS).
+  threads: 2

@@ -1,0 +1,187 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: tooltransfer configuration (see config/config.yaml for what each key means)
+type: object
+additionalProperties: false
+$defs:
+  posint: {type: integer, minimum: 1}
+  context:
+    type: string
+    pattern: "^[a-z]+-[a-z]+_[1-6]-[a-z-]+$"
+  tool:
+    enum: [metal-scissor, metal-whisk, plastic-knife, plastic-spoon, wooden-chopstick, wooden-fork]
+  behavior:
+    enum: [1-look, 2-stirring-slow, 3-stirring-fast, 4-stirring-twist, 5-whisk, 6-poke]
+  object:
+    enum: [cane-sugar, chia-seed, chickpea, detergent, empty, glass-bead, kidney-bean,
+           metal-nut-bolt, plastic-bead, salt, split-green-pea, styrofoam-bead, water, wheat,
+           wooden-button]
+  modality:
+    enum: [audio, effort, force]
+  feature_params:
+    type: object
+    additionalProperties: false
+    properties:
+      audio_sample_rate: {$ref: "#/$defs/posint"}
+      n_fft: {$ref: "#/$defs/posint"}
+      hop_length: {$ref: "#/$defs/posint"}
+      n_mels: {$ref: "#/$defs/posint"}
+      time_bins: {$ref: "#/$defs/posint"}
+      freq_bins: {$ref: "#/$defs/posint"}
+required: [dataset, simulation, contexts, features, protocol, tasks, methods, classifiers,
+           settings, tl, kema, mlp, svm, recognition, figures, resources]
+properties:
+  dataset:
+    type: object
+    additionalProperties: false
+    required: [source, path, url, sha256, format]
+    properties:
+      source: {enum: [simulated, raw, features, download]}
+      path: {type: [string, "null"]}
+      url: {type: [string, "null"]}
+      sha256:
+        anyOf:
+          - {type: "null"}
+          - {type: string, pattern: "^[0-9a-fA-F]{64}$"}
+      format: {enum: [raw, features]}
+    allOf:
+      - if: {properties: {source: {enum: [raw, features]}}}
+        then: {properties: {path: {type: string, minLength: 1}}}
+      - if: {properties: {source: {const: download}}}
+        then:
+          properties:
+            url: {type: string, minLength: 1}
+            sha256: {type: string}
+  simulation:
+    type: object
+    additionalProperties: false
+    required: [seed, length_scale, trials, behaviors]
+    properties:
+      seed: {type: integer, minimum: 0}
+      length_scale: {type: number, exclusiveMinimum: 0, maximum: 4}
+      trials: {type: integer, minimum: 2, maximum: 10}
+      behaviors:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {$ref: "#/$defs/behavior"}
+  contexts:
+    type: object
+    additionalProperties: false
+    required: [tools, behaviors, modalities, objects]
+    properties:
+      tools: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/tool"}}
+      behaviors: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/behavior"}}
+      modalities: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/modality"}}
+      objects:
+        anyOf:
+          - {type: "null"}
+          - {type: array, minItems: 3, uniqueItems: true, items: {$ref: "#/$defs/object"}}
+  features:
+    allOf:
+      - {$ref: "#/$defs/feature_params"}
+      - type: object
+        required: [audio_sample_rate, n_fft, hop_length, n_mels, time_bins, freq_bins, overrides]
+        properties:
+          overrides:
+            type: object
+            propertyNames: {$ref: "#/$defs/context"}
+            additionalProperties: {$ref: "#/$defs/feature_params"}
+    unevaluatedProperties: false
+  protocol:
+    type: object
+    additionalProperties: false
+    required: [repeats, seed, shared_objects, folds, augment_trials, augment_ddof]
+    properties:
+      repeats: {$ref: "#/$defs/posint"}
+      seed: {type: integer, minimum: 0}
+      shared_objects: {$ref: "#/$defs/posint"}
+      folds: {type: integer, minimum: 2}
+      augment_trials: {type: integer, minimum: 0}
+      augment_ddof: {enum: [0, 1]}
+  tasks:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {enum: [cross_tool, cross_behavior, all_pairs]}
+  methods:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {enum: [tl, kema]}
+  classifiers:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {enum: [mlp, svm]}
+  settings:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {enum: [aug, noaug]}
+  tl:
+    type: object
+    additionalProperties: false
+    required: [hidden, latent_dim, margin, lr, epochs, batch_size, redraw_each_epoch,
+               per_context, standardize, device, precision, log_every]
+    properties:
+      hidden: {type: array, minItems: 1, items: {$ref: "#/$defs/posint"}}
+      latent_dim: {$ref: "#/$defs/posint"}
+      margin: {type: number, minimum: 0}
+      lr: {type: number, exclusiveMinimum: 0}
+      epochs: {$ref: "#/$defs/posint"}
+      batch_size: {$ref: "#/$defs/posint"}
+      redraw_each_epoch: {type: boolean}
+      per_context: {type: boolean}
+      standardize: {enum: [pooled, per_context, none]}
+      device: {enum: [auto, cpu, cuda]}
+      precision: {enum: [auto, fp32, bf16]}
+      log_every: {$ref: "#/$defs/posint"}
+  kema:
+    type: object
+    additionalProperties: false
+    required: [sigma_scale, k, mu, n_components, align_signs]
+    properties:
+      sigma_scale: {type: number, exclusiveMinimum: 0}
+      k: {$ref: "#/$defs/posint"}
+      mu: {type: number, minimum: 0, maximum: 1}
+      n_components: {$ref: "#/$defs/posint"}
+      align_signs: {type: boolean}
+  mlp:
+    type: object
+    additionalProperties: false
+    required: [hidden, lr, epochs, batch_size]
+    properties:
+      hidden: {$ref: "#/$defs/posint"}
+      lr: {type: number, exclusiveMinimum: 0}
+      epochs: {$ref: "#/$defs/posint"}
+      batch_size: {$ref: "#/$defs/posint"}
+  svm:
+    type: object
+    additionalProperties: false
+    required: [C]
+    properties:
+      C: {type: number, exclusiveMinimum: 0}
+  recognition:
+    type: object
+    additionalProperties: false
+    required: [augment]
+    properties:
+      augment: {type: boolean}
+  figures:
+    type: object
+    additionalProperties: false
+    required: [illustrative_source, illustrative_target, illustrative_modality,
+               illustrative_objects, features_object, features_contexts]
+    properties:
+      illustrative_source: {$ref: "#/$defs/context"}
+      illustrative_target: {$ref: "#/$defs/context"}
+      illustrative_modality: {$ref: "#/$defs/modality"}
+      illustrative_objects: {type: integer, minimum: 1, maximum: 15}
+      features_object: {$ref: "#/$defs/object"}
+      features_contexts: {type: array, minItems: 1, items: {$ref: "#/$defs/context"}}
+  resources:
+    type: object
+    additionalProperties: false
+    required: [threads]
+    properties:
+      threads: {$ref: "#/$defs/posint"}
