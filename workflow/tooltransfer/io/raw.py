@@ -1,0 +1,388 @@
+"""Read and write the raw UR5 tool dataset: folder layout, ``audio.wav``, ``joint_states.csv``
+and ``wrench.csv`` (see ``raw_format.md``).
+
+Every reader validates what it reads and raises :class:`RawFormatError` with one line
+``"<path>: <what is wrong>"``.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import re
+import struct
+from dataclasses import dataclass
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+
+from tooltransfer import layout
+from tooltransfer.io.atomic import atomic_path
+
+#: joint order of the ``name.*`` / ``position.*`` / ``velocity.*`` / ``effort.*`` columns
+JOINT_NAMES = (
+    "elbow_joint",
+    "shoulder_lift_joint",
+    "shoulder_pan_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+)
+JOINT_STATES_HEADER = (
+    ("/joint_states/header/frame_id",)
+    + tuple(f"/joint_states/name.{i}" for i in range(6))
+    + ("/joint_states/header/seq", "/joint_states/header/stamp")
+    + tuple(f"/joint_states/{q}.{i}" for q in ("position", "velocity", "effort") for i in range(6))
+)
+WRENCH_HEADER = (
+    "/wrench/header/frame_id",
+    "/wrench/header/seq",
+    "/wrench/header/stamp",
+    "/wrench/wrench/force/x",
+    "/wrench/wrench/force/y",
+    "/wrench/wrench/force/z",
+    "/wrench/wrench/torque/x",
+    "/wrench/wrench/torque/y",
+    "/wrench/wrench/torque/z",
+)
+EFFORT_COLUMNS = tuple(range(21, 27))
+FORCE_COLUMNS = (3, 4, 5)
+
+AUDIO_FILE = Path("audio", "audio.wav")
+JOINT_STATES_FILE = Path("joint_states", "joint_states.csv")
+WRENCH_FILE = Path("wrench", "wrench.csv")
+TOOL_PREFIX = "ur5_"
+
+_TRIAL_RE = re.compile(r"^trial-(\d+)(?:_.*)?$")
+
+
+class RawFormatError(ValueError):
+    """A raw dataset file or folder does not have the expected format."""
+
+
+# --------------------------------------------------------------------------------------- audio
+def write_wav(path, samples, sr: int = 16000) -> None:
+    """Write mono 16-bit PCM ``samples`` (floats, clipped to [-1, 1]) at rate ``sr``."""
+    import soundfile as sf
+
+    samples = np.clip(np.asarray(samples, dtype=np.float64), -1.0, 1.0)
+    if samples.ndim != 1:
+        raise ValueError(f"{path}: samples must be 1-D (mono), got shape {samples.shape}")
+    with atomic_path(path) as tmp:
+        sf.write(tmp, samples, int(sr), subtype="PCM_16", format="WAV")
+
+
+def _wav_declared_bytes(path: Path) -> tuple[int, int] | None:
+    """(declared data-chunk bytes, bytes present) of a RIFF/WAVE file, or None if not found.
+
+    Streaming recorders may leave the size 0 or 0xFFFFFFFF; those are reported as None.
+    """
+    size = path.stat().st_size
+    with open(path, "rb") as fh:
+        head = fh.read(12)
+        if len(head) < 12 or head[:4] != b"RIFF" or head[8:12] != b"WAVE":
+            return None
+        pos = 12
+        while pos + 8 <= size:
+            fh.seek(pos)
+            chunk = fh.read(8)
+            if len(chunk) < 8:
+                return None
+            cid, csize = chunk[:4], struct.unpack("<I", chunk[4:])[0]
+            if cid == b"data":
+                if csize in (0, 0xFFFFFFFF):
+                    return None
+                return csize, size - pos - 8
+            pos += 8 + csize + (csize & 1)
+    return None
+
+
+def read_wav(path, expected_sr: int | None = 16000) -> tuple[np.ndarray, int]:
+    """Read a mono wav as float32 samples in [-1, 1] and its rate.
+
+    Raises :class:`RawFormatError` for an unreadable or truncated file, no samples, more
+    than one channel, or a rate other than ``expected_sr`` (``None`` accepts any rate).
+    """
+    import soundfile as sf
+
+    path = Path(path)
+    try:
+        info = sf.info(path)
+        declared = _wav_declared_bytes(path)
+    except (RuntimeError, OSError) as err:  # soundfile.LibsndfileError is a RuntimeError
+        raise RawFormatError(f"{path}: unreadable audio file ({_one_line(err)})") from None
+    if declared is not None and declared[0] > declared[1]:
+        raise RawFormatError(
+            f"{path}: truncated wav: header declares {declared[0]} data bytes, file holds {declared[1]}"
+        )
+    if info.channels != 1:
+        raise RawFormatError(f"{path}: expected mono audio, got {info.channels} channels")
+    if expected_sr is not None and info.samplerate != expected_sr:
+        raise RawFormatError(f"{path}: expected sample rate {expected_sr} Hz, got {info.samplerate} Hz")
+    if info.frames == 0:
+        raise RawFormatError(f"{path}: empty audio file (0 samples)")
+    try:
+        samples, sr = sf.read(path, dtype="float32", always_2d=False)
+    except (RuntimeError, OSError) as err:
+        raise RawFormatError(f"{path}: unreadable audio file ({_one_line(err)})") from None
+    if samples.size == 0:
+        raise RawFormatError(f"{path}: empty audio file (0 samples)")
+    return np.ascontiguousarray(samples.reshape(-1)), int(sr)
+
+
+# ----------------------------------------------------------------------------------------- csv
+def _stamp_columns(stamps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Split float seconds into (sec, nsec) integers."""
+    stamps = np.asarray(stamps, dtype=np.float64)
+    sec = np.floor(stamps)
+    nsec = np.rint((stamps - sec) * 1e9)
+    carry = nsec >= 1e9
+    sec, nsec = sec + carry, np.where(carry, 0.0, nsec)
+    return sec.astype(np.int64), nsec.astype(np.int64)
+
+
+def _write_csv(path, header, prefix_text: str, stamps, values: np.ndarray) -> None:
+    """Write rows ``prefix_text, seq, sec.nsec, values...,`` under ``header`` (trailing commas)."""
+    n, k = values.shape
+    sec, nsec = _stamp_columns(stamps)
+    cells = np.empty((n, 3 + k), dtype=object)
+    cells[:, 0] = np.arange(n)
+    cells[:, 1] = sec
+    cells[:, 2] = nsec
+    cells[:, 3:] = values
+    row = prefix_text.replace("%", "%%") + "%d,%d.%09d," + "%.6g," * k + "\n"
+    text = ",".join(header) + ",\n" + (row * n) % tuple(cells.ravel().tolist())
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+
+
+def _as_rows(name: str, a, n: int, k: int, path) -> np.ndarray:
+    a = np.asarray(a, dtype=np.float64)
+    if a.shape != (n, k):
+        raise ValueError(f"{path}: {name} must have shape ({n}, {k}), got {a.shape}")
+    return a
+
+
+def write_joint_states(path, stamps, position, velocity, effort, frame_id: str = "base") -> None:
+    """Write ``joint_states.csv`` in the recorder's format (27 columns, 6 significant digits).
+
+    ``stamps`` (n,) in seconds; ``position``, ``velocity``, ``effort`` (n, 6) in
+    :data:`JOINT_NAMES` order.
+    """
+    stamps = np.asarray(stamps, dtype=np.float64).reshape(-1)
+    n = stamps.shape[0]
+    values = np.hstack([_as_rows(q, a, n, 6, path) for q, a in
+                        (("position", position), ("velocity", velocity), ("effort", effort))])
+    _write_csv(path, JOINT_STATES_HEADER, f"{frame_id}," + ",".join(JOINT_NAMES) + ",", stamps, values)
+
+
+def write_wrench(path, stamps, force, torque, frame_id: str = "tool0_controller") -> None:
+    """Write ``wrench.csv`` in the recorder's format (9 columns, 6 significant digits).
+
+    ``stamps`` (n,) in seconds; ``force`` (n, 3) in N and ``torque`` (n, 3) in N·m.
+    """
+    stamps = np.asarray(stamps, dtype=np.float64).reshape(-1)
+    n = stamps.shape[0]
+    values = np.hstack([_as_rows("force", force, n, 3, path), _as_rows("torque", torque, n, 3, path)])
+    _write_csv(path, WRENCH_HEADER, f"{frame_id},", stamps, values)
+
+
+def _split_fields(line: bytes) -> list[str]:
+    fields = line.rstrip(b"\r").decode("utf-8", errors="replace").split(",")
+    if fields and fields[-1] == "":
+        fields = fields[:-1]  # the recorder's trailing comma
+    return fields
+
+
+def read_csv_columns(path, header, columns) -> np.ndarray:
+    """The numeric ``columns`` of a recorder CSV with ``header``, non-finite rows dropped.
+
+    Raises :class:`RawFormatError` for a wrong header, a line with the wrong number of
+    fields (a truncated last line included, named by its line number), non-numeric
+    values, or no row left with finite values.
+    """
+    import pandas as pd
+
+    path = Path(path)
+    ncols = len(header)
+    try:
+        data = path.read_bytes()
+    except OSError as err:
+        raise RawFormatError(f"{path}: unreadable file ({_one_line(err)})") from None
+    if not data.strip():
+        raise RawFormatError(f"{path}: empty file")
+    lines = data.split(b"\n")
+    if lines[-1].strip() == b"":
+        lines.pop()
+    got = _split_fields(lines[0])
+    if len(got) != ncols:
+        raise RawFormatError(
+            f"{path}: expected {ncols} columns ({header[0]} ... {header[-1]}) in the header, got {len(got)}"
+        )
+    for i, (g, e) in enumerate(zip(got, header)):
+        if g.strip() != e:
+            raise RawFormatError(f"{path}: header column {i} is {g.strip()!r}, expected {e!r}")
+    body = lines[1:]
+    if not body:
+        raise RawFormatError(f"{path}: no data rows")
+    # each line holds ncols fields: ncols commas with the trailing one, ncols - 1 without
+    counts = np.fromiter((ln.count(b",") for ln in body), dtype=np.int64, count=len(body))
+    bad = np.flatnonzero((counts != ncols) & (counts != ncols - 1))
+    if bad.size:
+        i = int(bad[0])
+        what = "truncated last line" if i == len(body) - 1 else "line"
+        raise RawFormatError(
+            f"{path}: {what} {i + 2}: expected {ncols} fields, got {len(_split_fields(body[i]))}"
+        )
+    try:
+        frame = pd.read_csv(
+            io.BytesIO(b"\n".join(body)),
+            header=None,
+            names=list(range(ncols + 1)),
+            usecols=list(columns),
+            dtype=np.float64,
+            engine="c",
+            skip_blank_lines=False,
+        )
+    except (ValueError, pd.errors.ParserError) as err:
+        raise RawFormatError(f"{path}: non-numeric value in columns {list(columns)} ({_one_line(err)})") from None
+    values = frame.to_numpy(dtype=np.float64)
+    values = values[np.isfinite(values).all(axis=1)]
+    if values.shape[0] == 0:
+        raise RawFormatError(f"{path}: no valid row: all {len(body)} rows hold NaN/inf in columns {list(columns)}")
+    return values
+
+
+def read_effort(path) -> np.ndarray:
+    """Joint efforts (motor currents, A) of ``joint_states.csv``: (n, 6), NaN/inf rows dropped."""
+    return read_csv_columns(path, JOINT_STATES_HEADER, EFFORT_COLUMNS)
+
+
+def read_force(path) -> np.ndarray:
+    """Forces (N; x, y, z) of ``wrench.csv``: (n, 3), NaN/inf rows dropped."""
+    return read_csv_columns(path, WRENCH_HEADER, FORCE_COLUMNS)
+
+
+# -------------------------------------------------------------------------------------- layout
+def trial_dir_name(trial: int, when: datetime) -> str:
+    """Folder name of one trial: ``"trial-<N>_<dd-mm-YYYY-HH-MM-SS>"``."""
+    return f"trial-{int(trial)}_{when:%d-%m-%Y-%H-%M-%S}"
+
+
+def parse_trial_dir(name: str) -> int:
+    """Trial number of a trial folder name (the ``trial-<N>`` part before ``_``)."""
+    m = _TRIAL_RE.match(name)
+    if not m:
+        raise RawFormatError(f"{name}: not a trial folder name 'trial-<N>_<dd-mm-YYYY-HH-MM-SS>'")
+    return int(m.group(1))
+
+
+@dataclass(frozen=True)
+class TrialFiles:
+    """The three files the paper uses of one recording (one object, trial, tool, behavior)."""
+
+    object: str
+    trial: int
+    audio: Path
+    effort: Path
+    force: Path
+
+
+def _subdirs(path: Path) -> list[os.DirEntry]:
+    try:
+        with os.scandir(path) as it:
+            return [e for e in it if not e.name.startswith(".") and e.is_dir()]
+    except FileNotFoundError:
+        raise RawFormatError(f"{path}: folder not found") from None
+    except NotADirectoryError:
+        raise RawFormatError(f"{path}: not a folder") from None
+
+
+def _trial_dirs(obj_dir: Path) -> list[tuple[int, Path]]:
+    """(trial, folder) of an object folder, sorted by trial; duplicates are an error."""
+    seen: dict[int, Path] = {}
+    for e in _subdirs(obj_dir):
+        m = _TRIAL_RE.match(e.name)
+        if not m:
+            raise RawFormatError(f"{obj_dir / e.name}: not a trial folder 'trial-<N>_<dd-mm-YYYY-HH-MM-SS>'")
+        t = int(m.group(1))
+        if t in seen:
+            raise RawFormatError(f"{obj_dir / e.name}: trial {t} also recorded in {seen[t].name}")
+        seen[t] = obj_dir / e.name
+    return sorted(seen.items())
+
+
+def _object_dirs(tool_dir: Path, objects) -> list[str]:
+    present = {e.name for e in _subdirs(tool_dir)}
+    unknown = sorted(present - set(layout.OBJECTS))
+    if unknown:
+        raise RawFormatError(f"{tool_dir / unknown[0]}: unknown object folder (known: {', '.join(layout.OBJECTS)})")
+    if objects is None:
+        return [o for o in layout.OBJECTS if o in present]
+    for o in objects:
+        if o not in layout.OBJECTS:
+            raise RawFormatError(f"{tool_dir / o}: unknown object {o!r}")
+        if o not in present:
+            raise RawFormatError(f"{tool_dir / o}: object folder not found")
+    return sorted(set(objects), key=layout.OBJECTS.index)
+
+
+def scan_context(root, tool: str, behavior: str, objects=None) -> list[TrialFiles]:
+    """The recordings of one (tool, behavior) context under ``root``, sorted by (object, trial).
+
+    ``objects`` restricts to those objects (each must be present); by default every object
+    folder present. Unknown tool/object folders and missing files raise :class:`RawFormatError`.
+    """
+    root = Path(root)
+    if tool not in layout.TOOLS:
+        raise RawFormatError(f"{root / (TOOL_PREFIX + tool)}: unknown tool {tool!r}")
+    if behavior not in layout.BEHAVIORS:
+        raise RawFormatError(f"{root / (TOOL_PREFIX + tool)}: unknown behavior {behavior!r}")
+    tool_dir = root / f"{TOOL_PREFIX}{tool}"
+    out: list[TrialFiles] = []
+    for obj in _object_dirs(tool_dir, objects):
+        for trial, tdir in _trial_dirs(tool_dir / obj):
+            bdir = tdir / behavior
+            files = [bdir / AUDIO_FILE, bdir / JOINT_STATES_FILE, bdir / WRENCH_FILE]
+            for f in files:
+                if not os.path.isfile(f):
+                    raise RawFormatError(f"{f}: missing file")
+            out.append(TrialFiles(obj, trial, *files))
+    return out
+
+
+def scan_raw(root) -> dict[tuple[str, str], list[TrialFiles]]:
+    """Every (tool, behavior) context recorded under ``root`` -> its :func:`scan_context` list.
+
+    Folders ``ur5_<tool>`` with an unknown tool, unknown object or behavior folders, and
+    missing files raise :class:`RawFormatError`; other top-level entries are ignored.
+    """
+    root = Path(root)
+    found: dict[tuple[str, str], list[TrialFiles]] = {}
+    tools = []
+    for e in _subdirs(root):
+        if not e.name.startswith(TOOL_PREFIX):
+            continue
+        tool = e.name[len(TOOL_PREFIX):]
+        if tool not in layout.TOOLS:
+            raise RawFormatError(f"{root / e.name}: unknown tool folder (known: {', '.join(layout.TOOLS)})")
+        tools.append(tool)
+    if not tools:
+        raise RawFormatError(f"{root}: no ur5_<tool> folder found")
+    for tool in sorted(tools, key=layout.TOOLS.index):
+        tool_dir = root / f"{TOOL_PREFIX}{tool}"
+        behaviors: set[str] = set()
+        for obj in _object_dirs(tool_dir, None):
+            for _, tdir in _trial_dirs(tool_dir / obj):
+                for b in _subdirs(tdir):
+                    if b.name not in layout.BEHAVIORS:
+                        raise RawFormatError(f"{tdir / b.name}: unknown behavior folder")
+                    behaviors.add(b.name)
+        for behavior in sorted(behaviors, key=layout.BEHAVIORS.index):
+            found[(tool, behavior)] = scan_context(root, tool, behavior)
+    return found
+
+
+def _one_line(err: BaseException) -> str:
+    return " ".join(str(err).split())
