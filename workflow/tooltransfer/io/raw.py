@@ -133,10 +133,13 @@ def read_wav(path, expected_sr: int | None = 16000) -> tuple[np.ndarray, int]:
 
 # ----------------------------------------------------------------------------------------- csv
 def _stamp_columns(stamps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Split float seconds into (sec, nsec) integers."""
+    """Split float seconds into (sec, nsec) integers, nsec rounded to whole microseconds.
+
+    (A float64 epoch time resolves ~0.2 µs; finer digits would be rounding noise.)
+    """
     stamps = np.asarray(stamps, dtype=np.float64)
     sec = np.floor(stamps)
-    nsec = np.rint((stamps - sec) * 1e9)
+    nsec = np.rint((stamps - sec) * 1e6) * 1000.0
     carry = nsec >= 1e9
     sec, nsec = sec + carry, np.where(carry, 0.0, nsec)
     return sec.astype(np.int64), nsec.astype(np.int64)
