@@ -1,0 +1,27 @@
+# tooltransfer: cross-tool and cross-behavior perceptual knowledge transfer (Tatiya et al.).
+# Thin entry point: configuration, validation, one rule file per stage, and the targets.
+from snakemake.utils import min_version, validate
+
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/data.smk"
+include: "workflow/rules/features.smk"
+include: "workflow/rules/recognition.smk"
+include: "workflow/rules/transfer.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        rules.features.input,
+        rules.recognition.input,
+        rules.transfer.input,

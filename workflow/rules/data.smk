@@ -1,0 +1,75 @@
+# Data sources: the simulator, a user's raw folder or archive, a features pickle, a download.
+# Each ends in the raw layout under PLAN.raw_root or in a features pickle (PLAN.pickle).
+
+
+if PLAN.source == "simulated":
+
+    # One job per tool writes every behavior of every object and trial of that tool, as the
+    # real recordings were made (all behaviors of a trial in one folder).
+    for _tool in PLAN.tools:
+
+        rule:
+            name:
+                f"simulate_{_tool}"
+            output:
+                trial_paths(
+                    PLAN.raw_root,
+                    _tool,
+                    config["simulation"]["behaviors"],
+                    PLAN.objects,
+                    range(config["simulation"]["trials"]),
+                    config["simulation"]["seed"],
+                ),
+            params:
+                root=PLAN.raw_root,
+                tool=_tool,
+                behaviors=config["simulation"]["behaviors"],
+                objects=PLAN.objects,
+                trials=config["simulation"]["trials"],
+                seed=config["simulation"]["seed"],
+                length_scale=config["simulation"]["length_scale"],
+            log:
+                f"logs/simulate/{_tool}.log",
+            benchmark:
+                f"benchmarks/simulate/{_tool}.tsv"
+            threads: 1
+            resources:
+                mem_mb=2000,
+                runtime=30,
+            script:
+                "../scripts/simulate.py"
+
+
+if PLAN.download:
+
+    rule download:
+        output:
+            PLAN.download,
+        params:
+            url=config["dataset"]["url"],
+            sha256=config["dataset"]["sha256"],
+        log:
+            "logs/download/download.log",
+        threads: 1
+        resources:
+            mem_mb=500,
+            runtime=240,
+        script:
+            "../scripts/download.py"
+
+
+if PLAN.archive:
+
+    checkpoint unpack_raw:
+        input:
+            PLAN.archive,
+        output:
+            directory(PLAN.raw_root),
+        log:
+            "logs/unpack_raw/unpack_raw.log",
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=60,
+        script:
+            "../scripts/unpack.py"

@@ -1,0 +1,57 @@
+# Table I: 15-object recognition per context (5-fold CV over trials, MLP, fused modalities),
+# and per tool the fusion over all behaviors.
+
+
+rule recognize_context:
+    input:
+        "results/features/{tool}/{behavior}.npz",
+    output:
+        json="results/recognition/{tool}/{behavior}.json",
+        folds="results/recognition/{tool}/{behavior}.folds.npz",
+    params:
+        config=lambda wildcards: {
+            k: config[k] for k in ("protocol", "mlp", "recognition", "tl")
+        },
+        modalities=MODALITIES,
+        source=PLAN.source,
+    log:
+        "logs/recognize_context/{tool}/{behavior}.log",
+    benchmark:
+        "benchmarks/recognize_context/{tool}/{behavior}.tsv"
+    threads: config["resources"]["threads"]
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    script:
+        "../scripts/recognize_context.py"
+
+
+rule recognize_all_behaviors:
+    input:
+        lambda wildcards: [
+            f"results/recognition/{wildcards.tool}/{b}.folds.npz"
+            for b in PLAN.behaviors
+            if layout.context_id(wildcards.tool, b) in CONTEXTS
+        ],
+    output:
+        "results/recognition/all_behaviors/{tool}.json",
+    params:
+        objects=PLAN.objects,
+        source=PLAN.source,
+    log:
+        "logs/recognize_all_behaviors/{tool}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    script:
+        "../scripts/recognize_all_behaviors.py"
+
+
+rule recognition:
+    input:
+        [
+            f"results/recognition/{t}/{b}.json"
+            for t, b in map(layout.split_context, CONTEXTS)
+        ],
+        expand("results/recognition/all_behaviors/{tool}.json", tool=PLAN.tools),

@@ -1,0 +1,51 @@
+# Transfer: one job per projection and setting, all repeats × modalities × methods ×
+# classifiers of that projection inside (the TL encoders of the job train as one stack).
+
+
+rule transfer_projection:
+    input:
+        source=lambda wildcards: features_path(wildcards.source),
+        target=lambda wildcards: features_path(wildcards.target),
+    output:
+        "results/transfer/{setting}/{source}__{target}.json",
+    params:
+        config=lambda wildcards: {
+            k: config[k]
+            for k in ("protocol", "tl", "kema", "mlp", "svm", "methods", "classifiers")
+        },
+        modalities=MODALITIES,
+        source=PLAN.source,
+    log:
+        "logs/transfer_projection/{setting}/{source}__{target}.log",
+    benchmark:
+        "benchmarks/transfer_projection/{setting}/{source}__{target}.tsv"
+    threads: config["resources"]["threads"]
+    resources:
+        mem_mb=4000,
+        runtime=120,
+    script:
+        "../scripts/transfer_projection.py"
+
+
+rule illustrative_latents:
+    input:
+        source=features_path(config["figures"]["illustrative_source"]),
+        target=features_path(config["figures"]["illustrative_target"]),
+    output:
+        "results/transfer/{setting}/illustrative.npz",
+    params:
+        config=lambda wildcards: {k: config[k] for k in ("protocol", "tl", "kema", "mlp", "svm")},
+        figure=config["figures"],
+    log:
+        "logs/illustrative_latents/{setting}.log",
+    threads: config["resources"]["threads"]
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    script:
+        "../scripts/illustrative_latents.py"
+
+
+rule transfer:
+    input:
+        transfer_outputs(),

@@ -1,0 +1,8 @@
+"""Snakemake script of rule simulate_<tool>."""
+
+from tooltransfer.runlog import run_step
+from tooltransfer.steps import simulate_tool
+
+p = snakemake.params  # noqa: F821
+run_step(snakemake.log[0], simulate_tool, p.root, p.tool, p.behaviors, p.objects, p.trials,  # noqa: F821
+         p.seed, p.length_scale)

@@ -1,0 +1,221 @@
+"""One function per workflow step: read the step's inputs, call the library, write its outputs.
+
+workflow/scripts/<rule>.py only unpack ``snakemake`` and call one of these, so every step can
+also be run (and tested) without Snakemake.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import shutil
+import tarfile
+import time
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from . import layout
+from .io.results import read_npz, write_json, write_npz
+
+
+@contextlib.contextmanager
+def limited_threads(threads: int):
+    """Limit torch and BLAS/OpenMP threads of this process to ``threads``."""
+    import torch
+    from threadpoolctl import threadpool_limits
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(threads)
+    try:
+        with threadpool_limits(limits=threads):
+            yield
+    finally:
+        torch.set_num_threads(before)
+
+
+# ---------------------------------------------------------------- data sources
+def simulate_tool(root, tool, behaviors, objects, trials, seed, length_scale, log):
+    """Write the simulated raw recordings of one tool."""
+    from .simulate import write_tool
+
+    t0 = time.perf_counter()
+    write_tool(root, tool, behaviors, objects, range(trials), seed, length_scale)
+    log.info(f"simulated ur5_{tool}: {len(behaviors)} behaviors x {len(objects)} objects x "
+             f"{trials} trials in {time.perf_counter() - t0:.1f} s (length_scale {length_scale})")
+
+
+def download_dataset(url, sha256, output, log):
+    """Fetch the dataset file, verified against its sha256."""
+    from .download import fetch
+
+    log.info(f"downloading {url} -> {output}")
+    fetch(url, sha256, Path(output))
+    log.info("checksum verified")
+
+
+def unpack_archive(archive, dest, log):
+    """Unpack a .zip/.tar(.gz) of the raw layout into ``dest`` (refusing unsafe member paths).
+
+    An archive whose top level is one folder holding the ``ur5_<tool>`` folders is unpacked so
+    that ``dest`` holds the ``ur5_<tool>`` folders directly.
+    """
+    dest = Path(dest)
+    tmp = dest.with_name(dest.name + ".partial")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    try:
+        if str(archive).lower().endswith(".zip"):
+            with zipfile.ZipFile(archive) as zf:
+                for name in zf.namelist():
+                    p = Path(name)
+                    if p.is_absolute() or ".." in p.parts:
+                        raise ValueError(f"{archive}: refusing unsafe member path {name!r}")
+                zf.extractall(tmp)
+        else:
+            with tarfile.open(archive) as tf:
+                tf.extractall(tmp, filter="data")
+        top = [p for p in tmp.iterdir() if not p.name.startswith(".")]
+        root = tmp
+        if len(top) == 1 and top[0].is_dir() and not top[0].name.startswith("ur5_"):
+            root = top[0]
+        if not any(p.name.startswith("ur5_") for p in root.iterdir()):
+            raise ValueError(f"{archive}: no ur5_<tool> folders at its top level")
+        shutil.rmtree(dest, ignore_errors=True)
+        root.rename(dest)
+    except (tarfile.TarError, zipfile.BadZipFile, EOFError) as err:
+        raise ValueError(f"{archive}: not a readable archive ({err})") from None
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    log.info(f"unpacked {archive} into {dest}")
+
+
+# ---------------------------------------------------------------- features
+def featurize_context(root, tool, behavior, objects, modalities, recipe, output, log):
+    """Discretized features of one context from its raw recordings."""
+    from .features import featurize_trials
+    from .io.raw import scan_context
+    from .io.store import save_context
+
+    t0 = time.perf_counter()
+    trials = scan_context(root, tool, behavior, objects)
+    feats = featurize_trials(trials, modalities, recipe)
+    save_context(output, feats["X"], feats["object"], feats["trial"])
+    dims = {m: x.shape[1] for m, x in feats["X"].items()}
+    log.info(f"{tool} {behavior}: {len(trials)} trials -> {dims} in {time.perf_counter() - t0:.1f} s")
+
+
+def import_features(pickle_path, contexts, objects, modalities, outputs, log):
+    """Per-context feature files from a released (or compatible) discretized pickle."""
+    from .io.store import discretized_to_contexts, read_discretized, save_context
+
+    data = discretized_to_contexts(read_discretized(pickle_path))
+    for context, out in zip(contexts, outputs):
+        cd = data[layout.split_context(context)]
+        keep = np.isin(cd.object, objects)
+        X = {m: cd.X[m][keep] for m in modalities if m in cd.X}
+        save_context(out, X, cd.object[keep], cd.trial[keep])
+        log.info(f"{context}: {int(keep.sum())} rows, {', '.join(f'{m} D={x.shape[1]}' for m, x in X.items())}")
+
+
+# ---------------------------------------------------------------- recognition (Table I)
+def recognize(features, context, config, modalities, source_kind, json_out, folds_out, threads, log):
+    """Table I accuracy of one context; the folds' probabilities for the all-behaviors fusion."""
+    from .io.store import load_context
+    from .protocol import ProtocolParams, recognize_context
+
+    data = load_context(features)
+    params = ProtocolParams.from_config(config)
+    mods = [m for m in modalities if m in data.X]
+    t0 = time.perf_counter()
+    with limited_threads(threads):
+        res = recognize_context(data, modalities=mods, params=params, context=context,
+                                augment_train=config["recognition"]["augment"],
+                                device=config["tl"]["device"])
+    tool, behavior = layout.split_context(context)
+    write_npz(folds_out, **_folds_arrays(res["folds"], mods))
+    write_json(json_out, {
+        "tool": tool, "behavior": behavior, "dataset_source": source_kind,
+        "modalities": mods, "objects": res["objects"],
+        "records": res["records"], "accuracy": res["accuracy"],
+    })
+    log.info(f"{context}: fused accuracy {100 * res['accuracy']:.2f} % over {params.folds} folds "
+             f"in {time.perf_counter() - t0:.1f} s")
+
+
+def _folds_arrays(folds, modalities):
+    out = {"modalities": np.array(modalities), "n_folds": np.array(len(folds))}
+    for f, fo in enumerate(folds):
+        out[f"f{f}_object"] = np.asarray(fo["object"]).astype(str)
+        out[f"f{f}_trial"] = np.asarray(fo["trial"])
+        out[f"f{f}_classes"] = np.asarray(fo["classes"])
+        for m in modalities:
+            out[f"f{f}_proba_{m}"] = fo["proba"][m]
+            out[f"f{f}_train_accuracy_{m}"] = np.array(fo["train_accuracy"][m])
+    return out
+
+
+def _folds_from_arrays(arrays):
+    mods = [str(m) for m in arrays["modalities"]]
+    return [
+        {
+            "object": arrays[f"f{f}_object"], "trial": arrays[f"f{f}_trial"],
+            "classes": arrays[f"f{f}_classes"],
+            "proba": {m: arrays[f"f{f}_proba_{m}"] for m in mods},
+            "train_accuracy": {m: float(arrays[f"f{f}_train_accuracy_{m}"]) for m in mods},
+        }
+        for f in range(int(arrays["n_folds"]))
+    ]
+
+
+def recognize_tool(folds_paths, tool, objects, source_kind, output, log):
+    """All-behaviors fusion of one tool (Table I, bottom row)."""
+    from .protocol import fuse_contexts
+
+    per_context = [_folds_from_arrays(read_npz(p)) for p in folds_paths]
+    res = fuse_contexts(per_context, list(objects))
+    write_json(output, {"tool": tool, "dataset_source": source_kind, "n_contexts": len(per_context),
+                        "records": res["records"], "accuracy": res["accuracy"]})
+    log.info(f"{tool}: all-behaviors fused accuracy {100 * res['accuracy']:.2f} %")
+
+
+# ---------------------------------------------------------------- transfer
+def transfer(source_features, target_features, source, target, setting, config, modalities,
+             source_kind, output, threads, log):
+    """Every repeat, method, classifier and condition of one projection in one setting."""
+    from .io.store import load_context
+    from .protocol import ProtocolParams, run_projection
+
+    params = ProtocolParams.from_config(config)
+    src, tgt = load_context(source_features), load_context(target_features)
+    mods = [m for m in modalities if m in src.X and m in tgt.X]
+    t0 = time.perf_counter()
+    with limited_threads(threads):
+        res = run_projection(src, tgt, source=source, target=target, setting=setting, modalities=mods,
+                             methods=config["methods"], classifiers=config["classifiers"],
+                             params=params, log=log.info)
+    res["dataset_source"] = source_kind
+    res["params"] = {k: config[k] for k in ("protocol", "tl", "kema", "mlp", "svm")}
+    res["seconds"] = round(time.perf_counter() - t0, 2)
+    write_json(output, res)
+    fused = {}
+    for r in res["records"]:
+        if r["modality"] == "fused" and r["classifier"] == config["classifiers"][0]:
+            fused.setdefault(r["condition"], []).append(r["accuracy"])
+    summary = ", ".join(f"{c} {100 * np.mean(v):.1f} %" for c, v in fused.items())
+    log.info(f"{source} -> {target} [{setting}] done in {res['seconds']} s: {summary}")
+
+
+def illustrative(source_features, target_features, figure, config, output, threads, log):
+    """Latent features of the illustrative projection (Fig. 2)."""
+    from .io.store import load_context
+    from .protocol import ProtocolParams, illustrative_latents
+
+    params = ProtocolParams.from_config(config)
+    with limited_threads(threads):
+        res = illustrative_latents(load_context(source_features), load_context(target_features),
+                                   source=figure["illustrative_source"], target=figure["illustrative_target"],
+                                   modality=figure["illustrative_modality"], params=params)
+    write_npz(output, **{k: (np.asarray(v).astype(str) if k.endswith("object") or isinstance(v, (str, list)) else v)
+                         for k, v in res.items()})
+    log.info(f"illustrative latents of {res['source']} -> {res['target']} ({res['modality']}) written")
