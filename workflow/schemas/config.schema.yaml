@@ -77,16 +77,20 @@ properties:
           - {type: "null"}
           - {type: array, minItems: 3, uniqueItems: true, items: {$ref: "#/$defs/object"}}
   features:
-    allOf:
-      - {$ref: "#/$defs/feature_params"}
-      - type: object
-        required: [audio_sample_rate, n_fft, hop_length, n_mels, time_bins, freq_bins, overrides]
-        properties:
-          overrides:
-            type: object
-            propertyNames: {$ref: "#/$defs/context"}
-            additionalProperties: {$ref: "#/$defs/feature_params"}
-    unevaluatedProperties: false
+    type: object
+    additionalProperties: false
+    required: [audio_sample_rate, n_fft, hop_length, n_mels, time_bins, freq_bins, overrides]
+    properties:
+      audio_sample_rate: {$ref: "#/$defs/posint"}
+      n_fft: {$ref: "#/$defs/posint"}
+      hop_length: {$ref: "#/$defs/posint"}
+      n_mels: {$ref: "#/$defs/posint"}
+      time_bins: {$ref: "#/$defs/posint"}
+      freq_bins: {$ref: "#/$defs/posint"}
+      overrides:
+        type: object
+        propertyNames: {$ref: "#/$defs/context"}
+        additionalProperties: {$ref: "#/$defs/feature_params"}
   protocol:
     type: object
     additionalProperties: false
