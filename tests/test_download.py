@@ -1,0 +1,116 @@
+import hashlib
+import socket
+import threading
+from functools import partial
+from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
+
+import pytest
+
+from tooltransfer.download import DownloadError, fetch, sha256sum
+
+CONTENT = b"dataset bytes\n" * 1000
+GOOD = hashlib.sha256(CONTENT).hexdigest()
+
+
+class _QuietHandler(SimpleHTTPRequestHandler):
+    def log_message(self, *args):
+        pass
+
+
+@pytest.fixture
+def server(tmp_path):
+    served = tmp_path / "served"
+    served.mkdir()
+    (served / "data.bin").write_bytes(CONTENT)
+    httpd = ThreadingHTTPServer(("127.0.0.1", 0), partial(_QuietHandler, directory=str(served)))
+    httpd.timeout = 5
+    thread = threading.Thread(target=httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
+    thread.start()
+    hits = []
+    original = _QuietHandler.do_GET
+
+    def counting(self):
+        hits.append(self.path)
+        return original(self)
+
+    _QuietHandler.do_GET = counting
+    try:
+        yield f"http://127.0.0.1:{httpd.server_address[1]}", hits
+    finally:
+        _QuietHandler.do_GET = original
+        httpd.shutdown()
+        httpd.server_close()
+        thread.join(timeout=5)
+
+
+def _closed_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_sha256sum(tmp_path):
+    p = tmp_path / "f"
+    p.write_bytes(CONTENT)
+    assert sha256sum(p) == GOOD
+    empty = tmp_path / "empty"
+    empty.write_bytes(b"")
+    assert sha256sum(empty) == "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"
+
+
+def test_fetch_verifies_and_reuses(tmp_path, server):
+    base, hits = server
+    dest = tmp_path / "resources" / "download" / "dataset.bin"
+    assert fetch(f"{base}/data.bin", GOOD, dest, timeout=5) == dest
+    assert dest.read_bytes() == CONTENT and hits == ["/data.bin"]
+    assert sorted(q.name for q in dest.parent.iterdir()) == ["dataset.bin"]  # no partial left
+    # already there with the right hash: no request at all (not even to a dead address)
+    assert fetch(f"http://127.0.0.1:{_closed_port()}/x", f"sha256:{GOOD.upper()}", dest) == dest
+    assert hits == ["/data.bin"]
+
+
+def test_wrong_file_at_dest_is_replaced(tmp_path, server):
+    base, _ = server
+    dest = tmp_path / "dataset.bin"
+    dest.write_bytes(b"stale")
+    fetch(f"{base}/data.bin", GOOD, dest, timeout=5)
+    assert dest.read_bytes() == CONTENT
+
+
+def test_checksum_mismatch_leaves_nothing(tmp_path, server):
+    base, _ = server
+    dest = tmp_path / "dl" / "dataset.bin"
+    wrong = "0" * 64
+    with pytest.raises(DownloadError) as err:
+        fetch(f"{base}/data.bin", wrong, dest, timeout=5)
+    msg = str(err.value)
+    assert "\n" not in msg
+    assert msg == f"{dest}: checksum mismatch for {base}/data.bin: expected sha256 {wrong}, got {GOOD}"
+    assert not dest.exists() and list(dest.parent.iterdir()) == []
+
+
+def test_unreachable_url_gives_the_offline_message(tmp_path):
+    url = f"http://127.0.0.1:{_closed_port()}/x"
+    dest = tmp_path / "dataset.bin"
+    with pytest.raises(DownloadError) as err:
+        fetch(url, GOOD, dest, timeout=5)
+    msg = str(err.value)
+    assert "\n" not in msg
+    assert msg.startswith(f"could not download {url} (")
+    assert "Connection refused" in msg
+    assert msg.endswith(
+        "); download the dataset by hand from the Tufts Box folder linked on "
+        f"https://github.com/gtatiya/Tool-Knowledge-Transfer and put it at {dest} (sha256 {GOOD})"
+    )
+    assert not dest.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_http_error_gives_the_offline_message(tmp_path, server):
+    base, _ = server
+    with pytest.raises(DownloadError, match=r"could not download .*/missing.bin \(404 Client Error"):
+        fetch(f"{base}/missing.bin", GOOD, tmp_path / "d.bin", timeout=5)
+
+
+def test_bad_hash_argument():
+    with pytest.raises(ValueError, match="sha256 must be 64 hex digits, got 'abc'"):
+        fetch("http://127.0.0.1:1/x", "abc", "d.bin")
