@@ -109,6 +109,23 @@ def test_truncated_last_line_is_an_error_naming_it(tmp_path):
         raw.read_effort(p)
 
 
+def test_line_cut_inside_its_last_value_is_an_error(tmp_path):
+    p = tmp_path / "w.csv"
+    raw.write_wrench(p, [0.0, 1.0], [[1, 2, 3], [4, 5, 6]], [[0, 0, 0], [0.5, 0.25, 0.125]])
+    text = p.read_text()
+    assert text.endswith(",0.125,\n")
+    p.write_text(text[: -len("5,\n")])  # "...,0.12": all fields there but the trailing comma
+    with pytest.raises(RawFormatError, match=r"w\.csv: truncated last line 3: expected 9 fields"):
+        raw.read_force(p)
+
+
+def test_lines_without_trailing_commas_are_accepted(tmp_path):
+    p = tmp_path / "w.csv"
+    raw.write_wrench(p, [0.0, 1.0], [[1, 2, 3], [4, 5, 6]], np.zeros((2, 3)))
+    p.write_text("\r\n".join(ln[:-1] for ln in p.read_text().splitlines()) + "\r\n")
+    np.testing.assert_array_equal(raw.read_force(p), [[1, 2, 3], [4, 5, 6]])
+
+
 def test_line_with_extra_fields_is_an_error(tmp_path):
     p = tmp_path / "w.csv"
     raw.write_wrench(p, [0.0, 1.0, 2.0], np.ones((3, 3)), np.ones((3, 3)))

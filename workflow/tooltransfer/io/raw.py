@@ -229,9 +229,11 @@ def read_csv_columns(path, header, columns) -> np.ndarray:
     body = lines[1:]
     if not body:
         raise RawFormatError(f"{path}: no data rows")
-    # each line holds ncols fields: ncols commas with the trailing one, ncols - 1 without
+    # every line ends like the header: with the recorder's trailing comma (ncols commas) or
+    # without (ncols - 1); a line cut inside its last value thus shows one comma short
+    commas = lines[0].rstrip(b"\r").count(b",")
     counts = np.fromiter((ln.count(b",") for ln in body), dtype=np.int64, count=len(body))
-    bad = np.flatnonzero((counts != ncols) & (counts != ncols - 1))
+    bad = np.flatnonzero(counts != commas)
     if bad.size:
         i = int(bad[0])
         what = "truncated last line" if i == len(body) - 1 else "line"
@@ -242,7 +244,7 @@ def read_csv_columns(path, header, columns) -> np.ndarray:
         frame = pd.read_csv(
             io.BytesIO(b"\n".join(body)),
             header=None,
-            names=list(range(ncols + 1)),
+            names=list(range(commas + 1)),
             usecols=list(columns),
             dtype=np.float64,
             engine="c",
