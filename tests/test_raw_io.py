@@ -1,5 +1,4 @@
 from datetime import datetime
-from pathlib import Path
 
 import numpy as np
 import pytest
