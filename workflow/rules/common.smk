@@ -1,7 +1,6 @@
 # Shared parse-time logic: the resolved plan, paths and input functions.
 from tooltransfer import layout
 from tooltransfer.plan import make_plan
-from tooltransfer.simulate import trial_paths
 
 
 PLAN = make_plan(config)

@@ -4,40 +4,29 @@
 
 if PLAN.source == "simulated":
 
-    # One job per tool writes every behavior of every object and trial of that tool, as the
-    # real recordings were made (all behaviors of a trial in one folder).
-    for _tool in PLAN.tools:
-
-        rule:
-            name:
-                f"simulate_{_tool}"
-            output:
-                trial_paths(
-                    PLAN.raw_root,
-                    _tool,
-                    config["simulation"]["behaviors"],
-                    PLAN.objects,
-                    range(config["simulation"]["trials"]),
-                    config["simulation"]["seed"],
-                ),
-            params:
-                root=PLAN.raw_root,
-                tool=_tool,
-                behaviors=config["simulation"]["behaviors"],
-                objects=PLAN.objects,
-                trials=config["simulation"]["trials"],
-                seed=config["simulation"]["seed"],
-                length_scale=config["simulation"]["length_scale"],
-            log:
-                f"logs/simulate/{_tool}.log",
-            benchmark:
-                f"benchmarks/simulate/{_tool}.tsv"
-            threads: 1
-            resources:
-                mem_mb=2000,
-                runtime=30,
-            script:
-                "../scripts/simulate.py"
+    # One job per tool writes every behavior, object and trial of that tool, as the real
+    # recordings were made (all behaviors of a trial in one folder). Its output is a manifest
+    # of the files written (listing ~2,700 files per tool as outputs would slow the DAG).
+    rule simulate_tool:
+        output:
+            f"{PLAN.raw_root}/ur5_{{tool}}.manifest.tsv",
+        params:
+            root=PLAN.raw_root,
+            behaviors=config["simulation"]["behaviors"],
+            objects=PLAN.objects,
+            trials=config["simulation"]["trials"],
+            seed=config["simulation"]["seed"],
+            length_scale=config["simulation"]["length_scale"],
+        log:
+            "logs/simulate_tool/{tool}.log",
+        benchmark:
+            "benchmarks/simulate_tool/{tool}.tsv"
+        threads: 1
+        resources:
+            mem_mb=2000,
+            runtime=30,
+        script:
+            "../scripts/simulate.py"
 
 
 if PLAN.download:

@@ -3,17 +3,9 @@
 
 
 def raw_context_files(wildcards):
-    """The raw files of one context (known in advance for the simulator, listed otherwise)."""
+    """The raw files of one context (for the simulator: the manifest of its tool)."""
     if PLAN.source == "simulated":
-        sim = config["simulation"]
-        return trial_paths(
-            PLAN.raw_root,
-            wildcards.tool,
-            [wildcards.behavior],
-            PLAN.objects,
-            range(sim["trials"]),
-            sim["seed"],
-        )
+        return rules.simulate_tool.output[0].format(tool=wildcards.tool)
     return context_files(raw_root(), wildcards.tool, wildcards.behavior)
 
 

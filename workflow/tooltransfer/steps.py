@@ -35,12 +35,14 @@ def limited_threads(threads: int):
 
 
 # ---------------------------------------------------------------- data sources
-def simulate_tool(root, tool, behaviors, objects, trials, seed, length_scale, log):
-    """Write the simulated raw recordings of one tool."""
+def simulate_tool(root, tool, behaviors, objects, trials, seed, length_scale, manifest, log):
+    """Write the simulated raw recordings of one tool, then the manifest of the files written."""
+    from .io.atomic import write_text
     from .simulate import write_tool
 
     t0 = time.perf_counter()
-    write_tool(root, tool, behaviors, objects, range(trials), seed, length_scale)
+    paths = write_tool(root, tool, behaviors, objects, range(trials), seed, length_scale)
+    write_text(manifest, "path\tbytes\n" + "".join(f"{p}\t{Path(p).stat().st_size}\n" for p in paths))
     log.info(f"simulated ur5_{tool}: {len(behaviors)} behaviors x {len(objects)} objects x "
              f"{trials} trials in {time.perf_counter() - t0:.1f} s (length_scale {length_scale})")
 
@@ -196,14 +198,13 @@ def transfer(source_features, target_features, source, target, setting, config, 
                              params=params, log=log.info)
     res["dataset_source"] = source_kind
     res["params"] = {k: config[k] for k in ("protocol", "tl", "kema", "mlp", "svm")}
-    res["seconds"] = round(time.perf_counter() - t0, 2)
-    write_json(output, res)
+    write_json(output, res)  # no timings inside: same config and seed give the same bytes
     fused = {}
     for r in res["records"]:
         if r["modality"] == "fused" and r["classifier"] == config["classifiers"][0]:
             fused.setdefault(r["condition"], []).append(r["accuracy"])
     summary = ", ".join(f"{c} {100 * np.mean(v):.1f} %" for c, v in fused.items())
-    log.info(f"{source} -> {target} [{setting}] done in {res['seconds']} s: {summary}")
+    log.info(f"{source} -> {target} [{setting}] done in {time.perf_counter() - t0:.1f} s: {summary}")
 
 
 def illustrative(source_features, target_features, figure, config, output, threads, log):

@@ -1,0 +1,112 @@
+"""End-to-end runs of the real workflow (Snakemake) on a tiny simulated grid."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from conftest import ROOT
+
+TINY = {
+    "simulation": {"length_scale": 0.04, "trials": 4, "behaviors": ["2-stirring-slow", "3-stirring-fast", "6-poke"]},
+    "contexts": {
+        "tools": ["metal-scissor", "plastic-spoon"],
+        "behaviors": ["2-stirring-slow", "3-stirring-fast"],
+        "objects": ["chickpea", "empty", "metal-nut-bolt", "salt", "water"],
+    },
+    "protocol": {"repeats": 2, "shared_objects": 3, "folds": 2, "augment_trials": 3},
+    "tl": {"hidden": [32, 16], "latent_dim": 8, "epochs": 3, "log_every": 1},
+    "mlp": {"epochs": 20},
+    "figures": {"illustrative_objects": 3, "features_contexts": ["metal-scissor_3-stirring-fast", "plastic-spoon_3-stirring-fast"]},
+    "resources": {"threads": 1},
+}
+
+
+def snakemake(workdir, *args, configfile="tiny.yaml", check=True):
+    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir),
+           "--configfile", str(ROOT / "config" / "config.yaml"), str(Path(workdir) / configfile), *args]
+    env = dict(os.environ, PYTHONHASHSEED="0")
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    if check and res.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{res.stdout[-3000:]}\n{res.stderr[-6000:]}")
+    return res
+
+
+def write_config(workdir, config, name="tiny.yaml"):
+    Path(workdir, name).write_text(yaml.safe_dump(config))
+
+
+def planned_jobs(res):
+    """Job counts per rule from a dry run's summary table."""
+    counts, on = {}, False
+    for line in res.stdout.splitlines():
+        parts = line.split()
+        if parts[:2] == ["job", "count"]:
+            on = True
+            continue
+        if on and len(parts) == 2 and parts[1].isdigit():
+            if parts[0] != "total":
+                counts[parts[0]] = int(parts[1])
+        elif on and parts and not set(parts[0]) <= {"-"}:
+            on = False
+    return counts
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    workdir = tmp_path_factory.mktemp("tiny")
+    write_config(workdir, TINY)
+    snakemake(workdir, "--cores", "2")
+    return workdir
+
+
+@pytest.mark.slow
+def test_tiny_run_produces_every_output(tiny_run):
+    feats = sorted(tiny_run.glob("results/features/*/*.npz"))
+    assert len(feats) == 4
+    res = sorted(tiny_run.glob("results/transfer/*/*__*.json"))
+    # all pairs of 4 contexts (12) in two settings
+    assert len(res) == 24
+    data = json.loads(res[0].read_text())
+    assert data["dataset_source"] == "simulated"
+    conds = {(r["classifier"], r["condition"]) for r in data["records"]}
+    assert conds == {(c, k) for c in ("mlp", "svm") for k in ("baseline1", "baseline2", "tl", "kema")}
+    assert {r["modality"] for r in data["records"]} == {"audio", "effort", "force", "fused"}
+    assert len(data["splits"]) == 2 and all(len(s["novel"]) == 2 for s in data["splits"])
+    rec = json.loads((tiny_run / "results/recognition/metal-scissor/2-stirring-slow.json").read_text())
+    assert 0.0 <= rec["accuracy"] <= 1.0
+    assert (tiny_run / "results/recognition/all_behaviors/plastic-spoon.json").exists()
+    # every job wrote its log
+    assert any(tiny_run.glob("logs/transfer_projection/aug/*.log"))
+    assert "TL epoch" in next(tiny_run.glob("logs/transfer_projection/aug/*.log")).read_text()
+
+
+@pytest.mark.slow
+def test_nothing_to_do_after_a_complete_run(tiny_run):
+    res = snakemake(tiny_run, "-n", "--cores", "2")
+    assert planned_jobs(res) == {}, res.stdout[-2000:]
+
+
+@pytest.mark.slow
+def test_touching_one_contexts_raw_file_reruns_only_that_context(tiny_run):
+    wav = next(tiny_run.glob("resources/raw/simulated/ur5_plastic-spoon/salt/trial-1_*/3-stirring-fast/audio/audio.wav"))
+    os.utime(wav)
+    jobs = planned_jobs(snakemake(tiny_run, "-n", "--cores", "2"))
+    assert jobs.get("featurize") == 1, jobs
+    assert jobs.get("recognize_context") == 1 and jobs.get("recognize_all_behaviors") == 1
+    # the projections involving plastic-spoon_3-stirring-fast: 3 as source + 3 as target, two settings
+    assert jobs.get("transfer_projection") == 12
+    assert "simulate_plastic-spoon" not in jobs
+
+
+@pytest.mark.slow
+def test_one_projection_can_be_rebuilt_alone(tiny_run):
+    out = tiny_run / "results/transfer/aug/metal-scissor_2-stirring-slow__plastic-spoon_2-stirring-slow.json"
+    before = out.read_bytes()
+    out.unlink()
+    snakemake(tiny_run, "--cores", "1", str(out.relative_to(tiny_run)), "--allowed-rules", "transfer_projection")
+    assert out.read_bytes() == before  # deterministic: same config and seed, same bytes
