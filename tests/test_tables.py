@@ -1,0 +1,425 @@
+"""Tables, provenance and report captions on small hand-made results with known answers.
+
+Accuracies are multiples of 1/8 so that every mean is exact in binary floating point.
+"""
+
+import json
+import math
+import re
+import statistics
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from tooltransfer import provenance, tables
+
+ROOT = Path(__file__).resolve().parents[1]
+MS_SS, MW_SS = "metal-scissor_2-stirring-slow", "metal-whisk_2-stirring-slow"
+MS_P, MW_P = "metal-scissor_6-poke", "metal-whisk_6-poke"
+
+# per projection: condition -> fused accuracy in repeat 0 and repeat 1 (MLP, aug)
+PROJECTIONS = {
+    (MS_SS, MW_SS): {"baseline1": (.5, .75), "baseline2": (.25, .25), "tl": (.25, 1.), "kema": (.125, .375)},
+    (MW_SS, MS_SS): {"baseline1": (.5, .5), "baseline2": (.25, .5), "tl": (.75, .75), "kema": (.25, .25)},
+    (MS_P, MW_P): {"baseline1": (1., .75), "baseline2": (.25, .25), "tl": (.5, .5), "kema": (0., .25)},
+    (MS_SS, MS_P): {"baseline1": (.5, .75), "baseline2": (.25, .25), "tl": (.25, .5), "kema": (.25, .25)},
+    (MS_P, MS_SS): {"baseline1": (.5, .5), "baseline2": (.25, .25), "tl": (.75, .75), "kema": (.25, .25)},
+    (MS_SS, MW_P): {"baseline1": (.5, .5), "baseline2": (.25, .25), "tl": (.25, .25), "kema": (.25, .25)},
+}  # fmt: skip
+
+
+def result(source, target, setting, accs, classifiers=("mlp",), task=True):
+    """A per-projection result dict in the contract's shape; per-modality records carry
+    accuracies that must never reach the fused summary."""
+    records = []
+    for classifier in classifiers:
+        for cond, values in accs.items():
+            for repeat, acc in enumerate(values):
+                for modality in ("audio", "effort", "force"):
+                    records.append(
+                        {"repeat": repeat, "classifier": classifier, "condition": cond,
+                         "modality": modality, "accuracy": 0.0, "train_accuracy": 1.0}
+                    )  # fmt: skip
+                records.append(
+                    {"repeat": repeat, "classifier": classifier, "condition": cond,
+                     "modality": "fused", "accuracy": acc, "train_accuracy": None}
+                )  # fmt: skip
+    out = {"source": source, "target": target, "setting": setting, "records": records,
+           "modalities": ["audio", "effort", "force"], "provenance": {"dataset_source": "simulated"}}  # fmt: skip
+    if task:
+        from tooltransfer.layout import projection_task
+
+        out["task"] = projection_task(source, target)
+    return out
+
+
+def write_results(root: Path, items) -> list[Path]:
+    paths = []
+    for setting, (s, t), data in items:
+        p = root / setting / f"{s}__{t}.json"
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(json.dumps(data))
+        paths.append(p)
+    return paths
+
+
+@pytest.fixture
+def result_paths(tmp_path):
+    items = [
+        ("aug", key, result(*key, "aug", accs, task=(i != 0)))  # first file lacks "task"
+        for i, (key, accs) in enumerate(PROJECTIONS.items())
+    ]
+    # SVM (aug): every transfer equals baseline 1; MLP without augmentation: one projection
+    svm = {c: PROJECTIONS[(MS_SS, MW_SS)]["baseline1"] for c in tables.CONDITIONS}
+    items.append(("aug", (MW_P, MS_P), result(MW_P, MS_P, "aug", svm, classifiers=("svm",))))
+    items.append(("noaug", (MS_SS, MW_SS), result(MS_SS, MW_SS, "noaug", PROJECTIONS[(MS_SS, MW_SS)])))
+    return write_results(tmp_path, items)
+
+
+@pytest.fixture
+def summary(result_paths):
+    return tables.projection_summary(tables.load_transfer_records(result_paths))
+
+
+def row(summary, source, target, setting="aug", classifier="mlp"):
+    s = summary
+    hit = s[(s.source == source) & (s.target == target) & (s.setting == setting) & (s.classifier == classifier)]
+    assert len(hit) == 1
+    return hit.iloc[0]
+
+
+# ----------------------------------------------------------------------------- loading
+def test_load_records_tidy_columns_and_rows(result_paths):
+    df = tables.load_transfer_records(result_paths)
+    assert list(df.columns) == list(tables.RECORD_COLUMNS)
+    # 6 MLP projections + 1 SVM + 1 noaug, each 4 conditions × 2 repeats × 4 modalities
+    assert len(df) == 8 * 4 * 2 * 4
+    assert set(df["modality"].astype(str)) == {"audio", "effort", "force", "fused"}
+    # the file without "task" gets it from the context ids
+    assert set(df.loc[df.source == MS_SS].loc[lambda d: d.target == MW_SS, "task"].astype(str)) == {"cross_tool"}
+    assert set(df["task"].astype(str)) == {"cross_tool", "cross_behavior", "other"}
+    fused = tables.load_transfer_records(result_paths, modalities=["fused"])
+    assert len(fused) == 8 * 4 * 2 and set(fused["modality"].astype(str)) == {"fused"}
+
+
+def test_load_records_errors_name_the_file(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    with pytest.raises(ValueError, match="bad.json"):
+        tables.load_transfer_records([bad])
+    nokey = tmp_path / "nokey.json"
+    nokey.write_text(json.dumps({"source": MS_SS, "target": MW_SS, "setting": "aug"}))
+    with pytest.raises(ValueError, match=r"nokey.json: missing key\(s\) records"):
+        tables.load_transfer_records([nokey])
+    out = tmp_path / "range.json"
+    data = result(MS_SS, MW_SS, "aug", {"tl": (1.5,)})
+    out.write_text(json.dumps(data))
+    with pytest.raises(ValueError, match=r"range.json: record \d+ accuracy 1.5"):
+        tables.load_transfer_records([out])
+
+
+def test_load_records_empty():
+    df = tables.load_transfer_records([])
+    assert df.empty and list(df.columns) == list(tables.RECORD_COLUMNS)
+
+
+# ----------------------------------------------------------------------------- aggregation
+def test_projection_summary_means_and_deltas(summary):
+    assert len(summary) == 8
+    r = row(summary, MS_SS, MW_SS)
+    assert r.task == "cross_tool" and r.n_repeats == 2
+    assert (r.baseline1, r.baseline2, r.tl, r.kema) == (0.625, 0.25, 0.625, 0.25)
+    assert r.delta_b1_tl == 0.0 and r.delta_b2_tl == -0.375
+    assert r.delta_b1_kema == 0.375 and r.delta_b2_kema == 0.0
+    r = row(summary, MS_P, MW_P)
+    assert (r.baseline1, r.tl, r.delta_b1_tl, r.delta_b1_kema) == (0.875, 0.5, 0.375, 0.75)
+    r = row(summary, MS_SS, MW_SS, setting="noaug")
+    assert r.delta_b1_tl == 0.0
+
+
+def test_projection_summary_rejects_duplicates(result_paths, tmp_path):
+    dup = write_results(tmp_path / "dup", [("aug", (MS_SS, MW_SS), result(MS_SS, MW_SS, "aug", PROJECTIONS[(MS_SS, MW_SS)]))])
+    df = tables.load_transfer_records(result_paths + dup)
+    with pytest.raises(ValueError, match="more than one fused accuracy"):
+        tables.projection_summary(df)
+
+
+def test_table2_hand_computed(summary):
+    t2 = tables.table2(summary)
+    assert list(zip(t2.method, t2.task)) == [
+        ("kema", "cross_tool"), ("kema", "cross_behavior"), ("tl", "cross_tool"), ("tl", "cross_behavior"),
+    ]  # fmt: skip
+    tl_ct = t2[(t2.method == "tl") & (t2.task == "cross_tool")].iloc[0]
+    assert tl_ct.n_projections == 3
+    assert tl_ct.baseline1_mean == pytest.approx((0.625 + 0.5 + 0.875) / 3)
+    assert tl_ct.baseline1_std == pytest.approx(statistics.stdev([0.625, 0.5, 0.875]))
+    assert tl_ct.baseline2_mean == pytest.approx((0.25 + 0.375 + 0.25) / 3)
+    assert tl_ct.transfer_mean == pytest.approx(0.625)
+    assert tl_ct.transfer_std == pytest.approx(statistics.stdev([0.625, 0.75, 0.5]))
+    assert tl_ct.delta_b1_mean == pytest.approx((0 - 0.25 + 0.375) / 3)
+    assert tl_ct.delta_b1_std == pytest.approx(statistics.stdev([0, -0.25, 0.375]))
+    assert tl_ct.delta_b2_mean == pytest.approx((-0.375 - 0.375 - 0.25) / 3)
+    # strictly beats: MW_SS->MS_SS only (MS_SS->MW_SS ties at 0.625)
+    assert tl_ct.n_beats_b1 == 1
+    tl_cb = t2[(t2.method == "tl") & (t2.task == "cross_behavior")].iloc[0]
+    assert tl_cb.n_projections == 2 and tl_cb.n_beats_b1 == 1
+    assert tl_cb.transfer_mean == 0.5625 and tl_cb.delta_b1_mean == 0.0
+    assert tl_cb.delta_b1_std == pytest.approx(statistics.stdev([0.25, -0.25]))
+    kema_ct = t2[(t2.method == "kema") & (t2.task == "cross_tool")].iloc[0]
+    assert kema_ct.n_beats_b1 == 0
+    assert kema_ct.delta_b1_mean == pytest.approx((0.375 + 0.25 + 0.75) / 3)
+    # ddof is an argument
+    t2_pop = tables.table2(summary, ddof=0)
+    assert t2_pop.loc[2, "delta_b1_std"] == pytest.approx(statistics.pstdev([0, -0.25, 0.375]))
+
+
+def test_table2_single_projection_std_is_nan_and_unknown_selection_raises(summary):
+    t2 = tables.table2(summary, setting="noaug")
+    assert list(t2.task) == ["cross_tool", "cross_tool"] and (t2.n_projections == 1).all()
+    assert t2.delta_b1_std.isna().all() and (t2.delta_b1_mean == [0.375, 0.0]).all()
+    assert "± –%" in tables.to_markdown(t2)
+    with pytest.raises(ValueError, match="classifier='svm', setting='noaug'"):
+        tables.table2(summary, setting="noaug", classifier="svm")
+
+
+def test_ablations_stacks_present_combinations(summary):
+    ab = tables.ablations(summary)
+    combos = list(dict.fromkeys(zip(ab.classifier, ab.setting)))
+    assert combos == [("mlp", "aug"), ("mlp", "noaug"), ("svm", "aug")]
+    svm = ab[ab.classifier == "svm"]
+    assert list(svm.task) == ["cross_tool", "cross_tool"] and (svm.delta_b1_mean == 0).all()
+    mlp_aug = ab[(ab.classifier == "mlp") & (ab.setting == "aug")].drop(columns=["classifier", "setting"])
+    pd.testing.assert_frame_equal(mlp_aug.reset_index(drop=True), tables.table2(summary), check_like=True)
+
+
+def test_table3_groups_by_behavior_and_tool(summary):
+    t3 = tables.table3(summary)
+    assert list(zip(t3.task, t3.group)) == [
+        ("cross_tool", "2-stirring-slow"), ("cross_tool", "6-poke"), ("cross_behavior", "metal-scissor"),
+    ]  # fmt: skip
+    assert list(t3.label) == ["Stirring-Slow", "Poke", "Metal-Scissor"]
+    assert list(t3.n_projections) == [2, 1, 2]
+    assert t3["mean"].tolist() == [-0.125, 0.375, 0.0]
+    assert t3["std"].iloc[0] == pytest.approx(statistics.stdev([0.0, -0.25]))
+    assert math.isnan(t3["std"].iloc[1])
+    assert t3["std"].iloc[2] == pytest.approx(statistics.stdev([0.25, -0.25]))
+
+
+def test_delta_matrix_layout(summary):
+    ctx = [MS_SS, MW_SS, MS_P, MW_P]
+    m = tables.delta_matrix(summary, ctx)
+    assert list(m.index) == ctx and list(m.columns) == ctx
+    assert (np.diag(m.to_numpy()) == 0).all()
+    assert m.loc[MW_SS, MS_SS] == -0.25  # row = source, column = target
+    assert m.loc[MS_P, MW_P] == 0.375 and m.loc[MS_SS, MS_P] == 0.25 and m.loc[MS_P, MS_SS] == -0.25
+    assert m.loc[MS_SS, MW_P] == 0.25 and m.loc[MS_SS, MW_SS] == 0.0
+    assert np.isnan(m.loc[MW_SS, MS_P]) and np.isnan(m.loc[MW_P, MS_P])  # MW_P->MS_P is SVM only
+    assert int(m.isna().sum().sum()) == 16 - 4 - 6
+    kema = tables.delta_matrix(summary, ctx, method="kema")
+    assert kema.loc[MS_P, MW_P] == 0.75
+
+
+def test_table1_layout_order_and_values():
+    rec = [
+        {"tool": "plastic-spoon", "behavior": "6-poke", "accuracy": 0.25},
+        {"tool": "metal-scissor", "behavior": "6-poke", "accuracy": 0.5},
+        {"tool": "metal-scissor", "behavior": "2-stirring-slow",
+         "records": [{"fold": 0, "modality": "fused", "accuracy": 0.5},
+                     {"fold": 1, "modality": "fused", "accuracy": 1.0},
+                     {"fold": 0, "modality": "audio", "accuracy": 0.0}]},
+    ]  # fmt: skip
+    allb = [{"tool": "metal-scissor", "accuracy": 0.875}, {"tool": "plastic-spoon", "accuracy": 0.625}]
+    t1 = tables.table1(rec, allb)
+    assert list(t1.index) == ["2-stirring-slow", "6-poke", "All behaviors"]
+    assert list(t1.columns) == ["metal-scissor", "plastic-spoon"]
+    assert t1.loc["2-stirring-slow", "metal-scissor"] == 0.75  # mean of fused folds
+    assert np.isnan(t1.loc["2-stirring-slow", "plastic-spoon"])
+    assert t1.loc["All behaviors", "plastic-spoon"] == 0.625
+    md = tables.to_markdown(t1)
+    assert "| Stirring-Slow | 75.00 | – |" in md and "| All behaviors | 87.50 | 62.50 |" in md
+    assert "Metal-Scissor" in md
+    with pytest.raises(ValueError, match="duplicate context"):
+        tables.table1(rec + rec[:1])
+    with pytest.raises(ValueError, match="not in"):
+        tables.table1([{"tool": "metal-scissor", "behavior": "6-poke", "accuracy": 3}])
+
+
+# ----------------------------------------------------------------------------- rendering
+def _all_tables(summary):
+    rec = [{"tool": t, "behavior": b, "accuracy": 0.5} for t in ("metal-scissor", "metal-whisk") for b in ("2-stirring-slow", "6-poke")]
+    return {
+        "table1": tables.table1(rec, [{"tool": "metal-scissor", "accuracy": 0.75}]),
+        "table2": tables.table2(summary),
+        "ablations": tables.ablations(summary),
+        "table3": tables.table3(summary),
+        "delta_matrix": tables.delta_matrix(summary, [MS_SS, MW_SS, MS_P, MW_P]),
+    }
+
+
+def _unescaped(line: str, ch: str) -> int:
+    return len(re.findall(rf"(?<!\\){re.escape(ch)}", line))
+
+
+def _balanced(text: str) -> bool:
+    depth = 0
+    for m in re.finditer(r"(?<!\\)[{}]", text):
+        depth += 1 if m.group() == "{" else -1
+        if depth < 0:
+            return False
+    return depth == 0
+
+
+PROV = "SIMULATED data · config default (3f2a1b…) · 2 repeats · seed 0"
+
+
+def test_latex_booktabs_balanced_and_consistent(summary):
+    for kind, t in _all_tables(summary).items():
+        tex = tables.to_latex(t, tables.default_caption(t), f"tab:{kind}", PROV)
+        assert _balanced(tex), kind
+        for rule in (r"\toprule", r"\bottomrule"):
+            assert tex.count(rule) == 1, kind
+        assert r"\midrule" in tex and tex.index(r"\toprule") < tex.index(r"\midrule") < tex.index(r"\bottomrule")
+        assert tex.count(r"\begin{") == tex.count(r"\end{")
+        caption = re.search(r"\\caption\{\\small (.*)\}\n", tex).group(1)
+        assert r"SIMULATED data $\cdot$ config default (3f2a1b\ldots{})" in caption, kind
+        spec = re.search(r"\\begin\{tabular\}\{([lcr]+)\}", tex).group(1)
+        body = tex.split(r"\midrule", 1)[1].split(r"\bottomrule")[0]
+        rows = [ln for ln in body.splitlines() if ln.endswith(r"\\")]
+        assert rows and all(_unescaped(ln, "&") == len(spec) - 1 for ln in rows), kind
+        assert "%" not in tex.replace(r"\%", "").replace("{%", "").replace("%\n", "\n"), kind
+
+
+def test_latex_table2_values_in_paper_format(summary):
+    tex = tables.to_latex(tables.table2(summary), "Mean accuracy", "tab:acc", PROV)
+    assert r"\multicolumn{2}{c}{\textit{\textbf{KEMA}}}" in tex and r"\cmidrule(lr){4-5}" in tex
+    lines = {ln.split(" & ")[0]: ln for ln in tex.splitlines() if " & " in ln}
+    # TL cross-tool transfer: 62.5 ± stdev([62.5, 75, 50]) = 12.5
+    assert lines["Transfer Mean Accuracy"].split(" & ")[3] == r"62.5$\pm$12.5\%"
+    assert lines["Transfer beats baseline 1 (projections)"].endswith(r"0 / 3 & 0 / 2 & 1 / 3 & 1 / 2 \\")
+    # the lower mean AΔ of KEMA and TL is bold; AΔ is set as in the paper
+    # KEMA: stdev([37.5, 25, 75]) = 26.0, stdev([37.5, 25]) = 8.8; TL: stdev([0, -25, 37.5]) = 31.5
+    assert (
+        r"Baseline 1 Mean $A\Delta$ & 45.8$\pm$26.0\% & 31.2$\pm$8.8\% & \textbf{4.2$\pm$31.5\%}"
+        r" & \textbf{0.0$\pm$35.4\%} \\"
+    ) in tex
+
+
+def test_markdown_tables_have_consistent_columns(summary):
+    for kind, t in _all_tables(summary).items():
+        md = tables.to_markdown(t, "Caption here", PROV)
+        rows = [ln for ln in md.splitlines() if ln.startswith("|")]
+        counts = {_unescaped(ln, "|") for ln in rows}
+        assert len(counts) == 1, (kind, counts)
+        assert re.fullmatch(r"\|(:?---:?\|)+", rows[1]), kind
+        lines = md.rstrip("\n").splitlines()
+        assert lines[0] == "Caption here" and lines[-1] == f"*{PROV}*", kind
+
+
+def test_markdown_table3_side_by_side(summary):
+    md = tables.to_markdown(tables.table3(summary))
+    rows = [ln for ln in md.splitlines() if ln.startswith("|")]
+    assert rows[0] == "| Cross-Tool · Behaviors | Cross-Tool · Mean AΔ | Cross-Behavior · Tools | Cross-Behavior · Mean AΔ |"
+    assert rows[2] == "| Stirring-Slow | -12.5 ± 17.7% | Metal-Scissor | 0.0 ± 35.4% |"
+    assert rows[3] == "| Poke | 37.5 ± –% | – | – |"
+
+
+def test_csv_long_format_roundtrip(summary, tmp_path):
+    tmp_path = tmp_path / "csv"
+    for kind, t in _all_tables(summary).items():
+        path = tmp_path / f"{kind}.csv"
+        tables.write_csv(path, t, PROV)
+        assert path.read_text().splitlines()[0] == f"# provenance: {PROV}"
+        back = tables.read_csv(path)
+        expect = tables.to_long(t)
+        pd.testing.assert_frame_equal(back, expect.reset_index(drop=True), check_dtype=False)
+        assert pd.read_csv(path, comment="#").shape == expect.shape
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(f"{k}.csv" for k in _all_tables(summary))
+    long = tables.to_long(tables.table2(summary))
+    hit = long[(long.method == "tl") & (long.task == "cross_tool") & (long.quantity == "transfer") & (long.statistic == "mean")]
+    assert hit.value.tolist() == [62.5] and hit.unit.tolist() == ["percent"]
+    beats = long[(long.method == "tl") & (long.task == "cross_tool") & (long.quantity == "beats_b1")]
+    assert beats.value.tolist() == [1.0]
+    dm = tables.to_long(tables.delta_matrix(summary, [MS_SS, MW_SS, MS_P, MW_P]))
+    assert len(dm) == 4 + 6  # diagonal + observed projections, missing ones omitted
+    assert dm.set_index(["source", "target"]).loc[(MW_SS, MS_SS), "delta_percent"] == -25.0
+
+
+def test_write_table_all_forms(summary, tmp_path):
+    t3 = tables.table3(summary)
+    tables.write_table(t3, csv=tmp_path / "t3.csv", markdown=tmp_path / "t3.md", latex=tmp_path / "t3.tex", label="tab:t3", provenance=PROV)
+    assert (tmp_path / "t3.md").read_text().startswith("Mean AΔ (baseline 1 − TL)")
+    assert r"\label{tab:t3}" in (tmp_path / "t3.tex").read_text()
+    assert len(tables.read_csv(tmp_path / "t3.csv")) == 3
+
+
+def test_context_short_label():
+    assert tables.context_short_label("wooden-chopstick_4-stirring-twist") == "WC-ST"
+    assert tables.context_short_label("metal-whisk_5-whisk") == "MW-W"
+
+
+# ----------------------------------------------------------------------------- provenance
+def test_make_provenance_and_describe():
+    config = {"dataset": {"source": "simulated"}, "protocol": {"repeats": 10, "seed": 0},
+              "simulation": {"seed": 7}}  # fmt: skip
+    prov = provenance.make_provenance(config, "default", "simulated")
+    assert tuple(prov) == provenance.KEYS
+    assert prov["repeats"] == 10 and prov["seed"] == 0 and prov["simulated"] is True
+    import hashlib
+
+    expect = hashlib.sha256(json.dumps(config, sort_keys=True).encode()).hexdigest()[:12]
+    assert prov["config_sha256"] == expect
+    reordered = {"simulation": {"seed": 7}, "protocol": {"seed": 0, "repeats": 10}, "dataset": {"source": "simulated"}}
+    assert provenance.make_provenance(reordered, "x", "simulated")["config_sha256"] == expect
+    assert provenance.describe(prov) == f"SIMULATED data · config default ({expect[:6]}…) · 10 repeats · seed 0"
+    real = provenance.make_provenance({"repeats": 1, "seed": 3}, "paper", "raw")
+    assert real["simulated"] is False
+    assert provenance.describe(real).startswith("real data (raw) · config paper (")
+    assert provenance.describe(real).endswith(" · 1 repeat · seed 3")
+    feats = provenance.make_provenance(config, "paper", "features")
+    assert provenance.describe(feats).startswith("real data (features)")
+    with pytest.raises(ValueError, match="dataset_source"):
+        provenance.make_provenance(config, "default", "imaginary")
+
+
+def test_config_name_from_paths():
+    f = provenance.config_name_from_paths
+    assert f(["config/config.yaml"]) == "default"
+    assert f([]) == "default"
+    assert f(["config/config.yaml", "config/paper.yaml"]) == "paper"
+    assert f(["/abs/repo/config/config.yaml", "/abs/repo/config/paper.yaml", "my/fast.yaml"]) == "paper"
+    assert f(["config/config.yaml", "a/first.yaml", "b/quick-run.yml"]) == "quick-run"
+
+
+def test_read_provenance(tmp_path):
+    p = tmp_path / "r.json"
+    p.write_text(json.dumps({"provenance": {"dataset_source": "raw"}}))
+    assert provenance.read_provenance(p) == {"dataset_source": "raw"}
+    p.write_text("{}")
+    with pytest.raises(ValueError, match="r.json: no 'provenance'"):
+        provenance.read_provenance(p)
+
+
+# ----------------------------------------------------------------------------- captions
+CAPTIONS = ("table1_recognition", "table2_transfer", "table3_delta", "ablations", "delta_matrix",
+            "fig2_illustrative", "fig3_context_map", "features")  # fmt: skip
+
+
+@pytest.mark.parametrize("name", CAPTIONS)
+def test_report_captions_render(name):
+    jinja2 = pytest.importorskip("jinja2")
+    from docutils.core import publish_parts
+
+    text = (ROOT / "workflow" / "report" / f"{name}.rst").read_text()
+    assert 2 <= len(text.strip().splitlines()) <= 5
+
+    class Snakemake:  # the namespace Snakemake's report hands to caption templates
+        def __init__(self, source):
+            self.config = {"dataset": {"source": source}}
+
+    for source in ("simulated", "raw"):
+        rst = jinja2.Template(text, undefined=jinja2.StrictUndefined).render(snakemake=Snakemake(source))
+        html = publish_parts(rst, writer="html", settings_overrides={"halt_level": 2, "report_level": 5})["body"]
+        assert ("Simulated data" in html) == (source == "simulated")
+        assert "{{" not in html and "{%" not in html
