@@ -17,6 +17,8 @@ include: "workflow/rules/data.smk"
 include: "workflow/rules/features.smk"
 include: "workflow/rules/recognition.smk"
 include: "workflow/rules/transfer.smk"
+include: "workflow/rules/tables.smk"
+include: "workflow/rules/figures.smk"
 
 
 rule all:
@@ -25,3 +27,5 @@ rule all:
         rules.features.input,
         rules.recognition.input,
         rules.transfer.input,
+        rules.tables.input,
+        rules.figures.input,

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -91,16 +92,43 @@ def test_nothing_to_do_after_a_complete_run(tiny_run):
     assert planned_jobs(res) == {}, res.stdout[-2000:]
 
 
+@pytest.fixture(scope="module")
+def raw_run(tiny_run, tmp_path_factory):
+    """The tiny grid again, read as a user's raw dataset (the simulated folder) and featurized."""
+    workdir = tmp_path_factory.mktemp("raw")
+    raw = dict(TINY, dataset={"source": "raw", "path": str(tiny_run / "resources/raw/simulated")})
+    write_config(workdir, raw)
+    snakemake(workdir, "--cores", "2", "features")
+    return workdir
+
+
 @pytest.mark.slow
-def test_touching_one_contexts_raw_file_reruns_only_that_context(tiny_run):
-    wav = next(tiny_run.glob("resources/raw/simulated/ur5_plastic-spoon/salt/trial-1_*/3-stirring-fast/audio/audio.wav"))
+def test_raw_source_gives_the_simulated_runs_features(tiny_run, raw_run):
+    for a in sorted(tiny_run.glob("results/features/*/*.npz")):
+        b = raw_run / a.relative_to(tiny_run)
+        with np.load(a) as x, np.load(b) as y:
+            assert x.files == y.files
+            for k in x.files:
+                np.testing.assert_array_equal(x[k], y[k])
+
+
+@pytest.mark.slow
+def test_touching_one_contexts_raw_file_reruns_only_that_context(tiny_run, raw_run):
+    wav = next(Path(tiny_run, "resources/raw/simulated/ur5_plastic-spoon/salt").glob(
+        "trial-1_*/3-stirring-fast/audio/audio.wav"))
     os.utime(wav)
-    jobs = planned_jobs(snakemake(tiny_run, "-n", "--cores", "2"))
-    assert jobs.get("featurize") == 1, jobs
-    assert jobs.get("recognize_context") == 1 and jobs.get("recognize_all_behaviors") == 1
+    assert planned_jobs(snakemake(raw_run, "-n", "features")) == {"featurize": 1, "features": 1}
+    jobs = planned_jobs(snakemake(raw_run, "-n", "transfer"))
     # the projections involving plastic-spoon_3-stirring-fast: 3 as source + 3 as target, two settings
-    assert jobs.get("transfer_projection") == 12
-    assert "simulate_plastic-spoon" not in jobs
+    assert jobs == {"featurize": 1, "transfer_projection": 24, "transfer": 1}, jobs
+
+
+@pytest.mark.slow
+def test_a_feature_override_reruns_only_that_context(tiny_run):
+    over = dict(TINY, features={"overrides": {"plastic-spoon_3-stirring-fast": {"time_bins": 5}}})
+    write_config(tiny_run, over, "override.yaml")
+    jobs = planned_jobs(snakemake(tiny_run, "-n", "features", configfile="override.yaml"))
+    assert jobs == {"featurize": 1, "features": 1}, jobs
 
 
 @pytest.mark.slow

@@ -44,3 +44,21 @@ def context_files(root, tool, behavior):
 
     files = scan_context(root, tool, behavior, PLAN.objects)
     return [str(p) for tf in files for p in (tf.audio, tf.effort, tf.force)]
+
+
+from tooltransfer.provenance import config_name_from_paths, make_provenance
+
+PROVENANCE = make_provenance(
+    config, config_name_from_paths(workflow.configfiles), config["dataset"]["source"]
+)
+
+# The figures' contexts that this run has (a reduced grid or a features file may lack some).
+FEATURE_FIGURE_CONTEXTS = [
+    c for c in config["figures"]["features_contexts"] if c in CONTEXTS
+]
+HAS_ILLUSTRATIVE = (
+    "tl" in config["methods"]
+    and config["figures"]["illustrative_source"] in CONTEXTS
+    and config["figures"]["illustrative_target"] in CONTEXTS
+    and config["figures"]["illustrative_modality"] in MODALITIES
+)

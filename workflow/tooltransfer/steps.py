@@ -220,3 +220,74 @@ def illustrative(source_features, target_features, figure, config, output, threa
     write_npz(output, **{k: (np.asarray(v).astype(str) if k.endswith("object") or isinstance(v, (str, list)) else v)
                          for k, v in res.items()})
     log.info(f"illustrative latents of {res['source']} -> {res['target']} ({res['modality']}) written")
+
+
+# ---------------------------------------------------------------- tables and figures
+TABLE_NAMES = ("table1_recognition", "table2_transfer", "table3_delta", "ablations")
+
+
+def make_tables(transfer_paths, recognition_paths, all_behavior_paths, contexts, provenance, outdir, log):
+    """Tables I–III, the ablations and the AΔ matrix from the per-projection result files."""
+    from . import tables
+    from .provenance import describe
+
+    line = describe(provenance)
+    outdir = Path(outdir)
+    summary = tables.projection_summary(tables.load_transfer_records(transfer_paths, modalities=["fused"]))
+    built = {
+        "table1_recognition": tables.table1(tables.read_recognition(recognition_paths),
+                                            tables.read_recognition(all_behavior_paths)),
+        "table2_transfer": tables.table2(summary),
+        "table3_delta": tables.table3(summary),
+        "ablations": tables.ablations(summary),
+    }
+    for name, table in built.items():
+        tables.write_table(table, csv=outdir / f"{name}.csv", markdown=outdir / f"{name}.md",
+                           latex=outdir / f"{name}.tex", label=f"tab:{name}", provenance=line)
+    tables.write_csv(outdir / "delta_matrix.csv", tables.delta_matrix(summary, list(contexts)), line)
+    log.info(f"tables from {len(transfer_paths)} projection files and {len(recognition_paths)} contexts: "
+             f"{', '.join(built)} + delta_matrix ({line})")
+
+
+def make_fig2(illustrative_npz, provenance, stem, n_objects, log):
+    """Fig. 2: original source, original target and shared latent features in 2-D."""
+    from . import figures
+    from .provenance import describe
+
+    d = figures.read_illustrative(illustrative_npz)
+    fig = figures.fig2_illustrative(
+        d["source_X"], d["source_object"], d["target_X"], d["target_object"],
+        d["latent_source"], d["latent_target"], n_objects=n_objects,
+        titles=(f"(A) {figures.context_title(str(d['source']), sep=' ')}",
+                f"(B) {figures.context_title(str(d['target']), sep=' ')}",
+                f"(C) shared latent space ({d['modality']})"),
+        footer=describe(provenance),
+    )
+    figures.save_figure(fig, stem)
+    log.info(f"Fig. 2 written to {stem}.png/.pdf")
+
+
+def make_fig3(delta_csv, contexts, provenance, stem, log):
+    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the matrix read back from its tidy CSV)."""
+    from . import figures, tables
+    from .provenance import describe
+
+    long = tables.read_csv(delta_csv)
+    matrix = long.pivot(index="source", columns="target", values="delta_percent") / 100.0
+    matrix = matrix.reindex(index=list(contexts), columns=list(contexts))
+    figures.save_figure(figures.fig3_context_map(matrix, footer=describe(provenance)), stem)
+    log.info(f"Fig. 3 written to {stem}.png/.pdf ({matrix.shape[0]} contexts)")
+
+
+def make_features_figure(feature_paths, contexts, object_name, provenance, stem, log):
+    """Discretized audio/effort/force of one object in several contexts."""
+    from . import figures
+    from .io.store import load_context
+    from .provenance import describe
+
+    panels = []
+    for letter, (ctx, path) in zip("ABCDEFGH", zip(contexts, feature_paths)):
+        c = load_context(path)
+        panels.append((figures.context_title(ctx, letter), figures.select_example(c.X, c.object, c.trial, object_name)))
+    figures.save_figure(figures.features_figure(panels, footer=describe(provenance)), stem)
+    log.info(f"features figure of {object_name} in {', '.join(contexts)} written to {stem}.png/.pdf")

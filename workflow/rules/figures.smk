@@ -1,0 +1,84 @@
+# Fig. 2 (illustrative projection), Fig. 3 (context map) and the features figure.
+
+
+rule fig2_illustrative:
+    input:
+        "results/transfer/aug/illustrative.npz",
+    output:
+        png=report(
+            "results/figures/fig2_illustrative.png",
+            caption="../report/fig2_illustrative.rst",
+            category="Figures",
+            labels={"figure": "Fig. 2"},
+        ),
+        pdf="results/figures/fig2_illustrative.pdf",
+    params:
+        stem="results/figures/fig2_illustrative",
+        n_objects=config["figures"]["illustrative_objects"],
+        provenance=PROVENANCE,
+    log:
+        "logs/fig2_illustrative/fig2_illustrative.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    script:
+        "../scripts/fig2_illustrative.py"
+
+
+rule fig3_context_map:
+    input:
+        rules.make_tables.output.delta,
+    output:
+        png=report(
+            "results/figures/fig3_context_map.png",
+            caption="../report/fig3_context_map.rst",
+            category="Figures",
+            labels={"figure": "Fig. 3"},
+        ),
+        pdf="results/figures/fig3_context_map.pdf",
+    params:
+        stem="results/figures/fig3_context_map",
+        contexts=CONTEXTS,
+        provenance=PROVENANCE,
+    log:
+        "logs/fig3_context_map/fig3_context_map.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    script:
+        "../scripts/fig3_context_map.py"
+
+
+rule features_figure:
+    input:
+        [features_path(c) for c in FEATURE_FIGURE_CONTEXTS],
+    output:
+        png=report(
+            "results/figures/features.png",
+            caption="../report/features.rst",
+            category="Figures",
+            labels={"figure": "features"},
+        ),
+        pdf="results/figures/features.pdf",
+    params:
+        stem="results/figures/features",
+        contexts=FEATURE_FIGURE_CONTEXTS,
+        object=config["figures"]["features_object"],
+        provenance=PROVENANCE,
+    log:
+        "logs/features_figure/features_figure.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    script:
+        "../scripts/features_figure.py"
+
+
+rule figures:
+    input:
+        rules.fig3_context_map.output,
+        rules.fig2_illustrative.output if HAS_ILLUSTRATIVE else [],
+        rules.features_figure.output if FEATURE_FIGURE_CONTEXTS else [],
