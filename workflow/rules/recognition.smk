@@ -48,10 +48,13 @@ rule recognize_all_behaviors:
         "../scripts/recognize_all_behaviors.py"
 
 
+RECOGNITION_CONTEXTS = [
+    "results/recognition/{}/{}.json".format(*layout.split_context(c)) for c in CONTEXTS
+]
+RECOGNITION_TOOLS = expand("results/recognition/all_behaviors/{tool}.json", tool=PLAN.tools)
+
+
 rule recognition:
     input:
-        [
-            f"results/recognition/{t}/{b}.json"
-            for t, b in map(layout.split_context, CONTEXTS)
-        ],
-        expand("results/recognition/all_behaviors/{tool}.json", tool=PLAN.tools),
+        RECOGNITION_CONTEXTS,
+        RECOGNITION_TOOLS,

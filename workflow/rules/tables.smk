@@ -6,8 +6,8 @@ TABLES = ["table1_recognition", "table2_transfer", "table3_delta", "ablations"]
 rule make_tables:
     input:
         transfer=transfer_outputs(),
-        recognition=rules.recognition.input[0],
-        all_behaviors=rules.recognition.input[1],
+        recognition=RECOGNITION_CONTEXTS,
+        all_behaviors=RECOGNITION_TOOLS,
     output:
         **{
             f"{name}_{ext}": report(

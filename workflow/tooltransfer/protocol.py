@@ -38,11 +38,11 @@ class ProtocolParams:
 
     @classmethod
     def from_config(cls, config: dict) -> "ProtocolParams":
-        """Protocol parameters from the workflow's (validated) config."""
+        """Protocol parameters from the workflow's (validated) config, or the part of it a step uses."""
         p = config["protocol"]
-        tl = dict(config["tl"])
-        tl.pop("log_every", None)
-        tl["hidden"] = tuple(tl["hidden"])
+        tl = dict(config.get("tl", {}))
+        if "hidden" in tl:
+            tl["hidden"] = tuple(tl["hidden"])
         return cls(
             repeats=p["repeats"],
             seed=p["seed"],
@@ -51,9 +51,9 @@ class ProtocolParams:
             augment_trials=p["augment_trials"],
             augment_ddof=p["augment_ddof"],
             tl=tl,
-            kema=dict(config["kema"]),
-            mlp={f"mlp_{k}": v for k, v in config["mlp"].items()},
-            svm={f"svm_{k}": v for k, v in config["svm"].items()},
+            kema=dict(config.get("kema", {})),
+            mlp={f"mlp_{k}": v for k, v in config.get("mlp", {}).items()},
+            svm={f"svm_{k}": v for k, v in config.get("svm", {}).items()},
         )
 
 
