@@ -1,0 +1,177 @@
+"""Many small MLPs trained together as one stacked model (TL encoders, MLP classifiers).
+
+Entry ``k`` of a stack is an independent MLP ``dims[k][0] -> ... -> dims[k][-1]`` (ReLU between
+layers, none on the output). All entries have the same number of layers; their input and output
+widths may differ and are zero-padded to the widest one. Weights are stacked as ``(K, in, out)``
+tensors and applied with ``torch.baddbmm``; forward and backward passes are written out by hand
+(no autograd), so one step costs a handful of batched kernels whatever ``K`` is.
+
+Mixed precision: master weights, gradients and Adam's state are float32; with a bf16 compute
+dtype the weights are cast to bf16 once per step, matmuls run in bf16 (float32 accumulation
+inside the kernel, as under ``torch.autocast``), bias gradients are summed in float32 and the
+bf16 weight gradients are cast back to float32 before the optimizer step.
+
+Exactness of the stacking: one ``torch.optim.Adam`` over the stacked parameters is elementwise,
+so it is per-entry Adam when the loss is the sum over entries of each entry's own loss. Padded
+input columns see zero inputs and padded output units zero upstream gradients, so their weights
+get exactly zero gradients, Adam leaves them at zero, and each entry equals its unpadded training.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch
+
+
+def init_linear(generator: torch.Generator, fan_in: int, fan_out: int):
+    """Weight ``(fan_out, fan_in)`` and bias ``(fan_out,)`` drawn as ``torch.nn.Linear`` does."""
+    bound = 1.0 / math.sqrt(fan_in) if fan_in > 0 else 0.0
+    w = torch.empty(fan_out, fan_in).uniform_(-bound, bound, generator=generator)
+    b = torch.empty(fan_out).uniform_(-bound, bound, generator=generator)
+    return w, b
+
+
+def init_mlp(generator: torch.Generator, dims) -> list[tuple[torch.Tensor, torch.Tensor]]:
+    """Layers of one MLP with widths ``dims``, in ``nn.Linear`` layout, from ``generator``."""
+    return [init_linear(generator, dims[i], dims[i + 1]) for i in range(len(dims) - 1)]
+
+
+class StackedMLP:
+    """``K`` independent MLPs with stacked, padded weights and one Adam over all of them.
+
+    ``layers[k]`` is entry ``k``'s list of ``(weight (out, in), bias (out,))`` float32 tensors
+    (``nn.Linear`` layout, e.g. from :func:`init_mlp`); every entry has the same number of layers
+    and the same hidden widths, the first ``in`` and last ``out`` may differ between entries.
+    """
+
+    def __init__(self, layers, *, lr: float, device: torch.device, dtype: torch.dtype):
+        if not layers:
+            raise ValueError("layers: no entry to stack")
+        n_layers = len(layers[0])
+        if any(len(ls) != n_layers for ls in layers):
+            raise ValueError("layers: every entry must have the same number of layers")
+        for i in range(1, n_layers):
+            if len({tuple(ls[i][0].shape[1:]) for ls in layers}) != 1:
+                raise ValueError(f"layers: layer {i} input widths differ between entries")
+        for i in range(n_layers - 1):
+            if len({ls[i][0].shape[0] for ls in layers}) != 1:
+                raise ValueError(f"layers: layer {i} output widths differ between entries")
+        self.K = K = len(layers)
+        self.n_layers = n_layers
+        self.device = torch.device(device)
+        self.dtype = dtype
+        self.in_dims = [int(ls[0][0].shape[1]) for ls in layers]
+        self.out_dims = [int(ls[-1][0].shape[0]) for ls in layers]
+        widths = [max(self.in_dims)] + [int(layers[0][i][0].shape[0]) for i in range(n_layers - 1)]
+        widths.append(max(self.out_dims))
+        self.widths = widths
+
+        # one flat float32 buffer: all weights (K, in, out) first, then all biases (K, 1, out)
+        w_shapes = [(K, widths[i], widths[i + 1]) for i in range(n_layers)]
+        b_shapes = [(K, 1, widths[i + 1]) for i in range(n_layers)]
+        self._n_w = sum(math.prod(s) for s in w_shapes)
+        n_all = self._n_w + sum(math.prod(s) for s in b_shapes)
+        host = torch.zeros(n_all)
+        hw, hb = self._views(host, w_shapes, b_shapes)
+        for k, ls in enumerate(layers):
+            for i, (w, b) in enumerate(ls):
+                out, inp = w.shape
+                hw[i][k, :inp, :out] = w.t()
+                hb[i][k, 0, :out] = b
+        self.P = host.to(self.device)
+        self.G = torch.zeros_like(self.P)
+        self.P.grad = self.G
+        self._w_shapes, self._b_shapes = w_shapes, b_shapes
+        self.W, self.b = self._views(self.P, w_shapes, b_shapes)
+        _, self.Gb_bias = self._views(self.G, w_shapes, b_shapes)
+        if dtype == torch.float32:
+            self._Pc = None
+            self.Gw, _ = self._views(self.G, w_shapes, b_shapes)
+        else:
+            self._Pc = torch.empty(n_all, dtype=dtype, device=self.device)
+            self._Gc = torch.empty(self._n_w, dtype=dtype, device=self.device)
+            self.Gw, _ = self._views(self._Gc, w_shapes, [])
+        try:
+            self.opt = torch.optim.Adam([self.P], lr=lr, fused=True)
+        except (RuntimeError, ValueError):  # a device without the fused kernel
+            self.opt = torch.optim.Adam([self.P], lr=lr)
+
+    @staticmethod
+    def _views(flat, w_shapes, b_shapes):
+        out, off = [], 0
+        for s in list(w_shapes) + list(b_shapes):
+            n = math.prod(s)
+            out.append(flat[off:off + n].view(s))
+            off += n
+        return out[: len(w_shapes)], out[len(w_shapes):]
+
+    def compute_weights(self):
+        """Weights and biases in the compute dtype (cast once per step under bf16)."""
+        if self._Pc is None:
+            return self.W, self.b
+        self._Pc.copy_(self.P)
+        return self._views(self._Pc, self._w_shapes, self._b_shapes)
+
+    def forward(self, x: torch.Tensor):
+        """``x`` (K, rows, in_max) in the compute dtype -> (output float32, cache for backward)."""
+        W, b = self.compute_weights()
+        hs = [x]
+        h = x
+        for i in range(self.n_layers):
+            h = torch.baddbmm(b[i], h, W[i])
+            if i < self.n_layers - 1:
+                h = torch.relu(h)  # out of place: faster than relu_ for bf16 on CPU
+            hs.append(h)
+        return hs[-1].float(), (W, hs)
+
+    def backward(self, grad_out: torch.Tensor, cache, *, output_bias_grad: bool = True) -> None:
+        """Write d(loss)/d(parameters) into the gradient buffer, given d(loss)/d(output) float32.
+
+        ``output_bias_grad=False`` sets the output bias gradient to exactly zero, for losses that
+        are invariant to translating all outputs (where it is zero up to rounding noise, which
+        Adam would otherwise amplify into a random walk of that bias).
+        """
+        W, hs = cache
+        g = grad_out
+        for i in range(self.n_layers - 1, -1, -1):
+            gc = g.to(self.dtype)
+            if i == self.n_layers - 1 and not output_bias_grad:
+                self.Gb_bias[i].zero_()
+            else:
+                # summed in the compute dtype (float32 accumulation inside), as under autocast
+                self.Gb_bias[i].copy_(gc.sum(dim=1, keepdim=True))
+            torch.bmm(hs[i].transpose(1, 2), gc, out=self.Gw[i])
+            if i > 0:
+                # ReLU backward: zero where the layer's output was not positive
+                g = torch.ops.aten.threshold_backward(torch.bmm(gc, W[i].transpose(1, 2)), hs[i], 0.0)
+        if self._Pc is not None:
+            self.G[: self._n_w].copy_(self._Gc)
+
+    def step(self) -> None:
+        self.opt.step()
+
+    def export(self) -> list[list[tuple[np.ndarray, np.ndarray]]]:
+        """Per entry, its unpadded layers as ``(weight (in, out), bias (out,))`` float32 arrays."""
+        W = [w.detach().cpu().numpy() for w in self.W]
+        b = [v.detach().cpu().numpy() for v in self.b]
+        out = []
+        for k in range(self.K):
+            ls = []
+            for i in range(self.n_layers):
+                inp = self.in_dims[k] if i == 0 else self.widths[i]
+                o = self.out_dims[k] if i == self.n_layers - 1 else self.widths[i + 1]
+                ls.append((W[i][k, :inp, :o].copy(), b[i][k, 0, :o].copy()))
+            out.append(ls)
+        return out
+
+
+def mlp_apply(layers, X: np.ndarray) -> np.ndarray:
+    """Apply one exported MLP (ReLU between layers) to rows ``X``, in float64."""
+    h = np.asarray(X, dtype=np.float64)
+    for i, (w, b) in enumerate(layers):
+        h = h @ w.astype(np.float64) + b.astype(np.float64)
+        if i < len(layers) - 1:
+            h = np.maximum(h, 0.0)
+    return h
