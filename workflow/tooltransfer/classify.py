@@ -9,6 +9,7 @@ weights and its batch order.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -147,11 +148,15 @@ def fit_predict(kind: str, train_sets, test_X, seeds, *, standardize: bool = Tru
 
         out = []
         for (X, y_idx, classes, Xt), seed in zip(prepared, seeds):
+            # random_state must fit in 32 bits; the protocol's seeds are 63-bit
             svc = SVC(kernel="rbf", gamma="auto", C=svm_C, probability=True,
                       random_state=int(seed) % (2**32))
-            svc.fit(X, y_idx)
-            proba = np.zeros((len(Xt), len(classes)))
-            proba[:, svc.classes_] = svc.predict_proba(Xt)
+            with warnings.catch_warnings():
+                # scikit-learn 1.9 deprecates probability=True; the protocol specifies it
+                warnings.filterwarnings("ignore", message=".*probability.*", category=FutureWarning)
+                svc.fit(X, y_idx)
+                proba = np.zeros((len(Xt), len(classes)))
+                proba[:, svc.classes_] = svc.predict_proba(Xt)
             acc = float(np.mean(svc.predict(X) == y_idx))
             out.append(Prediction(classes=classes, proba=proba, train_accuracy=acc))
         return out
