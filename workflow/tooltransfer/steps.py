@@ -291,3 +291,23 @@ def make_features_figure(feature_paths, contexts, object_name, provenance, stem,
         panels.append((figures.context_title(ctx, letter), figures.select_example(c.X, c.object, c.trial, object_name)))
     figures.save_figure(figures.features_figure(panels, footer=describe(provenance)), stem)
     log.info(f"features figure of {object_name} in {', '.join(contexts)} written to {stem}.png/.pdf")
+
+
+# ---------------------------------------------------------------- archive
+def archive(result_files, input_lists, config, provenance, repo, output, log):
+    """The reproducibility archive of a run (results, config, versions, checksums, code version).
+
+    ``input_lists`` are the run's raw-data manifests (simulated) or its input files themselves.
+    """
+    from .archive import write_archive
+
+    inputs = []
+    for p in input_lists:
+        if str(p).endswith(".manifest.tsv"):
+            lines = Path(p).read_text().splitlines()[1:]
+            inputs.extend(line.split("\t")[0] for line in lines)
+        inputs.append(p)
+    prefix = Path(output).name.removesuffix(".tar.gz")
+    manifest = write_archive(output, result_files, inputs, config, provenance, repo, prefix)
+    log.info(f"archive {output}: {len(manifest['results'])} result files, {manifest['n_input_files']} "
+             f"input checksums, code {manifest['code']}")
