@@ -269,3 +269,30 @@ def test_transform_standardises_with_the_training_statistics():
     W = pooled.layers[0]["source"]
     h = np.maximum((Xs[:2] - m) / s @ W[0][0] + W[0][1], 0) @ W[1][0] + W[1][1]
     np.testing.assert_allclose(pooled.transform(0, Xs[:2]), h, rtol=1e-6)
+
+
+# ------------------------------------------------------------------ the stacked model itself
+
+@pytest.mark.parametrize("dtype", [torch.float32, torch.bfloat16])
+def test_padding_stays_exactly_zero(dtype):
+    from tooltransfer.stacked import StackedMLP
+
+    gens = [torch.Generator().manual_seed(s) for s in (1, 2)]
+    layers = [init_mlp(gens[0], [6, 8, 3]), init_mlp(gens[1], [2, 8, 5])]
+    model = StackedMLP(layers, lr=1e-2, device="cpu", dtype=dtype)
+    x = torch.zeros(2, 7, 6)
+    x[0] = torch.randn(7, 6)
+    x[1, :, :2] = torch.randn(7, 2)
+    with torch.no_grad():
+        for _ in range(5):
+            out, cache = model.forward(x.to(dtype))
+            g = torch.randn_like(out)
+            g[0, :, 3:] = 0.0  # entry 0 has 3 outputs: its padded outputs get no gradient
+            model.backward(g, cache)
+            model.step()
+    assert torch.all(model.W[0][1, :, 2:] == 0)      # entry 1: padded input columns
+    assert torch.all(model.W[1][0, 3:, :] == 0)      # entry 0: padded output rows
+    assert torch.all(model.b[1][0, 3:] == 0)
+    exported = model.export()
+    assert exported[1][0][0].shape == (2, 8) and exported[0][1][0].shape == (8, 3)
+    assert not np.allclose(exported[0][0][0], layers[0][0][0].numpy().T)  # it did train

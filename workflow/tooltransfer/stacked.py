@@ -2,14 +2,15 @@
 
 Entry ``k`` of a stack is an independent MLP ``dims[k][0] -> ... -> dims[k][-1]`` (ReLU between
 layers, none on the output). All entries have the same number of layers; their input and output
-widths may differ and are zero-padded to the widest one. Weights are stacked as ``(K, in, out)``
+widths may differ and are zero-padded to the widest one. Weights are stacked as ``(K, out, in)``
 tensors and applied with ``torch.baddbmm``; forward and backward passes are written out by hand
 (no autograd), so one step costs a handful of batched kernels whatever ``K`` is.
 
 Mixed precision: master weights, gradients and Adam's state are float32; with a bf16 compute
 dtype the weights are cast to bf16 once per step, matmuls run in bf16 (float32 accumulation
-inside the kernel, as under ``torch.autocast``), bias gradients are summed in float32 and the
-bf16 weight gradients are cast back to float32 before the optimizer step.
+inside the kernel, as under ``torch.autocast``) and the bf16 weight and bias gradients are
+cast back to float32 before the optimizer step. One ``torch.optim.Adam`` (fused kernel where
+available) updates the flat float32 parameter buffer.
 
 Exactness of the stacking: one ``torch.optim.Adam`` over the stacked parameters is elementwise,
 so it is per-entry Adam when the loss is the sum over entries of each entry's own loss. Padded
@@ -68,9 +69,9 @@ class StackedMLP:
         widths.append(max(self.out_dims))
         self.widths = widths
 
-        # one flat float32 buffer: all weights (K, in, out) first, then all biases (K, 1, out)
-        w_shapes = [(K, widths[i], widths[i + 1]) for i in range(n_layers)]
-        b_shapes = [(K, 1, widths[i + 1]) for i in range(n_layers)]
+        # one flat float32 buffer: all weights (K, out, in) first, then all biases (K, out, 1)
+        w_shapes = [(K, widths[i + 1], widths[i]) for i in range(n_layers)]
+        b_shapes = [(K, widths[i + 1], 1) for i in range(n_layers)]
         self._n_w = sum(math.prod(s) for s in w_shapes)
         n_all = self._n_w + sum(math.prod(s) for s in b_shapes)
         host = torch.zeros(n_all)
@@ -78,8 +79,8 @@ class StackedMLP:
         for k, ls in enumerate(layers):
             for i, (w, b) in enumerate(ls):
                 out, inp = w.shape
-                hw[i][k, :inp, :out] = w.t()
-                hb[i][k, 0, :out] = b
+                hw[i][k, :out, :inp] = w
+                hb[i][k, :out, 0] = b
         self.P = host.to(self.device)
         self.G = torch.zeros_like(self.P)
         self.P.grad = self.G
@@ -114,17 +115,22 @@ class StackedMLP:
         self._Pc.copy_(self.P)
         return self._views(self._Pc, self._w_shapes, self._b_shapes)
 
+    # Layout: weights (K, out, in) and activations transposed, (K, features, rows), so that every
+    # matmul reads contiguous operands (the fastest oneDNN/AMX case on CPU): forward
+    # H_i = W_i @ H_{i-1}; weight gradient dW_i = dH_i @ H_{i-1}^T (both operands copied
+    # contiguous, they are activation-sized); input gradient dX = dY @ W_i in row layout.
+
     def forward(self, x: torch.Tensor):
-        """``x`` (K, rows, in_max) in the compute dtype -> (output float32, cache for backward)."""
+        """``x`` (K, rows, in_max) in the compute dtype -> (output (K, rows, out) float32, cache)."""
         W, b = self.compute_weights()
-        hs = [x]
-        h = x
+        h = x.transpose(1, 2).contiguous()
+        hts = [h]
         for i in range(self.n_layers):
-            h = torch.baddbmm(b[i], h, W[i])
+            h = torch.baddbmm(b[i], W[i], h)
             if i < self.n_layers - 1:
                 h = torch.relu(h)  # out of place: faster than relu_ for bf16 on CPU
-            hs.append(h)
-        return hs[-1].float(), (W, hs)
+            hts.append(h)
+        return h.transpose(1, 2).float(), (W, x, hts)
 
     def backward(self, grad_out: torch.Tensor, cache, *, output_bias_grad: bool = True) -> None:
         """Write d(loss)/d(parameters) into the gradient buffer, given d(loss)/d(output) float32.
@@ -133,19 +139,21 @@ class StackedMLP:
         are invariant to translating all outputs (where it is zero up to rounding noise, which
         Adam would otherwise amplify into a random walk of that bias).
         """
-        W, hs = cache
-        g = grad_out
+        W, x, hts = cache
+        g = grad_out.to(self.dtype)  # (K, rows, out)
+        gt = g.transpose(1, 2).contiguous()  # (K, out, rows)
         for i in range(self.n_layers - 1, -1, -1):
-            gc = g.to(self.dtype)
             if i == self.n_layers - 1 and not output_bias_grad:
                 self.Gb_bias[i].zero_()
             else:
                 # summed in the compute dtype (float32 accumulation inside), as under autocast
-                self.Gb_bias[i].copy_(gc.sum(dim=1, keepdim=True))
-            torch.bmm(hs[i].transpose(1, 2), gc, out=self.Gw[i])
+                self.Gb_bias[i].copy_(gt.sum(dim=2, keepdim=True))
+            h = x if i == 0 else hts[i].transpose(1, 2).contiguous()  # (K, rows, in)
+            torch.bmm(gt, h, out=self.Gw[i])
             if i > 0:
                 # ReLU backward: zero where the layer's output was not positive
-                g = torch.ops.aten.threshold_backward(torch.bmm(gc, W[i].transpose(1, 2)), hs[i], 0.0)
+                g = torch.ops.aten.threshold_backward(torch.bmm(g, W[i]), h, 0.0)
+                gt = g.transpose(1, 2).contiguous()
         if self._Pc is not None:
             self.G[: self._n_w].copy_(self._Gc)
 
@@ -162,7 +170,7 @@ class StackedMLP:
             for i in range(self.n_layers):
                 inp = self.in_dims[k] if i == 0 else self.widths[i]
                 o = self.out_dims[k] if i == self.n_layers - 1 else self.widths[i + 1]
-                ls.append((W[i][k, :inp, :o].copy(), b[i][k, 0, :o].copy()))
+                ls.append((W[i][k, :o, :inp].T.copy(), b[i][k, :o, 0].copy()))
             out.append(ls)
         return out
 

@@ -1,0 +1,29 @@
+import json
+
+import numpy as np
+
+from tooltransfer.bench import ncm_transfer_accuracy, synthetic_projection, tl_throughput
+
+
+def test_ncm_transfer_accuracy_known_answer():
+    Zs = np.array([[0.0, 0.0], [0.2, 0.0], [5.0, 5.0], [5.2, 5.0]])
+    ys = np.array([0, 0, 1, 1])
+    Zn = np.array([[0.1, 0.3], [4.0, 4.0], [1.0, 1.0]])
+    assert ncm_transfer_accuracy(Zs, ys, Zn, np.array([0, 1, 1])) == 2 / 3
+
+
+def test_synthetic_projection_shapes():
+    Xs, ys, Xt, yt, Xn, yn = synthetic_projection(7, 30, 20, seed=1)
+    assert Xs.shape == (30, 7) and Xt.shape == (20, 7) and Xn.shape == (40, 7)
+    assert set(ys) == set(range(15)) and set(yt) == set(range(10)) and set(yn) == set(range(10, 15))
+
+
+def test_benchmark_runs_and_reports_json():
+    """A smoke run at paper size (no timing is asserted: this is a benchmark)."""
+    r = tl_throughput(n_encoders=2, d=20, n_source=60, n_target=40, timed_epochs=1,
+                      naive_encoders=1, accuracy_epochs=1, accuracy_seeds=1, threads=1)
+    json.dumps(r)
+    assert r["naive"]["s_per_encoder"] > 0 and r["stacked"]["s_per_encoder"] > 0
+    assert r["ratio"] > 0 and r["n_encoders"] == 2
+    assert 0 <= r["accuracy"]["naive_mean"] <= 1 and 0 <= r["accuracy"]["stacked_mean"] <= 1
+    assert set(r["profile_one_epoch"]["seconds"]) >= {"matmul", "optimizer", "casts"}

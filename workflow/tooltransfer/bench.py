@@ -1,0 +1,239 @@
+"""TL training throughput: the naive one-encoder-at-a-time loop against the stacked model.
+
+``tl_throughput`` trains paper-size encoders (D -> 1000 -> 500 -> 250 -> 125) both ways in one
+run and reports encoders per minute, their ratio, an accuracy check on the same data and a
+profile of where the stacked model's time goes. It is a benchmark, not a test: the numbers
+depend on the machine and on whatever else runs on it (the load average is reported).
+
+Timing: both ways train ``timed_epochs`` epochs after a warm-up epoch and the median epoch
+time is extrapolated to ``epochs``; the stacked model's one-off costs (initialisation, standardisation,
+export) are measured and added once per call.
+
+Run ``python -m tooltransfer.bench [n_encoders]`` to print the result as JSON.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+
+import numpy as np
+import torch
+
+from .device import cpu_has_bf16, select_device, select_precision
+from .stacked import init_mlp
+from .triplet import fit_triplet_encoders, triplet_schedule
+
+HIDDEN = (1000, 500, 250)
+LATENT = 125
+
+
+def synthetic_projection(d: int, n_source: int, n_target: int, seed: int = 0, *,
+                         n_objects: int = 15, n_shared: int = 10, n_eval: int = 40):
+    """Class-structured source and target features (target: other gains, offsets and noise).
+
+    Returns ``(Xs, ys, Xt, yt, Xn, yn)``: source rows of all objects, target alignment rows of the
+    first ``n_shared`` objects, and ``n_eval`` target rows of the novel objects (never aligned).
+    """
+    rng = np.random.default_rng(seed)
+    means = rng.normal(size=(n_objects, d))
+    gain = rng.uniform(0.5, 2.0, size=d)
+    offset = rng.normal(scale=2.0, size=d)
+    mix = np.linalg.qr(rng.normal(size=(d, d)))[0]
+    mix = 0.7 * np.eye(d) + 0.3 * mix  # a partly rotated copy of the source space
+
+    def rows(objects, n):
+        y = np.asarray(objects)[np.arange(n) % len(objects)]
+        return means[y] + rng.normal(scale=0.6, size=(n, d)), y
+
+    Xs, ys = rows(range(n_objects), n_source)
+    Xt, yt = rows(range(n_shared), n_target)
+    Xn, yn = rows(range(n_shared, n_objects), n_eval)
+
+    def target(X):
+        return (X @ mix.T) * gain + offset
+
+    return Xs, ys, target(Xt), yt, target(Xn), yn
+
+
+def ncm_transfer_accuracy(Zs, ys, Zn, yn) -> float:
+    """Nearest-class-mean accuracy: source latent class means classify target latent rows."""
+    classes = np.unique(yn)
+    mu = np.stack([Zs[ys == c].mean(axis=0) for c in classes])
+    pred = classes[np.argmin(((Zn[:, None] - mu[None]) ** 2).sum(-1), axis=1)]
+    return float(np.mean(pred == yn))
+
+
+def naive_triplet_encoder(Xs, ys, Xt, yt, seed, *, epochs, hidden=HIDDEN, latent_dim=LATENT,
+                          margin=1.0, lr=1e-4, batch_size=32, epoch_end=None):
+    """The textbook loop, one encoder, fp32: ``nn.Sequential`` + ``torch.optim.Adam`` +
+    ``nn.TripletMarginLoss``, with the project's initial weights, triplets and batch order.
+
+    Returns ``(encoder, standardise)``; ``epoch_end(epoch)`` is called after every epoch.
+    """
+    X = np.vstack([Xs, Xt])
+    mean, std = X.mean(0), X.std(0)
+    std = np.where(std > 0, std, 1.0)
+    dims = [X.shape[1], *hidden, latent_dim]
+    mods = []
+    for i, (w, b) in enumerate(init_mlp(torch.Generator().manual_seed(int(seed)), dims)):
+        lin = torch.nn.Linear(dims[i], dims[i + 1])
+        with torch.no_grad():
+            lin.weight.copy_(w)
+            lin.bias.copy_(b)
+        mods += [lin, torch.nn.ReLU()]
+    net = torch.nn.Sequential(*mods[:-1])
+    opt = torch.optim.Adam(net.parameters(), lr=lr)
+    loss_fn = torch.nn.TripletMarginLoss(margin=margin)
+    Xd = torch.tensor((X - mean) / std, dtype=torch.float32)
+    for epoch, T in enumerate(triplet_schedule(ys, yt, seed, epochs), start=1):
+        T = torch.from_numpy(T)
+        for s in range(0, len(T), batch_size):
+            t = T[s:s + batch_size]
+            opt.zero_grad()
+            loss_fn(net(Xd[t[:, 0]]), net(Xd[t[:, 1]]), net(Xd[t[:, 2]])).backward()
+            opt.step()
+        if epoch_end is not None:
+            epoch_end(epoch)
+
+    def embed(Xnew):
+        with torch.no_grad():
+            return net(torch.tensor((Xnew - mean) / std, dtype=torch.float32)).double().numpy()
+
+    return net, embed
+
+
+_CATEGORIES = {
+    "matmul": ("aten::bmm", "aten::baddbmm", "aten::mm", "aten::addmm", "aten::matmul"),
+    "optimizer": ("aten::_fused_adam_", "Optimizer.step#Adam.step", "aten::_foreach_"),
+    "casts": ("aten::copy_", "aten::_to_copy", "aten::to"),
+}
+
+
+def _profile_split(run) -> dict:
+    """Seconds of self CPU time per category in ``run()``, and the rest of the wall time."""
+    from torch.profiler import ProfilerActivity, profile
+
+    t0 = time.perf_counter()
+    with profile(activities=[ProfilerActivity.CPU]) as prof:
+        run()
+    wall = time.perf_counter() - t0
+    split = dict.fromkeys(list(_CATEGORIES) + ["other_ops"], 0.0)
+    for ev in prof.key_averages():
+        sec = ev.self_cpu_time_total / 1e6
+        cat = next((c for c, names in _CATEGORIES.items()
+                    if any(ev.key.startswith(n) for n in names)), "other_ops")
+        split[cat] += sec
+    split["python_and_dispatch"] = max(0.0, wall - sum(split.values()))
+    total = sum(split.values())
+    return {"wall_s": wall, "seconds": split, "fraction": {k: v / total for k, v in split.items()}}
+
+
+def tl_throughput(n_encoders: int = 30, d: int = 100, n_source: int = 300, n_target: int = 200, *,
+                  epochs: int = 500, timed_epochs: int = 3, naive_encoders: int = 2,
+                  accuracy_epochs: int = 30, accuracy_seeds: int = 3, device: str = "auto",
+                  precision: str = "auto", threads: int | None = None, seed: int = 0,
+                  profile: bool = True) -> dict:
+    """Encoders per minute, naive loop vs stacked model, with accuracy and profile evidence.
+
+    ``threads`` sets torch's intra-op threads for the run (restored afterwards).
+    """
+    before = torch.get_num_threads()
+    if threads is not None:
+        torch.set_num_threads(threads)
+    try:
+        return _tl_throughput(n_encoders, d, n_source, n_target, epochs=epochs,
+                              timed_epochs=timed_epochs, naive_encoders=naive_encoders,
+                              accuracy_epochs=accuracy_epochs, accuracy_seeds=accuracy_seeds,
+                              device=device, precision=precision, seed=seed, profile=profile)
+    finally:
+        torch.set_num_threads(before)
+
+
+def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, naive_encoders,
+                   accuracy_epochs, accuracy_seeds, device, precision, seed, profile) -> dict:
+    dev = select_device(device)
+    dtype = select_precision(precision, dev)
+    load_before = os.getloadavg()
+    Xs, ys, Xt, yt, Xn, yn = synthetic_projection(d, n_source, n_target, seed)
+    steps_per_epoch = -(-n_source // 32)
+
+    # ---- naive: one encoder at a time, fp32; median epoch time, first (warm-up) epoch dropped
+    naive_epochs = []
+    for k in range(naive_encoders):
+        marks = []
+        naive_triplet_encoder(Xs, ys, Xt, yt, seed + k, epochs=timed_epochs + 1,
+                              epoch_end=lambda e: marks.append(time.perf_counter()))
+        naive_epochs += list(np.diff(marks))
+    naive_epoch_s = float(np.median(naive_epochs))
+    naive_s = naive_epoch_s * epochs
+
+    # ---- stacked: all encoders in one call; per-epoch time from the progress callback
+    seeds = [seed + k for k in range(n_encoders)]
+    marks = []
+    t0 = time.perf_counter()
+    enc = fit_triplet_encoders([Xs] * n_encoders, [ys] * n_encoders, [Xt] * n_encoders,
+                               [yt] * n_encoders, seeds, epochs=timed_epochs + 1, device=device,
+                               precision=precision, log_every=1,
+                               progress=lambda e, losses: marks.append(time.perf_counter()))
+    t_end = time.perf_counter()
+    stacked_epoch_s = float(np.median(np.diff(marks)))
+    one_off_s = (marks[0] - t0 - stacked_epoch_s) + (t_end - marks[-1])
+    stacked_total_s = max(one_off_s, 0.0) + stacked_epoch_s * epochs
+    stacked_s = stacked_total_s / n_encoders
+
+    # ---- accuracy on the same data: naive fp32 vs the stacked model at its precision
+    acc_seeds = [seed + 100 + k for k in range(accuracy_seeds)]
+    naive_acc = []
+    for s in acc_seeds:
+        _, embed = naive_triplet_encoder(Xs, ys, Xt, yt, s, epochs=accuracy_epochs)
+        naive_acc.append(ncm_transfer_accuracy(embed(Xs), ys, embed(Xn), yn))
+    acc_enc = fit_triplet_encoders([Xs] * len(acc_seeds), [ys] * len(acc_seeds),
+                                   [Xt] * len(acc_seeds), [yt] * len(acc_seeds), acc_seeds,
+                                   epochs=accuracy_epochs, device=device, precision=precision)
+    stacked_acc = [ncm_transfer_accuracy(acc_enc.transform(i, Xs, "source"), ys,
+                                         acc_enc.transform(i, Xn, "target"), yn)
+                   for i in range(len(acc_seeds))]
+    untrained = fit_triplet_encoders([Xs], [ys], [Xt], [yt], [seed], epochs=1, lr=0.0)
+    chance_acc = ncm_transfer_accuracy(untrained.transform(0, Xs), ys,
+                                       untrained.transform(0, Xn, "target"), yn)
+
+    result = {
+        "device": str(dev),
+        "dtype": str(dtype).removeprefix("torch."),
+        "cpu_bf16_flags": cpu_has_bf16(),
+        "torch": torch.__version__,
+        "torch_threads": torch.get_num_threads(),
+        "load_average_before_after": [load_before[0], os.getloadavg()[0]],
+        "shape": {"d": d, "hidden": list(HIDDEN), "latent": LATENT, "n_source": n_source,
+                  "n_target": n_target, "batch_size": 32, "steps_per_epoch": steps_per_epoch,
+                  "epochs": epochs},
+        "n_encoders": n_encoders,
+        "timed_epochs": timed_epochs,
+        "naive": {"encoders_timed": naive_encoders, "epoch_s": naive_epoch_s,
+                  "step_ms": 1e3 * naive_epoch_s / steps_per_epoch,
+                  "s_per_encoder": naive_s, "encoders_per_minute": 60.0 / naive_s},
+        "stacked": {"epoch_s": stacked_epoch_s, "one_off_s": one_off_s,
+                    "step_ms_per_encoder": 1e3 * stacked_epoch_s / steps_per_epoch / n_encoders,
+                    "s_per_encoder": stacked_s, "encoders_per_minute": 60.0 / stacked_s,
+                    "dtype": enc.dtype},
+        "ratio": naive_s / stacked_s,
+        "accuracy": {"epochs": accuracy_epochs, "seeds": acc_seeds,
+                     "metric": "nearest-class-mean transfer accuracy on the novel objects",
+                     "naive_fp32": naive_acc, "stacked": stacked_acc,
+                     "naive_mean": float(np.mean(naive_acc)),
+                     "stacked_mean": float(np.mean(stacked_acc)),
+                     "untrained_encoder": chance_acc},
+    }
+    if profile:
+        result["profile_one_epoch"] = _profile_split(lambda: fit_triplet_encoders(
+            [Xs] * n_encoders, [ys] * n_encoders, [Xt] * n_encoders, [yt] * n_encoders, seeds,
+            epochs=1, device=device, precision=precision))
+    return result
+
+
+if __name__ == "__main__":  # pragma: no cover
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 30
+    print(json.dumps(tl_throughput(n_encoders=n), indent=2))
