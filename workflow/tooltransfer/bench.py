@@ -71,7 +71,8 @@ def naive_triplet_encoder(Xs, ys, Xt, yt, seed, *, epochs, hidden=HIDDEN, latent
     """The textbook loop, one encoder, fp32: ``nn.Sequential`` + ``torch.optim.Adam`` +
     ``nn.TripletMarginLoss``, with the project's initial weights, triplets and batch order.
 
-    Returns ``(encoder, standardise)``; ``epoch_end(epoch)`` is called after every epoch.
+    Returns ``(encoder, embed, final_loss)``: ``embed(X)`` standardises and encodes rows, the loss
+    is the last epoch's mean batch loss; ``epoch_end(epoch)`` is called after every epoch.
     """
     X = np.vstack([Xs, Xt])
     mean, std = X.mean(0), X.std(0)
@@ -90,11 +91,14 @@ def naive_triplet_encoder(Xs, ys, Xt, yt, seed, *, epochs, hidden=HIDDEN, latent
     Xd = torch.tensor((X - mean) / std, dtype=torch.float32)
     for epoch, T in enumerate(triplet_schedule(ys, yt, seed, epochs), start=1):
         T = torch.from_numpy(T)
+        losses = []
         for s in range(0, len(T), batch_size):
             t = T[s:s + batch_size]
             opt.zero_grad()
-            loss_fn(net(Xd[t[:, 0]]), net(Xd[t[:, 1]]), net(Xd[t[:, 2]])).backward()
+            loss = loss_fn(net(Xd[t[:, 0]]), net(Xd[t[:, 1]]), net(Xd[t[:, 2]]))
+            loss.backward()
             opt.step()
+            losses.append(loss.item())
         if epoch_end is not None:
             epoch_end(epoch)
 
@@ -102,7 +106,7 @@ def naive_triplet_encoder(Xs, ys, Xt, yt, seed, *, epochs, hidden=HIDDEN, latent
         with torch.no_grad():
             return net(torch.tensor((Xnew - mean) / std, dtype=torch.float32)).double().numpy()
 
-    return net, embed
+    return net, embed, float(np.mean(losses))
 
 
 _CATEGORIES = {
@@ -133,7 +137,7 @@ def _profile_split(run) -> dict:
 
 def tl_throughput(n_encoders: int = 30, d: int = 100, n_source: int = 300, n_target: int = 200, *,
                   epochs: int = 500, timed_epochs: int = 3, naive_encoders: int = 2,
-                  accuracy_epochs: int = 30, accuracy_seeds: int = 3, device: str = "auto",
+                  accuracy_epochs: int = 30, accuracy_seeds: int = 5, device: str = "auto",
                   precision: str = "auto", threads: int | None = None, seed: int = 0,
                   profile: bool = True) -> dict:
     """Encoders per minute, naive loop vs stacked model, with accuracy and profile evidence.
@@ -186,10 +190,11 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
 
     # ---- accuracy on the same data: naive fp32 vs the stacked model at its precision
     acc_seeds = [seed + 100 + k for k in range(accuracy_seeds)]
-    naive_acc = []
+    naive_acc, naive_loss = [], []
     for s in acc_seeds:
-        _, embed = naive_triplet_encoder(Xs, ys, Xt, yt, s, epochs=accuracy_epochs)
+        _, embed, loss = naive_triplet_encoder(Xs, ys, Xt, yt, s, epochs=accuracy_epochs)
         naive_acc.append(ncm_transfer_accuracy(embed(Xs), ys, embed(Xn), yn))
+        naive_loss.append(loss)
     acc_enc = fit_triplet_encoders([Xs] * len(acc_seeds), [ys] * len(acc_seeds),
                                    [Xt] * len(acc_seeds), [yt] * len(acc_seeds), acc_seeds,
                                    epochs=accuracy_epochs, device=device, precision=precision)
@@ -225,12 +230,15 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
                      "naive_fp32": naive_acc, "stacked": stacked_acc,
                      "naive_mean": float(np.mean(naive_acc)),
                      "stacked_mean": float(np.mean(stacked_acc)),
+                     "naive_final_loss": naive_loss,
+                     "stacked_final_loss": [float(v) for v in acc_enc.final_loss],
                      "untrained_encoder": chance_acc},
     }
     if profile:
-        result["profile_one_epoch"] = _profile_split(lambda: fit_triplet_encoders(
+        # one call of 3 epochs (set-up and export included, amortised over 30 steps)
+        result["profile_3_epochs"] = _profile_split(lambda: fit_triplet_encoders(
             [Xs] * n_encoders, [ys] * n_encoders, [Xt] * n_encoders, [yt] * n_encoders, seeds,
-            epochs=1, device=device, precision=precision))
+            epochs=3, device=device, precision=precision))
     return result
 
 

@@ -94,6 +94,7 @@ class StackedMLP:
             self._Pc = torch.empty(n_all, dtype=dtype, device=self.device)
             self._Gc = torch.empty(self._n_w, dtype=dtype, device=self.device)
             self.Gw, _ = self._views(self._Gc, w_shapes, [])
+        self._scratch: dict = {}
         try:
             self.opt = torch.optim.Adam([self.P], lr=lr, fused=True)
         except (RuntimeError, ValueError):  # a device without the fused kernel
@@ -120,15 +121,31 @@ class StackedMLP:
     # H_i = W_i @ H_{i-1}; weight gradient dW_i = dH_i @ H_{i-1}^T (both operands copied
     # contiguous, they are activation-sized); input gradient dX = dY @ W_i in row layout.
 
+    def _buffer(self, name: str, shape, dtype=None) -> torch.Tensor:
+        """A scratch tensor reused across steps (fresh large allocations cost page faults)."""
+        key = (name, tuple(shape), dtype or self.dtype)
+        buf = self._scratch.get(key)
+        if buf is None:
+            buf = self._scratch[key] = torch.empty(shape, dtype=key[2], device=self.device)
+        return buf
+
     def forward(self, x: torch.Tensor):
-        """``x`` (K, rows, in_max) in the compute dtype -> (output (K, rows, out) float32, cache)."""
+        """``x`` (K, rows, in_max) in the compute dtype -> (output (K, rows, out) float32, cache).
+
+        The output and cache live in scratch buffers that the next ``forward`` overwrites.
+        """
         W, b = self.compute_weights()
-        h = x.transpose(1, 2).contiguous()
+        K, rows, _ = x.shape
+        h = self._buffer("xt", (K, x.shape[2], rows)).copy_(x.transpose(1, 2))
         hts = [h]
         for i in range(self.n_layers):
-            h = torch.baddbmm(b[i], W[i], h)
+            shape = (K, self.widths[i + 1], rows)
+            pre = torch.baddbmm(b[i], W[i], h, out=self._buffer(f"pre{i}", shape))
             if i < self.n_layers - 1:
-                h = torch.relu(h)  # out of place: faster than relu_ for bf16 on CPU
+                # out of place (clamp_min_ in place is slower for bf16 on CPU)
+                h = torch.clamp_min(pre, 0.0, out=self._buffer(f"h{i}", shape))
+            else:
+                h = pre
             hts.append(h)
         return h.transpose(1, 2).float(), (W, x, hts)
 
@@ -140,20 +157,27 @@ class StackedMLP:
         Adam would otherwise amplify into a random walk of that bias).
         """
         W, x, hts = cache
+        K, rows, _ = x.shape
         g = grad_out.to(self.dtype)  # (K, rows, out)
-        gt = g.transpose(1, 2).contiguous()  # (K, out, rows)
+        gt = self._buffer("gt_out", (K, g.shape[2], rows)).copy_(g.transpose(1, 2))
         for i in range(self.n_layers - 1, -1, -1):
             if i == self.n_layers - 1 and not output_bias_grad:
                 self.Gb_bias[i].zero_()
             else:
                 # summed in the compute dtype (float32 accumulation inside), as under autocast
                 self.Gb_bias[i].copy_(gt.sum(dim=2, keepdim=True))
-            h = x if i == 0 else hts[i].transpose(1, 2).contiguous()  # (K, rows, in)
+            if i == 0:
+                h = x
+            else:  # (K, rows, in) row layout of the layer's input
+                h = self._buffer(f"hrow{i}", (K, rows, self.widths[i])).copy_(hts[i].transpose(1, 2))
             torch.bmm(gt, h, out=self.Gw[i])
             if i > 0:
+                shape = (K, rows, self.widths[i])
+                gx = torch.bmm(g, W[i], out=self._buffer(f"gx{i}", shape))
                 # ReLU backward: zero where the layer's output was not positive
-                g = torch.ops.aten.threshold_backward(torch.bmm(g, W[i]), h, 0.0)
-                gt = g.transpose(1, 2).contiguous()
+                g = torch.ops.aten.threshold_backward.grad_input(
+                    gx, h, 0.0, grad_input=self._buffer(f"g{i}", shape))
+                gt = self._buffer(f"gt{i}", (K, self.widths[i], rows)).copy_(g.transpose(1, 2))
         if self._Pc is not None:
             self.G[: self._n_w].copy_(self._Gc)
 
