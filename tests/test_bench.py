@@ -15,7 +15,8 @@ def test_ncm_transfer_accuracy_known_answer():
 def test_synthetic_projection_shapes():
     Xs, ys, Xt, yt, Xn, yn = synthetic_projection(7, 30, 20, seed=1)
     assert Xs.shape == (30, 7) and Xt.shape == (20, 7) and Xn.shape == (40, 7)
-    assert set(ys) == set(range(15)) and set(yt) == set(range(10)) and set(yn) == set(range(10, 15))
+    assert set(ys) == set(range(15)) and set(yn) == {1, 4, 7, 10, 13}
+    assert set(yt) == set(range(15)) - set(yn)
 
 
 def test_benchmark_runs_and_reports_json():

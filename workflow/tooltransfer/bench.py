@@ -31,31 +31,31 @@ LATENT = 125
 
 
 def synthetic_projection(d: int, n_source: int, n_target: int, seed: int = 0, *,
-                         n_objects: int = 15, n_shared: int = 10, n_eval: int = 40):
-    """Class-structured source and target features (target: other gains, offsets and noise).
+                         noise: float = 0.5, n_eval: int = 40):
+    """Two contexts seeing the same 15 objects through different sensors.
 
-    Returns ``(Xs, ys, Xt, yt, Xn, yn)``: source rows of all objects, target alignment rows of the
-    first ``n_shared`` objects, and ``n_eval`` target rows of the novel objects (never aligned).
+    The objects sit on a 5 x 3 grid of a 2-D property space; each context embeds it in ``d``
+    dimensions by its own random linear map (the target also with an offset), plus noise. The
+    middle row (objects 1, 4, 7, 10, 13) is novel: absent from the target alignment rows.
+    Returns ``(Xs, ys, Xt, yt, Xn, yn)``: source rows of every object, target alignment rows of
+    the shared objects and ``n_eval`` target rows of the novel ones.
     """
     rng = np.random.default_rng(seed)
-    means = rng.normal(size=(n_objects, d))
-    gain = rng.uniform(0.5, 2.0, size=d)
-    offset = rng.normal(scale=2.0, size=d)
-    mix = np.linalg.qr(rng.normal(size=(d, d)))[0]
-    mix = 0.7 * np.eye(d) + 0.3 * mix  # a partly rotated copy of the source space
+    grid = np.array([(a, b) for a in range(5) for b in range(3)], dtype=float) * 2.0
+    novel = np.arange(1, 15, 3)
+    shared = np.setdiff1d(np.arange(15), novel)
+    A_s, A_t = rng.normal(size=(2, d)), rng.normal(size=(2, d))
+    offset = rng.normal(scale=3.0, size=d)
 
-    def rows(objects, n):
+    def rows(objects, n, A, off):
         y = np.asarray(objects)[np.arange(n) % len(objects)]
-        return means[y] + rng.normal(scale=0.6, size=(n, d)), y
+        Z = grid[y] + rng.normal(scale=noise, size=(n, 2))
+        return Z @ A + off + rng.normal(scale=0.3, size=(n, d)), y
 
-    Xs, ys = rows(range(n_objects), n_source)
-    Xt, yt = rows(range(n_shared), n_target)
-    Xn, yn = rows(range(n_shared, n_objects), n_eval)
-
-    def target(X):
-        return (X @ mix.T) * gain + offset
-
-    return Xs, ys, target(Xt), yt, target(Xn), yn
+    Xs, ys = rows(range(15), n_source, A_s, 0.0)
+    Xt, yt = rows(shared, n_target, A_t, offset)
+    Xn, yn = rows(novel, n_eval, A_t, offset)
+    return Xs, ys, Xt, yt, Xn, yn
 
 
 def ncm_transfer_accuracy(Zs, ys, Zn, yn) -> float:
