@@ -2,7 +2,6 @@
 # Thin entry point: configuration, validation, one rule file per stage, and the targets.
 from snakemake.utils import min_version, validate
 
-
 min_version("9.0")
 
 

@@ -1,17 +1,6 @@
 # The reproducibility archive and the HTML report.
 
 
-def archive_inputs(wildcards):
-    """The run's input data: simulator manifests, a user's raw files, archive or pickle."""
-    if PLAN.source == "simulated":
-        return expand(rules.simulate_tool.output[0], tool=PLAN.tools)
-    if PLAN.archive:
-        return [PLAN.archive]
-    if PLAN.pickle:
-        return [PLAN.pickle]
-    return [f for c in CONTEXTS for f in context_files(PLAN.raw_root, *layout.split_context(c))]
-
-
 rule make_archive:
     input:
         results=[
@@ -24,16 +13,18 @@ rule make_archive:
         data=archive_inputs,
     output:
         f"results/archive-{PROVENANCE['config_sha256']}.tar.gz",
-    params:
-        config=config,
-        provenance=PROVENANCE,
-        repo=workflow.basedir,
     log:
         "logs/make_archive/make_archive.log",
+    conda:
+        "../../envs/tooltransfer.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=30,
+    params:
+        config=config,
+        provenance=PROVENANCE,
+        repo=workflow.basedir,
     script:
         "../scripts/make_archive.py"
 
@@ -50,15 +41,17 @@ rule report:
         rules.figures.input,
     output:
         "results/report.html",
-    params:
-        configfiles=" ".join(str(f) for f in workflow.configfiles),
-        snakefile=workflow.main_snakefile,
     log:
         "logs/report/report.log",
+    conda:
+        "../../envs/tooltransfer.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        configfiles=" ".join(str(f) for f in workflow.configfiles),
+        snakefile=workflow.main_snakefile,
     shell:
         "snakemake --snakefile {params.snakefile} --configfile {params.configfiles} "
         "--nolock --report {output} > {log} 2>&1"

@@ -1,7 +1,9 @@
 # Shared parse-time logic: the resolved plan, paths and input functions.
+from pathlib import Path
+
 from tooltransfer import layout
 from tooltransfer.plan import make_plan
-
+from tooltransfer.provenance import config_name_from_paths, make_provenance
 
 PLAN = make_plan(config)
 CONTEXTS = PLAN.contexts
@@ -46,8 +48,6 @@ def context_files(root, tool, behavior):
     return [str(p) for tf in files for p in (tf.audio, tf.effort, tf.force)]
 
 
-from tooltransfer.provenance import config_name_from_paths, make_provenance
-
 PROVENANCE = make_provenance(
     config, config_name_from_paths(workflow.configfiles), config["dataset"]["source"]
 )
@@ -62,3 +62,30 @@ HAS_ILLUSTRATIVE = (
     and config["figures"]["illustrative_target"] in CONTEXTS
     and config["figures"]["illustrative_modality"] in MODALITIES
 )
+
+
+def raw_context_files(wildcards):
+    """The raw files of one context (for the simulator: the manifest of its tool)."""
+    if PLAN.source == "simulated":
+        return rules.simulate_tool.output[0].format(tool=wildcards.tool)
+    return context_files(raw_root(), wildcards.tool, wildcards.behavior)
+
+
+def raw_root():
+    """The folder holding the raw layout (after unpacking, for an archive)."""
+    return checkpoints.unpack_raw.get().output[0] if PLAN.archive else PLAN.raw_root
+
+
+def archive_inputs(wildcards):
+    """The run's input data: simulator manifests, a user's raw files, archive or pickle."""
+    if PLAN.source == "simulated":
+        return expand(rules.simulate_tool.output[0], tool=PLAN.tools)
+    if PLAN.archive:
+        return [PLAN.archive]
+    if PLAN.pickle:
+        return [PLAN.pickle]
+    return [
+        f
+        for c in CONTEXTS
+        for f in context_files(PLAN.raw_root, *layout.split_context(c))
+    ]

@@ -10,21 +10,23 @@ if PLAN.source == "simulated":
     rule simulate_tool:
         output:
             f"{PLAN.raw_root}/ur5_{{tool}}.manifest.tsv",
+        log:
+            "logs/simulate_tool/{tool}.log",
+        benchmark:
+            "benchmarks/simulate_tool/{tool}.tsv"
+        conda:
+            "../../envs/tooltransfer.yaml"
+        threads: 1
+        resources:
+            mem_mb=2000,
+            runtime=30,
         params:
-            root=PLAN.raw_root,
+            root=lambda wildcards, output: str(Path(output[0]).parent),
             behaviors=config["simulation"]["behaviors"],
             objects=PLAN.objects,
             trials=config["simulation"]["trials"],
             seed=config["simulation"]["seed"],
             length_scale=config["simulation"]["length_scale"],
-        log:
-            "logs/simulate_tool/{tool}.log",
-        benchmark:
-            "benchmarks/simulate_tool/{tool}.tsv"
-        threads: 1
-        resources:
-            mem_mb=2000,
-            runtime=30,
         script:
             "../scripts/simulate.py"
 
@@ -34,15 +36,17 @@ if PLAN.download:
     rule download:
         output:
             PLAN.download,
-        params:
-            url=config["dataset"]["url"],
-            sha256=config["dataset"]["sha256"],
         log:
             "logs/download/download.log",
+        conda:
+            "../../envs/tooltransfer.yaml"
         threads: 1
         resources:
             mem_mb=500,
             runtime=240,
+        params:
+            url=config["dataset"]["url"],
+            sha256=config["dataset"]["sha256"],
         script:
             "../scripts/download.py"
 
@@ -56,6 +60,8 @@ if PLAN.archive:
             directory(PLAN.raw_root),
         log:
             "logs/unpack_raw/unpack_raw.log",
+        conda:
+            "../../envs/tooltransfer.yaml"
         threads: 1
         resources:
             mem_mb=1000,

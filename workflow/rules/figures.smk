@@ -12,16 +12,18 @@ rule fig2_illustrative:
             labels={"figure": "Fig. 2"},
         ),
         pdf="results/figures/fig2_illustrative.pdf",
-    params:
-        stem="results/figures/fig2_illustrative",
-        n_objects=config["figures"]["illustrative_objects"],
-        provenance=PROVENANCE,
     log:
         "logs/fig2_illustrative/fig2_illustrative.log",
+    conda:
+        "../../envs/tooltransfer.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        stem=lambda wildcards, output: output.png.removesuffix(".png"),
+        n_objects=config["figures"]["illustrative_objects"],
+        provenance=PROVENANCE,
     script:
         "../scripts/fig2_illustrative.py"
 
@@ -37,16 +39,18 @@ rule fig3_context_map:
             labels={"figure": "Fig. 3"},
         ),
         pdf="results/figures/fig3_context_map.pdf",
-    params:
-        stem="results/figures/fig3_context_map",
-        contexts=CONTEXTS,
-        provenance=PROVENANCE,
     log:
         "logs/fig3_context_map/fig3_context_map.log",
+    conda:
+        "../../envs/tooltransfer.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        stem=lambda wildcards, output: output.png.removesuffix(".png"),
+        contexts=CONTEXTS,
+        provenance=PROVENANCE,
     script:
         "../scripts/fig3_context_map.py"
 
@@ -62,17 +66,19 @@ rule features_figure:
             labels={"figure": "features"},
         ),
         pdf="results/figures/features.pdf",
-    params:
-        stem="results/figures/features",
-        contexts=FEATURE_FIGURE_CONTEXTS,
-        object=config["figures"]["features_object"],
-        provenance=PROVENANCE,
     log:
         "logs/features_figure/features_figure.log",
+    conda:
+        "../../envs/tooltransfer.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        stem=lambda wildcards, output: output.png.removesuffix(".png"),
+        contexts=FEATURE_FIGURE_CONTEXTS,
+        object=config["figures"]["features_object"],
+        provenance=PROVENANCE,
     script:
         "../scripts/features_figure.py"
 

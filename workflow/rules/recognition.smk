@@ -8,20 +8,22 @@ rule recognize_context:
     output:
         json="results/recognition/{tool}/{behavior}.json",
         folds="results/recognition/{tool}/{behavior}.folds.npz",
+    log:
+        "logs/recognize_context/{tool}/{behavior}.log",
+    benchmark:
+        "benchmarks/recognize_context/{tool}/{behavior}.tsv"
+    conda:
+        "../../envs/tooltransfer.yaml"
+    threads: config["resources"]["threads"]
+    resources:
+        mem_mb=2000,
+        runtime=30,
     params:
         config=lambda wildcards: {
             k: config[k] for k in ("protocol", "mlp", "recognition", "tl")
         },
         modalities=MODALITIES,
         source=PLAN.source,
-    log:
-        "logs/recognize_context/{tool}/{behavior}.log",
-    benchmark:
-        "benchmarks/recognize_context/{tool}/{behavior}.tsv"
-    threads: config["resources"]["threads"]
-    resources:
-        mem_mb=2000,
-        runtime=30,
     script:
         "../scripts/recognize_context.py"
 
@@ -35,15 +37,17 @@ rule recognize_all_behaviors:
         ],
     output:
         "results/recognition/all_behaviors/{tool}.json",
-    params:
-        objects=PLAN.objects,
-        source=PLAN.source,
     log:
         "logs/recognize_all_behaviors/{tool}.log",
+    conda:
+        "../../envs/tooltransfer.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        objects=PLAN.objects,
+        source=PLAN.source,
     script:
         "../scripts/recognize_all_behaviors.py"
 
@@ -51,7 +55,9 @@ rule recognize_all_behaviors:
 RECOGNITION_CONTEXTS = [
     "results/recognition/{}/{}.json".format(*layout.split_context(c)) for c in CONTEXTS
 ]
-RECOGNITION_TOOLS = expand("results/recognition/all_behaviors/{tool}.json", tool=PLAN.tools)
+RECOGNITION_TOOLS = expand(
+    "results/recognition/all_behaviors/{tool}.json", tool=PLAN.tools
+)
 
 
 rule recognition:

@@ -25,17 +25,19 @@ rule make_tables:
             category="Tables",
             labels={"table": "delta_matrix", "format": "csv"},
         ),
-    params:
-        contexts=CONTEXTS,
-        provenance=PROVENANCE,
     log:
         "logs/make_tables/make_tables.log",
     benchmark:
         "benchmarks/make_tables/make_tables.tsv"
+    conda:
+        "../../envs/tooltransfer.yaml"
     threads: 1
     resources:
         mem_mb=2000,
         runtime=20,
+    params:
+        contexts=CONTEXTS,
+        provenance=PROVENANCE,
     script:
         "../scripts/make_tables.py"
 

@@ -8,6 +8,16 @@ rule transfer_projection:
         target=lambda wildcards: features_path(wildcards.target),
     output:
         "results/transfer/{setting}/{source}__{target}.json",
+    log:
+        "logs/transfer_projection/{setting}/{source}__{target}.log",
+    benchmark:
+        "benchmarks/transfer_projection/{setting}/{source}__{target}.tsv"
+    conda:
+        "../../envs/tooltransfer.yaml"
+    threads: config["resources"]["threads"]
+    resources:
+        mem_mb=4000,
+        runtime=120,
     params:
         config=lambda wildcards: {
             k: config[k]
@@ -15,14 +25,6 @@ rule transfer_projection:
         },
         modalities=MODALITIES,
         source=PLAN.source,
-    log:
-        "logs/transfer_projection/{setting}/{source}__{target}.log",
-    benchmark:
-        "benchmarks/transfer_projection/{setting}/{source}__{target}.tsv"
-    threads: config["resources"]["threads"]
-    resources:
-        mem_mb=4000,
-        runtime=120,
     script:
         "../scripts/transfer_projection.py"
 
@@ -33,15 +35,19 @@ rule illustrative_latents:
         target=features_path(config["figures"]["illustrative_target"]),
     output:
         "results/transfer/{setting}/illustrative.npz",
-    params:
-        config=lambda wildcards: {k: config[k] for k in ("protocol", "tl", "kema", "mlp", "svm")},
-        figure=config["figures"],
     log:
         "logs/illustrative_latents/{setting}.log",
+    conda:
+        "../../envs/tooltransfer.yaml"
     threads: config["resources"]["threads"]
     resources:
         mem_mb=2000,
         runtime=30,
+    params:
+        config=lambda wildcards: {
+            k: config[k] for k in ("protocol", "tl", "kema", "mlp", "svm")
+        },
+        figure=config["figures"],
     script:
         "../scripts/illustrative_latents.py"
 
