@@ -1,0 +1,55 @@
+"""Material and geometry of the 6 tools held by the UR5's gripper."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class ToolProps:
+    """One tool: what it sounds like, how much material it sweeps, how it transmits force."""
+
+    name: str
+    #: ``"metal"``, ``"plastic"`` or ``"wood"``
+    material: str
+    #: width of the part that sweeps through the material (m)
+    width_m: float
+    #: fraction of that width that is solid (a whisk's wire cage or a fork's tines are porous)
+    solidity: float
+    #: area of the tip that leads into the material when poking (m^2)
+    tip_area_m2: float
+    #: lever arm of the material's resistance when the tool is twisted about its axis (m)
+    twist_radius_m: float
+    #: stiffness 0 (floppy) … 1 (rigid): deformable tools low-pass and compress forces
+    stiffness: float
+    #: time constant of the force low-pass through the tool (s)
+    lowpass_s: float
+    #: force (N) above which the tool bends and the force saturates
+    saturation_n: float
+    #: hardness of the tool's surface, 0 … 1 (sharpness of contact sounds)
+    hardness: float
+    #: how loudly the tool's own body rings when excited, relative
+    loudness: float
+    #: structural modes ``(frequency Hz, quality factor)`` of the tool body
+    modes: tuple[tuple[float, float], ...]
+    #: mass (kg) of the tool, read by the wrist force sensor as an offset
+    mass_kg: float
+
+
+TOOL_PROPS: dict[str, ToolProps] = {
+    p.name: p
+    for p in (
+        ToolProps("metal-scissor", "metal", 0.016, 1.0, 1.5e-4, 0.007, 1.00, 0.004, 400.0, 1.00, 1.00,
+                  ((1850.0, 45.0), (4300.0, 60.0), (7100.0, 50.0)), 0.085),
+        ToolProps("metal-whisk", "metal", 0.045, 0.25, 2.0e-4, 0.020, 0.25, 0.060, 60.0, 0.95, 0.85,
+                  ((820.0, 70.0), (2650.0, 80.0), (5300.0, 60.0)), 0.060),
+        ToolProps("plastic-knife", "plastic", 0.020, 1.0, 4e-5, 0.009, 0.45, 0.035, 120.0, 0.40, 0.45,
+                  ((640.0, 6.0), (2100.0, 8.0)), 0.008),
+        ToolProps("plastic-spoon", "plastic", 0.034, 1.0, 6e-4, 0.016, 0.55, 0.025, 150.0, 0.40, 0.50,
+                  ((470.0, 5.0), (1700.0, 7.0)), 0.010),
+        ToolProps("wooden-chopstick", "wood", 0.007, 1.0, 3e-5, 0.0035, 0.90, 0.010, 300.0, 0.60, 0.35,
+                  ((1500.0, 12.0), (3900.0, 10.0)), 0.012),
+        ToolProps("wooden-fork", "wood", 0.028, 0.6, 1.2e-4, 0.014, 0.80, 0.015, 250.0, 0.60, 0.45,
+                  ((900.0, 10.0), (2500.0, 10.0)), 0.020),
+    )
+}
