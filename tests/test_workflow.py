@@ -138,3 +138,22 @@ def test_one_projection_can_be_rebuilt_alone(tiny_run):
     out.unlink()
     snakemake(tiny_run, "--cores", "1", str(out.relative_to(tiny_run)), "--allowed-rules", "transfer_projection")
     assert out.read_bytes() == before  # deterministic: same config and seed, same bytes
+
+
+def test_lint_is_clean_and_rules_are_snakefmt_formatted():
+    lint = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], cwd=ROOT, capture_output=True, text=True)
+    assert lint.returncode == 0 and "Lints for" not in lint.stdout + lint.stderr, lint.stdout[-3000:]
+    files = [str(ROOT / "Snakefile"), *map(str, sorted((ROOT / "workflow" / "rules").glob("*.smk")))]
+    fmt = subprocess.run(["snakefmt", "--check", *files], capture_output=True, text=True)
+    assert fmt.returncode == 0, fmt.stderr[-2000:]
+
+
+def test_paper_config_plans_the_full_protocol_quickly(tmp_path):
+    import time
+
+    t0 = time.perf_counter()
+    res = snakemake(tmp_path, "-n", configfile=str(ROOT / "config" / "paper.yaml"))
+    elapsed = time.perf_counter() - t0
+    jobs = planned_jobs(res)
+    assert jobs["transfer_projection"] == 1740 and jobs["featurize"] == 30, jobs
+    print(f"paper dry run: {elapsed:.1f} s")  # recorded, not asserted (timings are noisy here)
