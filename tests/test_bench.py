@@ -27,4 +27,4 @@ def test_benchmark_runs_and_reports_json():
     assert r["naive"]["s_per_encoder"] > 0 and r["stacked"]["s_per_encoder"] > 0
     assert r["ratio"] > 0 and r["n_encoders"] == 2
     assert 0 <= r["accuracy"]["naive_mean"] <= 1 and 0 <= r["accuracy"]["stacked_mean"] <= 1
-    assert set(r["profile_3_epochs"]["seconds"]) >= {"matmul", "optimizer", "casts"}
+    assert set(r["profile_3_epochs"]["seconds"]) >= {"matmul", "optimizer", "casts_and_copies"}

@@ -112,7 +112,7 @@ def naive_triplet_encoder(Xs, ys, Xt, yt, seed, *, epochs, hidden=HIDDEN, latent
 _CATEGORIES = {
     "matmul": ("aten::bmm", "aten::baddbmm", "aten::mm", "aten::addmm", "aten::matmul"),
     "optimizer": ("aten::_fused_adam_", "Optimizer.step#Adam.step", "aten::_foreach_"),
-    "casts": ("aten::copy_", "aten::_to_copy", "aten::to"),
+    "casts_and_copies": ("aten::copy_", "aten::_to_copy", "aten::to"),
 }
 
 
