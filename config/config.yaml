@@ -39,9 +39,9 @@ simulation:
   behaviors: [1-look, 2-stirring-slow, 3-stirring-fast, 4-stirring-twist, 5-whisk, 6-poke]
 
 contexts:
-  # Tools used (subset of the six). Reduced: the paper uses all six; these three cover the
+  # Tools used (subset of the six). Reduced: the paper uses all six; these two cover the
   # contexts of Fig. 2 and the features figure.
-  tools: [metal-scissor, plastic-spoon, wooden-fork]
+  tools: [metal-scissor, plastic-spoon]
   # Behaviors used. Reduced: the paper uses the five interactive ones (1-look excluded);
   # these three include those of Fig. 2 and the features figure.
   behaviors: [2-stirring-slow, 3-stirring-fast, 6-poke]
@@ -158,5 +158,7 @@ figures:
   features_contexts: [metal-scissor_3-stirring-fast, plastic-spoon_3-stirring-fast, metal-scissor_6-poke]
 
 resources:
-  # Threads of one transfer or recognition job (torch and BLAS).
-  threads: 2
+  # Threads of one transfer or recognition job (torch and BLAS). One thread per job and as
+  # many jobs as cores is faster here than two-thread jobs: the stacked models' small
+  # matmuls and Adam updates are memory-bound and stall when threads wait on each other.
+  threads: 1
