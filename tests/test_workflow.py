@@ -157,3 +157,33 @@ def test_paper_config_plans_the_full_protocol_quickly(tmp_path):
     jobs = planned_jobs(res)
     assert jobs["transfer_projection"] == 1740 and jobs["featurize"] == 30, jobs
     print(f"paper dry run: {elapsed:.1f} s")  # recorded, not asserted (timings are noisy here)
+
+
+@pytest.mark.slow
+def test_features_source_runs_exactly_what_the_file_holds(tmp_path):
+    """A pickle with one behavior and only audio at D = 744: cross-tool transfer on that alone."""
+    from tooltransfer.io.store import ContextData, write_discretized
+
+    rng = np.random.default_rng(0)
+    objects = ["chickpea", "empty", "metal-nut-bolt", "salt", "water"]
+    rows = [(o, t) for o in objects for t in range(4)]
+    centres = rng.normal(0, 1, (len(objects), 744))
+    contexts = {
+        (tool, "3-stirring-fast"): ContextData(
+            {"audio": scale * centres[[objects.index(o) for o, _ in rows]] + rng.normal(0, 0.3, (len(rows), 744))},
+            [o for o, _ in rows], [t for _, t in rows])
+        for tool, scale in (("metal-scissor", 1.0), ("plastic-spoon", -2.0))
+    }
+    write_discretized(tmp_path / "dataset_discretized.bin", contexts)
+    cfg = dict(TINY, dataset={"source": "features", "path": str(tmp_path / "dataset_discretized.bin")},
+               contexts=dict(TINY["contexts"], behaviors=["2-stirring-slow", "3-stirring-fast"]))
+    write_config(tmp_path, cfg)
+    jobs = planned_jobs(snakemake(tmp_path, "-n", "transfer"))
+    assert jobs == {"import_features": 1, "transfer_projection": 4, "transfer": 1}, jobs
+    snakemake(tmp_path, "--cores", "2", "transfer")
+    out = sorted(p.name for p in tmp_path.glob("results/transfer/aug/*.json"))
+    assert out == ["metal-scissor_3-stirring-fast__plastic-spoon_3-stirring-fast.json",
+                   "plastic-spoon_3-stirring-fast__metal-scissor_3-stirring-fast.json"]
+    data = json.loads((tmp_path / "results/transfer/aug" / out[0]).read_text())
+    assert data["modalities"] == ["audio"] and data["dataset_source"] == "features"
+    assert {r["modality"] for r in data["records"]} == {"audio", "fused"}

@@ -89,3 +89,17 @@ def archive_inputs(wildcards):
         for c in CONTEXTS
         for f in context_files(PLAN.raw_root, *layout.split_context(c))
     ]
+
+
+def table_outputs(*names):
+    """CSV, Markdown and LaTeX of each table, as report items."""
+    return {
+        f"{name}_{ext}": report(
+            f"results/tables/{name}.{ext}",
+            caption=f"../report/{name}.rst",
+            category="Tables",
+            labels={"table": name, "format": ext},
+        )
+        for name in names
+        for ext in ("csv", "md", "tex")
+    }

@@ -30,7 +30,7 @@ rule fig2_illustrative:
 
 rule fig3_context_map:
     input:
-        rules.make_tables.output.delta,
+        rules.make_transfer_tables.output.delta,
     output:
         png=report(
             "results/figures/fig3_context_map.png",

@@ -1,24 +1,32 @@
-# Tables I–III, the ablations and the AΔ matrix, aggregated from the per-projection files.
+# Tables I–III, the ablations and the AΔ matrix, aggregated from the per-context and
+# per-projection result files.
 
-TABLES = ["table1_recognition", "table2_transfer", "table3_delta", "ablations"]
 
-
-rule make_tables:
+rule make_table1:
     input:
-        transfer=transfer_outputs(),
         recognition=RECOGNITION_CONTEXTS,
         all_behaviors=RECOGNITION_TOOLS,
     output:
-        **{
-            f"{name}_{ext}": report(
-                f"results/tables/{name}.{ext}",
-                caption=f"../report/{name}.rst",
-                category="Tables",
-                labels={"table": name, "format": ext},
-            )
-            for name in TABLES
-            for ext in ("csv", "md", "tex")
-        },
+        **table_outputs("table1_recognition"),
+    log:
+        "logs/make_table1/make_table1.log",
+    conda:
+        "../../envs/tooltransfer.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        provenance=PROVENANCE,
+    script:
+        "../scripts/make_table1.py"
+
+
+rule make_transfer_tables:
+    input:
+        transfer_outputs(),
+    output:
+        **table_outputs("table2_transfer", "table3_delta", "ablations"),
         delta=report(
             "results/tables/delta_matrix.csv",
             caption="../report/delta_matrix.rst",
@@ -26,9 +34,9 @@ rule make_tables:
             labels={"table": "delta_matrix", "format": "csv"},
         ),
     log:
-        "logs/make_tables/make_tables.log",
+        "logs/make_transfer_tables/make_transfer_tables.log",
     benchmark:
-        "benchmarks/make_tables/make_tables.tsv"
+        "benchmarks/make_transfer_tables/make_transfer_tables.tsv"
     conda:
         "../../envs/tooltransfer.yaml"
     threads: 1
@@ -39,9 +47,15 @@ rule make_tables:
         contexts=CONTEXTS,
         provenance=PROVENANCE,
     script:
-        "../scripts/make_tables.py"
+        "../scripts/make_transfer_tables.py"
+
+
+rule table1:
+    input:
+        rules.make_table1.output,
 
 
 rule tables:
     input:
-        rules.make_tables.output,
+        rules.make_table1.output,
+        rules.make_transfer_tables.output,

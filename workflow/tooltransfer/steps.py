@@ -223,30 +223,36 @@ def illustrative(source_features, target_features, figure, config, output, threa
 
 
 # ---------------------------------------------------------------- tables and figures
-TABLE_NAMES = ("table1_recognition", "table2_transfer", "table3_delta", "ablations")
+def _write_tables(built: dict, outdir, line: str):
+    from . import tables
+
+    for name, table in built.items():
+        tables.write_table(table, csv=Path(outdir) / f"{name}.csv", markdown=Path(outdir) / f"{name}.md",
+                           latex=Path(outdir) / f"{name}.tex", label=f"tab:{name}", provenance=line)
 
 
-def make_tables(transfer_paths, recognition_paths, all_behavior_paths, contexts, provenance, outdir, log):
-    """Tables I–III, the ablations and the AΔ matrix from the per-projection result files."""
+def make_table1(recognition_paths, all_behavior_paths, provenance, outdir, log):
+    """Table I (recognition per context, and per tool over all behaviors)."""
+    from . import tables
+    from .provenance import describe
+
+    table = tables.table1(tables.read_recognition(recognition_paths), tables.read_recognition(all_behavior_paths))
+    _write_tables({"table1_recognition": table}, outdir, describe(provenance))
+    log.info(f"Table I from {len(recognition_paths)} contexts and {len(all_behavior_paths)} tools")
+
+
+def make_transfer_tables(transfer_paths, contexts, provenance, outdir, log):
+    """Tables II and III, the ablations and the AΔ matrix from the per-projection result files."""
     from . import tables
     from .provenance import describe
 
     line = describe(provenance)
-    outdir = Path(outdir)
     summary = tables.projection_summary(tables.load_transfer_records(transfer_paths, modalities=["fused"]))
-    built = {
-        "table1_recognition": tables.table1(tables.read_recognition(recognition_paths),
-                                            tables.read_recognition(all_behavior_paths)),
-        "table2_transfer": tables.table2(summary),
-        "table3_delta": tables.table3(summary),
-        "ablations": tables.ablations(summary),
-    }
-    for name, table in built.items():
-        tables.write_table(table, csv=outdir / f"{name}.csv", markdown=outdir / f"{name}.md",
-                           latex=outdir / f"{name}.tex", label=f"tab:{name}", provenance=line)
-    tables.write_csv(outdir / "delta_matrix.csv", tables.delta_matrix(summary, list(contexts)), line)
-    log.info(f"tables from {len(transfer_paths)} projection files and {len(recognition_paths)} contexts: "
-             f"{', '.join(built)} + delta_matrix ({line})")
+    built = {"table2_transfer": tables.table2(summary), "table3_delta": tables.table3(summary),
+             "ablations": tables.ablations(summary)}
+    _write_tables(built, outdir, line)
+    tables.write_csv(Path(outdir) / "delta_matrix.csv", tables.delta_matrix(summary, list(contexts)), line)
+    log.info(f"tables from {len(transfer_paths)} projection files: {', '.join(built)} + delta_matrix ({line})")
 
 
 def make_fig2(illustrative_npz, provenance, stem, n_objects, log):
