@@ -157,7 +157,9 @@ def test_durations_follow_the_table(behavior, scale):
         st = stream["stamps"]
         assert np.all(np.diff(st) > 0)
         assert st[-1] - st[0] == pytest.approx(expected, rel=0.03, abs=0.02)
-        assert len(st) == pytest.approx(124.4 * expected, rel=0.01, abs=2)  # 125 Hz, a few drops
+        # 125 Hz with ~0.5 % of frames dropped (Binomial), ~124.4 Hz effective
+        n = 125 * expected
+        assert len(st) == pytest.approx(0.995 * n, abs=2 + 4 * np.sqrt(0.005 * n))
 
 
 def test_shortest_recording_keeps_enough_frames():

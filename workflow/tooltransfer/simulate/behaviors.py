@@ -49,6 +49,11 @@ class BehaviorSpec:
     waypoint_speed: float = 0.3
     #: tool-tip height above the container bottom while moving in the material (m)
     height_m: float = STIR_HEIGHT_M
+    #: what the motion makes sound: weights of sliding friction, the grains' own resonance,
+    #: the tool's modes, the container wall and a low body thud
+    excitation: tuple[float, float, float, float, float] = (1.0, 0.3, 0.8, 0.3, 0.1)
+    #: scales the contact cutoff frequency (sliding contacts are brighter than pressing ones)
+    brightness: float = 1.0
 
     @property
     def motion_s(self) -> float:
@@ -66,12 +71,14 @@ BEHAVIOR_SPECS: dict[str, BehaviorSpec] = {
     for s in (
         BehaviorSpec("1-look", "none", 1.25),
         BehaviorSpec("2-stirring-slow", "circle", 50.5, n_moves=50, point_s=1.0, radius_m=0.025),
-        BehaviorSpec("3-stirring-fast", "circle", 20.5, n_moves=50, point_s=0.4, radius_m=0.025),
+        BehaviorSpec("3-stirring-fast", "circle", 20.5, n_moves=50, point_s=0.4, radius_m=0.025,
+                     excitation=(1.0, 0.6, 1.2, 0.5, 0.2), brightness=1.2),
         BehaviorSpec("4-stirring-twist", "twist", 75.5, n_moves=50, point_s=1.5, radius_m=0.02,
-                     twist_rad=1.0),
+                     twist_rad=1.0, excitation=(1.2, 0.2, 1.6, 0.2, 0.1), brightness=1.3),
         BehaviorSpec("5-whisk", "whisk", 90.5, n_moves=100, point_s=0.9, radius_m=0.025,
-                     waypoint_speed=0.0, height_m=0.035),
-        BehaviorSpec("6-poke", "poke", 50.9, n_moves=10, point_s=3.0, radius_m=0.02, retract_s=2.04),
+                     waypoint_speed=0.0, height_m=0.038, excitation=(0.5, 1.2, 0.6, 1.0, 0.3)),
+        BehaviorSpec("6-poke", "poke", 50.9, n_moves=10, point_s=3.0, radius_m=0.02, retract_s=2.04,
+                     excitation=(0.3, 0.8, 1.2, 0.6, 1.0), brightness=0.5),
     )
 }
 

@@ -1,17 +1,17 @@
 """Developer tool: Table-I-like recognition accuracies (and zero-shot transfer) on simulated data.
 
 Simulates recordings in memory (no files), computes the paper's features with
-:mod:`tooltransfer.features`, and runs the Table I protocol per context: 15 objects, 5-fold
-cross-validation over the 10 trials (8 train / 2 test per object), training folds augmented
-(10 extra trials per object), inputs standardised with training statistics, one MLP per
-modality, modalities fused by their classifiers' training accuracies. The bottom row fuses
-all behaviors × modalities of a tool. Run ``python -m tooltransfer.simulate.calibrate``.
+:mod:`tooltransfer.features`, and runs the project's own Table I code
+(:func:`tooltransfer.protocol.recognize_context`, :func:`~tooltransfer.protocol.fuse_contexts`):
+15 objects, 5-fold cross-validation over the 10 trials (8 train / 2 test per object), training
+folds augmented, inputs standardised with training statistics, one MLP per modality, fused by
+training accuracy; the bottom row fuses all behaviors × modalities of a tool.
+Run ``python -m tooltransfer.simulate.calibrate --help``.
 """
 
 from __future__ import annotations
 
 import argparse
-import warnings
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
@@ -22,174 +22,118 @@ from tooltransfer import layout
 ALL_BEHAVIORS = "All behaviors"
 
 
-def context_features(tool: str, behavior: str, seed: int = 0, length_scale: float = 0.15,
-                     n_trials: int = 10, variability: float = 1.0) -> dict:
-    """Features of one simulated context: ``{"X": {modality: (n, D)}, "y": (n,), "trial": (n,)}``."""
+def context_data(tool: str, behavior: str, seed: int = 0, length_scale: float = 0.15,
+                 n_trials: int = 10, variability: float = 1.0, objects=layout.OBJECTS):
+    """Features of one simulated context as a :class:`tooltransfer.io.store.ContextData`."""
     from tooltransfer import features
+    from tooltransfer.io.store import ContextData
     from tooltransfer.simulate import simulate_recording
 
     X = {m: [] for m in layout.MODALITIES}
-    y, trials = [], []
-    for oi, obj in enumerate(layout.OBJECTS):
+    names, trials = [], []
+    for obj in objects:
         for trial in range(n_trials):
             rec = simulate_recording(tool, behavior, obj, trial, seed, length_scale, variability)
             X["audio"].append(features.audio_features(rec["audio"].astype(np.float32), rec["sr"]))
             X["effort"].append(features.effort_features(rec["joint_states"]["effort"]))
             X["force"].append(features.force_features(rec["wrench"]["force"]))
-            y.append(oi)
+            names.append(obj)
             trials.append(trial)
-    return {"X": {m: np.vstack(v) for m, v in X.items()}, "y": np.array(y), "trial": np.array(trials)}
+    return ContextData({m: np.vstack(v) for m, v in X.items()}, np.array(names), np.array(trials))
 
 
-def _mlp(seed: int, hidden=(100,), max_iter: int = 500, lr: float = 1e-4):
-    from sklearn.neural_network import MLPClassifier
-
-    return MLPClassifier(hidden_layer_sizes=hidden, max_iter=max_iter, learning_rate_init=lr,
-                         random_state=seed)
+def _context_job(args):
+    return (args[0], args[1]), context_data(*args)
 
 
-def _fit_predict(X_train, y_train, X_test, seed, n_aug, clf_params):
-    """Standardise with training statistics, fit, return (test probabilities, train accuracy)."""
-    from sklearn.exceptions import ConvergenceWarning
-
-    from tooltransfer.augment import augment
-
-    if n_aug:
-        X_train, y_train = augment(X_train, y_train, n_aug, np.random.default_rng(seed))
-    mu, sd = X_train.mean(axis=0), X_train.std(axis=0)
-    sd[sd == 0] = 1.0
-    clf = _mlp(seed, **clf_params)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        clf.fit((X_train - mu) / sd, y_train)
-    proba = np.zeros((X_test.shape[0], len(layout.OBJECTS)))
-    proba[:, clf.classes_] = clf.predict_proba((X_test - mu) / sd)
-    return proba, float(clf.score((X_train - mu) / sd, y_train))
-
-
-def fuse(probas, weights) -> np.ndarray:
-    """Argmax of probabilities weighted by training accuracy (uniform if every weight is 0)."""
-    w = np.asarray(weights, dtype=float)
-    if not (w > 0).any():
-        w = np.ones_like(w)
-    return np.argmax(sum(wi * p for wi, p in zip(w, probas) if wi > 0), axis=1)
-
-
-def folds(n_trials: int = 10, n_folds: int = 5) -> list[np.ndarray]:
-    """Test trials of each fold: consecutive pairs 0-1, 2-3, … (each trial tested once)."""
-    return np.array_split(np.arange(n_trials), n_folds)
-
-
-def _context_cv(args) -> dict:
-    tool, behavior, seed, length_scale, n_trials, n_folds, n_aug, variability, clf_params = args
-    data = context_features(tool, behavior, seed, length_scale, n_trials, variability)
-    out = {"tool": tool, "behavior": behavior, "y": data["y"], "trial": data["trial"], "folds": []}
-    for k, test_trials in enumerate(folds(n_trials, n_folds)):
-        test = np.isin(data["trial"], test_trials)
-        fold = {"test": test, "proba": {}, "train_acc": {}}
-        for m in layout.MODALITIES:
-            X = data["X"][m]
-            p, acc = _fit_predict(X[~test], data["y"][~test], X[test], seed * 1000 + k, n_aug, clf_params)
-            fold["proba"][m], fold["train_acc"][m] = p, acc
-        out["folds"].append(fold)
-    return out
-
-
-def _map(fn, jobs, n_jobs):
+def simulate_contexts(contexts, seed: int = 0, length_scale: float = 0.15, n_trials: int = 10,
+                      variability: float = 1.0, n_jobs: int = 2) -> dict:
+    """``{(tool, behavior): ContextData}`` for each (tool, behavior) in ``contexts``."""
+    jobs = [(t, b, seed, length_scale, n_trials, variability) for t, b in contexts]
     if n_jobs == 1:
-        return [fn(j) for j in jobs]
+        return dict(map(_context_job, jobs))
     with ProcessPoolExecutor(max_workers=n_jobs) as ex:
-        return list(ex.map(fn, jobs))
+        return dict(ex.map(_context_job, jobs))
 
 
 def table1_quick(tools=layout.TOOLS, behaviors=layout.INTERACTIVE_BEHAVIORS, seed: int = 0,
-                 length_scale: float = 0.15, n_trials: int = 10, n_folds: int = 5, n_aug: int = 10,
-                 variability: float = 1.0, n_jobs: int = 2, per_modality: bool = False,
-                 **clf_params) -> pd.DataFrame:
-    """Recognition accuracy (%) per behavior (rows, plus "All behaviors") and tool (columns).
+                 length_scale: float = 0.15, n_trials: int = 10, variability: float = 1.0,
+                 n_jobs: int = 2, per_modality: bool = False, data: dict | None = None,
+                 device="cpu") -> pd.DataFrame:
+    """Recognition accuracy (%) per behavior (rows, then "All behaviors") and tool (columns).
 
-    With ``per_modality`` the rows are (behavior, modality) pairs instead, "fused" included.
+    With ``per_modality`` the rows are (behavior, modality) pairs, "fused" included. ``data``
+    reuses features from :func:`simulate_contexts`.
     """
-    jobs = [(t, b, seed, length_scale, n_trials, n_folds, n_aug, variability, clf_params)
-            for t in tools for b in behaviors]
-    results = _map(_context_cv, jobs, n_jobs)
+    from tooltransfer.protocol import ProtocolParams, fuse_contexts, recognize_context
+
+    if data is None:
+        data = simulate_contexts([(t, b) for t in tools for b in behaviors], seed, length_scale,
+                                 n_trials, variability, n_jobs)
+    params = ProtocolParams(seed=seed)
     rows = {}
-    by_tool: dict[str, list] = {t: [] for t in tools}
-    for r in results:
-        by_tool[r["tool"]].append(r)
-        accs = {m: [] for m in (*layout.MODALITIES, "fused")}
-        for fold in r["folds"]:
-            yt = r["y"][fold["test"]]
-            for m in layout.MODALITIES:
-                accs[m].append(np.mean(fold["proba"][m].argmax(axis=1) == yt))
-            pred = fuse([fold["proba"][m] for m in layout.MODALITIES],
-                        [fold["train_acc"][m] for m in layout.MODALITIES])
-            accs["fused"].append(np.mean(pred == yt))
-        for m, a in accs.items():
-            rows[(r["behavior"], m, r["tool"])] = 100 * float(np.mean(a))
-    for tool, rs in by_tool.items():
-        accs = []
-        for k in range(n_folds):
-            yt = rs[0]["y"][rs[0]["folds"][k]["test"]]
-            probas = [r["folds"][k]["proba"][m] for r in rs for m in layout.MODALITIES]
-            weights = [r["folds"][k]["train_acc"][m] for r in rs for m in layout.MODALITIES]
-            accs.append(np.mean(fuse(probas, weights) == yt))
-        rows[(ALL_BEHAVIORS, "fused", tool)] = 100 * float(np.mean(accs))
+    for tool in tools:
+        folds = []
+        for b in behaviors:
+            r = recognize_context(data[(tool, b)], modalities=layout.MODALITIES, params=params,
+                                  context=layout.context_id(tool, b), device=device)
+            for m in (*layout.MODALITIES, "fused"):
+                rows[(b, m, tool)] = 100 * float(np.mean([x["accuracy"] for x in r["records"] if x["modality"] == m]))
+            folds.append(r["folds"])
+        rows[(ALL_BEHAVIORS, "fused", tool)] = 100 * fuse_contexts(folds, r["objects"])["accuracy"]
     s = pd.Series(rows)
     s.index.names = ["behavior", "modality", "tool"]
     table = s.unstack("tool")[list(tools)]
-    order = [*behaviors, ALL_BEHAVIORS]
-    table = table.reindex(sorted(table.index, key=lambda i: (order.index(i[0]),
-                                 (*layout.MODALITIES, "fused").index(i[1]))))
-    if per_modality:
-        return table
-    return table.xs("fused", level="modality")
+    order, mods = [*behaviors, ALL_BEHAVIORS], (*layout.MODALITIES, "fused")
+    table = table.reindex(sorted(table.index, key=lambda i: (order.index(i[0]), mods.index(i[1]))))
+    return table if per_modality else table.xs("fused", level="modality")
 
 
-def _transfer_job(args) -> list[dict]:
-    pairs, seed, length_scale, n_trials, n_folds, variability, clf_params = args
-    cache: dict = {}
+def _zscore(X):
+    sd = X.std(axis=0)
+    return (X - X.mean(axis=0)) / np.where(sd > 0, sd, 1.0)
 
-    def get(ctx):
-        if ctx not in cache:
-            cache[ctx] = context_features(*layout.split_context(ctx), seed, length_scale, n_trials, variability)
-        return cache[ctx]
+
+def transfer_quick(data: dict, pairs, seed: int = 0, n_folds: int = 5, device="cpu") -> pd.DataFrame:
+    """Zero-shot accuracy (%) of a source context's MLP on a target context, per modality.
+
+    For each fold the MLP is trained on the source's training trials and tested on the
+    target's test trials (the paper's baseline 2), with inputs standardised either by the
+    source's training statistics ("zero_shot") or each context by its own ("zero_shot_own");
+    "within_target" is the target's own classifier on the same test trials (baseline 1).
+    ``pairs`` are ((tool, behavior), (tool, behavior)) keys of ``data``.
+    """
+    from tooltransfer import classify
+    from tooltransfer.splits import trial_folds
 
     rows = []
     for src, tgt in pairs:
-        a, b = get(src), get(tgt)
+        a, b = data[src], data[tgt]
+        ya = np.array([layout.OBJECTS.index(o) for o in a.object])
+        yb = np.array([layout.OBJECTS.index(o) for o in b.object])
+        folds = trial_folds(a.trial, n_folds)
         for m in layout.MODALITIES:
-            within, own, train_stats = [], [], []
-            for k, test_trials in enumerate(folds(n_trials, n_folds)):
-                test_a, test_b = np.isin(a["trial"], test_trials), np.isin(b["trial"], test_trials)
-                Xa, Xb = a["X"][m], b["X"][m]
-                p, _ = _fit_predict(Xa[~test_a], a["y"][~test_a], Xa[test_a], seed + k, 0, clf_params)
-                within.append(np.mean(p.argmax(1) == a["y"][test_a]))
-                # zero-shot: the source's classifier on the target's test trials
-                p, _ = _fit_predict(Xa[~test_a], a["y"][~test_a], Xb[test_b], seed + k, 0, clf_params)
-                train_stats.append(np.mean(p.argmax(1) == b["y"][test_b]))
-                za = (Xa - Xa.mean(0)) / np.where(Xa.std(0) > 0, Xa.std(0), 1)
-                zb = (Xb - Xb.mean(0)) / np.where(Xb.std(0) > 0, Xb.std(0), 1)
-                p, _ = _fit_predict(za[~test_a], a["y"][~test_a], zb[test_b], seed + k, 0, clf_params)
-                own.append(np.mean(p.argmax(1) == b["y"][test_b]))
-            rows.append({"source": src, "target": tgt, "task": layout.projection_task(src, tgt),
-                         "modality": m, "within_source": 100 * np.mean(within),
-                         "zero_shot_train_stats": 100 * np.mean(train_stats),
-                         "zero_shot_own_stats": 100 * np.mean(own)})
-    return rows
-
-
-def transfer_quick(pairs, seed: int = 0, length_scale: float = 0.15, n_trials: int = 10,
-                   n_folds: int = 5, variability: float = 1.0, n_jobs: int = 2,
-                   **clf_params) -> pd.DataFrame:
-    """Zero-shot accuracy (%) of a source context's classifier on a target context, per modality.
-
-    Two standardisations: the source's training statistics, and each context's own.
-    """
-    pairs = list(pairs)
-    chunks = [pairs[i::n_jobs] for i in range(n_jobs)] if n_jobs > 1 else [pairs]
-    jobs = [(c, seed, length_scale, n_trials, n_folds, variability, clf_params) for c in chunks if c]
-    return pd.DataFrame([row for rows in _map(_transfer_job, jobs, n_jobs) for row in rows])
+            train_sets, tests, kinds = [], [], []
+            for f, test_trials in enumerate(folds):
+                ta, tb = np.isin(a.trial, test_trials), np.isin(b.trial, test_trials)
+                za, zb = _zscore(a.X[m]), _zscore(b.X[m])
+                for kind, (Xtr, ytr, Xte) in {
+                    "within_target": (b.X[m][~tb], yb[~tb], b.X[m][tb]),
+                    "zero_shot": (a.X[m][~ta], ya[~ta], b.X[m][tb]),
+                    "zero_shot_own": (za[~ta], ya[~ta], zb[tb]),
+                }.items():
+                    train_sets.append((Xtr, ytr))
+                    tests.append((Xte, yb[tb]))
+                    kinds.append(kind)
+            preds = classify.fit_predict("mlp", train_sets, [t[0] for t in tests],
+                                         [seed * 7919 + i for i in range(len(kinds))], device=device)
+            acc = {k: [] for k in dict.fromkeys(kinds)}
+            for k, p, (_, y) in zip(kinds, preds, tests):
+                acc[k].append(np.mean(p.predict() == y))
+            rows.append({"source": layout.context_id(*src), "target": layout.context_id(*tgt),
+                         "task": layout.projection_task(layout.context_id(*src), layout.context_id(*tgt)),
+                         "modality": m, **{k: 100 * float(np.mean(v)) for k, v in acc.items()}})
+    return pd.DataFrame(rows)
 
 
 def main(argv=None) -> None:
@@ -199,24 +143,27 @@ def main(argv=None) -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--length-scale", type=float, default=0.15)
     ap.add_argument("--variability", type=float, default=1.0)
-    ap.add_argument("--n-aug", type=int, default=10)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--per-modality", action="store_true")
-    ap.add_argument("--transfer", action="store_true", help="also a zero-shot transfer check")
+    ap.add_argument("--transfer", type=int, default=0, metavar="N",
+                    help="also zero-shot transfer on N random cross-tool and N cross-behavior pairs")
     a = ap.parse_args(argv)
     pd.set_option("display.width", 200)
-    t = table1_quick(a.tools, a.behaviors, a.seed, a.length_scale, n_aug=a.n_aug,
-                     variability=a.variability, n_jobs=a.jobs, per_modality=a.per_modality)
-    print(t.round(1).to_string())
+    data = simulate_contexts([(t, b) for t in a.tools for b in a.behaviors], a.seed, a.length_scale,
+                             variability=a.variability, n_jobs=a.jobs)
+    table = table1_quick(a.tools, a.behaviors, a.seed, per_modality=a.per_modality, data=data)
+    print(table.round(1).to_string())
     if a.transfer:
-        b0 = a.behaviors[0]
-        pairs = [(layout.context_id(s, b0), layout.context_id(d, b0)) for s in a.tools for d in a.tools if s != d][:6]
-        t0 = a.tools[0]
-        pairs += [(layout.context_id(t0, s), layout.context_id(t0, d)) for s in a.behaviors
-                  for d in a.behaviors if s != d][:6]
-        tr = transfer_quick(pairs, a.seed, a.length_scale, variability=a.variability, n_jobs=a.jobs)
-        print(tr.groupby(["task", "modality"])[["within_source", "zero_shot_train_stats",
-                                                 "zero_shot_own_stats"]].mean().round(1).to_string())
+        keys = list(data)
+        rng = np.random.default_rng(a.seed)
+        pairs = []
+        for task in ("cross_tool", "cross_behavior"):
+            cand = [(s, t) for s in keys for t in keys
+                    if s != t and layout.projection_task(layout.context_id(*s), layout.context_id(*t)) == task]
+            pairs += [cand[i] for i in rng.permutation(len(cand))[: a.transfer]]
+        tr = transfer_quick(data, pairs, a.seed)
+        cols = ["within_target", "zero_shot", "zero_shot_own"]
+        print(tr.groupby(["task", "modality"])[cols].mean().round(1).to_string())
 
 
 if __name__ == "__main__":

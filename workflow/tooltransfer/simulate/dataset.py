@@ -16,7 +16,7 @@ import numpy as np
 
 from tooltransfer import layout
 from tooltransfer.simulate import signals
-from tooltransfer.simulate.behaviors import duration_s, trajectory
+from tooltransfer.simulate.behaviors import BEHAVIOR_SPECS, duration_s, trajectory
 from tooltransfer.simulate.objects import OBJECT_PROPS
 from tooltransfer.simulate.tools import TOOL_PROPS
 
@@ -117,14 +117,14 @@ def simulate_recording(tool: str, behavior: str, obj: str, trial: int, seed: int
     o, t = OBJECT_PROPS[obj], TOOL_PROPS[tool]
     rng_trial = np.random.default_rng(np.random.SeedSequence([seed, ti, TRIAL_STREAM, oi, trial]))
     rng = np.random.default_rng(np.random.SeedSequence([seed, ti, bi, oi, trial]))
-    state = signals.draw_trial_state(rng_trial, o, variability)
+    state = signals.draw_trial_state(rng_trial, rng, o, variability)
     motion = trajectory(behavior, length_scale)
     inter = signals.interact(motion, o, t, state, rng)
     load = signals.transmit(inter.force + inter.spikes, t)
     torque = signals.transmit(inter.torque[:, None], t)[:, 0]
     position, velocity, effort = signals.joint_states(motion, load, torque, t, state, rng, variability)
     force, tq = signals.wrench(motion, load, torque, t, state, rng, variability)
-    sound = signals.audio(motion, inter, velocity, o, t, state, rng)
+    sound = signals.audio(motion, inter, velocity, o, t, BEHAVIOR_SPECS[behavior], state, rng)
     start = trial_timestamp(tool, obj, trial, seed).replace(tzinfo=LAB_TZ).timestamp()
     t0 = start + _behavior_offset_s(behavior, length_scale)
     j_idx, j_stamps = signals.stamps(motion.t_nom.shape[0], t0, rng)

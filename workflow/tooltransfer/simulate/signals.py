@@ -22,7 +22,8 @@ in one trial: fill level, container position, sensor bias, gains) and one per re
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections import OrderedDict
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
@@ -34,10 +35,11 @@ from tooltransfer.simulate.behaviors import (
     CONTAINER_RADIUS_M,
     FRAME_RATE,
     TOP_HEIGHT_M,
+    BehaviorSpec,
     Motion,
 )
 from tooltransfer.simulate.objects import ObjectProps
-from tooltransfer.simulate.tools import ToolProps
+from tooltransfer.simulate.tools import ToolProps, swept_width
 
 SAMPLE_RATE = 16000
 SAMPLES_PER_FRAME = int(SAMPLE_RATE / FRAME_RATE)  # 128
@@ -88,16 +90,16 @@ V_REF = 0.03           # reference tip speed (m/s)
 K_VISCOUS = 2500.0     # viscous drag factor (N per Pa·s per m/s per m)
 K_PENETRATION = 700.0  # granular intrusion factor
 K_SIDE = 0.3           # face friction relative to tip resistance when poking
-K_TWIST = 32.0         # twisting torque factor
+K_TWIST = 20.0         # twisting torque factor
 K_JAM_RATE = 2.0       # jamming spikes per second at V_REF
-K_JAM_AMP = 25.0       # jamming spike amplitude factor (N)
+K_JAM_AMP = 16.0       # jamming spike amplitude factor (N)
 K_IMPACT = 120.0       # poke impact factor (N per m/s)
 SPIKE_TAU_S = 0.02
 #: audio constants
 K_EVENT_RATE = 450.0   # contact events per second (1 mm grains, 2 cm tool, 3 cm deep, V_REF)
 K_EVENT_AMP = 0.15
 K_LIQUID_RATE = 40.0
-K_LIQUID_AMP = 0.6
+K_LIQUID_AMP = 0.4
 K_IMPACT_AMP = 4.0
 K_SCRAPE_RATE = 250.0
 K_SCRAPE_AMP = 0.08
@@ -112,11 +114,16 @@ AUDIO_GAIN = 3.0
 EQ_BANDS = 6
 EQ_SPREAD = 0.6
 _EQ_F = np.geomspace(100.0, 8000.0, EQ_BANDS)
+#: detuning of the grains' resonance between recordings (one of these factors each)
+RESONANCE_DETUNE = (0.88, 0.94, 1.0, 1.06, 1.12)
+N_VARIANTS = len(RESONANCE_DETUNE)
 
 
 @dataclass(frozen=True)
 class TrialState:
-    """Conditions shared by the behaviors of one trial (one container set-up)."""
+    """Conditions of one recording: some shared by the behaviors of a trial (the container's
+    set-up: fill level, position, how the material was poured), the rest drawn per recording
+    (the arm's pose and the material's state differ between behaviors, sensors drift)."""
 
     fill: float
     offset: np.ndarray        # container offset from the stirring centre (m), (2,)
@@ -132,23 +139,29 @@ class TrialState:
     eq: np.ndarray            # (EQ_BANDS,) acoustic path gain (log) at log-spaced frequencies
 
 
-def draw_trial_state(rng: np.random.Generator, obj: ObjectProps, variability: float = 1.0) -> TrialState:
-    """Random conditions of one trial; ``variability`` scales every spread."""
+def draw_trial_state(rng_trial: np.random.Generator, rng: np.random.Generator, obj: ObjectProps,
+                     variability: float = 1.0) -> TrialState:
+    """Random conditions of one recording; ``variability`` scales every spread.
+
+    ``rng_trial`` draws what the behaviors of one trial share, ``rng`` the rest.
+    """
     v = float(variability)
-    fill = float(np.clip(obj.fill * (1 + 0.08 * v * rng.standard_normal()), 0.15, 0.95))
+    t = rng_trial.standard_normal(9)
+    r = rng.standard_normal(21 + EQ_BANDS)
+    fill = float(np.clip(obj.fill * (1 + 0.08 * v * t[0]), 0.15, 0.95))
     return TrialState(
         fill=fill,
-        offset=0.004 * v * rng.standard_normal(2),
-        packing=float(np.exp(0.2 * v * rng.standard_normal())),
-        activity=float(np.exp(0.4 * v * rng.standard_normal())),
-        audio_gain=float(np.exp(0.25 * v * rng.standard_normal())),
-        room_noise=float(np.exp(0.3 * rng.standard_normal())),
-        hum_gain=float(np.exp(0.3 * rng.standard_normal())),
-        force_gain=float(np.exp(0.1 * v * rng.standard_normal())),
-        force_bias=4.0 * v * rng.standard_normal(3),
-        effort_bias=np.array([0.06, 0.06, 0.04, 0.02, 0.02, 0.02]) * v * rng.standard_normal(6),
-        pose_offset=0.01 * rng.standard_normal(6),
-        eq=EQ_SPREAD * v * rng.standard_normal(EQ_BANDS),
+        offset=0.004 * v * t[1:3],
+        packing=float(np.exp(v * (0.12 * t[3] + 0.15 * r[0]))),
+        activity=float(np.exp(v * (0.2 * t[4] + 0.3 * r[1]))),
+        audio_gain=float(np.exp(v * (0.25 * t[5] + 0.3 * r[2]))),
+        room_noise=float(np.exp(0.3 * r[3])),
+        hum_gain=float(np.exp(0.3 * r[4])),
+        force_gain=float(np.exp(0.1 * v * r[5])),
+        force_bias=v * (2.0 * t[6] + 3.5 * r[6:9]),
+        effort_bias=np.array([0.06, 0.06, 0.04, 0.02, 0.02, 0.02]) * v * r[9:15],
+        pose_offset=0.005 * (t[7] + r[15:21]),
+        eq=v * (0.2 * t[8] + EQ_SPREAD * r[21:21 + EQ_BANDS]),
     )
 
 
@@ -188,7 +201,7 @@ def interact(motion: Motion, obj: ObjectProps, tool: ToolProps, state: TrialStat
     rel = pos[:, :2] + state.offset
     rad = np.hypot(rel[:, 0], rel[:, 1])
     wall_gap = CONTAINER_RADIUS_M - (rad + tool.width_m / 2)
-    width = tool.width_m * tool.solidity
+    width = swept_width(tool, obj.grain_mm if obj.is_granular else 0.0)
     rho = obj.density * 1000.0
     force = np.zeros((n, 3))
     torque = np.zeros(n)
@@ -215,15 +228,15 @@ def interact(motion: Motion, obj: ObjectProps, tool: ToolProps, state: TrialStat
             force[:, 2] += np.where(vz < -1e-4, pen, np.where(vz <= 1e-4, 0.7 * pen, -0.25 * pen))
         # jamming: large grains caught between the tool and the bulk
         if obj.grain_mm >= 2.5:
-            sweep = speed + 0.5 * np.abs(vz) + wrist_rate * tool.twist_radius_m
+            sweep = speed + 0.5 * np.abs(vz) + 0.5 * wrist_rate * tool.twist_radius_m
             rate = (K_JAM_RATE * state.activity * (1 - 0.7 * obj.roundness) * (width / 0.02)
-                    * (sweep / V_REF) * (depth > 0.005))
+                    * (sweep / V_REF) * np.clip(depth / 0.03, 0, 1.5) * (depth > 0.005))
             counts = rng.poisson(rate / FRAME_RATE)
             idx = np.repeat(np.arange(n), counts)
             if idx.size:
                 amp = (K_JAM_AMP * obj.hardness * np.sqrt(obj.density) * (obj.grain_mm / 10) ** 0.7
-                       * np.sqrt(width / 0.02) * np.sqrt(np.clip(depth[idx] / 0.03, 0, 1.5))
-                       * (0.3 + sweep[idx] / V_REF)
+                       * np.sqrt(width / 0.02) * np.clip(depth[idx] / 0.03, 0, 1.5)
+                       * (0.3 + np.minimum(sweep[idx] / V_REF, 2.5))
                        * np.minimum(rng.lognormal(0.0, 0.45, idx.size), 4.0))
                 ang = rng.normal(0.0, 0.5, idx.size)
                 d = direction[idx]
@@ -367,43 +380,83 @@ _COARSE_F[0] = 1e-3
 
 
 @lru_cache(maxsize=None)
-def _responses(tool: ToolProps, obj: ObjectProps) -> dict[str, np.ndarray]:
-    """Complex responses (microphone included) of each event family on the coarse grid."""
+def _responses(tool: ToolProps, obj: ObjectProps, spec: BehaviorSpec, variant: int = 0) -> dict[str, np.ndarray]:
+    """Complex responses (microphone included) of each event family on the coarse grid.
+
+    ``variant`` (0 … :data:`N_VARIANTS` - 1) detunes the grains' resonance: which grains ring
+    and how they couple to the container differs between recordings.
+    """
     f = _COARSE_F
+    detune = RESONANCE_DETUNE[variant]
+    obj = replace(obj, resonance_hz=obj.resonance_hz * detune, overtone_hz=obj.overtone_hz * detune)
     # microphone: high-pass ~80 Hz, gentle roll-off above ~6 kHz
     mic = (1j * f / 80) / (1 + 1j * f / 80) / (1 + (f / 6500.0) ** 4)
     h_tool = sum(_resonance(f, f0, q) for f0, q in tool.modes)
     container = _resonance(f, *CONTAINER_MODE)
+    thud = _resonance(f, 160.0, 1.5)
+    w_fric, w_grain, w_tool, w_wall, w_thud = spec.excitation
     out = {}
     if obj.is_granular:
         grain = max(obj.grain_mm, 0.3)
         h_comb = 2.0 / (1.0 / max(obj.hardness, 0.02) + 1.0 / tool.hardness)
-        fc = 9000.0 * np.sqrt(h_comb) / np.sqrt(max(grain, 0.5))
+        fc = 9000.0 * spec.brightness * np.sqrt(h_comb) / np.sqrt(max(grain, 0.5))
         h_obj = _resonance(f, obj.resonance_hz, obj.resonance_q) + 0.25
         if obj.overtone_hz:
             h_obj = h_obj + 0.5 * _resonance(f, obj.overtone_hz, obj.resonance_q)
         couple = 2.5 * tool.loudness * obj.hardness * min(1.0, grain / 4.0) ** 0.7
-        out["contact"] = mic * (h_obj + couple * h_tool) / (1.0 + 1j * f / fc)
+        heavy = np.sqrt(obj.density) * min(1.0, grain / 5.0)
+        # sliding friction: broadband, brighter for fine hard grains
+        h_fric = _resonance(f, 2500.0 * grain**-0.35 * (0.6 + 0.4 * h_comb), 0.7)
+        h = (w_fric * h_fric + w_grain * h_obj + w_tool * couple * h_tool + w_wall * container
+             + w_thud * heavy * thud)
+        out["contact"] = mic * h / (1.0 + 1j * f / fc)
         # the tool body and the container: poke impacts and scraping the wall
         h = 0.5 * _resonance(f, obj.resonance_hz, obj.resonance_q) + 0.6 * container + tool.loudness * h_tool
-        out["body"] = mic * h / (1 + 1j * f / (6000.0 * np.sqrt(h_comb)))
+        out["body"] = mic * (h + heavy * thud) / (1 + 1j * f / (6000.0 * np.sqrt(h_comb)))
     else:
         if obj.is_liquid:
             h = _resonance(f, obj.resonance_hz, obj.resonance_q) + 0.3 * _resonance(f, 2.7 * obj.resonance_hz, 1.5)
-            out["contact"] = mic * (h + 0.15 * tool.loudness * h_tool) / (1 + 1j * f / 3000.0)
-            splash = 0.7 * _resonance(f, obj.resonance_hz, 1.0)
+            h = w_grain * h + 0.15 * w_tool * tool.loudness * h_tool + 0.5 * w_wall * container
+            out["contact"] = mic * h / (1 + 1j * f / (3000.0 * spec.brightness))
+            splash = 0.7 * _resonance(f, obj.resonance_hz, 1.0) + 0.5 * thud
         else:
             splash = 0.0
         out["body"] = mic * (splash + 0.6 * container + tool.loudness * h_tool) / (1 + 1j * f / 4000.0)
     return out
 
 
-@lru_cache(maxsize=48)
-def _grid_responses(tool: ToolProps, obj: ObjectProps, nfft: int) -> dict[str, np.ndarray]:
-    """:func:`_responses` interpolated onto the bins of an ``nfft``-point real FFT."""
-    f = np.fft.rfftfreq(nfft, 1.0 / SAMPLE_RATE)
-    return {k: (np.interp(f, _COARSE_F, h.real) + 1j * np.interp(f, _COARSE_F, h.imag)).astype(np.complex64)
-            for k, h in _responses(tool, obj).items()}
+class _ByteBoundedCache:
+    """Least-recently-used cache of arrays, bounded by their total size in bytes."""
+
+    def __init__(self, max_bytes: int):
+        self.max_bytes, self.items, self.size = max_bytes, OrderedDict(), 0
+
+    def get(self, key, make):
+        if key in self.items:
+            self.items.move_to_end(key)
+            return self.items[key]
+        value = make()
+        nbytes = sum(v.nbytes for v in value.values())
+        while self.items and self.size + nbytes > self.max_bytes:
+            _, old = self.items.popitem(last=False)
+            self.size -= sum(v.nbytes for v in old.values())
+        self.items[key] = value
+        self.size += nbytes
+        return value
+
+
+_GRID_CACHE = _ByteBoundedCache(200 * 2**20)
+
+
+def _grid_responses(tool: ToolProps, obj: ObjectProps, spec: BehaviorSpec, nfft: int,
+                    variant: int = 0) -> dict[str, np.ndarray]:
+    """:func:`_responses` interpolated onto the bins of an ``nfft``-point real FFT (cached)."""
+    def make():
+        f = np.fft.rfftfreq(nfft, 1.0 / SAMPLE_RATE)
+        return {k: (np.interp(f, _COARSE_F, h.real) + 1j * np.interp(f, _COARSE_F, h.imag)).astype(np.complex64)
+                for k, h in _responses(tool, obj, spec, variant).items()}
+
+    return _GRID_CACHE.get((tool.name, obj.name, spec.name, nfft, variant), make)
 
 
 _NOISE_LEN = 1 << 21
@@ -434,38 +487,41 @@ def _noise_stretch(kind: str, ns: int, rng: np.random.Generator) -> np.ndarray:
     return np.resize(buf, ns)
 
 
-@lru_cache(maxsize=8)
+@lru_cache(maxsize=6)
 def _hum_waveforms(ns: int) -> tuple[np.ndarray, np.ndarray]:
     """Servo whine (harmonics of 310 Hz) and 120 Hz mains hum, ``ns`` samples each."""
     t = np.arange(ns) / SAMPLE_RATE
     p = 2 * np.pi * 310.0 * t
     whine = np.sin(p) + 0.5 * np.sin(2 * p + 0.7) + 0.25 * np.sin(3 * p + 1.9) + 0.3 * np.sin(2 * np.pi * 1870.0 * t)
-    return whine, np.sin(2 * np.pi * 120.0 * t)
+    return whine.astype(np.float32), np.sin(2 * np.pi * 120.0 * t).astype(np.float32)
 
 
 def audio(motion: Motion, inter: Interaction, joint_velocity: np.ndarray, obj: ObjectProps,
-          tool: ToolProps, state: TrialState, rng: np.random.Generator) -> np.ndarray:
+          tool: ToolProps, spec: BehaviorSpec, state: TrialState, rng: np.random.Generator) -> np.ndarray:
     """Microphone signal (float, [-1, 1]) at 16 kHz of one recording."""
     n = motion.t_nom.shape[0]
     ns = n * SAMPLES_PER_FRAME
     nfft = sfft.next_fast_len(ns + 2048, real=True)  # zero-padded: linear, not circular
-    resp = _grid_responses(tool, obj, nfft)
+    resp = _grid_responses(tool, obj, spec, nfft, int(rng.integers(N_VARIANTS)))
     trains: dict[str, np.ndarray | None] = {}
-    width = tool.width_m * tool.solidity
+    width = swept_width(tool, obj.grain_mm if obj.is_granular else 0.0)
     wrist_rate = np.abs(motion.wrist_vel)
     sweep = inter.speed + 1.5 * np.abs(motion.vel[:, 2]) + wrist_rate * tool.twist_radius_m
     if obj.is_granular:
         grain = max(obj.grain_mm, 0.3)
+        e = obj.sound_speed_exp
+        rel = np.clip(sweep / V_REF, 0, 4)
         rate = (K_EVENT_RATE * state.activity * (width / 0.02) * np.clip(inter.depth / 0.03, 0, 2)
-                * (1.0 / grain) ** 1.2 * (sweep / V_REF) ** 0.8)
-        amp = (K_EVENT_AMP * grain**0.9 * np.sqrt(obj.density) * obj.hardness**0.7
-               * np.sqrt(np.clip(sweep / V_REF, 0, 4)))
+                * (1.0 / grain) ** 1.2 * rel ** (0.8 * e))
+        amp = (K_EVENT_AMP * (0.4 + 0.6 * tool.hardness) * grain**0.9 * np.sqrt(obj.density)
+               * obj.hardness**0.7 * rel ** (0.5 * e))
         trains["contact"] = _train(rate, amp, rng, ns)
     elif obj.is_liquid:
         visc = 1.0 / (1.0 + 3.0 * obj.viscosity)
+        rel = np.clip(sweep / V_REF, 0, 5)
         rate = (K_LIQUID_RATE * state.activity * visc * (width / 0.02) * (inter.depth > 0)
-                * np.clip(sweep / V_REF, 0, 5) ** 1.5)
-        amp = K_LIQUID_AMP * obj.density * np.sqrt(np.clip(sweep / V_REF, 0, 5)) * np.ones(n)
+                * rel ** (0.8 * obj.sound_speed_exp))
+        amp = K_LIQUID_AMP * obj.density * rel ** (0.5 * obj.sound_speed_exp)
         trains["contact"] = _train(rate, amp, rng, ns, sigma=0.9)
     body = None
     if inter.impact_frames.size:

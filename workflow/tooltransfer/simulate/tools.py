@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class ToolProps:
@@ -34,6 +36,8 @@ class ToolProps:
     modes: tuple[tuple[float, float], ...]
     #: mass (kg) of the tool, read by the wrist force sensor as an offset
     mass_kg: float
+    #: gap between tines or wires (m); grains smaller than it flow through a porous tool
+    gap_m: float = 0.0
 
 
 TOOL_PROPS: dict[str, ToolProps] = {
@@ -42,7 +46,7 @@ TOOL_PROPS: dict[str, ToolProps] = {
         ToolProps("metal-scissor", "metal", 0.016, 1.0, 1.5e-4, 0.007, 1.00, 0.004, 400.0, 1.00, 1.00,
                   ((1850.0, 45.0), (4300.0, 60.0), (7100.0, 50.0)), 0.085),
         ToolProps("metal-whisk", "metal", 0.045, 0.25, 2.0e-4, 0.020, 0.25, 0.060, 60.0, 0.95, 0.85,
-                  ((820.0, 70.0), (2650.0, 80.0), (5300.0, 60.0)), 0.060),
+                  ((820.0, 70.0), (2650.0, 80.0), (5300.0, 60.0)), 0.060, gap_m=0.008),
         ToolProps("plastic-knife", "plastic", 0.020, 1.0, 4e-5, 0.009, 0.45, 0.035, 120.0, 0.40, 0.45,
                   ((640.0, 6.0), (2100.0, 8.0)), 0.008),
         ToolProps("plastic-spoon", "plastic", 0.034, 1.0, 6e-4, 0.016, 0.55, 0.025, 150.0, 0.40, 0.50,
@@ -50,6 +54,21 @@ TOOL_PROPS: dict[str, ToolProps] = {
         ToolProps("wooden-chopstick", "wood", 0.007, 1.0, 3e-5, 0.0035, 0.90, 0.010, 300.0, 0.60, 0.35,
                   ((1500.0, 12.0), (3900.0, 10.0)), 0.012),
         ToolProps("wooden-fork", "wood", 0.028, 0.6, 1.2e-4, 0.014, 0.80, 0.015, 250.0, 0.60, 0.45,
-                  ((900.0, 10.0), (2500.0, 10.0)), 0.020),
+                  ((900.0, 10.0), (2500.0, 10.0)), 0.020, gap_m=0.004),
     )
 }
+
+
+def swept_width(tool: ToolProps, grain_mm: float = 0.0) -> float:
+    """Width of material (m) the tool pushes through grains of ``grain_mm`` (0: a liquid).
+
+    Grains smaller than the gaps of a porous tool flow through it; a narrow tool drags along
+    the grains it catches at its edges, so it pushes more than its own width of coarse grains.
+    """
+    if grain_mm <= 0:
+        return tool.width_m * tool.solidity
+    g = grain_mm / 1000.0
+    held = tool.solidity
+    if tool.gap_m > 0:
+        held += (1.0 - tool.solidity) / (1.0 + np.exp(-(g - tool.gap_m) / (0.25 * tool.gap_m)))
+    return tool.width_m * held + 0.5 * g
