@@ -100,8 +100,9 @@ tl:
   margin: 1.0
   # Adam learning rate, epochs and mini-batch size (the paper does not give the batch size).
   lr: 1.0e-4
-  # Reduced: the paper trains 500 epochs; 100 keep the default run near 10 minutes.
-  epochs: 100
+  # Reduced: the paper trains 500 epochs; 50 keep the default run near 10 minutes on 2 cores
+  # (the triplet loss of the default grid is below 0.002 by epoch 50; config/paper.yaml: 500).
+  epochs: 50
   batch_size: 32
   # Redraw the triplet set every epoch (default: drawn once per training).
   redraw_each_epoch: false
