@@ -113,10 +113,13 @@ def test_raw_source_gives_the_simulated_runs_features(tiny_run, raw_run):
 
 
 @pytest.mark.slow
-def test_touching_one_contexts_raw_file_reruns_only_that_context(tiny_run, raw_run):
+def test_changing_one_contexts_raw_file_reruns_only_that_context(tiny_run, raw_run):
+    from tooltransfer.io.raw import read_wav, write_wav
+
     wav = next(Path(tiny_run, "resources/raw/simulated/ur5_plastic-spoon/salt").glob(
         "trial-1_*/3-stirring-fast/audio/audio.wav"))
-    os.utime(wav)
+    samples, sr = read_wav(wav)
+    write_wav(wav, 0.5 * samples, sr)  # new content (Snakemake ignores a bare touch: same checksum)
     assert planned_jobs(snakemake(raw_run, "-n", "features")) == {"featurize": 1, "features": 1}
     jobs = planned_jobs(snakemake(raw_run, "-n", "transfer"))
     # the projections involving plastic-spoon_3-stirring-fast: 3 as source + 3 as target, two settings
