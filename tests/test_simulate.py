@@ -221,9 +221,11 @@ def test_twist_alternates_wrist_3_by_one_radian():
 def test_poke_shows_ten_impacts_in_force(tool):
     r = rec(tool, "6-poke", "cane-sugar", length_scale=0.15)
     fz = r["wrench"]["force"][:, 2]
-    base = np.median(fz[: int(0.2 * 0.15 * 124.4 * 5)])  # above the surface at the start
-    low = fz < base - 0.5 * (base - fz.min())
-    episodes = np.count_nonzero(low[1:] & ~low[:-1]) + int(low[0])
+    cycle = len(fz) / 10.1  # frames per poke
+    base = np.median(fz[: int(0.15 * cycle)])  # above the surface at the start
+    low = np.flatnonzero(fz < base - 0.5 * (base - fz.min()))
+    # pressing episodes: runs of low frames, merging gaps shorter than a quarter poke
+    episodes = 1 + np.count_nonzero(np.diff(low) > cycle / 4)
     assert episodes == 10
 
 

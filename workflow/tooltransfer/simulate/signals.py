@@ -39,7 +39,7 @@ from tooltransfer.simulate.behaviors import (
     Motion,
 )
 from tooltransfer.simulate.objects import ObjectProps
-from tooltransfer.simulate.tools import ToolProps, swept_width
+from tooltransfer.simulate.tools import ToolProps, catch, swept_width
 
 SAMPLE_RATE = 16000
 SAMPLES_PER_FRAME = int(SAMPLE_RATE / FRAME_RATE)  # 128
@@ -76,8 +76,9 @@ EFFORT_PER_N = np.array([
     [0.001, 0.005, 0.000],
     [0.000, 0.002, 0.000],
 ])
-#: wrist_3 current per N·m of twisting torque
+#: wrist_3 current per N·m of twisting torque; wrist_1/2 current per N·m of bending moment
 EFFORT_PER_NM = 18.0
+EFFORT_PER_NM_WRIST = 0.06
 EFFORT_NOISE = np.array([0.04, 0.05, 0.04, 0.02, 0.02, 0.02])
 #: gripper + flange mass seen by the wrist sensor (kg) and its tilt from the sensor axis (rad)
 GRIPPER_KG = 0.9
@@ -89,8 +90,9 @@ K_GRANULAR = 45.0      # Coulomb drag factor
 V_REF = 0.03           # reference tip speed (m/s)
 K_VISCOUS = 2500.0     # viscous drag factor (N per Pa·s per m/s per m)
 K_PENETRATION = 700.0  # granular intrusion factor
+K_ADDED_MASS = 500.0   # added-mass factor of the material moved with the tool
 K_SIDE = 0.3           # face friction relative to tip resistance when poking
-K_TWIST = 20.0         # twisting torque factor
+K_TWIST = 15.0         # twisting torque factor
 K_JAM_RATE = 2.0       # jamming spikes per second at V_REF
 K_JAM_AMP = 16.0       # jamming spike amplitude factor (N)
 K_IMPACT = 120.0       # poke impact factor (N per m/s)
@@ -194,7 +196,7 @@ def interact(motion: Motion, obj: ObjectProps, tool: ToolProps, state: TrialStat
     n = motion.t_nom.shape[0]
     pos, vel = motion.pos, motion.vel
     surface = state.fill * CONTAINER_HEIGHT_M if obj.kind != "none" else 0.0
-    depth = np.clip(surface - pos[:, 2], 0.0, None)
+    depth = np.clip(surface - (pos[:, 2] - tool.reach_m), 0.0, None)
     vxy = vel[:, :2]
     speed = np.hypot(vxy[:, 0], vxy[:, 1])
     direction = -vxy / np.maximum(speed, 1e-4)[:, None] * np.tanh(speed / 0.002)[:, None]
@@ -211,11 +213,19 @@ def interact(motion: Motion, obj: ObjectProps, tool: ToolProps, state: TrialStat
         wall = 1.0 + 2.5 * np.clip(rad / CONTAINER_RADIUS_M, 0, 1) ** 4
         progress = np.clip((motion.t_nom - motion.pause_s) / motion.motion_s, 0.0, 1.0)
         packing = state.packing * (1.0 + obj.consolidation * progress)
-        coul = K_GRANULAR * rho * GRAVITY * obj.friction * packing * width * depth**2 * wall
-        mag = coul * (1.0 + obj.rate_sensitivity * speed / V_REF)
+        # near the surface round grains roll away instead of resisting
+        surface_layer = np.clip(1.0 - depth / 0.02, 0.0, 1.0)
+        mu = obj.friction * (1.0 - 0.8 * obj.roundness * surface_layer)
+        coul = K_GRANULAR * rho * GRAVITY * mu * packing * width * depth**2 * wall
+        # rate-dependent (inertial) part: matters at the fast speeds
+        mag = coul * (1.0 + obj.rate_sensitivity * (speed / V_REF) ** 2)
         force[:, :2] = mag[:, None] * direction
         force[:, 2] = obj.lift * mag
-        tw = K_TWIST * rho * GRAVITY * obj.friction * packing * depth**2 * tool.twist_radius_m**2
+        # added mass: the material moved along with the tool resists its accelerations
+        force[:, :2] -= (K_ADDED_MASS * rho * width * depth**2)[:, None] * motion.acc[:, :2]
+        # twisting: interlocking (angular) grains resist the tool's rotation
+        interlock = obj.friction * (1.0 - 0.8 * obj.roundness) + 0.1
+        tw = K_TWIST * rho * GRAVITY * interlock * packing * depth**2 * tool.twist_radius_m**2
         torque = -tw * np.tanh(motion.wrist_vel / 0.05) * (1.0 + 0.4 * wrist_rate)
         # penetration resistance while the tip is below the surface (poke), up on descent
         vz = vel[:, 2]
@@ -229,7 +239,7 @@ def interact(motion: Motion, obj: ObjectProps, tool: ToolProps, state: TrialStat
         # jamming: large grains caught between the tool and the bulk
         if obj.grain_mm >= 2.5:
             sweep = speed + 0.5 * np.abs(vz) + 0.5 * wrist_rate * tool.twist_radius_m
-            rate = (K_JAM_RATE * state.activity * (1 - 0.7 * obj.roundness) * (width / 0.02)
+            rate = (K_JAM_RATE * state.activity * (1 - 0.7 * obj.roundness) * (width / 0.02) * catch(tool, obj.grain_mm)
                     * (sweep / V_REF) * np.clip(depth / 0.03, 0, 1.5) * (depth > 0.005))
             counts = rng.poisson(rate / FRAME_RATE)
             idx = np.repeat(np.arange(n), counts)
@@ -303,7 +313,11 @@ def joint_states(motion: Motion, load: np.ndarray, torque: np.ndarray, tool: Too
               + EFFORT_POSE_GAIN * dq
               + EFFORT_INERTIA * accel
               + EFFORT_FRICTION * np.tanh(velocity / 0.004) * (np.abs(velocity) > 0))
+    # the tip force acts on the wrist joints through the tool's length (in the tool's frame)
+    c, s = np.cos(motion.wrist + tool.mount_yaw), np.sin(motion.wrist + tool.mount_yaw)
     effort += load @ EFFORT_PER_N.T
+    effort[:, 3] += tool.length_m * EFFORT_PER_NM_WRIST * (c * load[:, 0] + s * load[:, 1])
+    effort[:, 4] += tool.length_m * EFFORT_PER_NM_WRIST * (-s * load[:, 0] + c * load[:, 1])
     effort[:, 5] += EFFORT_PER_NM * torque
     # sensor noise: white plus a slow wander
     wander = np.cumsum(rng.standard_normal((n, 6)), axis=0) * 0.002 / np.sqrt(max(n / 1000, 1))
@@ -317,13 +331,16 @@ def wrench(motion: Motion, load: np.ndarray, torque: np.ndarray, tool: ToolProps
            rng: np.random.Generator, variability: float = 1.0):
     """Force and torque (n, 3) read by the wrist sensor (tool frame, rotating with wrist_3)."""
     n = motion.t_nom.shape[0]
-    phi = motion.wrist
+    phi = motion.wrist + tool.mount_yaw
     c, s = np.cos(phi), np.sin(phi)
-    # the load in the sensor frame: horizontal components rotate with the wrist, up -> -z
+    # the load in the sensor frame: horizontal components rotate with the wrist and the way
+    # the tool is held, up -> -z, then the tool's tilt in the gripper mixes z into x
     f = np.empty((n, 3))
     f[:, 0] = c * load[:, 0] + s * load[:, 1]
     f[:, 1] = -s * load[:, 0] + c * load[:, 1]
     f[:, 2] = -load[:, 2]
+    ct, st = np.cos(tool.mount_tilt), np.sin(tool.mount_tilt)
+    f[:, 0], f[:, 2] = ct * f[:, 0] + st * f[:, 2], -st * f[:, 0] + ct * f[:, 2]
     f *= state.force_gain
     # weight of gripper and tool, slightly tilted from the sensor axis
     w = (GRIPPER_KG + tool.mass_kg) * GRAVITY
@@ -394,7 +411,7 @@ def _responses(tool: ToolProps, obj: ObjectProps, spec: BehaviorSpec, variant: i
     h_tool = sum(_resonance(f, f0, q) for f0, q in tool.modes)
     container = _resonance(f, *CONTAINER_MODE)
     thud = _resonance(f, 160.0, 1.5)
-    w_fric, w_grain, w_tool, w_wall, w_thud = spec.excitation
+    w_fric, w_grain, w_tool, w_wall, w_thud = np.multiply(spec.excitation, tool.excitation)
     out = {}
     if obj.is_granular:
         grain = max(obj.grain_mm, 0.3)
@@ -513,7 +530,7 @@ def audio(motion: Motion, inter: Interaction, joint_velocity: np.ndarray, obj: O
         rel = np.clip(sweep / V_REF, 0, 4)
         rate = (K_EVENT_RATE * state.activity * (width / 0.02) * np.clip(inter.depth / 0.03, 0, 2)
                 * (1.0 / grain) ** 1.2 * rel ** (0.8 * e))
-        amp = (K_EVENT_AMP * (0.4 + 0.6 * tool.hardness) * grain**0.9 * np.sqrt(obj.density)
+        amp = (K_EVENT_AMP * (0.4 + 0.6 * tool.hardness) * catch(tool, grain) * grain**0.9 * np.sqrt(obj.density)
                * obj.hardness**0.7 * rel ** (0.5 * e))
         trains["contact"] = _train(rate, amp, rng, ns)
     elif obj.is_liquid:
