@@ -117,7 +117,7 @@ def simulate_recording(tool: str, behavior: str, obj: str, trial: int, seed: int
     o, t = OBJECT_PROPS[obj], TOOL_PROPS[tool]
     rng_trial = np.random.default_rng(np.random.SeedSequence([seed, ti, TRIAL_STREAM, oi, trial]))
     rng = np.random.default_rng(np.random.SeedSequence([seed, ti, bi, oi, trial]))
-    state = signals.draw_trial_state(rng_trial, rng, o, variability)
+    state = signals.draw_conditions(rng_trial, rng, o, variability)
     motion = trajectory(behavior, length_scale)
     inter = signals.interact(motion, o, t, state, rng)
     load = signals.transmit(inter.force + inter.spikes, t)

@@ -3,22 +3,31 @@
 The model, per 125 Hz frame of the tool-tip motion (:mod:`.behaviors`):
 
 - the material resists the tool: granular Coulomb-like drag (density × friction × depth² ×
-  swept width, rising with speed and near the wall), viscous drag of liquids, jamming spikes
-  of large hard grains caught by the tool, penetration resistance and a surface impact when
-  poking, a torque when the tool is twisted;
-- the tool transmits that force to the wrist sensor and the joints: deformable tools low-pass
-  and saturate it, stiff ones pass sharp spikes; the sensor adds the gripper's weight
-  (rotating with wrist_3), a per-trial bias, drift and noise;
+  swept width; rising with speed for rate-sensitive materials, near the wall, as the bulk
+  compacts; round grains roll away near the surface), added mass on accelerations, viscous
+  drag and sloshing of liquids, jamming spikes of coarse hard grains caught by the tool,
+  penetration resistance and a surface impact when poking, a torque against twisting that
+  grows with how much the grains interlock;
+- the tool shapes that: porous tools (fork tines, whisk wires) let small grains through,
+  narrow tools drag coarse grains along, each tool catches grains of its own size best; the
+  force reaches the wrist low-passed and saturated if the tool is deformable, sharp if stiff,
+  rotated by how the tool sits in the gripper; the sensor adds the gripper's weight (rotating
+  with wrist_3), a bias, drift and noise;
 - joint currents are a gravity-loaded baseline plus inertia, joint friction and the
-  transmitted load; positions follow the tip through a fixed pose Jacobian;
-- audio is a sum of contact events (Poisson in time, rate and loudness set by grain size,
-  hardness, swept width and speed) filtered by a contact low-pass, the grains' resonance and
-  the tool's structural modes, plus liquid bubbles, poke impacts, the tool scraping the
-  container wall, servo whine that follows the joint speed, and room noise.
+  transmitted load (through the tool's length on the wrist joints); positions follow the tip
+  through a fixed pose Jacobian;
+- audio is a sum of contact events (Poisson in time; rate and loudness set by grain size,
+  density, hardness, swept width and speed) filtered by a contact low-pass and a mix of
+  sliding friction, the grains' resonance, the tool's structural modes, the container and a
+  low thud whose weights depend on the behavior and the tool, plus liquid bubbles, poke
+  impacts, the tool scraping the container wall, servo whine and rumble that follow the joint
+  speed, background sounds of the lab and room noise.
 
-Everything random comes from two generators: one per trial (shared by the behaviors recorded
-in one trial: fill level, container position, sensor bias, gains) and one per recording.
+Randomness comes from two generators: one per trial (what the behaviors of one trial share:
+fill level, container position, part of the material's state and of the gains) and one per
+recording (everything else: sensor bias and noise, gains, acoustic path, events).
 """
+
 
 from __future__ import annotations
 
@@ -114,7 +123,7 @@ BACKGROUND_AMP = 0.008
 AUDIO_GAIN = 3.0
 #: trial-to-trial change of the acoustic path from container to microphone (log gain per band)
 EQ_BANDS = 6
-EQ_SPREAD = 0.6
+EQ_SPREAD = 0.7
 _EQ_F = np.geomspace(100.0, 8000.0, EQ_BANDS)
 #: detuning of the grains' resonance between recordings (one of these factors each)
 RESONANCE_DETUNE = (0.88, 0.94, 1.0, 1.06, 1.12)
@@ -122,7 +131,7 @@ N_VARIANTS = len(RESONANCE_DETUNE)
 
 
 @dataclass(frozen=True)
-class TrialState:
+class Conditions:
     """Conditions of one recording: some shared by the behaviors of a trial (the container's
     set-up: fill level, position, how the material was poured), the rest drawn per recording
     (the arm's pose and the material's state differ between behaviors, sensors drift)."""
@@ -141,8 +150,8 @@ class TrialState:
     eq: np.ndarray            # (EQ_BANDS,) acoustic path gain (log) at log-spaced frequencies
 
 
-def draw_trial_state(rng_trial: np.random.Generator, rng: np.random.Generator, obj: ObjectProps,
-                     variability: float = 1.0) -> TrialState:
+def draw_conditions(rng_trial: np.random.Generator, rng: np.random.Generator, obj: ObjectProps,
+                     variability: float = 1.0) -> Conditions:
     """Random conditions of one recording; ``variability`` scales every spread.
 
     ``rng_trial`` draws what the behaviors of one trial share, ``rng`` the rest.
@@ -151,7 +160,7 @@ def draw_trial_state(rng_trial: np.random.Generator, rng: np.random.Generator, o
     t = rng_trial.standard_normal(9)
     r = rng.standard_normal(21 + EQ_BANDS)
     fill = float(np.clip(obj.fill * (1 + 0.08 * v * t[0]), 0.15, 0.95))
-    return TrialState(
+    return Conditions(
         fill=fill,
         offset=0.004 * v * t[1:3],
         packing=float(np.exp(v * (0.12 * t[3] + 0.15 * r[0]))),
@@ -190,7 +199,7 @@ def _spike_kernel() -> np.ndarray:
     return k / k.max()
 
 
-def interact(motion: Motion, obj: ObjectProps, tool: ToolProps, state: TrialState,
+def interact(motion: Motion, obj: ObjectProps, tool: ToolProps, state: Conditions,
              rng: np.random.Generator) -> Interaction:
     """Forces the material exerts on the tool along one recording's motion."""
     n = motion.t_nom.shape[0]
@@ -298,7 +307,7 @@ def transmit(force: np.ndarray, tool: ToolProps) -> np.ndarray:
 
 # ------------------------------------------------------------------------------ joints, wrench
 def joint_states(motion: Motion, load: np.ndarray, torque: np.ndarray, tool: ToolProps,
-                 state: TrialState, rng: np.random.Generator, variability: float = 1.0):
+                 state: Conditions, rng: np.random.Generator, variability: float = 1.0):
     """Positions, velocities, efforts (n, 6) of the arm following ``motion`` under ``load``."""
     n = motion.t_nom.shape[0]
     rest = np.array([0.0, 0.0, TOP_HEIGHT_M])
@@ -327,7 +336,7 @@ def joint_states(motion: Motion, load: np.ndarray, torque: np.ndarray, tool: Too
     return position, velocity, effort
 
 
-def wrench(motion: Motion, load: np.ndarray, torque: np.ndarray, tool: ToolProps, state: TrialState,
+def wrench(motion: Motion, load: np.ndarray, torque: np.ndarray, tool: ToolProps, state: Conditions,
            rng: np.random.Generator, variability: float = 1.0):
     """Force and torque (n, 3) read by the wrist sensor (tool frame, rotating with wrist_3)."""
     n = motion.t_nom.shape[0]
@@ -514,7 +523,7 @@ def _hum_waveforms(ns: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def audio(motion: Motion, inter: Interaction, joint_velocity: np.ndarray, obj: ObjectProps,
-          tool: ToolProps, spec: BehaviorSpec, state: TrialState, rng: np.random.Generator) -> np.ndarray:
+          tool: ToolProps, spec: BehaviorSpec, state: Conditions, rng: np.random.Generator) -> np.ndarray:
     """Microphone signal (float, [-1, 1]) at 16 kHz of one recording."""
     n = motion.t_nom.shape[0]
     ns = n * SAMPLES_PER_FRAME

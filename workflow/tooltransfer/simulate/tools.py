@@ -64,7 +64,7 @@ TOOL_PROPS: dict[str, ToolProps] = {
         ToolProps("metal-whisk", "metal", 0.045, 0.25, 2.0e-4, 0.020, 0.25, 0.060, 60.0, 0.95, 0.85,
                   ((820.0, 70.0), (2650.0, 80.0), (5300.0, 60.0)), 0.060, gap_m=0.008,
                   mount_yaw=-0.5, mount_tilt=0.3, length_m=0.25, reach_m=0.005,
-                  excitation=(0.3, 1.5, 1.5, 0.6, 0.2), catch_mm=6.0, catch_gain=3.0),
+                  excitation=(0.3, 1.2, 1.2, 0.6, 0.2), catch_mm=6.0, catch_gain=1.5),
         ToolProps("plastic-knife", "plastic", 0.020, 1.0, 4e-5, 0.009, 0.45, 0.035, 120.0, 0.40, 0.45,
                   ((640.0, 6.0), (2100.0, 8.0)), 0.008,
                   mount_yaw=1.2, mount_tilt=-0.2, length_m=0.17, reach_m=0.0,
