@@ -93,13 +93,15 @@ def test_bad_arguments_raise_one_clear_line():
         rec(length_scale=0)
     with pytest.raises(ValueError, match="one tool name"):
         trial_paths("/nowhere", ["metal-whisk"], ["6-poke"], ["salt"], [0], 0)
+    with pytest.raises(ValueError, match="objects must be a list"):
+        trial_paths("/nowhere", "metal-whisk", ["6-poke"], "salt", [0], 0)
 
 
 # ------------------------------------------------------------------------- layout, formats
 def test_write_tool_layout_formats_and_trial_paths(tmp_path):
     tool, behaviors, objects, trials, seed, scale = "metal-whisk", ["1-look", "6-poke"], ["salt", "water"], [0, 3], 7, 0.02
     expected = trial_paths(tmp_path, tool, behaviors, objects, trials, seed)
-    written = write_tool(tmp_path, tool, behaviors, objects, trials, seed, length_scale=scale)
+    written = write_tool(tmp_path, tool, behaviors, objects, iter(trials), seed, length_scale=scale)
     assert written == expected
     on_disk = sorted(p for p in tmp_path.rglob("*") if p.is_file())
     assert on_disk == sorted(expected)  # nothing else (no temporary files) left behind
@@ -144,11 +146,10 @@ def test_trial_timestamps_plausible_and_deterministic():
 
 
 # ------------------------------------------------------------------------------- durations
-@pytest.mark.parametrize("scale", [0.1, 1.0])
-@pytest.mark.parametrize("behavior", layout.BEHAVIORS)
+# every behavior shortened, and the two short ones at full length
+@pytest.mark.parametrize("behavior, scale", [(b, 0.1) for b in layout.BEHAVIORS]
+                         + [("1-look", 1.0), ("3-stirring-fast", 1.0)])
 def test_durations_follow_the_table(behavior, scale):
-    if scale == 1.0 and behavior not in ("1-look", "3-stirring-fast"):
-        pytest.skip("full length checked on the short behaviors only (speed)")
     r = rec(behavior=behavior, length_scale=scale)
     expected = max(TABLE_LENGTHS[behavior] * scale, 0.32)
     assert duration_s(behavior, scale) == pytest.approx(expected)
@@ -189,11 +190,9 @@ def _dominant_hz(x, rate):
     return np.fft.rfftfreq(len(x), 1 / rate)[np.argmax(spec)]
 
 
-@pytest.mark.parametrize("behavior", ["2-stirring-slow", "3-stirring-fast"])
-@pytest.mark.parametrize("scale", [0.15, 1.0])
+@pytest.mark.parametrize("behavior, scale", [("2-stirring-slow", 0.15), ("3-stirring-fast", 0.15),
+                                             ("3-stirring-fast", 1.0)])
 def test_stirring_is_periodic_with_five_turns(behavior, scale):
-    if scale == 1.0 and behavior == "2-stirring-slow":
-        pytest.skip("speed")
     spec = BEHAVIOR_SPECS[behavior]
     motion_s = spec.motion_s * scale
     turn_hz = spec.turns / motion_s

@@ -148,21 +148,25 @@ def _trial_dir(root: Path, tool: str, obj: str, trial: int, seed: int) -> Path:
     return root / f"ur5_{tool}" / obj / trial_dir_name(trial, trial_timestamp(tool, obj, trial, seed))
 
 
-def _check_names(tool, behaviors, objects):
+def _check_names(tool, behaviors, objects, trials):
+    """The arguments as lists, each name validated."""
     if not isinstance(tool, str):
         raise ValueError(f"tool must be one tool name (str), got {tool!r}")
     _index("tool", layout.TOOLS, tool)
-    if isinstance(behaviors, str) or isinstance(objects, str):
-        raise ValueError("behaviors and objects must be lists of names, not a single str")
+    for what, x in (("behaviors", behaviors), ("objects", objects)):
+        if isinstance(x, str):
+            raise ValueError(f"{what} must be a list of names, not the single str {x!r}")
+    behaviors, objects, trials = list(behaviors), list(objects), [_check_trial(t) for t in trials]
     for b in behaviors:
         _index("behavior", layout.BEHAVIORS, b)
     for o in objects:
         _index("object", layout.OBJECTS, o)
+    return behaviors, objects, trials
 
 
 def trial_paths(root, tool: str, behaviors, objects, trials, seed: int) -> list[Path]:
     """Every file :func:`write_tool` writes for these arguments, in writing order (no I/O)."""
-    _check_names(tool, behaviors, objects)
+    behaviors, objects, trials = _check_names(tool, behaviors, objects, trials)
     root = Path(root)
     out = []
     for obj in objects:
@@ -191,7 +195,7 @@ def write_tool(root, tool: str, behaviors, objects, trials, seed: int, length_sc
     joint_states/joint_states.csv, wrench/wrench.csv}``, each file written atomically.
     Returns the paths written (those of :func:`trial_paths`).
     """
-    _check_names(tool, behaviors, objects)
+    behaviors, objects, trials = _check_names(tool, behaviors, objects, trials)
     root = Path(root)
     for obj in objects:
         for trial in trials:
