@@ -12,19 +12,8 @@ import yaml
 
 from conftest import ROOT
 
-TINY = {
-    "simulation": {"length_scale": 0.04, "trials": 4, "behaviors": ["2-stirring-slow", "3-stirring-fast", "6-poke"]},
-    "contexts": {
-        "tools": ["metal-scissor", "plastic-spoon"],
-        "behaviors": ["2-stirring-slow", "3-stirring-fast"],
-        "objects": ["chickpea", "empty", "metal-nut-bolt", "salt", "water"],
-    },
-    "protocol": {"repeats": 2, "shared_objects": 3, "folds": 2, "augment_trials": 3},
-    "tl": {"hidden": [32, 16], "latent_dim": 8, "epochs": 3, "log_every": 1},
-    "mlp": {"epochs": 20},
-    "figures": {"illustrative_objects": 3, "features_contexts": ["metal-scissor_3-stirring-fast", "plastic-spoon_3-stirring-fast"]},
-    "resources": {"threads": 1},
-}
+# The tiny smoke-test config shipped with the workflow (also used by the scripts).
+TINY = yaml.safe_load((ROOT / "config" / "tiny.yaml").read_text())
 
 
 def snakemake(workdir, *args, configfile="tiny.yaml", check=True):
