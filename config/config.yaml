@@ -163,3 +163,16 @@ resources:
   # many jobs as cores is faster here than two-thread jobs: the stacked models' small
   # matmuls and Adam updates are memory-bound and stall when threads wait on each other.
   threads: 1
+  # GPUs each training job (transfer_projection, illustrative_latents) declares as Snakemake
+  # resource `gpu`: 0 on CPU machines; 1 where jobs train on a GPU (tl.device auto/cuda), so
+  # that `--resources gpu=N` (or a cluster profile) caps how many share the GPUs.
+  gpu: 0
+
+bench:
+  # `snakemake bench`: paper-size TL encoders (D = 100 -> 1000 -> 500 -> 250 -> 125) trained the
+  # naive way (one at a time, fp32, nn.Sequential + Adam) and stacked, in one run; plus KEMA at
+  # paper size (n1 = 300, n2 = 200, D = 100). A benchmark: its numbers depend on the machine.
+  # Encoders trained together (a paper projection job holds 10 repeats x 3 modalities = 30).
+  n_encoders: 30
+  # Torch threads of the benchmark (the machine's cores: the naive loop gets them all too).
+  threads: 2

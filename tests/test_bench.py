@@ -28,3 +28,6 @@ def test_benchmark_runs_and_reports_json():
     assert r["ratio"] > 0 and r["n_encoders"] == 2
     assert 0 <= r["accuracy"]["naive_mean"] <= 1 and 0 <= r["accuracy"]["stacked_mean"] <= 1
     assert set(r["profile_3_epochs"]["seconds"]) >= {"matmul", "optimizer", "casts_and_copies"}
+    floor = r["optimizer_floor"]
+    assert floor["n_params_per_encoder"] == 20 * 1000 + 1000 + 1000 * 500 + 500 + 500 * 250 + 250 + 250 * 125 + 125
+    assert floor["adam_ms_per_encoder_step"] > 0 and floor["max_ratio_with_free_matmuls"] > 0

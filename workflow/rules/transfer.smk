@@ -18,6 +18,7 @@ rule transfer_projection:
     resources:
         mem_mb=4000,
         runtime=120,
+        gpu=config["resources"]["gpu"],
     params:
         config=lambda wildcards: {
             k: config[k]
@@ -43,6 +44,7 @@ rule illustrative_latents:
     resources:
         mem_mb=2000,
         runtime=30,
+        gpu=config["resources"]["gpu"],
     params:
         config=lambda wildcards: {
             k: config[k] for k in ("protocol", "tl", "kema", "mlp", "svm")

@@ -28,7 +28,7 @@ $defs:
       time_bins: {$ref: "#/$defs/posint"}
       freq_bins: {$ref: "#/$defs/posint"}
 required: [dataset, simulation, contexts, features, protocol, tasks, methods, classifiers,
-           settings, tl, kema, mlp, svm, recognition, figures, resources]
+           settings, tl, kema, mlp, svm, recognition, figures, resources, bench]
 properties:
   dataset:
     type: object
@@ -186,6 +186,14 @@ properties:
   resources:
     type: object
     additionalProperties: false
-    required: [threads]
+    required: [threads, gpu]
     properties:
+      threads: {$ref: "#/$defs/posint"}
+      gpu: {type: integer, minimum: 0}
+  bench:
+    type: object
+    additionalProperties: false
+    required: [n_encoders, threads]
+    properties:
+      n_encoders: {$ref: "#/$defs/posint"}
       threads: {$ref: "#/$defs/posint"}

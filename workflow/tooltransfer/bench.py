@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from .device import cpu_has_bf16, select_device, select_precision
-from .stacked import init_mlp
+from .stacked import StackedMLP, init_mlp
 from .triplet import fit_triplet_encoders, triplet_schedule
 
 HIDDEN = (1000, 500, 250)
@@ -135,6 +135,49 @@ def _profile_split(run) -> dict:
     return {"wall_s": wall, "seconds": split, "fraction": {k: v / total for k, v in split.items()}}
 
 
+def optimizer_floor(n_encoders: int, d: int, *, device: str = "auto", precision: str = "auto",
+                    repeats: int = 20, seed: int = 0) -> dict:
+    """Per encoder and step: the time of the stacked model's optimizer step and weight casts alone.
+
+    These stream every parameter through memory once per step (fused Adam reads parameter,
+    gradient and both moments and writes three of them back: 28 bytes per float32 parameter), so
+    they bound how fast any training of these encoders can be, however fast its matmuls: the
+    naive step time divided by this floor is the largest speed-up the stacked model could reach.
+    """
+    dev = select_device(device)
+    dtype = select_precision(precision, dev)
+    gen = torch.Generator().manual_seed(seed)
+    layers = [init_mlp(gen, [d, *HIDDEN, LATENT]) for _ in range(n_encoders)]
+    model = StackedMLP(layers, lr=1e-4, device=dev, dtype=dtype)
+    model.G.normal_(generator=torch.Generator(device=dev).manual_seed(seed))
+
+    def median_ms(fn) -> float:
+        fn()
+        times = []
+        for _ in range(repeats):
+            if dev.type == "cuda":
+                torch.cuda.synchronize()
+            t0 = time.perf_counter()
+            fn()
+            if dev.type == "cuda":
+                torch.cuda.synchronize()
+            times.append(time.perf_counter() - t0)
+        return 1e3 * float(np.median(times))
+
+    n_params = int(model.P.numel())
+    adam_ms = median_ms(model.step)
+    cast_ms = median_ms(model.compute_weights) if dtype != torch.float32 else 0.0
+    return {"n_params_per_encoder": n_params // n_encoders,
+            "adam_ms_per_encoder_step": adam_ms / n_encoders,
+            "weight_cast_ms_per_encoder_step": cast_ms / n_encoders,
+            "adam_bytes_per_param": ADAM_BYTES_PER_PARAM,
+            "adam_effective_GBps": ADAM_BYTES_PER_PARAM * n_params / (adam_ms * 1e-3) / 1e9}
+
+
+#: bytes fused Adam moves per float32 parameter and step: reads p, g, m, v; writes p, m, v
+ADAM_BYTES_PER_PARAM = 28
+
+
 def tl_throughput(n_encoders: int = 30, d: int = 100, n_source: int = 300, n_target: int = 200, *,
                   epochs: int = 500, timed_epochs: int = 3, naive_encoders: int = 2,
                   accuracy_epochs: int = 30, accuracy_seeds: int = 5, device: str = "auto",
@@ -234,6 +277,11 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
                      "stacked_final_loss": [float(v) for v in acc_enc.final_loss],
                      "untrained_encoder": chance_acc},
     }
+    floor = optimizer_floor(n_encoders, d, device=device, precision=precision, seed=seed)
+    naive_step_ms = result["naive"]["step_ms"]
+    floor_ms = floor["adam_ms_per_encoder_step"] + floor["weight_cast_ms_per_encoder_step"]
+    floor["max_ratio_with_free_matmuls"] = naive_step_ms / floor_ms
+    result["optimizer_floor"] = floor
     if profile:
         # one call of 3 epochs (set-up and export included, amortised over 30 steps)
         result["profile_3_epochs"] = _profile_split(lambda: fit_triplet_encoders(

@@ -317,3 +317,19 @@ def archive(result_files, input_lists, config, provenance, repo, output, log):
     manifest = write_archive(output, result_files, inputs, config, provenance, repo, prefix)
     log.info(f"archive {output}: {len(manifest['results'])} result files, {manifest['n_input_files']} "
              f"input checksums, code {manifest['code']}")
+
+
+# ---------------------------------------------------------------- benchmark
+def benchmark(n_encoders, threads, output, log):
+    """TL throughput (naive loop vs stacked model) and KEMA time at paper size, as one JSON."""
+    from .bench import tl_throughput
+    from .kema import kema_timing
+
+    log.info("training %d paper-size encoders the naive way and stacked (%d threads)",
+             n_encoders, threads)
+    tl = tl_throughput(n_encoders=n_encoders, threads=threads)
+    log.info("TL: naive %.1f s/encoder, stacked %.1f s/encoder (%s): %.2fx",
+             tl["naive"]["s_per_encoder"], tl["stacked"]["s_per_encoder"], tl["dtype"], tl["ratio"])
+    km = kema_timing(blas_threads=1)
+    log.info("KEMA at paper size: %.3f s per call (median of %d)", km["median_s"], km["repeats"])
+    write_json(output, {"tl_throughput": tl, "kema": km})
