@@ -57,6 +57,40 @@ def test_fig2_panels_objects_and_markers(tmp_path):
     assert_saved(tmp_path, fig, "fig2")
 
 
+def assert_no_overlaps(fig):
+    """Titles, axis labels, the footer and the legends: no two overlap, and each title stays
+    within its panel's width."""
+    fig.draw_without_rendering()
+    r = fig.canvas.get_renderer()
+    texts = [t for ax in fig.axes for t in (ax.title, ax._left_title, ax.xaxis.label, ax.yaxis.label)]
+    texts += list(fig.texts)
+    boxes = [(t.get_text(), t.get_window_extent(r)) for t in texts if t.get_visible() and t.get_text()]
+    boxes += [(f"legend {leg.get_title().get_text()}", leg.get_window_extent(r)) for leg in fig.legends]
+    for i, (a, ba) in enumerate(boxes):
+        for b, bb in boxes[i + 1:]:
+            w = min(ba.x1, bb.x1) - max(ba.x0, bb.x0)
+            h = min(ba.y1, bb.y1) - max(ba.y0, bb.y0)
+            assert not (w > 0.5 and h > 0.5), f"{a!r} overlaps {b!r}"
+    for ax in fig.axes:
+        for t in (ax.title, ax._left_title):
+            if t.get_text():
+                assert t.get_window_extent(r).x1 <= ax.get_window_extent(r).x1 + 1, t.get_text()
+
+
+def test_fig2_long_titles_wrap_and_nothing_overlaps():
+    """The paper's context names are long: the titles wrap inside their panels and clear the
+    legends (the title of panel C used to run into the object legend)."""
+    rng = np.random.default_rng(2)
+    sX, y = clustered(rng, 6, 4, 10)
+    lat, _ = clustered(rng, 6, 4, 8)
+    titles = ("(A) Plastic-Spoon Stirring-Slow", "(B) Plastic-Spoon Stirring-Fast",
+              "(C) shared latent space (effort)")
+    fig = figures.fig2_illustrative(sX, y, sX, y, lat, lat, titles=titles, footer=FOOTER)
+    assert_no_overlaps(fig)
+    shown = [ax._left_title.get_text() for ax in fig.axes]
+    assert [" ".join(t.split()) for t in shown] == list(titles)  # wrapped at spaces, words kept
+
+
 def test_fig2_latent_pca_is_joint_and_objects_checked():
     rng = np.random.default_rng(1)
     sX, y = clustered(rng, 6, 4, 5)

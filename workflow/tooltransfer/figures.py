@@ -213,6 +213,7 @@ def fig2_illustrative(
             [(tgt, ty, CONTEXT_MARKERS[1])],
             [(lat_s, sy, CONTEXT_MARKERS[0]), (lat_t, ty, CONTEXT_MARKERS[1])],
         )
+        title_texts = []
         for ax, title, layers, var in zip(axes, titles, panels, (src_var, tgt_var, lat_var)):
             for Z, y, marker in layers:
                 for o in objects:
@@ -221,7 +222,7 @@ def fig2_illustrative(
                         Z[m, 0], Z[m, 1], s=14, marker=marker, color=colours[o],
                         edgecolors="white", linewidths=0.3, alpha=0.9,
                     )  # fmt: skip
-            ax.set_title(title, loc="left")
+            title_texts.append((ax, ax.set_title(title, loc="left")))
             ax.set_xlabel(f"PC 1 ({100 * var[0]:.0f}%)")
             ax.set_ylabel(f"PC 2 ({100 * var[1]:.0f}%)")
             ax.tick_params(labelsize=FONT_SIZE)
@@ -237,7 +238,34 @@ def fig2_illustrative(
         common = dict(frameon=False, handletextpad=0.3, alignment="left")
         fig.legend(handles=obj_handles, title="Object", loc="outside right upper", **common)
         fig.legend(handles=ctx_handles, title="Context", loc="outside right lower", **common)
+        _fit_titles(fig, title_texts)
     return fig
+
+
+def _fit_titles(fig: Figure, titles, max_lines: int = 3) -> None:
+    """Wrap each ``(axes, title Text)``'s title at spaces until it is no wider than its axes, so a long title
+    (a context's full name) can never run into the next panel or the legend beside it.
+    Titles are measured after the layout (legends included) is settled."""
+    for _ in range(max_lines):
+        fig.draw_without_rendering()
+        renderer = fig.canvas.get_renderer()
+        changed = False
+        for ax, title in titles:
+            text = title.get_text()
+            width, room = title.get_window_extent(renderer).width, ax.get_window_extent(renderer).width
+            if width <= room or text.count("\n") + 1 >= max_lines:
+                continue
+            longest = max(len(line) for line in text.split("\n"))
+            chars = max(6, int(longest * room / width))
+            wrapped = "\n".join(
+                textwrap.fill(line, chars, break_on_hyphens=False, break_long_words=False)
+                for line in text.split("\n")
+            )
+            if wrapped != text:
+                title.set_text(wrapped)
+                changed = True
+        if not changed:
+            return
 
 
 # ----------------------------------------------------------------------------- Fig. 3

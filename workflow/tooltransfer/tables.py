@@ -32,7 +32,6 @@ import pandas as pd
 from .io.atomic import atomic_path, write_text
 from .layout import (
     BEHAVIORS,
-    OBJECTS,
     TOOLS,
     behavior_label,
     projection_task,
@@ -355,7 +354,7 @@ def _recognition_accuracy(rec: dict, what: str) -> float:
 
 
 def table1(recognition, all_behaviors=()) -> pd.DataFrame:
-    """Table I: 15-object recognition accuracy, behaviors (rows) × tools (columns).
+    """Table I: object recognition accuracy, behaviors (rows) × tools (columns).
 
     ``recognition``: per-context result dicts (``tool``, ``behavior``, ``accuracy``);
     ``all_behaviors``: per-tool dicts (``tool``, ``accuracy``) giving the last row,
@@ -784,8 +783,8 @@ def default_caption(table: pd.DataFrame, kind: str | None = None) -> str:
     setting = SETTING_LABELS.get(a.get("setting"), a.get("setting"))
     if kind == "table1":
         return (
-            f"Recognition accuracy (%) of the {len(OBJECTS)} objects for each tool and behavior "
-            "(5-fold cross-validation over trials, modalities fused); last row: fusion over "
+            "Recognition accuracy (%) of the run's objects for each tool and behavior "
+            "(k-fold cross-validation over trials, modalities fused); last row: fusion over "
             "all behaviors (↑)."
         )
     if kind == "table2":
