@@ -1,5 +1,7 @@
 # Transfer: one job per projection and setting, all repeats × modalities × methods ×
 # classifiers of that projection inside (the TL encoders of the job train as one stack).
+# Resources measured at paper scale (config/paper.yaml data, 30 encoders per stack, one CPU
+# thread): 979 MB peak RSS; TL about 1.6 s per epoch, so about 14 min per job at 500 epochs.
 
 
 rule transfer_projection:
@@ -16,7 +18,7 @@ rule transfer_projection:
         "../../envs/tooltransfer.yaml"
     threads: config["resources"]["threads"]
     resources:
-        mem_mb=4000,
+        mem_mb=2000,
         runtime=120,
         gpu=config["resources"]["gpu"],
     params:
