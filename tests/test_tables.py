@@ -406,20 +406,84 @@ CAPTIONS = ("table1_recognition", "table2_transfer", "table3_delta", "ablations"
             "fig2_illustrative", "fig3_context_map", "features")  # fmt: skip
 
 
-@pytest.mark.parametrize("name", CAPTIONS)
-def test_report_captions_render(name):
+class _Namespace(dict):
+    """Attribute access on a dict, like Snakemake's Namedlist of a job's output / params."""
+
+    __getattr__ = dict.__getitem__
+
+
+def _render_caption(name, config, source, tmp_path):
+    """The caption as Snakemake's report renders it: Jinja with the job's ``snakemake``
+    (config, params, output), then docutils, in the run folder (``include`` reads files)."""
+    import os
+
     jinja2 = pytest.importorskip("jinja2")
     from docutils.core import publish_parts
 
+    from conftest import load_config
+
+    cfg = load_config(config, {"dataset": {"source": source}})
+    prov = provenance.make_provenance(cfg, "tiny", source)
+    tables_dir = tmp_path / "results" / "tables"
+    tables_dir.mkdir(parents=True, exist_ok=True)
+    output = {}
+    for t in ("table1_recognition", "table2_transfer", "table3_delta", "ablations"):
+        (tables_dir / f"{t}.md").write_text(f"Caption of {t}.\n\n| a | b |\n|:---|---:|\n| x | 1.0 |\n")
+        output[f"{t}_md"] = f"results/tables/{t}.md"
+    contexts = [f"{t}_{b}" for t in cfg["contexts"]["tools"] for b in cfg["contexts"]["behaviors"]]
+    params = _Namespace(provenance=prov, contexts=contexts, n_objects=cfg["figures"]["illustrative_objects"],
+                        object=cfg["figures"]["features_object"])
+    snakemake = _Namespace(config=cfg, params=params, output=_Namespace(output))
     text = (ROOT / "workflow" / "report" / f"{name}.rst").read_text()
-    assert 2 <= len(text.strip().splitlines()) <= 5
-
-    class Snakemake:  # the namespace Snakemake's report hands to caption templates
-        def __init__(self, source):
-            self.config = {"dataset": {"source": source}}
-
-    for source in ("simulated", "raw"):
-        rst = jinja2.Template(text, undefined=jinja2.StrictUndefined).render(snakemake=Snakemake(source))
+    rst = jinja2.Template(text, undefined=jinja2.StrictUndefined).render(snakemake=snakemake)
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
         html = publish_parts(rst, writer="html", settings_overrides={"halt_level": 2, "report_level": 5})["body"]
+    finally:
+        os.chdir(cwd)
+    return html, prov
+
+
+TINY_CONFIG = {"contexts": {"tools": ["metal-scissor", "plastic-spoon"], "behaviors": ["2-stirring-slow"],
+                            "objects": ["chickpea", "empty", "metal-nut-bolt", "salt", "water"]},
+               "protocol": {"repeats": 3, "folds": 2, "shared_objects": 3},
+               "figures": {"illustrative_objects": 4}}
+
+
+@pytest.mark.parametrize("name", CAPTIONS)
+def test_report_captions_render(name, tmp_path):
+    for source in ("simulated", "raw"):
+        html, prov = _render_caption(name, TINY_CONFIG, source, tmp_path)
         assert ("Simulated data" in html) == (source == "simulated")
         assert "{{" not in html and "{%" not in html
+        # the full provenance: source, config name and hash, repeats, seed
+        assert f"config tiny ({prov['config_sha256'][:6]}…), 3 repeats, seed 0" in html
+        if source != "simulated":
+            assert "Data source: raw" in html
+    if name in ("table1_recognition", "table2_transfer", "table3_delta", "ablations"):
+        assert f"Caption of {name}." in html and "| x | 1.0 |" in html  # the table itself, verbatim
+
+
+def test_report_captions_say_the_configs_numbers(tmp_path):
+    """Counts come from the run's config, never the paper's 15 objects / 5 folds / 30 contexts."""
+    html = {n: " ".join(_render_caption(n, TINY_CONFIG, "simulated", tmp_path)[0].split()) for n in CAPTIONS}
+    assert "recognising the 5 objects" in html["table1_recognition"]
+    assert "2-fold cross-validation" in html["table1_recognition"]
+    assert "the 2 novel objects" in html["table2_transfer"] and "its 3 repeats" in html["table2_transfer"]
+    assert "averaged over 3 repeats" in html["table3_delta"]
+    assert "2 × 2 AΔ matrix" in html["fig3_context_map"]
+    assert "of the 2 contexts" in html["delta_matrix"]
+    assert "features of 4 objects" in html["fig2_illustrative"]
+    assert "(metal-nut-bolt)" in html["features"]
+    full = " ".join(_render_caption("table1_recognition", {}, "simulated", tmp_path)[0].split())  # null: all 15
+    assert "recognising the 15 objects" in full and "5-fold" in full
+    for text in html.values():
+        assert "15 objects" not in text and "5-fold" not in text and "30 ×" not in text
+
+
+def test_table1_default_caption_names_no_fixed_counts():
+    t1 = tables.table1([{"tool": "metal-scissor", "behavior": "3-stirring-fast", "accuracy": 0.5}])
+    caption = tables.default_caption(t1)
+    assert caption.startswith("Recognition accuracy (%)")
+    assert "15" not in caption and "5-fold" not in caption
