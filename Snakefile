@@ -1,6 +1,9 @@
 # tooltransfer: cross-tool and cross-behavior perceptual knowledge transfer (Tatiya et al.).
 # Thin entry point: configuration, validation, one rule file per stage, and the targets.
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
+
+from tooltransfer.io.locks import claim as claim_lock
+from tooltransfer.plan import validate_config
 
 min_version("9.0")
 
@@ -8,7 +11,11 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
-validate(config, "workflow/schemas/config.schema.yaml")
+# A run killed with SIGKILL leaves its lock behind: remove it if its owner is gone, so the
+# same command resumes without --unlock (tooltransfer/io/locks.py).
+claim_lock()
+# One line naming the config key and what is wrong (tooltransfer/plan.py).
+validate_config(config)
 
 
 include: "workflow/rules/common.smk"

@@ -255,8 +255,8 @@ def test_scan_missing_file_names_it(tree):
         raw.scan_context(tree, "metal-scissor", STIRRING)
 
 
-def test_scan_missing_behavior_folder_names_the_file(tree):
-    with pytest.raises(RawFormatError, match=r"3-stirring-fast/audio/audio\.wav: missing file"):
+def test_scan_missing_behavior_folder_names_it(tree):
+    with pytest.raises(RawFormatError, match=r"trial-0_[0-9-]+/3-stirring-fast: behavior folder not found"):
         raw.scan_context(tree, "metal-scissor", "3-stirring-fast")
 
 

@@ -57,16 +57,67 @@ class Plan:
         return list(out)
 
 
-def _features_keys(path: str):
-    from .io.store import read_discretized
+SCHEMA = Path(__file__).resolve().parents[1] / "schemas" / "config.schema.yaml"
 
-    data = read_discretized(path)
-    ctxs, mods = set(), set()
-    for behavior, tools in data.items():
-        for tool, modalities in tools.items():
-            ctxs.add(layout.context_id(tool, behavior))
-            mods.update(modalities)
-    return ctxs, mods
+
+def _key_path(path) -> str:
+    out = ""
+    for part in path:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+def validate_config(config: dict, schema=SCHEMA) -> None:
+    """Check ``config`` against the workflow's JSON schema; raise ConfigError with one line.
+
+    The line names the config key and what is wrong, e.g. ``"config protocol.repeats: 0 is
+    less than the minimum of 1"`` (the most relevant error first; how many more there are).
+    """
+    import jsonschema
+    import yaml
+
+    with open(schema) as fh:
+        spec = yaml.safe_load(fh)
+    cls = jsonschema.validators.validator_for(spec)
+    errors = list(cls(spec).iter_errors(dict(config)))
+    if not errors:
+        return
+    best = jsonschema.exceptions.best_match(errors)
+    key = _key_path(best.absolute_path)
+    msg = " ".join(best.message.split())
+    if len(msg) > 300:
+        msg = msg[:297] + "..."
+    more = f" (and {len(errors) - 1} more error{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
+    raise ConfigError(f"config{' ' + key if key else ''}: {msg}{more}")
+
+
+def _features_keys(path: str):
+    """Contexts, modalities and objects of a features pickle, validated whole (errors name it)."""
+    from .io.store import load_discretized
+
+    data = load_discretized(path)
+    ctxs, mods, objs = set(), set(), set()
+    for (tool, behavior), cd in data.items():
+        ctxs.add(layout.context_id(tool, behavior))
+        mods.update(cd.X)
+        objs.update(cd.object.tolist())
+    return ctxs, mods, objs
+
+
+def _raw_objects(root: str, tools) -> set:
+    """Object folders present under ``root`` for ``tools`` (folder names checked)."""
+    from .io.raw import RawFormatError, check_root
+
+    try:
+        check_root(root, tools)
+    except RawFormatError as err:
+        raise ConfigError(f"dataset.path: {err}") from None
+    found = set()
+    for tool in tools:
+        d = Path(root, f"ur5_{tool}")
+        if d.is_dir():
+            found.update(p.name for p in d.iterdir() if p.is_dir() and not p.name.startswith("."))
+    return found
 
 
 def make_plan(config: dict) -> Plan:
@@ -117,26 +168,35 @@ def make_plan(config: dict) -> Plan:
             archive, raw_root = download, RAW_UNPACKED
 
     contexts = layout.contexts(tools, behaviors)
+    configured_objects = config["contexts"]["objects"]
     if source == "features":
-        have_ctx, have_mod = _features_keys(pickle)
+        have_ctx, have_mod, have_obj = _features_keys(pickle)
         contexts = [c for c in contexts if c in have_ctx]
         modalities = [m for m in modalities if m in have_mod]
         if not contexts:
             raise ConfigError(f"dataset.path: {pickle} holds none of the contexts in contexts.tools × contexts.behaviors")
         if not modalities:
             raise ConfigError(f"dataset.path: {pickle} holds none of contexts.modalities")
+        objects = [o for o in objects if o in have_obj]
+        if configured_objects and len(objects) < len(configured_objects):
+            absent = [o for o in configured_objects if o not in have_obj]
+            raise ConfigError(f"contexts.objects: {pickle} holds no {absent[0]!r}")
     elif source == "raw" and raw_root and archive is None:
+        have_obj = _raw_objects(raw_root, tools)
         contexts = [c for c in contexts if _raw_has_context(raw_root, *layout.split_context(c))]
         if not contexts:
             raise ConfigError(f"dataset.path: {raw_root} holds no ur5_<tool>/… folders for the configured contexts")
+        if not configured_objects:  # null: the objects the recordings hold
+            objects = [o for o in objects if o in have_obj]
     tools = [t for t in tools if any(layout.split_context(c)[0] == t for c in contexts)]
     behaviors = [b for b in behaviors if any(layout.split_context(c)[1] == b for c in contexts)]
 
     n_shared = config["protocol"]["shared_objects"]
     if n_shared >= len(objects):
+        where = "contexts.objects" if source == "simulated" or configured_objects else f"in {ds['path']}"
         raise ConfigError(
             f"protocol.shared_objects = {n_shared} must be smaller than the {len(objects)} objects "
-            "used (contexts.objects)"
+            f"used ({where})"
         )
     return Plan(source, data_format, raw_root, archive, pickle, download, tools, behaviors,
                 modalities, objects, contexts)

@@ -18,6 +18,7 @@ def job_logger(log_path, name: str = "tooltransfer") -> logging.Logger:
     err = logging.StreamHandler(sys.stderr)
     err.setLevel(logging.WARNING)
     err.setFormatter(fmt)
+    err.addFilter(lambda record: not record.exc_info)  # tracebacks go to the log file only
     logger.addHandler(err)
     logger.propagate = False
     return logger
@@ -26,11 +27,20 @@ def job_logger(log_path, name: str = "tooltransfer") -> logging.Logger:
 def run_step(log_path, step, *args, **kwargs):
     """Run ``step(*args, log=logger, **kwargs)``; a failure becomes one clear line on stderr.
 
-    The traceback goes to the job's log file; Snakemake then reports the failed job.
+    The job's log file gets that line and the traceback; stderr (what Snakemake shows) only
+    ``ERROR: <message>``, one line naming the file and what is wrong. Snakemake then reports
+    the failed job, removes its outputs and starts no further job.
     """
     log = job_logger(log_path)
     try:
         return step(*args, log=log, **kwargs)
     except Exception as err:  # noqa: BLE001 - every failure is reported the same way
-        log.exception("failed")
-        raise SystemExit(f"ERROR: {err}") from None
+        line = one_line(err)
+        log.error(line, exc_info=True)  # the message, then the traceback, in the log file
+        raise SystemExit(f"ERROR: {line}") from None
+
+
+def one_line(err: BaseException) -> str:
+    """An exception as one line: its message (lines joined), else its type's name."""
+    text = " ".join(part.strip() for part in str(err).splitlines() if part.strip())
+    return text or type(err).__name__

@@ -128,6 +128,8 @@ def read_wav(path, expected_sr: int | None = 16000) -> tuple[np.ndarray, int]:
         raise RawFormatError(f"{path}: unreadable audio file ({_one_line(err)})") from None
     if samples.size == 0:
         raise RawFormatError(f"{path}: empty audio file (0 samples)")
+    if not np.isfinite(samples).all():
+        raise RawFormatError(f"{path}: {int((~np.isfinite(samples)).sum())} NaN/inf samples")
     return np.ascontiguousarray(samples.reshape(-1)), int(sr)
 
 
@@ -333,11 +335,53 @@ def _object_dirs(tool_dir: Path, objects) -> list[str]:
     return sorted(set(objects), key=layout.OBJECTS.index)
 
 
+def _fmt_trials(trials) -> str:
+    trials = sorted(trials)
+    if trials and trials == list(range(trials[0], trials[-1] + 1)) and len(trials) > 2:
+        return f"{trials[0]}-{trials[-1]}"
+    return ", ".join(map(str, trials)) or "none"
+
+
+def _check_trial_sets(tool_dir: Path, per_object: dict[str, list[int]]) -> None:
+    """Every object of a tool must hold the same trials (the real dataset: trial-0 ... trial-9)."""
+    sets = {o: frozenset(t) for o, t in per_object.items()}
+    if len(set(sets.values())) <= 1:
+        return
+    counts: dict[frozenset, int] = {}
+    for t in sets.values():
+        counts[t] = counts.get(t, 0) + 1
+    ref = max(counts, key=lambda t: (counts[t], len(t)))  # the most common set (ties: the largest)
+    ref_obj = next(o for o, t in sets.items() if t == ref)
+    for obj, trials in sets.items():
+        if trials == ref:
+            continue
+        missing, extra = sorted(ref - trials), sorted(trials - ref)
+        if missing:
+            raise RawFormatError(
+                f"{tool_dir / obj}: trial {missing[0]} missing (found trials {_fmt_trials(trials)}; "
+                f"{ref_obj} has {_fmt_trials(ref)})"
+            )
+        raise RawFormatError(
+            f"{tool_dir / obj}: trial {extra[0]} has no counterpart (found trials {_fmt_trials(trials)}; "
+            f"{ref_obj} has {_fmt_trials(ref)})"
+        )
+
+
+def _missing_file_error(bdir: Path, f: Path) -> RawFormatError:
+    """The most useful name for a missing file: its behavior folder, modality folder or itself."""
+    if not bdir.is_dir():
+        return RawFormatError(f"{bdir}: behavior folder not found")
+    if not f.parent.is_dir():
+        return RawFormatError(f"{f.parent}: modality folder not found ({f.parent.name}/{f.name} expected)")
+    return RawFormatError(f"{f}: missing file")
+
+
 def scan_context(root, tool: str, behavior: str, objects=None) -> list[TrialFiles]:
     """The recordings of one (tool, behavior) context under ``root``, sorted by (object, trial).
 
     ``objects`` restricts to those objects (each must be present); by default every object
-    folder present. Unknown tool/object folders and missing files raise :class:`RawFormatError`.
+    folder present. Unknown tool/object folders, objects whose trials differ, and missing
+    behavior folders, modality folders or files raise :class:`RawFormatError`.
     """
     root = Path(root)
     if tool not in layout.TOOLS:
@@ -346,15 +390,38 @@ def scan_context(root, tool: str, behavior: str, objects=None) -> list[TrialFile
         raise RawFormatError(f"{root / (TOOL_PREFIX + tool)}: unknown behavior {behavior!r}")
     tool_dir = root / f"{TOOL_PREFIX}{tool}"
     out: list[TrialFiles] = []
+    per_object: dict[str, list[int]] = {}
     for obj in _object_dirs(tool_dir, objects):
-        for trial, tdir in _trial_dirs(tool_dir / obj):
+        trials = _trial_dirs(tool_dir / obj)
+        if not trials:
+            raise RawFormatError(f"{tool_dir / obj}: no trial-<N>_<dd-mm-YYYY-HH-MM-SS> folder")
+        per_object[obj] = [t for t, _ in trials]
+        for trial, tdir in trials:
             bdir = tdir / behavior
             files = [bdir / AUDIO_FILE, bdir / JOINT_STATES_FILE, bdir / WRENCH_FILE]
             for f in files:
                 if not os.path.isfile(f):
-                    raise RawFormatError(f"{f}: missing file")
+                    raise _missing_file_error(bdir, f)
             out.append(TrialFiles(obj, trial, *files))
+    _check_trial_sets(tool_dir, per_object)
     return out
+
+
+def check_root(root, tools=None) -> None:
+    """Folder names under a raw dataset ``root``, without reading recordings (cheap).
+
+    ``ur5_<tool>`` folders with an unknown tool and object folders with an unknown name
+    (inside the ``tools`` given, default every tool folder) raise :class:`RawFormatError`.
+    """
+    root = Path(root)
+    for e in _subdirs(root):
+        if not e.name.startswith(TOOL_PREFIX):
+            continue
+        tool = e.name[len(TOOL_PREFIX):]
+        if tool not in layout.TOOLS:
+            raise RawFormatError(f"{root / e.name}: unknown tool folder (known: {', '.join(layout.TOOLS)})")
+        if tools is None or tool in tools:
+            _object_dirs(root / e.name, None)
 
 
 def scan_raw(root) -> dict[tuple[str, str], list[TrialFiles]]:

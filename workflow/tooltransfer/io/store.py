@@ -122,6 +122,20 @@ def read_discretized(path) -> dict:
     return data
 
 
+def load_discretized(path) -> dict[tuple[str, str], ContextData]:
+    """:func:`read_discretized` then :func:`discretized_to_contexts`; every error names the file.
+
+    Raises ``ValueError`` (``pickle.UnpicklingError`` for an unreadable or unsafe pickle) with
+    one line ``"<path>: <what is wrong>"``, e.g. ``"<path>: dataset['3-stirring-fast']
+    ['metal-scissor']['audio']['salt']['X']: 99 columns, but 'chickpea' has 100"``.
+    """
+    data = read_discretized(path)
+    try:
+        return discretized_to_contexts(data)
+    except ValueError as err:
+        raise ValueError(f"{path}: {err}") from None
+
+
 def _key(path: tuple) -> str:
     return "dataset" + "".join(f"[{k!r}]" for k in path)
 
