@@ -31,3 +31,24 @@ def test_benchmark_runs_and_reports_json():
     floor = r["optimizer_floor"]
     assert floor["n_params_per_encoder"] == 20 * 1000 + 1000 + 1000 * 500 + 500 + 500 * 250 + 250 + 250 * 125 + 125
     assert floor["adam_ms_per_encoder_step"] > 0 and floor["max_ratio_with_free_matmuls"] > 0
+
+
+def _result(source, accs, condition="tl"):
+    return {"source": source, "target": "t", "setting": "aug",
+            "records": [{"repeat": i, "classifier": "mlp", "condition": condition, "modality": "fused",
+                         "accuracy": a} for i, a in enumerate(accs)]
+            + [{"repeat": 0, "classifier": "svm", "condition": condition, "modality": "fused", "accuracy": 0.0}]}
+
+
+def test_precision_agreement_known_answer():
+    from tooltransfer.bench import precision_agreement
+
+    a = [_result("p", [0.5, 0.7]), _result("q", [0.4, 0.4]), _result("only_a", [1.0, 1.0])]
+    b = [_result("p", [0.4, 0.6]), _result("q", [0.4, 0.4])]
+    r = precision_agreement(a, b)
+    assert r["projections"] == 2
+    assert np.isclose(r["mean_a"], (0.6 + 0.4) / 2) and np.isclose(r["mean_b"], (0.5 + 0.4) / 2)
+    assert np.isclose(r["difference_mean"], 0.05) and r["projections_identical"] == 1
+    assert np.isclose(r["difference_std"], np.std([0.1, 0.0], ddof=1))
+    # repeat noise: var 0.02 (p, both runs) and 0 (q), over 2 repeats each -> sqrt(mean([0.01, 0, 0.01, 0]))
+    assert np.isclose(r["repeat_noise_se_per_projection"], np.sqrt(0.005))

@@ -290,6 +290,44 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
     return result
 
 
+def precision_agreement(results_a, results_b, *, condition: str = "tl", classifier: str = "mlp",
+                        modality: str = "fused") -> dict:
+    """How far two runs' transfer accuracies differ (e.g. bf16 vs fp32), against repeat noise.
+
+    ``results_a``/``results_b``: per-projection result dicts (``results/transfer/<setting>/*.json``)
+    of the same projections and splits. Per projection, the mean accuracy over repeats of
+    ``condition`` / ``classifier`` / ``modality``; returned: both means over projections, the paired
+    difference (mean, std, standard error over projections) and, as the noise scale, the standard
+    error of one projection's mean over its repeats (pooled over projections and both runs).
+    """
+    def per_projection(results):
+        out = {}
+        for r in results:
+            acc = [x["accuracy"] for x in r["records"] if x["condition"] == condition
+                   and x["classifier"] == classifier and x["modality"] == modality]
+            if acc:
+                out[r["source"], r["target"], r["setting"]] = np.asarray(acc, dtype=float)
+        return out
+
+    a, b = per_projection(results_a), per_projection(results_b)
+    keys = sorted(set(a) & set(b))
+    if not keys:
+        raise ValueError("results_a/results_b: no projection in common")
+    ma = np.array([a[k].mean() for k in keys])
+    mb = np.array([b[k].mean() for k in keys])
+    d = ma - mb
+    reps = np.array([len(a[k]) for k in keys] + [len(b[k]) for k in keys])
+    var = np.array([a[k].var(ddof=1) if len(a[k]) > 1 else np.nan for k in keys]
+                   + [b[k].var(ddof=1) if len(b[k]) > 1 else np.nan for k in keys])
+    se_projection = float(np.sqrt(np.nanmean(var / reps)))
+    return {"projections": len(keys), "condition": condition, "classifier": classifier,
+            "modality": modality, "mean_a": float(ma.mean()), "mean_b": float(mb.mean()),
+            "difference_mean": float(d.mean()), "difference_std": float(d.std(ddof=1)) if len(d) > 1 else 0.0,
+            "difference_se": float(d.std(ddof=1) / np.sqrt(len(d))) if len(d) > 1 else 0.0,
+            "repeat_noise_se_per_projection": se_projection,
+            "projections_identical": int(np.sum(d == 0))}
+
+
 if __name__ == "__main__":  # pragma: no cover
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 30
     print(json.dumps(tl_throughput(n_encoders=n), indent=2))
