@@ -22,7 +22,8 @@ def test_synthetic_projection_shapes():
 def test_benchmark_runs_and_reports_json():
     """A smoke run at paper size (no timing is asserted: this is a benchmark)."""
     r = tl_throughput(n_encoders=2, d=20, n_source=60, n_target=40, timed_epochs=1,
-                      naive_encoders=1, accuracy_epochs=1, accuracy_seeds=1, threads=1)
+                      naive_encoders=1, accuracy_epochs=1, accuracy_seeds=1, threads=1,
+                      stack_sizes=(1, 2))
     json.dumps(r)
     assert r["naive"]["s_per_encoder"] > 0 and r["stacked"]["s_per_encoder"] > 0
     assert r["ratio"] > 0 and r["n_encoders"] == 2
@@ -31,6 +32,8 @@ def test_benchmark_runs_and_reports_json():
     floor = r["optimizer_floor"]
     assert floor["n_params_per_encoder"] == 20 * 1000 + 1000 + 1000 * 500 + 500 + 500 * 250 + 250 + 250 * 125 + 125
     assert floor["adam_ms_per_encoder_step"] > 0 and floor["max_ratio_with_free_matmuls"] > 0
+    assert [s["encoders"] for s in r["stack_scaling"]] == [1, 2]
+    assert all(s["ms_per_encoder_step"] > 0 for s in r["stack_scaling"])
 
 
 def _result(source, accs, condition="tl"):

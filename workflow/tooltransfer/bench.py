@@ -135,6 +135,28 @@ def _profile_split(run) -> dict:
     return {"wall_s": wall, "seconds": split, "fraction": {k: v / total for k, v in split.items()}}
 
 
+def stack_scaling(sizes=(1, 6, 30, 90), d: int = 100, n_source: int = 300, n_target: int = 200, *,
+                  timed_epochs: int = 2, device: str = "auto", precision: str = "auto",
+                  seed: int = 0) -> list[dict]:
+    """Training time per encoder-step of the stacked model for each stack size in ``sizes``.
+
+    Says how many encoders a job must hold before the per-step fixed costs (kernel launches,
+    Python) stop mattering, i.e. which job granularity the device needs.
+    """
+    Xs, ys, Xt, yt, _, _ = synthetic_projection(d, n_source, n_target, seed)
+    steps = -(-n_source // 32)
+    out = []
+    for k in sizes:
+        marks = []
+        fit_triplet_encoders([Xs] * k, [ys] * k, [Xt] * k, [yt] * k, [seed + i for i in range(k)],
+                             epochs=timed_epochs + 1, device=device, precision=precision,
+                             log_every=1, progress=lambda e, losses: marks.append(time.perf_counter()))
+        epoch_s = float(np.median(np.diff(marks)))
+        out.append({"encoders": int(k), "epoch_s": epoch_s,
+                    "ms_per_encoder_step": 1e3 * epoch_s / steps / k})
+    return out
+
+
 def optimizer_floor(n_encoders: int, d: int, *, device: str = "auto", precision: str = "auto",
                     repeats: int = 20, seed: int = 0) -> dict:
     """Per encoder and step: the time of the stacked model's optimizer step and weight casts alone.
@@ -182,7 +204,7 @@ def tl_throughput(n_encoders: int = 30, d: int = 100, n_source: int = 300, n_tar
                   epochs: int = 500, timed_epochs: int = 3, naive_encoders: int = 2,
                   accuracy_epochs: int = 30, accuracy_seeds: int = 5, device: str = "auto",
                   precision: str = "auto", threads: int | None = None, seed: int = 0,
-                  profile: bool = True) -> dict:
+                  profile: bool = True, stack_sizes=(1, 6, 30, 90)) -> dict:
     """Encoders per minute, naive loop vs stacked model, with accuracy and profile evidence.
 
     ``threads`` sets torch's intra-op threads for the run (restored afterwards).
@@ -194,13 +216,15 @@ def tl_throughput(n_encoders: int = 30, d: int = 100, n_source: int = 300, n_tar
         return _tl_throughput(n_encoders, d, n_source, n_target, epochs=epochs,
                               timed_epochs=timed_epochs, naive_encoders=naive_encoders,
                               accuracy_epochs=accuracy_epochs, accuracy_seeds=accuracy_seeds,
-                              device=device, precision=precision, seed=seed, profile=profile)
+                              device=device, precision=precision, seed=seed, profile=profile,
+                              stack_sizes=stack_sizes)
     finally:
         torch.set_num_threads(before)
 
 
 def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, naive_encoders,
-                   accuracy_epochs, accuracy_seeds, device, precision, seed, profile) -> dict:
+                   accuracy_epochs, accuracy_seeds, device, precision, seed, profile,
+                   stack_sizes) -> dict:
     dev = select_device(device)
     dtype = select_precision(precision, dev)
     load_before = os.getloadavg()
@@ -282,6 +306,9 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
     floor_ms = floor["adam_ms_per_encoder_step"] + floor["weight_cast_ms_per_encoder_step"]
     floor["max_ratio_with_free_matmuls"] = naive_step_ms / floor_ms
     result["optimizer_floor"] = floor
+    if stack_sizes:
+        result["stack_scaling"] = stack_scaling(stack_sizes, d, n_source, n_target, device=device,
+                                                precision=precision, seed=seed)
     if profile:
         # one call of 3 epochs (set-up and export included, amortised over 30 steps)
         result["profile_3_epochs"] = _profile_split(lambda: fit_triplet_encoders(
