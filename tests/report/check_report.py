@@ -106,6 +106,7 @@ DRIVER = r"""
           cells: cells,
           caption: text(nav().querySelector("ul .prose")),
           info: text(nav().querySelector("ul")),
+          shown: text(nav()),  // breadcrumb (the file's path) included
           view_href: view ? view.getAttribute("href") : null,
           view_download: view ? view.getAttribute("download") : null,
         });
@@ -297,6 +298,8 @@ def check_figures(res: dict, results_dir: Path) -> list[str]:
             fails.append(f"figure {label}: caption lacks the provenance {PROVENANCE!r}")
         if not (e["view_href"] or "").startswith("#"):
             fails.append(f"figure {label}: no view button")
+        if f"results/{rel}" not in e["shown"]:
+            fails.append(f"figure {label}: its info does not show the file results/{rel}")
     opened = res.get("opened")
     if not opened or opened.get("kind") != "img":
         fails.append("Fig. 2 did not open as an image")
@@ -339,6 +342,8 @@ def check_tables(res: dict, results_dir: Path) -> list[str]:
             head = md.read_text(encoding="utf-8").split("\n\n")[1].splitlines()[0]
             if " ".join(head.split()) not in e["caption"]:
                 fails.append(f"table {name}.{fmt}: its caption does not show the table ({head[:60]!r}…)")
+        if f"results/tables/{name}.{fmt}" not in e["shown"]:
+            fails.append(f"table {name}.{fmt}: its info does not show the file results/tables/{name}.{fmt}")
         href = e["view_href"] or ""
         try:
             body = decode_data_uri(href)
@@ -378,9 +383,6 @@ def check(report: Path, binary: str, out: Path) -> tuple[list[str], dict]:
         text = dom_text(dom)
         if view == "figures":
             fails += check_figures(res, results_dir)
-            for rel in FIGURES.values():
-                if Path(rel).name not in dom and Path(rel).name not in text:
-                    fails.append(f"{view}: {Path(rel).name} appears nowhere in the rendered page")
         else:
             fails += check_tables(res, results_dir)
             lead = caption_lead("table1_recognition")
