@@ -10,7 +10,7 @@ import hashlib
 import json
 from pathlib import Path, PurePath
 
-DATASET_SOURCES = ("simulated", "raw", "features")
+DATASET_SOURCES = ("simulated", "raw", "features", "download")
 KEYS = ("dataset_source", "config_name", "config_sha256", "repeats", "seed", "simulated")
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -14,18 +15,44 @@ def _umask() -> int:
     return mask
 
 
+def _temporary_re(path: Path, suffix: str) -> re.Pattern:
+    """Names :func:`atomic_path` gives the temporaries of ``path`` (mkstemp: 8 random chars)."""
+    return re.compile(rf"^\.{re.escape(path.name)}\.[a-z0-9_]{{8}}{re.escape(suffix)}$")
+
+
+def remove_stale_temporaries(path, suffix: str | None = None) -> list[Path]:
+    """Remove temporaries of ``path`` left by a writer that was killed (SIGKILL runs no cleanup).
+
+    Safe in a workflow: no two jobs write the same output at the same time.
+    """
+    path = Path(path)
+    pattern = _temporary_re(path, path.suffix if suffix is None else suffix)
+    removed = []
+    try:
+        entries = list(os.scandir(path.parent))
+    except FileNotFoundError:
+        return removed
+    for e in entries:
+        if pattern.match(e.name) and e.is_file(follow_symlinks=False):
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(e.path)
+                removed.append(Path(e.path))
+    return removed
+
+
 @contextlib.contextmanager
 def atomic_path(path, suffix: str | None = None):
     """Yield a temporary path beside ``path``; on success rename it onto ``path``.
 
-    On any exception the temporary file is removed and ``path`` is left untouched.
+    On any exception the temporary file is removed and ``path`` is left untouched; the
+    temporaries of an earlier writer of ``path`` that was killed are removed first.
     ``suffix`` defaults to that of ``path`` (some writers, e.g. numpy, add one otherwise).
     """
     path = Path(path)
+    suffix = path.suffix if suffix is None else suffix
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(
-        prefix=f".{path.name}.", suffix=path.suffix if suffix is None else suffix, dir=path.parent
-    )
+    remove_stale_temporaries(path, suffix)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
     os.close(fd)
     os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual permissions
     try:

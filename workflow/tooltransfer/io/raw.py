@@ -98,12 +98,8 @@ def _wav_declared_bytes(path: Path) -> tuple[int, int] | None:
     return None
 
 
-def read_wav(path, expected_sr: int | None = 16000) -> tuple[np.ndarray, int]:
-    """Read a mono wav as float32 samples in [-1, 1] and its rate.
-
-    Raises :class:`RawFormatError` for an unreadable or truncated file, no samples, more
-    than one channel, or a rate other than ``expected_sr`` (``None`` accepts any rate).
-    """
+def check_wav_header(path, expected_sr: int | None = 16000) -> None:
+    """The checks of :func:`read_wav` that need only the header (cheap: no samples decoded)."""
     import soundfile as sf
 
     path = Path(path)
@@ -122,6 +118,18 @@ def read_wav(path, expected_sr: int | None = 16000) -> tuple[np.ndarray, int]:
         raise RawFormatError(f"{path}: expected sample rate {expected_sr} Hz, got {info.samplerate} Hz")
     if info.frames == 0:
         raise RawFormatError(f"{path}: empty audio file (0 samples)")
+
+
+def read_wav(path, expected_sr: int | None = 16000) -> tuple[np.ndarray, int]:
+    """Read a mono wav as float32 samples in [-1, 1] and its rate.
+
+    Raises :class:`RawFormatError` for an unreadable or truncated file, no samples, more
+    than one channel, or a rate other than ``expected_sr`` (``None`` accepts any rate).
+    """
+    import soundfile as sf
+
+    path = Path(path)
+    check_wav_header(path, expected_sr)
     try:
         samples, sr = sf.read(path, dtype="float32", always_2d=False)
     except (RuntimeError, OSError) as err:
@@ -200,6 +208,47 @@ def _split_fields(line: bytes) -> list[str]:
     return fields
 
 
+def _check_header_line(path: Path, line: bytes, header) -> None:
+    got = _split_fields(line)
+    if len(got) != len(header):
+        raise RawFormatError(
+            f"{path}: expected {len(header)} columns ({header[0]} ... {header[-1]}) in the header, got {len(got)}"
+        )
+    for i, (g, e) in enumerate(zip(got, header)):
+        if g.strip() != e:
+            raise RawFormatError(f"{path}: header column {i} is {g.strip()!r}, expected {e!r}")
+
+
+def check_csv_header(path, header, tail_bytes: int = 8192) -> None:
+    """The cheap checks of :func:`read_csv_columns`: the header, and the last line not cut.
+
+    Reads the first line and the last ``tail_bytes`` only; the lines in between are checked
+    when the file is read.
+    """
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+        with open(path, "rb") as fh:
+            first = fh.readline().rstrip(b"\n")
+            fh.seek(max(size - tail_bytes, 0))
+            tail = fh.read()
+    except OSError as err:
+        raise RawFormatError(f"{path}: unreadable file ({_one_line(err)})") from None
+    if not first.strip():
+        raise RawFormatError(f"{path}: empty file")
+    _check_header_line(path, first, header)
+    lines = tail.split(b"\n")
+    while lines and not lines[-1].strip():
+        lines.pop()
+    whole = size <= tail_bytes  # then ``lines`` are all the file's lines, the header first
+    if whole and len(lines) < 2:
+        raise RawFormatError(f"{path}: no data rows")
+    last = lines[-1]
+    if last.rstrip(b"\r").count(b",") != first.rstrip(b"\r").count(b","):
+        where = f"truncated last line {len(lines)}" if whole else "truncated last line"
+        raise RawFormatError(f"{path}: {where}: expected {len(header)} fields, got {len(_split_fields(last))}")
+
+
 def read_csv_columns(path, header, columns) -> np.ndarray:
     """The numeric ``columns`` of a recorder CSV with ``header``, non-finite rows dropped.
 
@@ -220,14 +269,7 @@ def read_csv_columns(path, header, columns) -> np.ndarray:
     lines = data.split(b"\n")
     if lines[-1].strip() == b"":
         lines.pop()
-    got = _split_fields(lines[0])
-    if len(got) != ncols:
-        raise RawFormatError(
-            f"{path}: expected {ncols} columns ({header[0]} ... {header[-1]}) in the header, got {len(got)}"
-        )
-    for i, (g, e) in enumerate(zip(got, header)):
-        if g.strip() != e:
-            raise RawFormatError(f"{path}: header column {i} is {g.strip()!r}, expected {e!r}")
+    _check_header_line(path, lines[0], header)
     body = lines[1:]
     if not body:
         raise RawFormatError(f"{path}: no data rows")
@@ -376,12 +418,16 @@ def _missing_file_error(bdir: Path, f: Path) -> RawFormatError:
     return RawFormatError(f"{f}: missing file")
 
 
-def scan_context(root, tool: str, behavior: str, objects=None) -> list[TrialFiles]:
+def scan_context(root, tool: str, behavior: str, objects=None, check_headers: bool = True,
+                 expected_sr: int | None = 16000) -> list[TrialFiles]:
     """The recordings of one (tool, behavior) context under ``root``, sorted by (object, trial).
 
     ``objects`` restricts to those objects (each must be present); by default every object
     folder present. Unknown tool/object folders, objects whose trials differ, and missing
-    behavior folders, modality folders or files raise :class:`RawFormatError`.
+    behavior folders, modality folders or files raise :class:`RawFormatError`; so do, with
+    ``check_headers``, the faults visible without reading the recordings whole (a wav's
+    header: unreadable, truncated, empty, not mono, not ``expected_sr``; a CSV's header and its
+    last line cut short). The workflow scans while it plans, so these stop it before any job.
     """
     root = Path(root)
     if tool not in layout.TOOLS:
@@ -402,6 +448,10 @@ def scan_context(root, tool: str, behavior: str, objects=None) -> list[TrialFile
             for f in files:
                 if not os.path.isfile(f):
                     raise _missing_file_error(bdir, f)
+            if check_headers:
+                check_wav_header(files[0], expected_sr)
+                check_csv_header(files[1], JOINT_STATES_HEADER)
+                check_csv_header(files[2], WRENCH_HEADER)
             out.append(TrialFiles(obj, trial, *files))
     _check_trial_sets(tool_dir, per_object)
     return out
