@@ -121,18 +121,22 @@ def run_projection(source_data, target_data, *, source, target, setting, modalit
             "tgt_test": np.isin(target_data.object, sp.novel) & np.isin(target_data.trial, sp.test_trials),
         }
 
+    name = f"{source} -> {target} [{setting}]"
+    for r, sp in enumerate(splits):
+        log(f"{name} repeat {r + 1}/{len(splits)}: shared {len(sp.shared)} objects, novel {', '.join(sp.novel)}; "
+            f"test trials {', '.join(map(str, sp.test_trials))}")
+
     # ---- the methods: latent training and test features per (method, repeat, modality)
     latent = {}
     if "tl" in methods:
-        log(f"{source} -> {target} [{setting}]: training {len(entries)} TL encoders together")
+        epochs = params.tl.get("epochs", "?")
+        log(f"{name}: training {len(entries)} TL encoders together "
+            f"({len(splits)} repeats x {len(modalities)} modalities, {epochs} epochs)")
         enc = triplet.fit_triplet_encoders(
             [align[e][0][0] for e in entries], [align[e][0][1] for e in entries],
             [align[e][1][0] for e in entries], [align[e][1][1] for e in entries],
             [stable_seed("tl", params.seed, source, target, r, m) for r, m in entries],
-            progress=lambda epoch, losses: log(
-                f"{source} -> {target} [{setting}] TL epoch {epoch}: mean loss "
-                f"{float(np.mean(losses)):.4f} (min {float(np.min(losses)):.4f}, max {float(np.max(losses)):.4f})"
-            ),
+            progress=lambda epoch, losses: log(_tl_progress(name, epoch, epochs, losses, entries)),
             **params.tl,
         )
         for i, (r, m) in enumerate(entries):
@@ -202,6 +206,16 @@ def run_projection(source_data, target_data, *, source, target, setting, modalit
     }
 
 
+def _tl_progress(name, epoch, epochs, losses, entries) -> str:
+    """One progress line of a projection's stacked TL training: the loss overall and per repeat."""
+    losses = np.asarray(losses, dtype=np.float64)
+    repeats = sorted({r for r, _ in entries})
+    by_repeat = [float(np.mean([losses[i] for i, (r, _) in enumerate(entries) if r == rr])) for rr in repeats]
+    return (f"{name} TL epoch {epoch}/{epochs}: mean loss {float(np.mean(losses)):.4f} "
+            f"(min {float(np.min(losses)):.4f}, max {float(np.max(losses)):.4f}); by repeat "
+            + " ".join(f"{rr + 1}:{v:.4f}" for rr, v in zip(repeats, by_repeat)))
+
+
 def _record(repeat, classifier, condition, modality, accuracy, train_accuracy):
     return {
         "repeat": int(repeat),
@@ -214,8 +228,9 @@ def _record(repeat, classifier, condition, modality, accuracy, train_accuracy):
 
 
 def illustrative_latents(source_data, target_data, *, source, target, modality,
-                         params: ProtocolParams, setting="aug") -> dict:
+                         params: ProtocolParams, setting="aug", log=None) -> dict:
     """TL latent features of every row of both contexts, trained as in repeat 0 (Fig. 2)."""
+    log = log or (lambda msg: None)
     objects, trials = common_rows(source_data, target_data)
     sp = projection_splits(source, target, objects, trials, repeats=1, n_shared=params.shared_objects,
                            n_folds=params.folds, seed=params.seed)[0]
@@ -231,8 +246,13 @@ def illustrative_latents(source_data, target_data, *, source, target, modality,
         extra(source_data.X[modality], ys, "align-source", 0, modality),
         extra(target_data.X[modality][shared], yt[shared], "align-target", 0, modality),
     )
+    name = f"{source} -> {target} [{setting}, {modality}, illustrative]"
+    epochs = params.tl.get("epochs", "?")
+    log(f"{name}: training one TL encoder ({epochs} epochs)")
     enc = triplet.fit_triplet_encoders(
-        [Xs], [ys_a], [Xt], [yt_a], [stable_seed("tl", params.seed, source, target, 0, modality)], **params.tl
+        [Xs], [ys_a], [Xt], [yt_a], [stable_seed("tl", params.seed, source, target, 0, modality)],
+        progress=lambda epoch, losses: log(f"{name} TL epoch {epoch}/{epochs}: loss {float(np.mean(losses)):.4f}"),
+        **params.tl,
     )
     return {
         "source": source,

@@ -216,7 +216,7 @@ def illustrative(source_features, target_features, figure, config, output, threa
     with limited_threads(threads):
         res = illustrative_latents(load_context(source_features), load_context(target_features),
                                    source=figure["illustrative_source"], target=figure["illustrative_target"],
-                                   modality=figure["illustrative_modality"], params=params)
+                                   modality=figure["illustrative_modality"], params=params, log=log.info)
     write_npz(output, **{k: (np.asarray(v).astype(str) if k.endswith("object") or isinstance(v, (str, list)) else v)
                          for k, v in res.items()})
     log.info(f"illustrative latents of {res['source']} -> {res['target']} ({res['modality']}) written")

@@ -1,0 +1,133 @@
+"""Faults and determinism: killed runs resume to the same bytes; two clean runs agree.
+
+The slow tests share one uninterrupted tiny run (the reference), made from a snapshot of the
+repository so that edits made meanwhile cannot make two runs differ. The full kill-and-resume
+check (10 kills) is ``python tests/faults/kill_resume.py --times 10 --workdir DIR``.
+"""
+
+import importlib.util
+import os
+import socket
+import subprocess
+import sys
+import time
+
+import pytest
+
+from conftest import ROOT
+from tooltransfer.io import atomic, locks
+
+_spec = importlib.util.spec_from_file_location("kill_resume", ROOT / "tests" / "faults" / "kill_resume.py")
+kill_resume = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(kill_resume)
+
+
+# ---------------------------------------------------------------- stale locks (fast)
+def _lock(workdir, owner_pid=None, host=None, start=None):
+    d = workdir / locks.LOCK_DIR
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "0.input.lock").write_text("a\n")
+    (d / "0.output.lock").write_text("b\n")
+    if owner_pid is not None:
+        host = host or socket.gethostname()
+        start = start or locks._start_time(owner_pid) or "?"
+        (d / f"{locks.OWNER_PREFIX}{host}.{owner_pid}").write_text(f"{host} {owner_pid} {start}\n")
+    return d
+
+
+def _dead_pid():
+    proc = subprocess.Popen([sys.executable, "-c", "pass"])
+    proc.wait()
+    return proc.pid
+
+
+def test_lock_of_a_killed_run_is_removed(tmp_path):
+    d = _lock(tmp_path, owner_pid=_dead_pid())
+    said = []
+    removed = locks.claim(tmp_path, say=said.append)
+    assert sorted(p.name for p in removed) == ["0.input.lock", "0.output.lock"]
+    assert not list(d.glob("*.lock"))
+    assert len(said) == 1 and "removed the stale lock of a killed Snakemake run" in said[0]
+    assert [p.name for p in d.iterdir()] == [f"{locks.OWNER_PREFIX}{socket.gethostname()}.{os.getpid()}"]
+
+
+def test_lock_of_a_live_run_is_kept(tmp_path):
+    with subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"]) as live:
+        try:
+            d = _lock(tmp_path, owner_pid=live.pid)
+            assert locks.claim(tmp_path, say=print) == []
+            assert len(list(d.glob("*.lock"))) == 2
+            assert not (d / f"{locks.OWNER_PREFIX}{socket.gethostname()}.{os.getpid()}").exists()
+        finally:
+            live.kill()
+
+
+@pytest.mark.parametrize("case", ["no owner file", "other host"])
+def test_locks_that_cannot_be_judged_are_kept(tmp_path, case):
+    if case == "no owner file":  # e.g. a Snakemake run of another Snakefile
+        d = _lock(tmp_path)
+    else:  # a shared file system: that host's processes cannot be seen from here
+        d = _lock(tmp_path, owner_pid=_dead_pid(), host="some-other-node")
+    assert locks.claim(tmp_path, say=print) == []
+    assert len(list(d.glob("*.lock"))) == 2
+
+
+def test_a_reused_pid_does_not_keep_a_stale_lock(tmp_path):
+    _lock(tmp_path, owner_pid=os.getpid(), start="1")  # this pid, but another start time
+    assert len(locks.stale_locks(tmp_path)) == 2
+
+
+def test_atomic_write_removes_temporaries_of_a_killed_writer(tmp_path):
+    target = tmp_path / "table.csv"
+    stale = tmp_path / ".table.csv.k1ll3d_x.csv"
+    stale.write_text("half")
+    other = tmp_path / ".other.csv.k1ll3d_x.csv"
+    other.write_text("someone else's")
+    atomic.write_text(target, "whole\n")
+    assert target.read_text() == "whole\n" and not stale.exists() and other.exists()
+
+
+# ---------------------------------------------------------------- the real workflow (slow)
+@pytest.fixture(scope="module")
+def code(tmp_path_factory):
+    """A snapshot of the repository: every run of this module uses the same code."""
+    return kill_resume.snapshot(ROOT, tmp_path_factory.mktemp("code") / "repo")
+
+
+@pytest.fixture(scope="module")
+def reference_run(code, tmp_path_factory):
+    """One uninterrupted tiny run from scratch."""
+    workdir = tmp_path_factory.mktemp("reference")
+    t0 = time.monotonic()
+    rc = kill_resume.run(code, workdir, logdir=workdir.parent / f"{workdir.name}-logs", label="reference")
+    assert rc == 0, (workdir.parent / f"{workdir.name}-logs" / "reference.out").read_text()[-3000:]
+    print(f"reference tiny run: {time.monotonic() - t0:.0f} s")
+    return workdir
+
+
+@pytest.mark.slow
+def test_two_runs_from_scratch_give_byte_identical_tables(code, reference_run, tmp_path):
+    """Same config, same machine, another working directory, no fixed PYTHONHASHSEED."""
+    workdir = tmp_path / "again"
+    assert kill_resume.run(code, workdir, logdir=tmp_path / "logs", label="again") == 0
+    report = kill_resume.compare(reference_run, workdir)
+    req = report["required"]
+    assert len(list((workdir / "results" / "tables").glob("*.csv"))) == 5
+    assert req["compared"] == 5 + 24, req  # 5 table CSVs, 24 projection files
+    assert not (req["different"] or req["missing"] or req["extra"]), req
+    # every other result file too (features, recognition, figures, latents)
+    assert not (report["other"]["different"] or report["other"]["missing"]), report["other"]
+
+
+@pytest.mark.slow
+def test_killed_three_times_and_resumed_gives_the_same_tables(code, reference_run, tmp_path):
+    lines = []
+    s = kill_resume.kill_resume(3, 1, tmp_path, repo=code, reference=reference_run, use_snapshot=False,
+                                max_delay=20.0, say=lines.append)
+    kill_resume.print_summary(s, say=lines.append)
+    print("\n".join(lines))
+    assert s["kills"] == 3 and s["lock_refusals"] == 0 and s["finished"], lines
+    assert s["nothing_left_to_do"], lines
+    assert s["identical"], lines
+    assert s["leftover_temporaries"] == [], lines
+    assert s["ok"], lines
