@@ -159,9 +159,11 @@ def test_truncated_csv(data, tmp_path):
     csv = recording(data) / raw.JOINT_STATES_FILE
     text = csv.read_bytes()
     csv.write_bytes(text[: len(text) - 40])  # cut inside the last line
+    # found from the file's tail while planning (its line number would need the whole file)
+    fails_featurizing(data, tmp_path, rf"{re.escape(str(csv))}: truncated last line: expected 27 fields, got 23")
     n_lines = text.count(b"\n")
-    fails_featurizing(data, tmp_path,
-                      rf"{re.escape(str(csv))}: truncated last line {n_lines}: expected 27 fields, got \d+")
+    with pytest.raises(RawFormatError, match=rf"truncated last line {n_lines}: expected 27 fields"):
+        raw.read_effort(csv)  # reading it whole names the line
 
 
 def test_csv_with_a_wrong_header(data, tmp_path):
