@@ -22,11 +22,12 @@ local-cores: 1
 # Throttle sbatch: at most 2 submissions per second (a scheduler under a storm of sbatch
 # calls slows down for every user of the cluster).
 max-jobs-per-timespan: 2/1s
-# Status checks: one squeue/sacct query for all jobs every 30 s, at most 1 query a second.
-seconds-between-status-checks: 30
-max-status-checks-per-second: 1
-# The plugin waits this long after a submission before its first status query.
+# Status checks: the plugin asks sacct (or squeue) about all of the run's jobs in one query.
+# It waits this long before the first query, then 10 s longer after each query in which no
+# job finished (at most 180 s), and back to this value when one has finished.
 slurm-init-seconds-before-status-checks: 40
+# At most one status query a second.
+max-status-checks-per-second: 1
 # Give up on the status query after 5 failed attempts in a row (the run then stops).
 slurm-status-attempts: 5
 # Status command: left to the plugin (sacct where accounting runs, else squeue). Set
