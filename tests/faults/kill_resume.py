@@ -129,6 +129,26 @@ def run_and_kill(repo: Path, workdir: Path, delay: float, *, logdir: Path, label
         return "killed", elapsed, -signal.SIGKILL
 
 
+def interrupted_jobs(log: Path) -> list[str]:
+    """Rules of the jobs a Snakemake output shows started but not finished (killed mid-job)."""
+    running: dict[str, str] = {}
+    rule = None
+    for line in log.read_text(errors="replace").splitlines():
+        m = re.match(r"^(?:local)?(?:rule|checkpoint) (\w+):$", line.strip())
+        if m:
+            rule = m.group(1)
+            continue
+        m = re.match(r"^jobid: (\d+)$", line.strip())
+        if m and rule:
+            running[m.group(1)] = rule
+            rule = None
+            continue
+        m = re.match(r"^Finished jobid: (\d+)", line.strip())
+        if m:
+            running.pop(m.group(1), None)
+    return sorted(running.values())
+
+
 def _files(root: Path, patterns) -> dict[str, Path]:
     out = {}
     for pat in patterns:
@@ -216,13 +236,18 @@ def kill_resume(times: int, seed: int, workdir: Path, *, repo: Path = REPO, refe
     while kills < times:
         delay = rng.uniform(min_delay, max_delay)
         outcome, elapsed, rc = run_and_kill(code, killed, delay, logdir=logdir, label=f"attempt-{len(attempts)}")
-        attempts.append({"delay_s": round(delay, 2), "outcome": outcome, "rc": rc})
+        attempts.append({"delay_s": round(delay, 2), "outcome": outcome, "rc": rc,
+                         "interrupted": interrupted_jobs(_log_name(logdir, f"attempt-{len(attempts)}"))
+                         if outcome == "killed" else []})
         refused = "LockException" in _log_name(logdir, f"attempt-{len(attempts) - 1}").read_text() or \
             "cannot be locked" in _log_name(logdir, f"attempt-{len(attempts) - 1}").read_text()
         attempts[-1]["lock_refused"] = refused
         done = len(list((killed / "results" / "tables").glob("*.csv")))
+        hit = attempts[-1]["interrupted"]
         say(f"attempt {len(attempts):2d}: {outcome} after {elapsed:5.1f} s"
-            f"{' (refused: directory locked)' if refused else ''}; {done} table CSVs so far")
+            f"{' (refused: directory locked)' if refused else ''}"
+            f"{'; jobs killed mid-run: ' + ', '.join(hit) if hit else ('; no job running' if outcome == 'killed' else '')}"
+            f"; {done} table CSVs so far")
         if refused:
             break
         if outcome == "finished":
@@ -241,6 +266,8 @@ def kill_resume(times: int, seed: int, workdir: Path, *, repo: Path = REPO, refe
     summary["killed_total_s"] = round(time.monotonic() - t_start, 1)
     summary["finished"] = finished
     summary["lock_refusals"] = sum(bool(a["lock_refused"]) for a in attempts)
+    summary["jobs_killed_mid_run"] = sum(len(a.get("interrupted", [])) for a in attempts)
+    summary["kills_mid_job"] = sum(bool(a.get("interrupted")) for a in attempts)
     summary["nothing_left_to_do"] = finished and _nothing_to_do(code, killed, logdir)
     summary["comparison"] = compare(reference, killed) if finished else None
     summary["leftover_temporaries"] = leftover_temporaries(killed)
@@ -258,6 +285,7 @@ def print_summary(s: dict, say=print) -> None:
     say("")
     say("kill-and-resume summary")
     say(f"  kills (SIGKILL to the whole process group): {s['kills']} of {s['times']} asked (seed {s['seed']})")
+    say(f"  kills that hit running jobs: {s['kills_mid_job']} ({s['jobs_killed_mid_run']} jobs killed mid-run)")
     say(f"  resumes with --rerun-incomplete: {s['resumes']}; refused for a stale lock: {s['lock_refusals']}")
     say(f"  final run finished: {s['finished']}; nothing left to do afterwards: {s['nothing_left_to_do']}")
     if s.get("reference_s"):
