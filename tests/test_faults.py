@@ -131,3 +131,47 @@ def test_killed_three_times_and_resumed_gives_the_same_tables(code, reference_ru
     assert s["identical"], lines
     assert s["leftover_temporaries"] == [], lines
     assert s["ok"], lines
+
+
+# ---------------------------------------------------------------- logs and progress (fast)
+def test_every_rule_that_runs_code_logs_under_logs():
+    import re
+
+    files = [ROOT / "Snakefile", *sorted((ROOT / "workflow" / "rules").glob("*.smk"))]
+    checked = 0
+    for f in files:
+        text = f.read_text()
+        for m in re.finditer(r"^\s*(?:rule|checkpoint) (\w+):\n(.*?)(?=^\s*(?:rule|checkpoint) \w+:|\Z)", text, re.S | re.M):
+            name, body = m.groups()
+            if not re.search(r"^\s+(script|shell|run|notebook|wrapper):", body, re.M):
+                continue  # a target: no code runs
+            log = re.search(r"^\s+log:\s*\n\s+(?:\w+=)?f?\"([^\"]+)\"", body, re.M)
+            assert log, f"{f.name}: rule {name} has no log"
+            assert log.group(1).startswith("logs/"), f"{f.name}: rule {name} logs to {log.group(1)}"
+            checked += 1
+    assert checked >= 15
+
+
+def test_a_failing_step_shows_one_line_and_logs_the_traceback(tmp_path, capfd):
+    from tooltransfer.runlog import run_step
+
+    def step(log):
+        log.info("working")
+        raise ValueError("data/x.csv: no valid row:\n  all 3 rows hold NaN")
+
+    with pytest.raises(SystemExit) as err:
+        run_step(tmp_path / "job.log", step)
+    assert str(err.value) == "ERROR: data/x.csv: no valid row: all 3 rows hold NaN"
+    assert capfd.readouterr().err == ""  # the traceback is not shown, only the exit line
+    text = (tmp_path / "job.log").read_text()
+    assert "INFO working" in text and "ERROR data/x.csv: no valid row: all 3 rows hold NaN" in text
+    assert "Traceback" in text and "ValueError" in text
+
+
+def test_tl_progress_names_projection_epoch_loss_and_repeat():
+    from tooltransfer.protocol import _tl_progress
+
+    entries = [(r, m) for r in range(2) for m in ("audio", "effort")]
+    line = _tl_progress("a_2-stirring-slow -> b_3-stirring-fast [aug]", 25, 500, [0.5, 0.3, 0.2, 0.2], entries)
+    assert line == ("a_2-stirring-slow -> b_3-stirring-fast [aug] TL epoch 25/500: mean loss 0.3000 "
+                    "(min 0.2000, max 0.5000); by repeat 1:0.4000 2:0.2000")
