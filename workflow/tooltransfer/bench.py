@@ -355,6 +355,53 @@ def precision_agreement(results_a, results_b, *, condition: str = "tl", classifi
             "projections_identical": int(np.sum(d == 0))}
 
 
+def summarize_benchmarks(rows) -> list[dict]:
+    """Per rule: jobs, summed / mean / max seconds, summed CPU seconds and max RSS (MB).
+
+    ``rows``: ``(rule, seconds, max_rss_mb, cpu_seconds)`` per job (see :func:`read_benchmark_dir`); sorted by
+    summed seconds, largest first.
+    """
+    per: dict = {}
+    for rule, sec, rss, cpu in rows:
+        per.setdefault(rule, []).append((float(sec), float(rss), float(cpu)))
+    out = []
+    for rule, v in per.items():
+        sec = np.array([x[0] for x in v])
+        out.append({"rule": rule, "jobs": len(v), "job_seconds": float(sec.sum()),
+                    "mean_s": float(sec.mean()), "max_s": float(sec.max()),
+                    "cpu_seconds": float(sum(x[2] for x in v)),
+                    "max_rss_mb": float(max(x[1] for x in v))})
+    return sorted(out, key=lambda r: -r["job_seconds"])
+
+
+def read_benchmark_dir(root) -> list[tuple[str, float, float, float]]:
+    """``(rule, seconds, max_rss_mb, cpu_seconds)`` of every ``benchmarks/<rule>/**/*.tsv`` under ``root``."""
+    import csv
+    from pathlib import Path
+
+    rows = []
+    for f in sorted(Path(root).glob("*/**/*.tsv")):
+        with open(f, newline="") as fh:
+            for rec in csv.DictReader(fh, delimiter="\t"):
+                rss, cpu = rec.get("max_rss", "NA"), rec.get("cpu_time", "NA")
+                rows.append((f.relative_to(root).parts[0], float(rec["s"]),
+                             float(rss) if rss not in ("", "NA", "-") else 0.0,
+                             float(cpu) if cpu not in ("", "NA", "-") else 0.0))
+    return rows
+
+
+def _markdown(summary) -> str:
+    lines = ["| rule | jobs | job-seconds | CPU-seconds | mean s | max s | max RSS MB |",
+             "|---|---|---|---|---|---|---|"]
+    lines += [f"| {r['rule']} | {r['jobs']} | {r['job_seconds']:.0f} | {r['cpu_seconds']:.0f} | "
+              f"{r['mean_s']:.1f} | {r['max_s']:.1f} | {r['max_rss_mb']:.0f} |" for r in summary]
+    return "\n".join(lines)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 30
-    print(json.dumps(tl_throughput(n_encoders=n), indent=2))
+    if sys.argv[1:2] == ["summary"]:  # python -m tooltransfer.bench summary [benchmarks/]
+        print(_markdown(summarize_benchmarks(read_benchmark_dir(sys.argv[2] if len(sys.argv) > 2
+                                                                else "benchmarks"))))
+    else:  # python -m tooltransfer.bench [n_encoders]
+        n = int(sys.argv[1]) if len(sys.argv) > 1 else 30
+        print(json.dumps(tl_throughput(n_encoders=n), indent=2))
