@@ -1,0 +1,73 @@
+"""The SLURM profile: its job bundling (dry runs) and a real run on a single-node SLURM.
+
+test_slurm_run_equals_local_run runs tests/slurm/run_slurm_check.sh: it installs SLURM and
+munge from Debian's packages where they are missing, starts munged, slurmctld and slurmd on
+localhost, runs a tiny config through `--workflow-profile profiles/slurm` and locally, and
+compares the tables. It needs root and apt-get; elsewhere it is skipped with that reason,
+and any other failure (no package index, a daemon that does not start, a hung run) fails.
+"""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ROOT
+
+SCRIPT = ROOT / "tests" / "slurm" / "run_slurm_check.sh"
+# The config the real run uses (layered on config/tiny.yaml): see slurm_ci.yaml.
+CI_OVERLAY = ROOT / "tests" / "slurm" / "slurm_ci.yaml"
+
+
+def dry_run(tmp_path, *configs, extra=()):
+    cmd = [sys.executable, "-m", "snakemake", "-n", "--snakefile", str(ROOT / "Snakefile"),
+           "--directory", str(tmp_path), "--configfile", str(ROOT / "config" / "config.yaml"),
+           *[str(ROOT / c) for c in configs], "--workflow-profile", str(ROOT / "profiles" / "slurm"),
+           *extra]
+    res = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    counted = subprocess.run([sys.executable, str(ROOT / "tests" / "slurm" / "count_jobs.py")],
+                             input=res.stdout + res.stderr, capture_output=True, text=True, check=True)
+    jobs, submissions = map(int, counted.stdout.split())
+    return jobs, submissions
+
+
+@pytest.mark.slurm
+def test_profile_bundles_the_paper_config_into_few_submissions(tmp_path):
+    # 1,818 jobs (1,740 projections) -> 6 data + 6 recognition + 58 transfer + 1 summary.
+    pytest.importorskip("snakemake_executor_plugin_slurm")
+    assert dry_run(tmp_path, "config/paper.yaml") == (1818, 71)
+
+
+@pytest.mark.slurm
+def test_profile_bundles_the_tiny_config(tmp_path):
+    pytest.importorskip("snakemake_executor_plugin_slurm")
+    # 42 jobs: 2 data groups, 2 recognition groups, 1 transfer group (24 jobs), 1 summary.
+    assert dry_run(tmp_path, "config/tiny.yaml", extra=("--cores", "2")) == (42, 6)
+
+
+@pytest.mark.slurm
+@pytest.mark.slow
+def test_slurm_run_equals_local_run(tmp_path):
+    if os.geteuid() != 0:
+        pytest.skip("needs root: installs SLURM with apt-get and runs slurmd as root")
+    if shutil.which("apt-get") is None and shutil.which("slurmctld", path="/usr/sbin:" + os.environ.get("PATH", "")) is None:
+        pytest.skip("SLURM is not installed and there is no apt-get to install it")
+    report = tmp_path / "report.json"
+    env = dict(os.environ, PYTHON=sys.executable, TT_SLURM_REPORT=str(report))
+    try:
+        res = subprocess.run(["bash", str(SCRIPT), str(ROOT / "config" / "tiny.yaml"), str(CI_OVERLAY)],
+                             capture_output=True, text=True, env=env, timeout=1500)
+    except subprocess.TimeoutExpired as e:
+        pytest.fail(f"the SLURM check ran past 1500 s:\n{(e.stderr or '')[-4000:]}")
+    out = res.stdout + res.stderr
+    if res.returncode == 77:
+        pytest.skip("the SLURM check cannot run here: " + out.strip().splitlines()[-1])
+    assert res.returncode == 0, f"SLURM check failed (exit {res.returncode}):\n{out[-6000:]}"
+    result = json.loads(report.read_text())
+    assert result["tables"] >= 5
+    # Every planned submission was one sbatch call (groups bundle the 42 jobs into 6).
+    assert result["slurm_submitted"] == result["planned_submissions"] < result["jobs"]
