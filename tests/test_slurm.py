@@ -10,6 +10,7 @@ and any other failure (no package index, a daemon that does not start, a hung ru
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 
@@ -22,7 +23,15 @@ SCRIPT = ROOT / "tests" / "slurm" / "run_slurm_check.sh"
 CI_OVERLAY = ROOT / "tests" / "slurm" / "slurm_ci.yaml"
 
 
+def require_plugin():
+    try:
+        import snakemake_executor_plugin_slurm  # noqa: F401
+    except ImportError:
+        pytest.fail("snakemake-executor-plugin-slurm is missing: pip install -e '.[test]'")
+
+
 def dry_run(tmp_path, *configs, extra=()):
+    require_plugin()
     cmd = [sys.executable, "-m", "snakemake", "-n", "--snakefile", str(ROOT / "Snakefile"),
            "--directory", str(tmp_path), "--configfile", str(ROOT / "config" / "config.yaml"),
            *[str(ROOT / c) for c in configs], "--workflow-profile", str(ROOT / "profiles" / "slurm"),
@@ -38,13 +47,11 @@ def dry_run(tmp_path, *configs, extra=()):
 @pytest.mark.slurm
 def test_profile_bundles_the_paper_config_into_few_submissions(tmp_path):
     # 1,818 jobs (1,740 projections) -> 6 data + 6 recognition + 58 transfer + 1 summary.
-    pytest.importorskip("snakemake_executor_plugin_slurm")
     assert dry_run(tmp_path, "config/paper.yaml") == (1818, 71)
 
 
 @pytest.mark.slurm
 def test_profile_bundles_the_tiny_config(tmp_path):
-    pytest.importorskip("snakemake_executor_plugin_slurm")
     # 42 jobs: 2 data groups, 2 recognition groups, 1 transfer group (24 jobs), 1 summary.
     assert dry_run(tmp_path, "config/tiny.yaml", extra=("--cores", "2")) == (42, 6)
 
@@ -57,12 +64,23 @@ def test_slurm_run_equals_local_run(tmp_path):
     if shutil.which("apt-get") is None and shutil.which("slurmctld", path="/usr/sbin:" + os.environ.get("PATH", "")) is None:
         pytest.skip("SLURM is not installed and there is no apt-get to install it")
     report = tmp_path / "report.json"
-    env = dict(os.environ, PYTHON=sys.executable, TT_SLURM_REPORT=str(report))
+    # Each snakemake run of the script is bounded (TT_SLURM_TIMEOUT); on this test's own
+    # timeout the script gets SIGTERM, and its trap stops the daemons it started.
+    env = dict(os.environ, PYTHON=sys.executable, TT_SLURM_REPORT=str(report), TT_SLURM_TIMEOUT="600")
+    proc = subprocess.Popen(["bash", str(SCRIPT), str(ROOT / "config" / "tiny.yaml"), str(CI_OVERLAY)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
+                            start_new_session=True)
     try:
-        res = subprocess.run(["bash", str(SCRIPT), str(ROOT / "config" / "tiny.yaml"), str(CI_OVERLAY)],
-                             capture_output=True, text=True, env=env, timeout=1500)
-    except subprocess.TimeoutExpired as e:
-        pytest.fail(f"the SLURM check ran past 1500 s:\n{(e.stderr or '')[-4000:]}")
+        stdout, _ = proc.communicate(timeout=1500)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGTERM)
+        try:
+            stdout, _ = proc.communicate(timeout=120)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            stdout, _ = proc.communicate()
+        pytest.fail(f"the SLURM check ran past 1500 s:\n{stdout[-4000:]}")
+    res = subprocess.CompletedProcess(proc.args, proc.returncode, stdout, "")
     out = res.stdout + res.stderr
     if res.returncode == 77:
         pytest.skip("the SLURM check cannot run here: " + out.strip().splitlines()[-1])
