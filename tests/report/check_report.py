@@ -363,9 +363,10 @@ def _png_size(data: bytes) -> tuple[int, int]:
     return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
 
 
-def check(report: Path, binary: str, out: Path) -> tuple[list[str], dict]:
-    """Render every view of ``report``; the failed checks and the screenshots' paths."""
-    results_dir = report.parent
+def check(report: Path, binary: str, out: Path, results_dir: Path | None = None) -> tuple[list[str], dict]:
+    """Render every view of ``report``; the failed checks and the screenshots' paths.
+    ``results_dir``: the run's ``results/`` (default: the report's folder)."""
+    results_dir = results_dir or report.parent
     fails, shots = [], {}
     for view, plan in VIEWS.items():
         page = probe_copy(report, plan, out / f"report-{view}.html")
@@ -400,6 +401,7 @@ def main(argv=None) -> int:
     ap.add_argument("--config", type=Path, default=ROOT / "config" / "tiny.yaml",
                     help="config overlay on config/config.yaml (default: config/tiny.yaml)")
     ap.add_argument("--report", type=Path, help="check this report.html instead of building one")
+    ap.add_argument("--results", type=Path, help="the run's results/ folder (default: the report's folder)")
     ap.add_argument("--chromium", help="Chromium executable (default: $CHROMIUM or on PATH)")
     ap.add_argument("--cores", type=int, default=2)
     args = ap.parse_args(argv)
@@ -412,7 +414,7 @@ def main(argv=None) -> int:
     report = args.report or build_report(workdir, args.config, args.cores)
     out = args.out or workdir / "report-check"
     out.mkdir(parents=True, exist_ok=True)
-    fails, shots = check(report, binary, out)
+    fails, shots = check(report, binary, out, args.results)
     for view, shot in shots.items():
         print(f"screenshot ({view}): {shot}")
     if fails:
