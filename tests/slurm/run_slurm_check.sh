@@ -75,9 +75,12 @@ cleanup() {
     if [ -n "${SLURM_CONF:-}" ] && [ -f "$SLURM_CONF" ]; then
         scancel --full --quiet --user root 2>/dev/null
     fi
-    # Stop exactly the daemons this script started: TERM, then KILL after 15 s.
-    for pid in "${PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null; done
-    for pid in "${PIDS[@]}"; do
+    # Stop exactly the daemons this script started, last started first (slurmd, slurmctld,
+    # then munged, which they need to shut down): TERM, then KILL after 15 s.
+    local i pid
+    for ((i = ${#PIDS[@]} - 1; i >= 0; i--)); do
+        pid="${PIDS[$i]}"
+        kill -TERM "$pid" 2>/dev/null
         for _ in $(seq 30); do kill -0 "$pid" 2>/dev/null || break; sleep 0.5; done
         kill -0 "$pid" 2>/dev/null && { log "pid $pid ignored TERM: KILL"; kill -KILL "$pid"; }
     done
