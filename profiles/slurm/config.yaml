@@ -108,7 +108,7 @@ groups:
 group-components:
   # 30 independent projection jobs per group job: 1,740 -> 58 submissions; with cores 10
   # each runs them 10 side by side (3 layers), asking for 10 CPUs, one GPU, 10 x 2,000 MB
-  # (the rule's mem_mb) and 3 x 120 min (its runtime; a paper-scale projection takes about
+  # (the rule's mem_mb) and 3 x 45 min (its runtime; a paper-scale projection takes about
   # 14 min on one CPU thread, so a group about 45 min on CPUs).
   transfer: 30
   # The summary jobs form up to 5 unconnected pieces (Table I; the transfer tables and

@@ -1,7 +1,8 @@
 # Transfer: one job per projection and setting, all repeats × modalities × methods ×
 # classifiers of that projection inside (the TL encoders of the job train as one stack).
 # Resources measured at paper scale (config/paper.yaml data, 30 encoders per stack, one CPU
-# thread): 979 MB peak RSS; TL about 1.6 s per epoch, so about 14 min per job at 500 epochs.
+# thread): 979 MB peak RSS; TL about 1.6 s per epoch, so about 14 min per job at 500 epochs
+# (runtime asks for about 3 times that, for slower cluster CPUs).
 
 
 rule transfer_projection:
@@ -19,7 +20,7 @@ rule transfer_projection:
     threads: config["resources"]["threads"]
     resources:
         mem_mb=2000,
-        runtime=120,
+        runtime=45,
         gpu=config["resources"]["gpu"],
     params:
         config=lambda wildcards: {
