@@ -464,14 +464,22 @@ def check_root(root, tools=None) -> None:
     (inside the ``tools`` given, default every tool folder) raise :class:`RawFormatError`.
     """
     root = Path(root)
+    for tool in _tool_folders(root):
+        if tools is None or tool in tools:
+            _object_dirs(root / f"{TOOL_PREFIX}{tool}", None)
+
+
+def _tool_folders(root: Path) -> list[str]:
+    """Tools of the ``ur5_<tool>`` folders under ``root``; an unknown tool raises RawFormatError."""
+    tools = []
     for e in _subdirs(root):
         if not e.name.startswith(TOOL_PREFIX):
             continue
         tool = e.name[len(TOOL_PREFIX):]
         if tool not in layout.TOOLS:
             raise RawFormatError(f"{root / e.name}: unknown tool folder (known: {', '.join(layout.TOOLS)})")
-        if tools is None or tool in tools:
-            _object_dirs(root / e.name, None)
+        tools.append(tool)
+    return tools
 
 
 def scan_raw(root) -> dict[tuple[str, str], list[TrialFiles]]:
@@ -482,14 +490,7 @@ def scan_raw(root) -> dict[tuple[str, str], list[TrialFiles]]:
     """
     root = Path(root)
     found: dict[tuple[str, str], list[TrialFiles]] = {}
-    tools = []
-    for e in _subdirs(root):
-        if not e.name.startswith(TOOL_PREFIX):
-            continue
-        tool = e.name[len(TOOL_PREFIX):]
-        if tool not in layout.TOOLS:
-            raise RawFormatError(f"{root / e.name}: unknown tool folder (known: {', '.join(layout.TOOLS)})")
-        tools.append(tool)
+    tools = _tool_folders(root)
     if not tools:
         raise RawFormatError(f"{root}: no ur5_<tool> folder found")
     for tool in sorted(tools, key=layout.TOOLS.index):
