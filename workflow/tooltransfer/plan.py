@@ -109,15 +109,9 @@ def _raw_objects(root: str, tools) -> set:
     from .io.raw import RawFormatError, check_root
 
     try:
-        check_root(root, tools)
+        return check_root(root, tools)
     except RawFormatError as err:
         raise ConfigError(f"dataset.path: {err}") from None
-    found = set()
-    for tool in tools:
-        d = Path(root, f"ur5_{tool}")
-        if d.is_dir():
-            found.update(p.name for p in d.iterdir() if p.is_dir() and not p.name.startswith("."))
-    return found
 
 
 def make_plan(config: dict) -> Plan:

@@ -457,16 +457,19 @@ def scan_context(root, tool: str, behavior: str, objects=None, check_headers: bo
     return out
 
 
-def check_root(root, tools=None) -> None:
+def check_root(root, tools=None) -> set[str]:
     """Folder names under a raw dataset ``root``, without reading recordings (cheap).
 
     ``ur5_<tool>`` folders with an unknown tool and object folders with an unknown name
     (inside the ``tools`` given, default every tool folder) raise :class:`RawFormatError`.
+    Returns the objects that have a folder under any of those tools.
     """
     root = Path(root)
+    found: set[str] = set()
     for tool in _tool_folders(root):
         if tools is None or tool in tools:
-            _object_dirs(root / f"{TOOL_PREFIX}{tool}", None)
+            found.update(_object_dirs(root / f"{TOOL_PREFIX}{tool}", None))
+    return found
 
 
 def _tool_folders(root: Path) -> list[str]:
