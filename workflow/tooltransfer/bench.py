@@ -135,6 +135,23 @@ def _profile_split(run) -> dict:
     return {"wall_s": wall, "seconds": split, "fraction": {k: v / total for k, v in split.items()}}
 
 
+def _timed_stacked(Xs, ys, Xt, yt, seeds, timed_epochs, *, device, precision):
+    """One stacked training of ``len(seeds)`` encoders on the same data, timed.
+
+    Returns the median epoch time (the first, warm-up epoch dropped) and the call's one-off
+    time (set-up before the first epoch and export after the last).
+    """
+    k = len(seeds)
+    marks = []
+    t0 = time.perf_counter()
+    fit_triplet_encoders([Xs] * k, [ys] * k, [Xt] * k, [yt] * k, seeds, epochs=timed_epochs + 1,
+                         device=device, precision=precision, log_every=1,
+                         progress=lambda e, losses: marks.append(time.perf_counter()))
+    t_end = time.perf_counter()
+    epoch_s = float(np.median(np.diff(marks)))
+    return epoch_s, (marks[0] - t0 - epoch_s) + (t_end - marks[-1])
+
+
 def stack_scaling(sizes=(1, 6, 30, 90), d: int = 100, n_source: int = 300, n_target: int = 200, *,
                   timed_epochs: int = 2, device: str = "auto", precision: str = "auto",
                   seed: int = 0) -> list[dict]:
@@ -147,11 +164,8 @@ def stack_scaling(sizes=(1, 6, 30, 90), d: int = 100, n_source: int = 300, n_tar
     steps = -(-n_source // 32)
     out = []
     for k in sizes:
-        marks = []
-        fit_triplet_encoders([Xs] * k, [ys] * k, [Xt] * k, [yt] * k, [seed + i for i in range(k)],
-                             epochs=timed_epochs + 1, device=device, precision=precision,
-                             log_every=1, progress=lambda e, losses: marks.append(time.perf_counter()))
-        epoch_s = float(np.median(np.diff(marks)))
+        epoch_s, _ = _timed_stacked(Xs, ys, Xt, yt, [seed + i for i in range(k)], timed_epochs,
+                                    device=device, precision=precision)
         out.append({"encoders": int(k), "epoch_s": epoch_s,
                     "ms_per_encoder_step": 1e3 * epoch_s / steps / k})
     return out
@@ -243,15 +257,8 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
 
     # ---- stacked: all encoders in one call; per-epoch time from the progress callback
     seeds = [seed + k for k in range(n_encoders)]
-    marks = []
-    t0 = time.perf_counter()
-    enc = fit_triplet_encoders([Xs] * n_encoders, [ys] * n_encoders, [Xt] * n_encoders,
-                               [yt] * n_encoders, seeds, epochs=timed_epochs + 1, device=device,
-                               precision=precision, log_every=1,
-                               progress=lambda e, losses: marks.append(time.perf_counter()))
-    t_end = time.perf_counter()
-    stacked_epoch_s = float(np.median(np.diff(marks)))
-    one_off_s = (marks[0] - t0 - stacked_epoch_s) + (t_end - marks[-1])
+    stacked_epoch_s, one_off_s = _timed_stacked(Xs, ys, Xt, yt, seeds, timed_epochs, device=device,
+                                                precision=precision)
     stacked_total_s = max(one_off_s, 0.0) + stacked_epoch_s * epochs
     stacked_s = stacked_total_s / n_encoders
 
@@ -290,7 +297,7 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
         "stacked": {"epoch_s": stacked_epoch_s, "one_off_s": one_off_s,
                     "step_ms_per_encoder": 1e3 * stacked_epoch_s / steps_per_epoch / n_encoders,
                     "s_per_encoder": stacked_s, "encoders_per_minute": 60.0 / stacked_s,
-                    "dtype": enc.dtype},
+                    "dtype": acc_enc.dtype},
         "ratio": naive_s / stacked_s,
         "accuracy": {"epochs": accuracy_epochs, "seeds": acc_seeds,
                      "metric": "nearest-class-mean transfer accuracy on the novel objects",
