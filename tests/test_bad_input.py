@@ -12,7 +12,6 @@ import pickle
 import re
 import shutil
 import subprocess
-import sys
 import threading
 import zipfile
 from functools import partial
@@ -24,7 +23,7 @@ import pytest
 import soundfile as sf
 import yaml
 
-from conftest import ROOT, load_config
+from conftest import ROOT, load_config, snakemake_command
 from tooltransfer import layout
 from tooltransfer.download import DownloadError, fetch
 from tooltransfer.io import raw, store
@@ -443,9 +442,8 @@ def snakemake(workdir, overlay, *args):
     """Snakemake on the tiny config plus ``overlay`` in ``workdir``; (exit status, output)."""
     Path(workdir).mkdir(parents=True, exist_ok=True)
     Path(workdir, "case.yaml").write_text(yaml.safe_dump(overlay))
-    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir),
-           "--configfile", str(ROOT / "config" / "config.yaml"), str(ROOT / "config" / "tiny.yaml"),
-           str(Path(workdir, "case.yaml")), "--cores", "2", *args]
+    cmd = [*snakemake_command(workdir, ROOT / "config" / "tiny.yaml", Path(workdir, "case.yaml")),
+           "--cores", "2", *args]
     res = subprocess.run(cmd, capture_output=True, text=True)
     return res.returncode, res.stdout + res.stderr
 

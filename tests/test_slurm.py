@@ -16,7 +16,7 @@ import sys
 
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, snakemake_command
 
 SCRIPT = ROOT / "tests" / "slurm" / "run_slurm_check.sh"
 # The config the real run uses (layered on config/tiny.yaml): see slurm_ci.yaml.
@@ -32,10 +32,8 @@ def require_plugin():
 
 def dry_run(tmp_path, *configs, extra=()):
     require_plugin()
-    cmd = [sys.executable, "-m", "snakemake", "-n", "--snakefile", str(ROOT / "Snakefile"),
-           "--directory", str(tmp_path), "--configfile", str(ROOT / "config" / "config.yaml"),
-           *[str(ROOT / c) for c in configs], "--workflow-profile", str(ROOT / "profiles" / "slurm"),
-           *extra]
+    cmd = [*snakemake_command(tmp_path, *[ROOT / c for c in configs]), "-n",
+           "--workflow-profile", str(ROOT / "profiles" / "slurm"), *extra]
     res = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     counted = subprocess.run([sys.executable, str(ROOT / "tests" / "slurm" / "count_jobs.py")],

@@ -10,15 +10,14 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import ROOT
+from conftest import ROOT, snakemake_command
 
 # The tiny smoke-test config shipped with the workflow (also used by the scripts).
 TINY = yaml.safe_load((ROOT / "config" / "tiny.yaml").read_text())
 
 
 def snakemake(workdir, *args, configfile="tiny.yaml", check=True):
-    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir),
-           "--configfile", str(ROOT / "config" / "config.yaml"), str(Path(workdir) / configfile), *args]
+    cmd = [*snakemake_command(workdir, Path(workdir) / configfile), *args]
     env = dict(os.environ, PYTHONHASHSEED="0")
     res = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if check and res.returncode != 0:
