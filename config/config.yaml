@@ -115,6 +115,11 @@ tl:
   device: auto
   # Precision: auto (bf16 on CPUs with AMX/AVX512-BF16 and on GPUs, else fp32), fp32 or bf16.
   precision: auto
+  # Adam's step: eager (torch.optim.Adam, fused kernel), compiled (bf16 on CPU only: one
+  # torch.compile'd pass that also writes the bf16 weights, ~1.4x faster per step, 4-13 s to
+  # compile per job) or auto (compiled where it pays: >= 1e10 parameter updates in the job, i.e.
+  # the paper's 500-epoch jobs, not the default run's). Same arithmetic as torch.optim.Adam.
+  update: auto
   # Log training progress every this many epochs.
   log_every: 25
 

@@ -273,13 +273,14 @@ def test_transform_standardises_with_the_training_statistics():
 
 # ------------------------------------------------------------------ the stacked model itself
 
-@pytest.mark.parametrize("dtype", [torch.float32, torch.bfloat16])
-def test_padding_stays_exactly_zero(dtype):
+@pytest.mark.parametrize("dtype, update", [(torch.float32, "eager"), (torch.bfloat16, "eager"),
+                                           (torch.bfloat16, "compiled")])
+def test_padding_stays_exactly_zero(dtype, update):
     from tooltransfer.stacked import StackedMLP
 
     gens = [torch.Generator().manual_seed(s) for s in (1, 2)]
     layers = [init_mlp(gens[0], [6, 8, 3]), init_mlp(gens[1], [2, 8, 5])]
-    model = StackedMLP(layers, lr=1e-2, device="cpu", dtype=dtype)
+    model = StackedMLP(layers, lr=1e-2, device="cpu", dtype=dtype, update=update)
     x = torch.zeros(2, 7, 6)
     x[0] = torch.randn(7, 6)
     x[1, :, :2] = torch.randn(7, 2)
@@ -296,3 +297,62 @@ def test_padding_stays_exactly_zero(dtype):
     exported = model.export()
     assert exported[1][0][0].shape == (2, 8) and exported[0][1][0].shape == (8, 3)
     assert not np.allclose(exported[0][0][0], layers[0][0][0].numpy().T)  # it did train
+
+
+def test_resolve_update():
+    from tooltransfer.stacked import COMPILE_MIN_UPDATES, resolve_update
+
+    bf16, fp32 = torch.bfloat16, torch.float32
+    assert resolve_update("auto", "cpu", bf16, COMPILE_MIN_UPDATES) == "compiled"
+    assert resolve_update("auto", "cpu", bf16, COMPILE_MIN_UPDATES / 2) == "eager"
+    assert resolve_update("auto", "cpu", fp32, 1e15) == "eager"
+    assert resolve_update("auto", "cuda", bf16, 1e15) == "eager"
+    assert resolve_update("eager", "cpu", bf16, 1e15) == "eager"
+    assert resolve_update("compiled", "cpu", bf16, 1) == "compiled"
+    with pytest.raises(ValueError, match="update: 'compiled' needs the bf16"):
+        resolve_update("compiled", "cpu", fp32, 1e15)
+    with pytest.raises(ValueError, match="update: 'fused' is not one of"):
+        resolve_update("fused", "cpu", bf16, 1)
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_adam_update_is_torch_adam(compiled):
+    """Known answer: torch.optim.Adam on the same (bf16) gradients, and its bf16 copy."""
+    from tooltransfer.stacked import adam_update, compiled_adam_update
+
+    gen = torch.Generator().manual_seed(0)
+    n, lr, betas = 1000, 1e-3, (0.9, 0.999)
+    p = torch.randn(n, generator=gen)
+    ref = p.clone().requires_grad_(False)
+    opt = torch.optim.Adam([ref], lr=lr, betas=betas, eps=1e-8)
+    m, v, pc = torch.zeros(n), torch.zeros(n), torch.empty(n, dtype=torch.bfloat16)
+    update = compiled_adam_update() if compiled else adam_update
+    for t in range(1, 31):
+        # gradients over ten orders of magnitude, rounded to bf16 as the backward pass gives them
+        scale = 10.0 ** torch.empty(n).uniform_(-10, 0, generator=gen)
+        g = (torch.randn(n, generator=gen) * scale).bfloat16()
+        ref.grad = g.float()
+        opt.step()
+        update(p, g, m, v, pc, torch.tensor(lr / (1 - betas[0] ** t)),
+               torch.tensor((1 - betas[1] ** t) ** 0.5), beta1=betas[0], beta2=betas[1], eps=1e-8)
+        np.testing.assert_allclose(p.numpy(), ref.numpy(), rtol=0, atol=1e-6)
+        # moments to float32 rounding of the largest gradient (the lerp is computed differently)
+        np.testing.assert_allclose(m.numpy(), opt.state[ref]["exp_avg"].numpy(), rtol=1e-5, atol=1e-7)
+        np.testing.assert_allclose(v.numpy(), opt.state[ref]["exp_avg_sq"].numpy(), rtol=1e-5, atol=1e-7)
+        assert torch.equal(pc, p.bfloat16())
+    assert (p - torch.randn(n, generator=torch.Generator().manual_seed(0))).abs().max() > 1e-3
+
+
+def test_compiled_update_trains_like_the_eager_one():
+    """Same encoders, same triplets: the compiled and the eager update give the same latents."""
+    rng = np.random.default_rng(3)
+    data = [random_contexts(rng, D) for D in (9, 5)]
+    args = [[d[i] for d in data] for i in range(4)]
+    kw = dict(hidden=(16,), latent_dim=4, epochs=3, batch_size=8, precision="bf16")
+    eager = triplet.fit_triplet_encoders(*args, [1, 2], update="eager", **kw)
+    comp = triplet.fit_triplet_encoders(*args, [1, 2], update="compiled", **kw)
+    again = triplet.fit_triplet_encoders(*args, [1, 2], update="compiled", **kw)
+    assert (eager.update, comp.update) == ("eager", "compiled")
+    for e, d in enumerate(data):
+        np.testing.assert_allclose(comp.transform(e, d[0]), eager.transform(e, d[0]), atol=0.02)
+        np.testing.assert_array_equal(comp.transform(e, d[0]), again.transform(e, d[0]))

@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from .device import cpu_has_bf16, select_device, select_precision
-from .stacked import StackedMLP, init_mlp
+from .stacked import StackedMLP, init_mlp, resolve_update
 from .triplet import fit_triplet_encoders, triplet_schedule
 
 HIDDEN = (1000, 500, 250)
@@ -111,7 +111,9 @@ def naive_triplet_encoder(Xs, ys, Xt, yt, seed, *, epochs, hidden=HIDDEN, latent
 
 _CATEGORIES = {
     "matmul": ("aten::bmm", "aten::baddbmm", "aten::mm", "aten::addmm", "aten::matmul"),
-    "optimizer": ("aten::_fused_adam_", "Optimizer.step#Adam.step", "aten::_foreach_"),
+    # the compiled update runs as one compiled graph (the Adam step and the weights' bf16 copy)
+    "optimizer": ("aten::_fused_adam_", "Optimizer.step#Adam.step", "aten::_foreach_",
+                  "## Call CompiledFxGraph", "Torch-Compiled Region"),
     "casts_and_copies": ("aten::copy_", "aten::_to_copy", "aten::to"),
 }
 
@@ -135,17 +137,18 @@ def _profile_split(run) -> dict:
     return {"wall_s": wall, "seconds": split, "fraction": {k: v / total for k, v in split.items()}}
 
 
-def _timed_stacked(Xs, ys, Xt, yt, seeds, timed_epochs, *, device, precision):
+def _timed_stacked(Xs, ys, Xt, yt, seeds, timed_epochs, *, device, precision, update="eager"):
     """One stacked training of ``len(seeds)`` encoders on the same data, timed.
 
     Returns the median epoch time (the first, warm-up epoch dropped) and the call's one-off
-    time (set-up before the first epoch and export after the last).
+    time (set-up before the first epoch and export after the last; the compiled update's
+    compilation, where this process compiles it first).
     """
     k = len(seeds)
     marks = []
     t0 = time.perf_counter()
     fit_triplet_encoders([Xs] * k, [ys] * k, [Xt] * k, [yt] * k, seeds, epochs=timed_epochs + 1,
-                         device=device, precision=precision, log_every=1,
+                         device=device, precision=precision, update=update, log_every=1,
                          progress=lambda e, losses: marks.append(time.perf_counter()))
     t_end = time.perf_counter()
     epoch_s = float(np.median(np.diff(marks)))
@@ -154,7 +157,7 @@ def _timed_stacked(Xs, ys, Xt, yt, seeds, timed_epochs, *, device, precision):
 
 def stack_scaling(sizes=(1, 6, 30, 90), d: int = 100, n_source: int = 300, n_target: int = 200, *,
                   timed_epochs: int = 2, device: str = "auto", precision: str = "auto",
-                  seed: int = 0) -> list[dict]:
+                  update: str = "eager", seed: int = 0) -> list[dict]:
     """Training time per encoder-step of the stacked model for each stack size in ``sizes``.
 
     Says how many encoders a job must hold before the per-step fixed costs (kernel launches,
@@ -165,27 +168,30 @@ def stack_scaling(sizes=(1, 6, 30, 90), d: int = 100, n_source: int = 300, n_tar
     out = []
     for k in sizes:
         epoch_s, _ = _timed_stacked(Xs, ys, Xt, yt, [seed + i for i in range(k)], timed_epochs,
-                                    device=device, precision=precision)
+                                    device=device, precision=precision, update=update)
         out.append({"encoders": int(k), "epoch_s": epoch_s,
                     "ms_per_encoder_step": 1e3 * epoch_s / steps / k})
     return out
 
 
 def optimizer_floor(n_encoders: int, d: int, *, device: str = "auto", precision: str = "auto",
-                    repeats: int = 20, seed: int = 0) -> dict:
+                    update: str = "eager", repeats: int = 20, seed: int = 0) -> dict:
     """Per encoder and step: the time of the stacked model's optimizer step and weight casts alone.
 
-    These stream every parameter through memory once per step (fused Adam reads parameter,
-    gradient and both moments and writes three of them back: 28 bytes per float32 parameter), so
-    they bound how fast any training of these encoders can be, however fast its matmuls: the
-    naive step time divided by this floor is the largest speed-up the stacked model could reach.
+    These stream every parameter through memory once per step (the eager fused Adam reads
+    parameter, gradient and both moments and writes three of them back, 28 bytes per float32
+    parameter, and the bf16 casts of gradients and weights pass over them twice more; the
+    compiled update does it all in one pass of 28 bytes), so they bound how fast any training of
+    these encoders can be, however fast its matmuls: the naive step time divided by this floor
+    is the largest speed-up the stacked model could reach.
     """
     dev = select_device(device)
     dtype = select_precision(precision, dev)
     gen = torch.Generator().manual_seed(seed)
     layers = [init_mlp(gen, [d, *HIDDEN, LATENT]) for _ in range(n_encoders)]
-    model = StackedMLP(layers, lr=1e-4, device=dev, dtype=dtype)
-    model.G.normal_(generator=torch.Generator(device=dev).manual_seed(seed))
+    model = StackedMLP(layers, lr=1e-4, device=dev, dtype=dtype, update=update)
+    grads = model.G if update == "eager" else model._Gc
+    grads.normal_(generator=torch.Generator(device=dev).manual_seed(seed))
 
     def median_ms(fn) -> float:
         fn()
@@ -202,25 +208,32 @@ def optimizer_floor(n_encoders: int, d: int, *, device: str = "auto", precision:
 
     n_params = int(model.P.numel())
     adam_ms = median_ms(model.step)
-    cast_ms = median_ms(model.compute_weights) if dtype != torch.float32 else 0.0
-    return {"n_params_per_encoder": n_params // n_encoders,
+    if dtype == torch.float32 or update == "compiled":  # nothing to cast, or cast in the update
+        cast_ms = 0.0
+    else:  # the weights' cast before the forward pass and the gradients' after the backward
+        G32, Gc = model.G[: model._n_w], model._Gc
+        cast_ms = median_ms(model.compute_weights) + median_ms(lambda: G32.copy_(Gc))
+    return {"update": update, "n_params_per_encoder": n_params // n_encoders,
             "adam_ms_per_encoder_step": adam_ms / n_encoders,
-            "weight_cast_ms_per_encoder_step": cast_ms / n_encoders,
+            "cast_ms_per_encoder_step": cast_ms / n_encoders,
             "adam_bytes_per_param": ADAM_BYTES_PER_PARAM,
             "adam_effective_GBps": ADAM_BYTES_PER_PARAM * n_params / (adam_ms * 1e-3) / 1e9}
 
 
-#: bytes fused Adam moves per float32 parameter and step: reads p, g, m, v; writes p, m, v
+#: bytes Adam moves per float32 parameter and step: reads p, g, m, v; writes p, m, v (fp32 g);
+#: the compiled update reads a bf16 g and also writes the bf16 weights: 28 as well
 ADAM_BYTES_PER_PARAM = 28
 
 
 def tl_throughput(n_encoders: int = 30, d: int = 100, n_source: int = 300, n_target: int = 200, *,
                   epochs: int = 500, timed_epochs: int = 3, naive_encoders: int = 2,
                   accuracy_epochs: int = 30, accuracy_seeds: int = 5, device: str = "auto",
-                  precision: str = "auto", threads: int | None = None, seed: int = 0,
-                  profile: bool = True, stack_sizes=(1, 6, 30, 90)) -> dict:
+                  precision: str = "auto", update: str = "auto", threads: int | None = None,
+                  seed: int = 0, profile: bool = True, stack_sizes=(1, 6, 30, 90)) -> dict:
     """Encoders per minute, naive loop vs stacked model, with accuracy and profile evidence.
 
+    ``update`` is resolved for the benchmarked job (``n_encoders`` trained for ``epochs``), as
+    the workflow resolves it per job, and used for every stacked training of the run.
     ``threads`` sets torch's intra-op threads for the run (restored afterwards).
     """
     before = torch.get_num_threads()
@@ -230,20 +243,23 @@ def tl_throughput(n_encoders: int = 30, d: int = 100, n_source: int = 300, n_tar
         return _tl_throughput(n_encoders, d, n_source, n_target, epochs=epochs,
                               timed_epochs=timed_epochs, naive_encoders=naive_encoders,
                               accuracy_epochs=accuracy_epochs, accuracy_seeds=accuracy_seeds,
-                              device=device, precision=precision, seed=seed, profile=profile,
-                              stack_sizes=stack_sizes)
+                              device=device, precision=precision, update=update, seed=seed,
+                              profile=profile, stack_sizes=stack_sizes)
     finally:
         torch.set_num_threads(before)
 
 
 def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, naive_encoders,
-                   accuracy_epochs, accuracy_seeds, device, precision, seed, profile,
+                   accuracy_epochs, accuracy_seeds, device, precision, update, seed, profile,
                    stack_sizes) -> dict:
     dev = select_device(device)
     dtype = select_precision(precision, dev)
     load_before = os.getloadavg()
     Xs, ys, Xt, yt, Xn, yn = synthetic_projection(d, n_source, n_target, seed)
     steps_per_epoch = -(-n_source // 32)
+    dims = [d, *HIDDEN, LATENT]
+    n_params = sum(dims[i] * dims[i + 1] + dims[i + 1] for i in range(len(dims) - 1))
+    update = resolve_update(update, dev.type, dtype, n_encoders * epochs * steps_per_epoch * n_params)
 
     # ---- naive: one encoder at a time, fp32; median epoch time, first (warm-up) epoch dropped
     naive_epochs = []
@@ -258,7 +274,7 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
     # ---- stacked: all encoders in one call; per-epoch time from the progress callback
     seeds = [seed + k for k in range(n_encoders)]
     stacked_epoch_s, one_off_s = _timed_stacked(Xs, ys, Xt, yt, seeds, timed_epochs, device=device,
-                                                precision=precision)
+                                                precision=precision, update=update)
     stacked_total_s = max(one_off_s, 0.0) + stacked_epoch_s * epochs
     stacked_s = stacked_total_s / n_encoders
 
@@ -271,7 +287,8 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
         naive_loss.append(loss)
     acc_enc = fit_triplet_encoders([Xs] * len(acc_seeds), [ys] * len(acc_seeds),
                                    [Xt] * len(acc_seeds), [yt] * len(acc_seeds), acc_seeds,
-                                   epochs=accuracy_epochs, device=device, precision=precision)
+                                   epochs=accuracy_epochs, device=device, precision=precision,
+                                   update=update)
     stacked_acc = [ncm_transfer_accuracy(acc_enc.transform(i, Xs, "source"), ys,
                                          acc_enc.transform(i, Xn, "target"), yn)
                    for i in range(len(acc_seeds))]
@@ -297,7 +314,7 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
         "stacked": {"epoch_s": stacked_epoch_s, "one_off_s": one_off_s,
                     "step_ms_per_encoder": 1e3 * stacked_epoch_s / steps_per_epoch / n_encoders,
                     "s_per_encoder": stacked_s, "encoders_per_minute": 60.0 / stacked_s,
-                    "dtype": acc_enc.dtype},
+                    "dtype": acc_enc.dtype, "update": update},
         "ratio": naive_s / stacked_s,
         "accuracy": {"epochs": accuracy_epochs, "seeds": acc_seeds,
                      "metric": "nearest-class-mean transfer accuracy on the novel objects",
@@ -308,19 +325,20 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
                      "stacked_final_loss": [float(v) for v in acc_enc.final_loss],
                      "untrained_encoder": chance_acc},
     }
-    floor = optimizer_floor(n_encoders, d, device=device, precision=precision, seed=seed)
+    floor = optimizer_floor(n_encoders, d, device=device, precision=precision, update=update,
+                            seed=seed)
     naive_step_ms = result["naive"]["step_ms"]
-    floor_ms = floor["adam_ms_per_encoder_step"] + floor["weight_cast_ms_per_encoder_step"]
+    floor_ms = floor["adam_ms_per_encoder_step"] + floor["cast_ms_per_encoder_step"]
     floor["max_ratio_with_free_matmuls"] = naive_step_ms / floor_ms
     result["optimizer_floor"] = floor
     if stack_sizes:
         result["stack_scaling"] = stack_scaling(stack_sizes, d, n_source, n_target, device=device,
-                                                precision=precision, seed=seed)
+                                                precision=precision, update=update, seed=seed)
     if profile:
         # one call of 3 epochs (set-up and export included, amortised over 30 steps)
         result["profile_3_epochs"] = _profile_split(lambda: fit_triplet_encoders(
             [Xs] * n_encoders, [ys] * n_encoders, [Xt] * n_encoders, [yt] * n_encoders, seeds,
-            epochs=3, device=device, precision=precision))
+            epochs=3, device=device, precision=precision, update=update))
     return result
 
 

@@ -139,6 +139,7 @@ def run_projection(source_data, target_data, *, source, target, setting, modalit
             progress=lambda epoch, losses: log(_tl_progress(name, epoch, epochs, losses, entries)),
             **params.tl,
         )
+        log(f"{name}: TL trained on {enc.device} in {enc.dtype}, {enc.update} Adam update")
         for i, (r, m) in enumerate(entries):
             rw = rows[r, m]
             latent["tl", r, m] = (

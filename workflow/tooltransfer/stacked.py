@@ -6,11 +6,14 @@ widths may differ and are zero-padded to the widest one. Weights are stacked as 
 tensors and applied with ``torch.baddbmm``; forward and backward passes are written out by hand
 (no autograd), so one step costs a handful of batched kernels whatever ``K`` is.
 
-Mixed precision: master weights, gradients and Adam's state are float32; with a bf16 compute
-dtype the weights are cast to bf16 once per step, matmuls run in bf16 (float32 accumulation
-inside the kernel, as under ``torch.autocast``) and the bf16 weight and bias gradients are
-cast back to float32 before the optimizer step. One ``torch.optim.Adam`` (fused kernel where
-available) updates the flat float32 parameter buffer.
+Mixed precision: master weights and Adam's state are float32; with a bf16 compute dtype the
+matmuls run on bf16 copies of the weights (float32 accumulation inside the kernel, as under
+``torch.autocast``) and give bf16 gradients. The update is either *eager* — the gradients are
+cast to float32, one ``torch.optim.Adam`` (fused kernel where available) updates the flat float32
+parameter buffer and the weights are cast to bf16 again (three passes over the parameters) — or
+*compiled* (bf16 on CPU): one ``torch.compile``-generated loop reads the bf16 gradient, updates
+parameter and moments and writes the bf16 copy in a single pass (same arithmetic as
+``torch.optim.Adam``; half the memory traffic, which is what bounds a step of these encoders).
 
 Exactness of the stacking: one ``torch.optim.Adam`` over the stacked parameters is elementwise,
 so it is per-entry Adam when the loss is the sum over entries of each entry's own loss. Padded
@@ -24,6 +27,53 @@ import math
 
 import numpy as np
 import torch
+
+UPDATES = ("auto", "eager", "compiled")
+#: "auto" compiles the update when a training makes at least this many parameter updates: the
+#: single-pass update saves about 0.6 ns per update on the 2-core CPU, a warm-cache compile costs
+#: about 4 s (13 s cold), so below ~1e10 updates (every job of the default run) it does not pay.
+COMPILE_MIN_UPDATES = 1e10
+
+
+def resolve_update(preference: str, device_type: str, dtype: torch.dtype, n_updates: float) -> str:
+    """"eager" or "compiled" for ``preference`` ("auto" | "eager" | "compiled").
+
+    The compiled update exists for a bf16 compute dtype on CPU; "auto" picks it there when the
+    training makes at least :data:`COMPILE_MIN_UPDATES` parameter updates (``n_updates``).
+    """
+    if preference not in UPDATES:
+        raise ValueError(f"update: {preference!r} is not one of {', '.join(UPDATES)}")
+    possible = device_type == "cpu" and dtype == torch.bfloat16
+    if preference == "compiled" and not possible:
+        raise ValueError("update: 'compiled' needs the bf16 compute dtype on CPU "
+                         f"(got {str(dtype).removeprefix('torch.')} on {device_type})")
+    if preference == "auto":
+        return "compiled" if possible and n_updates >= COMPILE_MIN_UPDATES else "eager"
+    return preference
+
+
+def adam_update(p, g, m, v, p_compute, step_size, bias_correction2_sqrt, *, beta1: float,
+                beta2: float, eps: float) -> None:
+    """One Adam step in place on float32 ``p``, ``m``, ``v`` from gradient ``g`` (any float dtype),
+    writing the updated ``p`` into ``p_compute`` (``torch.optim.Adam``'s arithmetic; the step
+    size ``lr / (1 - beta1**t)`` and ``sqrt(1 - beta2**t)`` are 0-d tensors)."""
+    g = g.float()
+    m.lerp_(g, 1 - beta1)
+    v.mul_(beta2).addcmul_(g, g, value=1 - beta2)
+    denom = (v.sqrt() / bias_correction2_sqrt).add_(eps)
+    p.sub_(step_size * m / denom)
+    p_compute.copy_(p)
+
+
+_COMPILED_UPDATE = None
+
+
+def compiled_adam_update():
+    """:func:`adam_update` compiled into one loop (once per process; any buffer length)."""
+    global _COMPILED_UPDATE
+    if _COMPILED_UPDATE is None:
+        _COMPILED_UPDATE = torch.compile(adam_update, dynamic=True, fullgraph=True)
+    return _COMPILED_UPDATE
 
 
 def init_linear(generator: torch.Generator, fan_in: int, fan_out: int):
@@ -47,7 +97,12 @@ class StackedMLP:
     and the same hidden widths, the first ``in`` and last ``out`` may differ between entries.
     """
 
-    def __init__(self, layers, *, lr: float, device: torch.device, dtype: torch.dtype):
+    #: Adam's defaults (``torch.optim.Adam``), used by both updates
+    BETAS = (0.9, 0.999)
+    EPS = 1e-8
+
+    def __init__(self, layers, *, lr: float, device: torch.device, dtype: torch.dtype,
+                 update: str = "eager"):
         if not layers:
             raise ValueError("layers: no entry to stack")
         n_layers = len(layers[0])
@@ -81,24 +136,41 @@ class StackedMLP:
                 out, inp = w.shape
                 hw[i][k, :out, :inp] = w
                 hb[i][k, :out, 0] = b
+        if update not in ("eager", "compiled"):
+            raise ValueError(f"update: {update!r} is neither 'eager' nor 'compiled'")
+        if update == "compiled" and (dtype != torch.bfloat16 or self.device.type != "cpu"):
+            raise ValueError("update: 'compiled' needs the bf16 compute dtype on CPU")
+        self.update, self.lr = update, lr
         self.P = host.to(self.device)
-        self.G = torch.zeros_like(self.P)
-        self.P.grad = self.G
         self._w_shapes, self._b_shapes = w_shapes, b_shapes
         self.W, self.b = self._views(self.P, w_shapes, b_shapes)
+        self._Pc = None if dtype == torch.float32 else torch.empty(n_all, dtype=dtype, device=self.device)
+        self._scratch: dict = {}
+        if update == "compiled":
+            # bf16 gradients of weights and biases, Adam's moments; the bf16 weights are kept
+            # up to date by the update itself
+            self._Gc = torch.zeros(n_all, dtype=dtype, device=self.device)
+            self.Gw, self.Gb_bias = self._views(self._Gc, w_shapes, b_shapes)
+            self.m, self.v = torch.zeros_like(self.P), torch.zeros_like(self.P)
+            self.t = 0
+            self._step_size = torch.zeros((), device=self.device)
+            self._bc2_sqrt = torch.zeros((), device=self.device)
+            self._Pc.copy_(self.P)
+            self._update = compiled_adam_update()
+            self.opt = None
+            return
+        self.G = torch.zeros_like(self.P)
+        self.P.grad = self.G
         _, self.Gb_bias = self._views(self.G, w_shapes, b_shapes)
-        if dtype == torch.float32:
-            self._Pc = None
+        if self._Pc is None:
             self.Gw, _ = self._views(self.G, w_shapes, b_shapes)
-        else:
-            self._Pc = torch.empty(n_all, dtype=dtype, device=self.device)
+        else:  # bf16 weight gradients, cast into G after the backward pass
             self._Gc = torch.empty(self._n_w, dtype=dtype, device=self.device)
             self.Gw, _ = self._views(self._Gc, w_shapes, [])
-        self._scratch: dict = {}
         try:
-            self.opt = torch.optim.Adam([self.P], lr=lr, fused=True)
+            self.opt = torch.optim.Adam([self.P], lr=lr, betas=self.BETAS, eps=self.EPS, fused=True)
         except (RuntimeError, ValueError):  # a device without the fused kernel
-            self.opt = torch.optim.Adam([self.P], lr=lr)
+            self.opt = torch.optim.Adam([self.P], lr=lr, betas=self.BETAS, eps=self.EPS)
 
     @staticmethod
     def _views(flat, w_shapes, b_shapes):
@@ -113,7 +185,8 @@ class StackedMLP:
         """Weights and biases in the compute dtype (cast once per step under bf16)."""
         if self._Pc is None:
             return self.W, self.b
-        self._Pc.copy_(self.P)
+        if self.update == "eager":  # the compiled update writes the bf16 copy itself
+            self._Pc.copy_(self.P)
         return self._views(self._Pc, self._w_shapes, self._b_shapes)
 
     # Layout: weights (K, out, in) and activations transposed, (K, features, rows), so that every
@@ -178,11 +251,20 @@ class StackedMLP:
                 g = torch.ops.aten.threshold_backward.grad_input(
                     gx, h, 0.0, grad_input=self._buffer(f"g{i}", shape))
                 gt = self._buffer(f"gt{i}", (K, self.widths[i], rows)).copy_(g.transpose(1, 2))
-        if self._Pc is not None:
+        if self._Pc is not None and self.update == "eager":
             self.G[: self._n_w].copy_(self._Gc)
 
     def step(self) -> None:
-        self.opt.step()
+        """One Adam step of every entry from the gradients of the last :meth:`backward`."""
+        if self.opt is not None:
+            self.opt.step()
+            return
+        self.t += 1
+        beta1, beta2 = self.BETAS
+        self._step_size.fill_(self.lr / (1 - beta1 ** self.t))
+        self._bc2_sqrt.fill_((1 - beta2 ** self.t) ** 0.5)
+        self._update(self.P, self._Gc, self.m, self.v, self._Pc, self._step_size, self._bc2_sqrt,
+                     beta1=beta1, beta2=beta2, eps=self.EPS)
 
     def export(self) -> list[list[tuple[np.ndarray, np.ndarray]]]:
         """Per entry, its unpadded layers as ``(weight (in, out), bias (out,))`` float32 arrays."""

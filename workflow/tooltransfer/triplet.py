@@ -14,7 +14,7 @@ import numpy as np
 import torch
 
 from .device import select_device, select_precision
-from .stacked import StackedMLP, init_mlp, mlp_apply
+from .stacked import StackedMLP, init_mlp, mlp_apply, resolve_update
 
 STANDARDIZE = ("pooled", "per_context", "none")
 CONTEXTS = ("source", "target")
@@ -79,6 +79,7 @@ class TripletEncoders:
     history: list = field(default_factory=list)  # [(epoch, per-entry mean loss)]
     device: str = "cpu"
     dtype: str = "float32"
+    update: str = "eager"  # how Adam's step ran: eager | compiled
 
     def __len__(self) -> int:
         return len(self.layers)
@@ -163,8 +164,8 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
                          latent_dim: int = 125, margin: float = 1.0, lr: float = 1e-4,
                          epochs: int = 500, batch_size: int = 32, redraw_each_epoch: bool = False,
                          per_context: bool = False, standardize: str = "pooled",
-                         device: str = "auto", precision: str = "auto", progress=None,
-                         log_every: int = 50) -> TripletEncoders:
+                         device: str = "auto", precision: str = "auto", update: str = "auto",
+                         progress=None, log_every: int = 50) -> TripletEncoders:
     """Train one TL encoder per entry (lists indexed alike), all together; see the module doc.
 
     Entry ``e``: source rows ``X_source[e]`` (labels ``y_source[e]``) and target alignment rows
@@ -172,7 +173,8 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
     ``D -> hidden... -> latent_dim`` (ReLU between), one shared by both contexts or, with
     ``per_context``, one per context (each row goes through its own context's encoder).
     Triplets from :func:`triplet_schedule`; mini-batches of ``batch_size`` triplets (last partial
-    batch kept); Adam; inputs standardised ``pooled`` | ``per_context`` | ``none``.
+    batch kept); Adam; inputs standardised ``pooled`` | ``per_context`` | ``none``. ``update``:
+    Adam's step ``eager`` | ``compiled`` | ``auto`` (:func:`tooltransfer.stacked.resolve_update`).
     ``progress(epoch, losses)`` is called every ``log_every`` epochs and after the last one with
     each entry's mean batch loss of that epoch.
     """
@@ -203,7 +205,11 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
         layers_src.append(init_mlp(gen, dims))
         if per_context:
             layers_tgt.append(init_mlp(gen, dims))
-    model = StackedMLP(layers_src + layers_tgt, lr=lr, device=dev, dtype=dtype)
+    n_entries = len(layers_src) + len(layers_tgt)
+    n_updates = n_entries * epochs * -(-n_s // batch_size) * sum(
+        w.numel() + b.numel() for w, b in layers_src[0])
+    model = StackedMLP(layers_src + layers_tgt, lr=lr, device=dev, dtype=dtype,
+                       update=resolve_update(update, dev.type, dtype, n_updates))
 
     schedules = [triplet_schedule(ys[e], yt[e], seeds[e], epochs, redraw_each_epoch=redraw_each_epoch)
                  for e in range(E)]
@@ -244,4 +250,5 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
     layers = [{"source": exported[e], "target": exported[E + e] if per_context else exported[e]}
               for e in range(E)]
     return TripletEncoders(layers=layers, stats=stats, final_loss=last, history=history,
-                           device=str(dev), dtype=str(dtype).removeprefix("torch."))
+                           device=str(dev), dtype=str(dtype).removeprefix("torch."),
+                           update=model.update)
