@@ -32,8 +32,20 @@ def test_benchmark_runs_and_reports_json():
     floor = r["optimizer_floor"]
     assert floor["n_params_per_encoder"] == 20 * 1000 + 1000 + 1000 * 500 + 500 + 500 * 250 + 250 + 250 * 125 + 125
     assert floor["adam_ms_per_encoder_step"] > 0 and floor["max_ratio_with_free_matmuls"] > 0
+    roof = r["roofline"]
+    assert roof["bandwidth_GBps"] > 0 and roof["matmul_TFLOPS"] > 0
+    assert roof["max_ratio_perfect_overlap"] >= roof["max_ratio_no_overlap"] > 0
     assert [s["encoders"] for s in r["stack_scaling"]] == [1, 2]
     assert all(s["ms_per_encoder_step"] > 0 for s in r["stack_scaling"])
+
+
+def test_step_flops_and_bytes_known_answer():
+    from tooltransfer.bench import step_bytes, step_flops
+
+    # 2 layers 3 -> 4 -> 5 on 6 rows: forward 2*6*(12 + 20), weight gradients the same,
+    # input gradient of the second layer only 2*6*20
+    assert step_flops([3, 4, 5], 6) == 2 * 6 * (12 + 20) * 2 + 2 * 6 * 20
+    assert step_bytes(10, 2) == 10 * (28 + 6)
 
 
 def _result(source, accs, condition="tl"):

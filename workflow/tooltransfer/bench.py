@@ -225,6 +225,73 @@ def optimizer_floor(n_encoders: int, d: int, *, device: str = "auto", precision:
 ADAM_BYTES_PER_PARAM = 28
 
 
+def step_flops(dims, rows: int) -> int:
+    """Matmul FLOPs of one training step of an MLP with widths ``dims`` on ``rows`` rows:
+    forward, weight gradient and input gradient (none for the first layer's input)."""
+    layers = [dims[i] * dims[i + 1] for i in range(len(dims) - 1)]
+    return 2 * rows * (3 * sum(layers) - layers[0])
+
+
+def step_bytes(n_params: int, compute_bytes: int) -> int:
+    """Bytes one step must move per encoder whatever the kernels: Adam's pass over float32
+    parameter, gradient and moments, and the weights read twice (forward and input-gradient
+    matmuls) and their gradient written once in the compute dtype."""
+    return n_params * (ADAM_BYTES_PER_PARAM + 3 * compute_bytes)
+
+
+def roofline(n_encoders: int, d: int, naive_step_ms: float, *, rows: int = 96,
+             device: str = "auto", precision: str = "auto", repeats: int = 10) -> dict:
+    """The fastest any stacked step of these encoders could be here, from two measurements.
+
+    Memory: :func:`step_bytes` at the streaming bandwidth of an in-place pass over a buffer as
+    large as what a step streams (16 bytes per parameter: float32 parameter and moments, bf16
+    gradient and weights; a large cache holding a small stack shows up as more bandwidth). Compute: :func:`step_flops` at the rate the device's
+    batched matmuls reach on the encoder's layer shapes alone, their operands hot in cache.
+    The floor is the sum (no overlap) or the larger (perfect overlap) of the two; dividing the
+    naive step time by it bounds the ratio the benchmark can reach.
+    """
+    dev = select_device(device)
+    dtype = select_precision(precision, dev)
+    dims = [d, *HIDDEN, LATENT]
+    n_params = sum(dims[i] * dims[i + 1] + dims[i + 1] for i in range(len(dims) - 1))
+    K = n_encoders
+
+    def median_s(fn) -> float:
+        fn()
+        times = []
+        for _ in range(repeats):
+            if dev.type == "cuda":
+                torch.cuda.synchronize()
+            t0 = time.perf_counter()
+            fn()
+            if dev.type == "cuda":
+                torch.cuda.synchronize()
+            times.append(time.perf_counter() - t0)
+        return float(np.median(times))
+
+    buf = torch.ones(4 * K * n_params, device=dev)
+    bandwidth = 2 * buf.numel() * 4 / median_s(lambda: buf.mul_(1.0))  # read + write
+    del buf
+    mm_s = 0.0
+    for i in range(len(dims) - 1):
+        W = torch.randn(K, dims[i + 1], dims[i], device=dev).to(dtype)
+        H = torch.randn(K, dims[i], rows, device=dev).to(dtype)
+        G = torch.randn(K, dims[i + 1], rows, device=dev).to(dtype)
+        mm_s += median_s(lambda: torch.bmm(W, H))  # forward
+        mm_s += median_s(lambda: torch.bmm(G, H.transpose(1, 2)))  # weight gradient
+        if i > 0:
+            mm_s += median_s(lambda: torch.bmm(W.transpose(1, 2), G))  # input gradient
+    flops = step_flops(dims, rows)
+    memory_ms = 1e3 * step_bytes(n_params, torch.finfo(dtype).bits // 8) / bandwidth
+    compute_ms = 1e3 * mm_s / K
+    return {"bandwidth_GBps": bandwidth / 1e9, "matmul_TFLOPS": K * flops / mm_s / 1e12,
+            "bytes_per_encoder_step": step_bytes(n_params, torch.finfo(dtype).bits // 8),
+            "flops_per_encoder_step": flops,
+            "memory_ms_per_encoder_step": memory_ms, "compute_ms_per_encoder_step": compute_ms,
+            "max_ratio_no_overlap": naive_step_ms / (memory_ms + compute_ms),
+            "max_ratio_perfect_overlap": naive_step_ms / max(memory_ms, compute_ms)}
+
+
 def tl_throughput(n_encoders: int = 30, d: int = 100, n_source: int = 300, n_target: int = 200, *,
                   epochs: int = 500, timed_epochs: int = 3, naive_encoders: int = 2,
                   accuracy_epochs: int = 30, accuracy_seeds: int = 5, device: str = "auto",
@@ -331,6 +398,7 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
     floor_ms = floor["adam_ms_per_encoder_step"] + floor["cast_ms_per_encoder_step"]
     floor["max_ratio_with_free_matmuls"] = naive_step_ms / floor_ms
     result["optimizer_floor"] = floor
+    result["roofline"] = roofline(n_encoders, d, naive_step_ms, device=device, precision=precision)
     if stack_sizes:
         result["stack_scaling"] = stack_scaling(stack_sizes, d, n_source, n_target, device=device,
                                                 precision=precision, update=update, seed=seed)
