@@ -3,7 +3,7 @@ import pytest
 import torch
 
 from tooltransfer import triplet
-from tooltransfer.stacked import init_mlp
+from tooltransfer.stacked import cpp_compiler_available, init_mlp
 
 
 @pytest.fixture(autouse=True)
@@ -273,8 +273,12 @@ def test_transform_standardises_with_the_training_statistics():
 
 # ------------------------------------------------------------------ the stacked model itself
 
+needs_compiler = pytest.mark.skipif(not cpp_compiler_available(),
+                                    reason="no C++ compiler for torch.compile's CPU kernels")
+
+
 @pytest.mark.parametrize("dtype, update", [(torch.float32, "eager"), (torch.bfloat16, "eager"),
-                                           (torch.bfloat16, "compiled")])
+                                           pytest.param(torch.bfloat16, "compiled", marks=needs_compiler)])
 def test_padding_stays_exactly_zero(dtype, update):
     from tooltransfer.stacked import StackedMLP
 
@@ -311,11 +315,20 @@ def test_resolve_update():
     assert resolve_update("compiled", "cpu", bf16, 1) == "compiled"
     with pytest.raises(ValueError, match="update: 'compiled' needs the bf16"):
         resolve_update("compiled", "cpu", fp32, 1e15)
+    assert resolve_update("auto", "cpu", bf16, 1e15, compiler=False) == "eager"
+    with pytest.raises(ValueError, match="update: 'compiled' needs a C[+][+] compiler"):
+        resolve_update("compiled", "cpu", bf16, 1e15, compiler=False)
     with pytest.raises(ValueError, match="update: 'fused' is not one of"):
         resolve_update("fused", "cpu", bf16, 1)
 
 
-@pytest.mark.parametrize("compiled", [False, True])
+def test_cpp_compiler_detection(monkeypatch):
+    monkeypatch.setenv("PATH", "/nonexistent")
+    monkeypatch.delenv("CXX", raising=False)
+    assert cpp_compiler_available() is False
+
+
+@pytest.mark.parametrize("compiled", [False, pytest.param(True, marks=needs_compiler)])
 def test_adam_update_is_torch_adam(compiled):
     """Known answer: torch.optim.Adam on the same (bf16) gradients, and its bf16 copy."""
     from tooltransfer.stacked import adam_update, compiled_adam_update
@@ -343,6 +356,7 @@ def test_adam_update_is_torch_adam(compiled):
     assert (p - torch.randn(n, generator=torch.Generator().manual_seed(0))).abs().max() > 1e-3
 
 
+@needs_compiler
 def test_compiled_update_trains_like_the_eager_one():
     """Same encoders, same triplets: the compiled and the eager update give the same latents."""
     rng = np.random.default_rng(3)

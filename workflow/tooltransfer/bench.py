@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from .device import cpu_has_bf16, select_device, select_precision
-from .stacked import StackedMLP, init_mlp, resolve_update
+from .stacked import StackedMLP, cpp_compiler_available, init_mlp, resolve_update
 from .triplet import fit_triplet_encoders, triplet_schedule
 
 HIDDEN = (1000, 500, 250)
@@ -326,7 +326,8 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
     steps_per_epoch = -(-n_source // 32)
     dims = [d, *HIDDEN, LATENT]
     n_params = sum(dims[i] * dims[i + 1] + dims[i + 1] for i in range(len(dims) - 1))
-    update = resolve_update(update, dev.type, dtype, n_encoders * epochs * steps_per_epoch * n_params)
+    update = resolve_update(update, dev.type, dtype, n_encoders * epochs * steps_per_epoch * n_params,
+                            compiler=cpp_compiler_available())
 
     # ---- naive: one encoder at a time, fp32; median epoch time, first (warm-up) epoch dropped
     naive_epochs = []

@@ -24,6 +24,8 @@ get exactly zero gradients, Adam leaves them at zero, and each entry equals its 
 from __future__ import annotations
 
 import math
+import os
+import shutil
 
 import numpy as np
 import torch
@@ -35,11 +37,23 @@ UPDATES = ("auto", "eager", "compiled")
 COMPILE_MIN_UPDATES = 1e10
 
 
-def resolve_update(preference: str, device_type: str, dtype: torch.dtype, n_updates: float) -> str:
+def cpp_compiler_available() -> bool:
+    """Whether a C++ compiler that torch.compile's CPU kernels would use is on the PATH."""
+    try:
+        from torch._inductor import config
+        candidates = [c for c in config.cpp.cxx if c]
+    except Exception:  # an inductor without that setting
+        candidates = ["g++"]
+    return any(shutil.which(c) for c in [os.environ.get("CXX"), *candidates] if c)
+
+
+def resolve_update(preference: str, device_type: str, dtype: torch.dtype, n_updates: float, *,
+                   compiler: bool = True) -> str:
     """"eager" or "compiled" for ``preference`` ("auto" | "eager" | "compiled").
 
-    The compiled update exists for a bf16 compute dtype on CPU; "auto" picks it there when the
-    training makes at least :data:`COMPILE_MIN_UPDATES` parameter updates (``n_updates``).
+    The compiled update exists for a bf16 compute dtype on CPU with a C++ ``compiler``; "auto"
+    picks it there when the training makes at least :data:`COMPILE_MIN_UPDATES` parameter
+    updates (``n_updates``).
     """
     if preference not in UPDATES:
         raise ValueError(f"update: {preference!r} is not one of {', '.join(UPDATES)}")
@@ -47,8 +61,11 @@ def resolve_update(preference: str, device_type: str, dtype: torch.dtype, n_upda
     if preference == "compiled" and not possible:
         raise ValueError("update: 'compiled' needs the bf16 compute dtype on CPU "
                          f"(got {str(dtype).removeprefix('torch.')} on {device_type})")
+    if preference == "compiled" and not compiler:
+        raise ValueError("update: 'compiled' needs a C++ compiler for torch.compile and none was "
+                         "found (install g++, or set tl.update to auto or eager)")
     if preference == "auto":
-        return "compiled" if possible and n_updates >= COMPILE_MIN_UPDATES else "eager"
+        return "compiled" if possible and compiler and n_updates >= COMPILE_MIN_UPDATES else "eager"
     return preference
 
 
