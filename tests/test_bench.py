@@ -1,8 +1,10 @@
 import json
 
 import numpy as np
+import pytest
 
 from tooltransfer.bench import ncm_transfer_accuracy, synthetic_projection, tl_throughput
+from tooltransfer.stacked import cpp_compiler_available
 
 
 def test_ncm_transfer_accuracy_known_answer():
@@ -19,12 +21,16 @@ def test_synthetic_projection_shapes():
     assert set(yt) == set(range(15)) - set(yn)
 
 
-def test_benchmark_runs_and_reports_json():
+@pytest.mark.parametrize("update", [
+    "eager", pytest.param("compiled", marks=pytest.mark.skipif(
+        not cpp_compiler_available(), reason="no C++ compiler for torch.compile's CPU kernels"))])
+def test_benchmark_runs_and_reports_json(update):
     """A smoke run at paper size (no timing is asserted: this is a benchmark)."""
     r = tl_throughput(n_encoders=2, d=20, n_source=60, n_target=40, timed_epochs=1,
                       naive_encoders=1, accuracy_epochs=1, accuracy_seeds=1, threads=1,
-                      stack_sizes=(1, 2))
+                      stack_sizes=(1, 2), precision="bf16", update=update)
     json.dumps(r)
+    assert r["stacked"]["update"] == update and r["optimizer_floor"]["update"] == update
     assert r["naive"]["s_per_encoder"] > 0 and r["stacked"]["s_per_encoder"] > 0
     assert r["ratio"] > 0 and r["n_encoders"] == 2
     assert 0 <= r["accuracy"]["naive_mean"] <= 1 and 0 <= r["accuracy"]["stacked_mean"] <= 1
