@@ -13,9 +13,10 @@ cast to float32, one ``torch.optim.Adam`` (fused kernel where available) updates
 parameter buffer and the weights are cast to bf16 again (three passes over the parameters) — or
 *compiled* (bf16 on CPU): one ``torch.compile``-generated loop reads the bf16 gradient, updates
 parameter and moments and writes the bf16 copy in a single pass (same arithmetic as
-``torch.optim.Adam``; half the memory traffic, which is what bounds a step of these encoders).
+``torch.optim.Adam``; 28 instead of 40 bytes per parameter and one pass instead of three, half
+the time on the 2-core CPU, where memory traffic is what bounds a step of these encoders).
 
-Exactness of the stacking: one ``torch.optim.Adam`` over the stacked parameters is elementwise,
+Exactness of the stacking: Adam (either update) over the stacked parameters is elementwise,
 so it is per-entry Adam when the loss is the sum over entries of each entry's own loss. Padded
 input columns see zero inputs and padded output units zero upstream gradients, so their weights
 get exactly zero gradients, Adam leaves them at zero, and each entry equals its unpadded training.
