@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from .device import cpu_has_bf16, select_device, select_precision
-from .stacked import StackedMLP, cpp_compiler_available, init_mlp, resolve_update
+from .stacked import StackedMLP, cpp_compiler_available, init_mlp, mlp_params, resolve_update
 from .triplet import fit_triplet_encoders, triplet_schedule
 
 HIDDEN = (1000, 500, 250)
@@ -174,6 +174,20 @@ def stack_scaling(sizes=(1, 6, 30, 90), d: int = 100, n_source: int = 300, n_tar
     return out
 
 
+def median_seconds(fn, device: torch.device, repeats: int) -> float:
+    """Median wall time of ``fn()`` over ``repeats`` calls after one warm-up call (CUDA synced)."""
+    sync = torch.cuda.synchronize if torch.device(device).type == "cuda" else (lambda: None)
+    fn()
+    times = []
+    for _ in range(repeats):
+        sync()
+        t0 = time.perf_counter()
+        fn()
+        sync()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
 def optimizer_floor(n_encoders: int, d: int, *, device: str = "auto", precision: str = "auto",
                     update: str = "eager", repeats: int = 20, seed: int = 0) -> dict:
     """Per encoder and step: the time of the stacked model's optimizer step and weight casts alone.
@@ -194,17 +208,7 @@ def optimizer_floor(n_encoders: int, d: int, *, device: str = "auto", precision:
     grads.normal_(generator=torch.Generator(device=dev).manual_seed(seed))
 
     def median_ms(fn) -> float:
-        fn()
-        times = []
-        for _ in range(repeats):
-            if dev.type == "cuda":
-                torch.cuda.synchronize()
-            t0 = time.perf_counter()
-            fn()
-            if dev.type == "cuda":
-                torch.cuda.synchronize()
-            times.append(time.perf_counter() - t0)
-        return 1e3 * float(np.median(times))
+        return 1e3 * median_seconds(fn, dev, repeats)
 
     n_params = int(model.P.numel())
     adam_ms = median_ms(model.step)
@@ -245,29 +249,20 @@ def roofline(n_encoders: int, d: int, naive_step_ms: float, *, rows: int = 96,
 
     Memory: :func:`step_bytes` at the streaming bandwidth of an in-place pass over a buffer as
     large as what a step streams (16 bytes per parameter: float32 parameter and moments, bf16
-    gradient and weights; a large cache holding a small stack shows up as more bandwidth). Compute: :func:`step_flops` at the rate the device's
-    batched matmuls reach on the encoder's layer shapes alone, their operands hot in cache.
+    gradient and weights; a large cache holding a small stack shows up as more bandwidth).
+    Compute: :func:`step_flops` at the rate the device's batched matmuls reach on the encoder's
+    layer shapes alone, their operands hot in cache.
     The floor is the sum (no overlap) or the larger (perfect overlap) of the two; dividing the
     naive step time by it bounds the ratio the benchmark can reach.
     """
     dev = select_device(device)
     dtype = select_precision(precision, dev)
     dims = [d, *HIDDEN, LATENT]
-    n_params = sum(dims[i] * dims[i + 1] + dims[i + 1] for i in range(len(dims) - 1))
+    n_params = mlp_params(dims)
     K = n_encoders
 
     def median_s(fn) -> float:
-        fn()
-        times = []
-        for _ in range(repeats):
-            if dev.type == "cuda":
-                torch.cuda.synchronize()
-            t0 = time.perf_counter()
-            fn()
-            if dev.type == "cuda":
-                torch.cuda.synchronize()
-            times.append(time.perf_counter() - t0)
-        return float(np.median(times))
+        return median_seconds(fn, dev, repeats)
 
     buf = torch.ones(4 * K * n_params, device=dev)
     bandwidth = 2 * buf.numel() * 4 / median_s(lambda: buf.mul_(1.0))  # read + write
@@ -325,9 +320,9 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
     Xs, ys, Xt, yt, Xn, yn = synthetic_projection(d, n_source, n_target, seed)
     steps_per_epoch = -(-n_source // 32)
     dims = [d, *HIDDEN, LATENT]
-    n_params = sum(dims[i] * dims[i + 1] + dims[i + 1] for i in range(len(dims) - 1))
-    update = resolve_update(update, dev.type, dtype, n_encoders * epochs * steps_per_epoch * n_params,
-                            compiler=cpp_compiler_available())
+    n_params = mlp_params(dims)
+    n_updates = n_encoders * epochs * steps_per_epoch * n_params
+    update = resolve_update(update, dev.type, dtype, n_updates, compiler=cpp_compiler_available())
 
     # ---- naive: one encoder at a time, fp32; median epoch time, first (warm-up) epoch dropped
     naive_epochs = []

@@ -102,6 +102,11 @@ def init_linear(generator: torch.Generator, fan_in: int, fan_out: int):
     return w, b
 
 
+def mlp_params(dims) -> int:
+    """Number of weights and biases of an MLP with widths ``dims``."""
+    return sum(dims[i] * dims[i + 1] + dims[i + 1] for i in range(len(dims) - 1))
+
+
 def init_mlp(generator: torch.Generator, dims) -> list[tuple[torch.Tensor, torch.Tensor]]:
     """Layers of one MLP with widths ``dims``, in ``nn.Linear`` layout, from ``generator``."""
     return [init_linear(generator, dims[i], dims[i + 1]) for i in range(len(dims) - 1)]
@@ -162,7 +167,8 @@ class StackedMLP:
         self.P = host.to(self.device)
         self._w_shapes, self._b_shapes = w_shapes, b_shapes
         self.W, self.b = self._views(self.P, w_shapes, b_shapes)
-        self._Pc = None if dtype == torch.float32 else torch.empty(n_all, dtype=dtype, device=self.device)
+        self._Pc = (None if dtype == torch.float32
+                    else torch.empty(n_all, dtype=dtype, device=self.device))
         self._scratch: dict = {}
         if update == "compiled":
             # bf16 gradients of weights and biases, Adam's moments; the bf16 weights are kept

@@ -14,7 +14,8 @@ import numpy as np
 import torch
 
 from .device import select_device, select_precision
-from .stacked import StackedMLP, cpp_compiler_available, init_mlp, mlp_apply, resolve_update
+from .stacked import (StackedMLP, cpp_compiler_available, init_mlp, mlp_apply, mlp_params,
+                      resolve_update)
 
 STANDARDIZE = ("pooled", "per_context", "none")
 CONTEXTS = ("source", "target")
@@ -206,11 +207,10 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
         if per_context:
             layers_tgt.append(init_mlp(gen, dims))
     n_entries = len(layers_src) + len(layers_tgt)
-    n_updates = n_entries * epochs * -(-n_s // batch_size) * sum(
-        w.numel() + b.numel() for w, b in layers_src[0])
+    n_updates = n_entries * epochs * -(-n_s // batch_size) * mlp_params([D[0], *hidden, latent_dim])
     model = StackedMLP(layers_src + layers_tgt, lr=lr, device=dev, dtype=dtype,
                        update=resolve_update(update, dev.type, dtype, n_updates,
-                                             compiler=update == "eager" or cpp_compiler_available()))
+                                             compiler=cpp_compiler_available()))
 
     schedules = [triplet_schedule(ys[e], yt[e], seeds[e], epochs, redraw_each_epoch=redraw_each_epoch)
                  for e in range(E)]
