@@ -24,7 +24,8 @@ def gaussian_classes(rng, n_classes, D, n_per, spread=10.0, noise=1.0, labels=No
     return X, y, means
 
 
-@pytest.mark.parametrize("kind", ["mlp", "svm"])
+# AdaBoost's stumps cannot split four blocks of classes: it has its own two-class test below
+@pytest.mark.parametrize("kind", [k for k in classify.KINDS if k != "ab"])
 def test_well_separated_classes_are_recognised(kind):
     rng = np.random.default_rng(0)
     X, y, means = gaussian_classes(rng, 4, 6, 20, labels=["d", "a", "c", "b"])
@@ -124,8 +125,12 @@ def test_seeded_and_deterministic(kind):
 
 def test_bad_inputs():
     X, y = np.zeros((4, 2)), np.array([0, 0, 1, 1])
-    with pytest.raises(ValueError, match="kind"):
-        classify.fit_predict("knn", [(X, y)], [X], [0])
+    with pytest.raises(ValueError, match="kind: 'xgb' is not a classifier"):
+        classify.fit_predict("xgb", [(X, y)], [X], [0])
+    with pytest.raises(ValueError, match="'svm_gamma' is no classifier setting"):
+        classify.fit_predict("svm", [(X, y)], [X], [0], svm_gamma=1.0)
+    with pytest.raises(ValueError, match="knn.n_neighbors: 5 exceeds the 4 training rows"):
+        classify.fit_predict("knn", [(X, y)], [X], [0], knn_n_neighbors=5)
     with pytest.raises(ValueError, match="single class"):
         classify.fit_predict("mlp", [(X, np.zeros(4))], [X], [0])
     with pytest.raises(ValueError, match="test_X"):
@@ -143,3 +148,117 @@ def test_standardizer_zero_std_becomes_one():
     mean, std = classify.standardizer(X)
     np.testing.assert_array_equal(mean, [2.0, 5.0])
     np.testing.assert_array_equal(std, [1.0, 1.0])
+
+
+def test_registry_names_the_harness_classifiers():
+    assert classify.LABELS == {"mlp": "MLP", "svm": "SVM-RBF", "svm-lin": "SVM-LIN", "knn": "KNN",
+                               "dt": "DT", "rf": "RF", "ab": "AB", "gn": "GN"}
+    # the harness's settings (scikit-learn 1.2 defaults where it set none)
+    assert classify.SECTIONS["knn"] == {"n_neighbors": 1}
+    assert classify.SECTIONS["rf"]["n_estimators"] == 100 and classify.SECTIONS["ab"]["n_estimators"] == 50
+    svc = classify.REGISTRY["svm-lin"].build(2**40 + 5, C=2.0)
+    assert (svc.kernel, svc.gamma, svc.C, svc.probability, svc.random_state) == ("linear", "auto", 2.0, True, 5)
+
+
+def test_settings_take_their_own_section_and_ignore_the_others():
+    opts = {"svm_C": 3.0, "mlp_epochs": 7, "knn_n_neighbors": 2}
+    assert classify.settings("svm-lin", opts) == {"C": 3.0}
+    assert classify.settings("knn", opts) == {"n_neighbors": 2}
+    assert classify.settings("gn", {}) == {"var_smoothing": 1e-9}
+    assert classify.settings("mlp", opts)["epochs"] == 7
+
+
+def test_knn_predicts_the_nearest_training_row():
+    rng = np.random.default_rng(5)
+    X, y = rng.normal(size=(30, 4)), rng.integers(0, 3, 30)
+    Xt = rng.normal(size=(9, 4))
+    (p,) = classify.fit_predict("knn", [(X, y)], [np.vstack([X, Xt])], [0], standardize=False)
+    # on its own training rows a 1-NN is exact; a test row takes its nearest row's label
+    nearest = np.argmin(((Xt[:, None, :] - X[None]) ** 2).sum(-1), axis=1)
+    np.testing.assert_array_equal(p.predict(), np.concatenate([y, y[nearest]]))
+    assert set(np.unique(p.proba)) == {0.0, 1.0} and p.train_accuracy == 1.0
+
+
+def test_fully_grown_trees_and_1nn_memorise_random_labels_naive_bayes_does_not():
+    rng = np.random.default_rng(6)
+    X, y = rng.normal(size=(60, 3)), rng.integers(0, 4, 60)
+    for kind in ("dt", "knn"):
+        (p,) = classify.fit_predict(kind, [(X, y)], [X], [1])
+        assert p.train_accuracy == 1.0
+        np.testing.assert_array_equal(p.predict(), y)
+    (g,) = classify.fit_predict("gn", [(X, y)], [X], [1])
+    assert g.train_accuracy < 0.8
+    # a depth-1 tree cannot memorise four labels
+    (d,) = classify.fit_predict("dt", [(X, y)], [X], [1], dt_max_depth=1)
+    assert d.train_accuracy <= 0.5
+
+
+def test_gaussian_nb_equals_its_closed_form():
+    rng = np.random.default_rng(7)
+    X, y = rng.normal(size=(40, 3)) * [1.0, 2.0, 0.5], np.repeat([0, 1, 2, 3], 10)
+    X += y[:, None] * 0.7
+    Xt = rng.normal(size=(6, 3))
+    (p,) = classify.fit_predict("gn", [(X, y)], [Xt], [0], standardize=False, gn_var_smoothing=1e-3)
+    eps = 1e-3 * X.var(axis=0).max()
+    jll = []
+    for c in range(4):
+        mu, var = X[y == c].mean(axis=0), X[y == c].var(axis=0) + eps
+        jll.append(np.log(0.25) - 0.5 * np.log(2 * np.pi * var).sum() - 0.5 * ((Xt - mu) ** 2 / var).sum(axis=1))
+    jll = np.array(jll).T
+    expected = np.exp(jll - jll.max(axis=1, keepdims=True))
+    np.testing.assert_allclose(p.proba, expected / expected.sum(axis=1, keepdims=True), rtol=1e-8)
+
+
+def test_rbf_svm_separates_xor_and_the_linear_one_cannot():
+    rng = np.random.default_rng(8)
+    corners = np.array([[-1, -1], [1, 1], [-1, 1], [1, -1]], dtype=float)
+    y = np.repeat([0, 0, 1, 1], 15)
+    X = np.repeat(corners, 15, axis=0) + rng.normal(scale=0.1, size=(60, 2))
+    (rbf,) = classify.fit_predict("svm", [(X, y)], [corners], [0])
+    (lin,) = classify.fit_predict("svm-lin", [(X, y)], [corners], [0])
+    assert rbf.train_accuracy == 1.0
+    np.testing.assert_array_equal(rbf.predict(), [0, 0, 1, 1])
+    assert lin.train_accuracy <= 0.75
+
+
+def test_adaboost_separates_two_classes():
+    rng = np.random.default_rng(9)
+    y = np.repeat([0, 1], 20)
+    X = np.column_stack([np.where(y == 0, -2.0, 2.0) + rng.normal(scale=0.3, size=40), rng.normal(size=40)])
+    (p,) = classify.fit_predict("ab", [(X, y)], [[[-2.0, 0.0], [2.0, 0.0]]], [0])
+    assert p.train_accuracy == 1.0
+    np.testing.assert_array_equal(p.predict(), [0, 1])
+
+
+@pytest.mark.parametrize("kind", ["dt", "rf", "ab"])
+def test_seeded_scikit_learn_classifiers_are_reproducible(kind):
+    rng = np.random.default_rng(10)
+    X, y = rng.normal(size=(40, 5)), rng.integers(0, 3, 40)
+    Xt = rng.normal(size=(20, 5))
+    a = classify.fit_predict(kind, [(X, y)] * 2, [Xt] * 2, [1, 1], rf_n_estimators=10)
+    b = classify.fit_predict(kind, [(X, y)], [Xt], [1], rf_n_estimators=10)
+    np.testing.assert_array_equal(a[0].proba, a[1].proba)
+    np.testing.assert_array_equal(a[0].proba, b[0].proba)
+    if kind == "rf":  # bootstrap samples follow the seed
+        (c,) = classify.fit_predict(kind, [(X, y)], [Xt], [2], rf_n_estimators=10)
+        assert not np.allclose(a[0].proba, c.proba)
+
+
+def test_rf_uses_its_number_of_trees():
+    rng = np.random.default_rng(11)
+    X, y = rng.normal(size=(40, 3)), rng.integers(0, 2, 40)
+    Xt = rng.normal(size=(50, 3))
+    (one,) = classify.fit_predict("rf", [(X, y)], [Xt], [0], rf_n_estimators=1)
+    (many,) = classify.fit_predict("rf", [(X, y)], [Xt], [0], rf_n_estimators=40)
+    # a single fully grown tree has pure leaves; 40 trees' votes give fractions in between
+    assert set(np.unique(one.proba)) <= {0.0, 1.0}
+    assert len(np.unique(many.proba)) > 2
+
+
+def test_training_accuracy_is_the_argmax_of_the_probabilities():
+    # the harness scores a classifier on its training rows with the rule it uses on test rows
+    rng = np.random.default_rng(12)
+    X, y = rng.normal(size=(30, 2)), rng.integers(0, 3, 30)
+    for kind in ("svm", "gn", "rf"):
+        (p,) = classify.fit_predict(kind, [(X, y)], [X], [4])
+        assert p.train_accuracy == np.mean(p.predict() == y)

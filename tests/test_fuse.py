@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from tooltransfer.fuse import accuracy, fuse, fused_predict
+from tooltransfer import fuse as fusion
+from tooltransfer.fuse import accuracy, fuse, fused_accuracy, fused_predict, rule_weights
 
 P1 = np.array([[0.6, 0.3, 0.1], [0.2, 0.2, 0.6]])
 P2 = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
@@ -57,3 +58,41 @@ def test_bad_classes_and_labels_raise():
         fused_predict([P1], [1.0], [0, 1])
     with pytest.raises(ValueError):
         accuracy([1, 2], [1])
+
+
+# P1 predicts [a, c], P2 [c, a], P3 [b, a]; the truth is [a, a]: test accuracies 0.5, 0.5, 0.5
+Y = np.array(["a", "a"])
+CLASSES = ["a", "b", "c"]
+
+
+def test_rule_weights():
+    np.testing.assert_array_equal(rule_weights("train_accuracy", [0.2, 0.0, 1.0]), [0.2, 0.0, 1.0])
+    np.testing.assert_array_equal(rule_weights("uniform", [0.2, 0.0, 1.0]), [1.0, 1.0, 1.0])
+    np.testing.assert_array_equal(rule_weights("test_accuracy", [0.2, 0.0], [0.5, 0.25]), [0.5, 0.25])
+    with pytest.raises(ValueError, match="needs each classifier's test accuracy"):
+        rule_weights("test_accuracy", [0.2])
+    with pytest.raises(ValueError, match="'vote' is not a fusion rule"):
+        rule_weights("vote", [0.2])
+    assert fusion.DEFAULT_RULE == "train_accuracy" and fusion.OPTIMISTIC == {"test_accuracy"}
+
+
+def test_uniform_keeps_a_classifier_at_zero_training_accuracy():
+    # by training accuracy P2 (weight 0) is dropped: [a, c] -> 1/2; uniformly P2 counts:
+    # mean of P1, P2, P3 = [[0.3, 0.3, 0.4], [0.567, 0.2, 0.233]] -> [c, a] -> 1/2 as well, but
+    # with P1 and P2 alone uniform gives [c, a] where training accuracy gives [a, c]
+    assert fused_accuracy([P1, P2, P3], CLASSES, Y, [1.0, 0.0, 0.5]) == 0.5
+    np.testing.assert_array_equal(fused_predict([P1, P2], rule_weights("uniform", [1.0, 0.0]), CLASSES), ["c", "a"])
+    assert fused_accuracy([P1, P2], CLASSES, Y, [1.0, 0.0], "train_accuracy") == 0.5
+    assert fused_accuracy([P1, P2], CLASSES, np.array(["c", "a"]), [1.0, 0.0], "uniform") == 1.0
+
+
+def test_test_accuracy_rule_weights_by_each_classifiers_own_test_accuracy():
+    # truth [b, a]: Q1 predicts [a, a] (test accuracy 0.5), Q2 [b, a] (1.0); training
+    # accuracies 1.0 and 0.1 say the opposite
+    q1 = np.array([[0.55, 0.45], [0.9, 0.1]])
+    q2 = np.array([[0.4, 0.6], [0.6, 0.4]])
+    y = np.array(["b", "a"])
+    # weights 0.5, 1: row 0 = (0.275 + 0.4, 0.225 + 0.6) / 1.5 -> b
+    assert fused_accuracy([q1, q2], ["a", "b"], y, [1.0, 0.1], "test_accuracy") == 1.0
+    # weights 1, 0.1: row 0 = (0.55 + 0.04, 0.45 + 0.06) / 1.1 -> a
+    assert fused_accuracy([q1, q2], ["a", "b"], y, [1.0, 0.1], "train_accuracy") == 0.5

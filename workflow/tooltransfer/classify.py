@@ -1,16 +1,21 @@
-"""Object classifiers of the protocol (§6): a one-hidden-layer MLP and an RBF SVM.
+"""Object classifiers of the protocol (§6): the paper's MLP and the released harness's seven.
 
 ``fit_predict`` trains one classifier per entry (e.g. every condition × modality × repeat of a
 projection) and returns each entry's class probabilities on its test rows and its accuracy on its
 own training rows (the fusion weight). MLP entries train together as one stacked model
 (:mod:`tooltransfer.stacked`), each exactly as it would alone: its seed gives its initial
-weights and its batch order.
+weights and its batch order. The others are scikit-learn estimators, one per entry, seeded.
+
+:data:`REGISTRY` names every classifier by its config id (``mlp``, ``svm``, ``svm-lin``, ``knn``,
+``dt``, ``rf``, ``ab``, ``gn``); ``label`` is the name the authors' harness gives it (``svm`` is
+today's id of the harness's SVM-RBF). Each reads its settings from one config section.
 """
 
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 import torch
@@ -18,7 +23,105 @@ import torch
 from .device import select_device, select_precision
 from .stacked import StackedMLP, init_mlp, mlp_apply
 
-KINDS = ("mlp", "svm")
+
+def _seed32(seed) -> int:
+    """scikit-learn's random_state must fit in 32 bits; the protocol's seeds are 63-bit."""
+    return int(seed) % (2**32)
+
+
+def _svc(kernel: str):
+    def build(seed, C):
+        from sklearn.svm import SVC
+
+        return SVC(kernel=kernel, gamma="auto", C=C, probability=True, random_state=_seed32(seed))
+
+    return build
+
+
+def _knn(seed, n_neighbors):
+    from sklearn.neighbors import KNeighborsClassifier
+
+    return KNeighborsClassifier(n_neighbors=n_neighbors)
+
+
+def _dt(seed, max_depth):
+    from sklearn.tree import DecisionTreeClassifier
+
+    return DecisionTreeClassifier(max_depth=max_depth, random_state=_seed32(seed))
+
+
+def _rf(seed, n_estimators, max_depth):
+    from sklearn.ensemble import RandomForestClassifier
+
+    return RandomForestClassifier(n_estimators=n_estimators, max_depth=max_depth,
+                                  random_state=_seed32(seed))
+
+
+def _ab(seed, n_estimators, learning_rate):
+    from sklearn.ensemble import AdaBoostClassifier
+
+    return AdaBoostClassifier(n_estimators=n_estimators, learning_rate=learning_rate,
+                              random_state=_seed32(seed))
+
+
+def _gn(seed, var_smoothing):
+    from sklearn.naive_bayes import GaussianNB
+
+    return GaussianNB(var_smoothing=var_smoothing)
+
+
+@dataclass(frozen=True)
+class ClassifierSpec:
+    """One classifier: config id, the harness's name, its config section and settings."""
+
+    name: str  # config id (``classifiers:`` entries, the records' ``classifier``)
+    label: str  # the harness's name (tables)
+    section: str  # config section holding its settings
+    defaults: dict = field(default_factory=dict)  # its settings' defaults (the harness's values)
+    build: Callable | None = None  # (seed, **settings) -> scikit-learn estimator; None: the MLP
+
+
+# Defaults: the harness's settings (scikit-learn 1.2 defaults where it set none).
+_SPECS = (
+    ClassifierSpec("mlp", "MLP", "mlp", {"hidden": 100, "lr": 1e-4, "epochs": 500, "batch_size": 32}),
+    ClassifierSpec("svm", "SVM-RBF", "svm", {"C": 1.0}, _svc("rbf")),
+    ClassifierSpec("svm-lin", "SVM-LIN", "svm", {"C": 1.0}, _svc("linear")),
+    ClassifierSpec("knn", "KNN", "knn", {"n_neighbors": 1}, _knn),
+    ClassifierSpec("dt", "DT", "dt", {"max_depth": None}, _dt),
+    ClassifierSpec("rf", "RF", "rf", {"n_estimators": 100, "max_depth": None}, _rf),
+    ClassifierSpec("ab", "AB", "ab", {"n_estimators": 50, "learning_rate": 1.0}, _ab),
+    ClassifierSpec("gn", "GN", "gn", {"var_smoothing": 1e-9}, _gn),
+)
+REGISTRY = {s.name: s for s in _SPECS}
+KINDS = tuple(REGISTRY)
+LABELS = {s.name: s.label for s in _SPECS}
+#: every config section's settings and their defaults
+SECTIONS = {s.section: s.defaults for s in _SPECS}
+
+
+def spec(kind: str) -> ClassifierSpec:
+    """The registry entry of ``kind``; ValueError naming the known ids otherwise."""
+    try:
+        return REGISTRY[kind]
+    except (KeyError, TypeError):
+        raise ValueError(f"kind: {kind!r} is not a classifier; expected one of {list(KINDS)}") from None
+
+
+def settings(kind: str, options: dict) -> dict:
+    """``kind``'s settings: its defaults updated by the ``<section>_<key>`` entries of ``options``.
+
+    Entries of other sections are ignored (one options dict can serve every classifier); an
+    unknown section or key raises ValueError naming it.
+    """
+    sp = spec(kind)
+    out = dict(sp.defaults)
+    for name, value in options.items():
+        section, _, key = name.partition("_")
+        if section not in SECTIONS or key not in SECTIONS[section]:
+            raise ValueError(f"options: {name!r} is no classifier setting (<section>_<key>, e.g. 'svm_C')")
+        if section == sp.section:
+            out[key] = value
+    return out
 
 
 @dataclass
@@ -120,21 +223,28 @@ def fit_mlp_stack(X_train: list, y_train: list, n_classes: list, seeds: list, *,
     return model.export()
 
 
-def fit_predict(kind: str, train_sets, test_X, seeds, *, standardize: bool = True,
-                mlp_hidden: int = 100, mlp_lr: float = 1e-4, mlp_epochs: int = 500,
-                mlp_batch_size: int = 32, svm_C: float = 1.0, device="auto",
-                precision="fp32") -> list[Prediction]:
-    """Train one ``kind`` ("mlp" | "svm") classifier per entry and predict its test rows.
+def fit_predict(kind: str, train_sets, test_X, seeds, *, standardize: bool = True, device="auto",
+                precision="fp32", **options) -> list[Prediction]:
+    """Train one ``kind`` classifier (a :data:`KINDS` id) per entry and predict its test rows.
 
-    ``train_sets[e] = (X, y)``, ``test_X[e]`` its test rows, ``seeds[e]`` its seed. Inputs are
-    standardised with the training rows' statistics (``standardize``). MLP: one hidden ReLU
-    layer of ``mlp_hidden`` units, softmax output, Adam; entries with equal numbers of
-    training rows train together in one stack. SVM: scikit-learn ``SVC(kernel="rbf",
-    gamma="auto", C=svm_C, probability=True, random_state=seed)``; its training accuracy is
-    that of ``SVC.predict``.
+    ``train_sets[e] = (X, y)``, ``test_X[e]`` its test rows, ``seeds[e]`` its seed; ``options``
+    are settings as ``<section>_<key>`` (e.g. ``mlp_epochs=500``, ``svm_C=1.0``; see
+    :func:`settings`). Inputs are standardised with the training rows' statistics
+    (``standardize``). Every classifier's test prediction is the argmax of its probabilities, and
+    its training accuracy (the fusion weight) is that of the same rule on its training rows, as
+    in the harness.
+
+    * ``mlp``: one hidden ReLU layer of ``hidden`` units, softmax output, Adam; entries with
+      equal numbers of training rows train together in one stack.
+    * ``svm`` / ``svm-lin``: ``SVC(kernel="rbf" | "linear", gamma="auto", C, probability=True)``.
+    * ``knn``: ``KNeighborsClassifier(n_neighbors)``; ``dt``: ``DecisionTreeClassifier``;
+      ``rf``: ``RandomForestClassifier``; ``ab``: ``AdaBoostClassifier`` (SAMME, the only
+      algorithm of scikit-learn >= 1.6); ``gn``: ``GaussianNB``.
+
+    Every seeded estimator gets ``random_state = seed mod 2**32``.
     """
-    if kind not in KINDS:
-        raise ValueError(f"kind: {kind!r} is neither 'mlp' nor 'svm'")
+    sp = spec(kind)
+    opts = settings(kind, options)
     entries = _check(train_sets, test_X, seeds)
     prepared = []
     for X, y_idx, classes, Xt in entries:
@@ -142,25 +252,34 @@ def fit_predict(kind: str, train_sets, test_X, seeds, *, standardize: bool = Tru
             mean, std = standardizer(X)
             X, Xt = (X - mean) / std, (Xt - mean) / std
         prepared.append((X, y_idx, classes, Xt))
+    if sp.build is None:
+        return _fit_mlp_entries(prepared, seeds, opts, device, precision)
+    if kind == "knn":
+        small = min(len(X) for X, *_ in prepared)
+        if opts["n_neighbors"] > small:
+            raise ValueError(f"knn.n_neighbors: {opts['n_neighbors']} exceeds the {small} training rows of an entry")
 
-    if kind == "svm":
-        from sklearn.svm import SVC
+    out = []
+    for (X, y_idx, classes, Xt), seed in zip(prepared, seeds):
+        est = sp.build(seed, **opts)
+        with warnings.catch_warnings():
+            # scikit-learn 1.9 deprecates SVC(probability=True); the harness and protocol use it
+            warnings.filterwarnings("ignore", message=".*probability.*", category=FutureWarning)
+            est.fit(X, y_idx)
+            proba, proba_train = (_proba(est, Z, len(classes)) for Z in (Xt, X))
+        acc = float(np.mean(np.argmax(proba_train, axis=1) == y_idx))
+        out.append(Prediction(classes=classes, proba=proba, train_accuracy=acc))
+    return out
 
-        out = []
-        for (X, y_idx, classes, Xt), seed in zip(prepared, seeds):
-            # random_state must fit in 32 bits; the protocol's seeds are 63-bit
-            svc = SVC(kernel="rbf", gamma="auto", C=svm_C, probability=True,
-                      random_state=int(seed) % (2**32))
-            with warnings.catch_warnings():
-                # scikit-learn 1.9 deprecates probability=True; the protocol specifies it
-                warnings.filterwarnings("ignore", message=".*probability.*", category=FutureWarning)
-                svc.fit(X, y_idx)
-                proba = np.zeros((len(Xt), len(classes)))
-                proba[:, svc.classes_] = svc.predict_proba(Xt)
-            acc = float(np.mean(svc.predict(X) == y_idx))
-            out.append(Prediction(classes=classes, proba=proba, train_accuracy=acc))
-        return out
 
+def _proba(est, X, n_classes) -> np.ndarray:
+    """``est.predict_proba(X)`` with one column per training class (absent ones 0)."""
+    proba = np.zeros((len(X), n_classes))
+    proba[:, est.classes_] = est.predict_proba(X)
+    return proba
+
+
+def _fit_mlp_entries(prepared, seeds, opts, device, precision) -> list[Prediction]:
     out: list[Prediction | None] = [None] * len(prepared)
     by_rows: dict[int, list[int]] = {}
     for e, (X, *_rest) in enumerate(prepared):
@@ -169,8 +288,7 @@ def fit_predict(kind: str, train_sets, test_X, seeds, *, standardize: bool = Tru
         layers = fit_mlp_stack(
             [prepared[e][0] for e in group], [prepared[e][1] for e in group],
             [len(prepared[e][2]) for e in group], [seeds[e] for e in group],
-            hidden=mlp_hidden, lr=mlp_lr, epochs=mlp_epochs, batch_size=mlp_batch_size,
-            device=device, precision=precision,
+            device=device, precision=precision, **opts,
         )
         for e, ls in zip(group, layers):
             X, y_idx, classes, Xt = prepared[e]

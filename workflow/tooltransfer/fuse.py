@@ -1,8 +1,44 @@
-"""Fusion of modalities (protocol §7): class probabilities weighted by training accuracy."""
+"""Fusion of modalities (protocol §7): a weighted mean of the classifiers' class probabilities.
+
+The fusion rules of the authors' harness, by the weight each classifier's probabilities get:
+
+* ``train_accuracy`` (the protocol's, the default): its accuracy on its own training rows;
+  classifiers at 0 are dropped, all at 0 gives uniform chance.
+* ``uniform``: 1 each (every classifier counts, also one at 0 training accuracy).
+* ``test_accuracy``: its accuracy on the test rows. It looks at the test labels, so it is an
+  optimistic upper bound, not a result (:data:`OPTIMISTIC`); tables must say so.
+"""
 
 from __future__ import annotations
 
 import numpy as np
+
+RULES = ("train_accuracy", "uniform", "test_accuracy")
+DEFAULT_RULE = "train_accuracy"
+#: rules that look at the test labels (an upper bound, marked in every table)
+OPTIMISTIC = frozenset({"test_accuracy"})
+LABELS = {
+    "train_accuracy": "weighted by training accuracy",
+    "uniform": "uniform",
+    "test_accuracy": "weighted by test accuracy (optimistic: uses the test labels)",
+}
+
+
+def rule_weights(rule: str, train_accuracy, test_accuracy=None) -> np.ndarray:
+    """The fusion weights of ``rule`` for classifiers with these training / test accuracies."""
+    if rule not in RULES:
+        raise ValueError(f"rule: {rule!r} is not a fusion rule; expected one of {list(RULES)}")
+    train = np.asarray(train_accuracy, dtype=np.float64)
+    if rule == "uniform":
+        return np.ones(len(train))
+    if rule == "train_accuracy":
+        return train
+    if test_accuracy is None:
+        raise ValueError("test_accuracy: the 'test_accuracy' rule needs each classifier's test accuracy")
+    test = np.asarray(test_accuracy, dtype=np.float64)
+    if test.shape != train.shape:
+        raise ValueError(f"test_accuracy: {len(test)} accuracies for {len(train)} classifiers")
+    return test
 
 
 def fuse(probas, weights) -> np.ndarray:
@@ -44,3 +80,18 @@ def accuracy(y_true, y_pred) -> float:
     if y_true.shape != y_pred.shape or y_true.ndim != 1 or len(y_true) == 0:
         raise ValueError(f"y_true/y_pred: need equal non-empty 1-D arrays, got {y_true.shape} and {y_pred.shape}")
     return float(np.mean(y_true == y_pred))
+
+
+def fused_accuracy(probas, classes, y_test, train_accuracy, rule: str = DEFAULT_RULE) -> float:
+    """Accuracy on ``y_test`` of the classifiers' probabilities fused by ``rule``.
+
+    ``probas[k]`` (n_rows, n_classes) are classifier k's probabilities over ``classes`` and
+    ``train_accuracy[k]`` its training accuracy; for ``test_accuracy`` each classifier's own
+    test accuracy (argmax of its probabilities) is computed from ``y_test``.
+    """
+    classes = np.asarray(classes)
+    test = None
+    if rule == "test_accuracy":
+        test = [accuracy(y_test, classes[np.argmax(np.asarray(p), axis=1)]) for p in probas]
+    weights = rule_weights(rule, train_accuracy, test)
+    return accuracy(y_test, fused_predict(probas, weights, classes))
