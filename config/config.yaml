@@ -87,8 +87,18 @@ protocol:
 tasks: [cross_tool, cross_behavior, all_pairs]
 # Alignment methods: tl (triplet loss, the paper's) and kema (the baseline).
 methods: [tl, kema]
-# Object classifiers: mlp (the main setting) and svm (ablation).
+# Object classifiers (docs/classifiers.md), by config id: mlp (the paper's main classifier),
+# svm (the harness's SVM-RBF; the paper's ablation), and the released harness's others: svm-lin
+# (SVM-LIN), knn (KNN), dt (DT), rf (RF), ab (AB), gn (GN); each reads its section below. The
+# ablations table gets a row block per entry; the main tables use mlp.
 classifiers: [mlp, svm]
+# Fusion rules of the modalities' class probabilities, each reported (docs/classifiers.md):
+#   train_accuracy — weight = each classifier's accuracy on its own training rows (the paper's;
+#                    the main tables use it, so it must be listed);
+#   uniform        — equal weights (a modality at 0 training accuracy counts too);
+#   test_accuracy  — weight = its accuracy on the test rows: it looks at the test labels, so it
+#                    is an optimistic upper bound, marked as such in every table.
+fusion: [train_accuracy, uniform, test_accuracy]
 # Settings: aug (augmented alignment and classifier training sets; the main setting) and noaug.
 settings: [aug, noaug]
 
@@ -145,8 +155,30 @@ mlp:
   batch_size: 32
 
 svm:
-  # scikit-learn SVC with an RBF kernel, gamma='auto', probability=True.
+  # scikit-learn SVC(gamma='auto', probability=True): its C, for both svm (RBF kernel, the
+  # harness's SVM-RBF) and svm-lin (linear kernel, SVM-LIN).
   C: 1.0
+
+# The harness's other classifiers (scikit-learn, seeded; defaults = the harness's settings, i.e.
+# scikit-learn 1.2's defaults where it set none).
+knn:
+  # KNeighborsClassifier: neighbours voting (the harness: 1).
+  n_neighbors: 1
+dt:
+  # DecisionTreeClassifier: depth limit (null: grown until its leaves are pure).
+  max_depth: null
+rf:
+  # RandomForestClassifier: trees, and their depth limit (null: fully grown).
+  n_estimators: 100
+  max_depth: null
+ab:
+  # AdaBoostClassifier over depth-1 trees: boosting rounds and learning rate. The harness's
+  # scikit-learn 1.2 boosted with SAMME.R by default; 1.6 removed it, so this is SAMME.
+  n_estimators: 50
+  learning_rate: 1.0
+gn:
+  # GaussianNB: added to every per-class variance, as a fraction of the largest variance.
+  var_smoothing: 1.0e-9
 
 recognition:
   # Table I: 15-object recognition per context, 5-fold CV over trials, MLP, fused,

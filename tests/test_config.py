@@ -33,6 +33,9 @@ def test_default_and_paper_configs_are_valid():
         ({"dataset": {"source": "download", "url": "http://x/y.zip", "sha256": "abc"}}, "sha256"),
         ({"tl": {"epochs": 1.5}}, "epochs"),
         ({"surprise": 1}, "surprise"),
+        ({"classifiers": ["mlp", "SVM-RBF"]}, "classifiers"),
+        ({"fusion": ["uniform"]}, "fusion"),
+        ({"knn": {"n_neighbors": 0}}, "n_neighbors"),
     ],
 )
 def test_schema_rejects_bad_values_naming_the_key(overlay, key):
@@ -60,3 +63,15 @@ def test_default_plan_is_a_reduced_complete_grid():
     n = len(plan.contexts)
     assert n == len(plan.tools) * len(plan.behaviors)
     assert len(plan.projections(["all_pairs"])) == n * (n - 1)
+
+
+def test_classifier_and_fusion_names_and_defaults_match_the_library():
+    from tooltransfer import classify, fuse
+
+    with open(SCHEMA) as f:
+        props = yaml.safe_load(f)["properties"]
+    assert props["classifiers"]["items"]["enum"] == list(classify.KINDS)
+    assert props["fusion"]["items"]["enum"] == list(fuse.RULES)
+    config = load_config()
+    for section, defaults in classify.SECTIONS.items():
+        assert config[section] == defaults, section

@@ -28,7 +28,8 @@ $defs:
       time_bins: {$ref: "#/$defs/posint"}
       freq_bins: {$ref: "#/$defs/posint"}
 required: [dataset, simulation, contexts, features, protocol, tasks, methods, classifiers,
-           settings, tl, kema, mlp, svm, recognition, figures, resources, bench]
+           fusion, settings, tl, kema, mlp, svm, knn, dt, rf, ab, gn, recognition, figures,
+           resources, bench]
 properties:
   dataset:
     type: object
@@ -116,7 +117,13 @@ properties:
     type: array
     minItems: 1
     uniqueItems: true
-    items: {enum: [mlp, svm]}
+    items: {enum: [mlp, svm, svm-lin, knn, dt, rf, ab, gn]}
+  fusion:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {enum: [train_accuracy, uniform, test_accuracy]}
+    contains: {const: train_accuracy}
   settings:
     type: array
     minItems: 1
@@ -166,6 +173,38 @@ properties:
     required: [C]
     properties:
       C: {type: number, exclusiveMinimum: 0}
+  knn:
+    type: object
+    additionalProperties: false
+    required: [n_neighbors]
+    properties:
+      n_neighbors: {$ref: "#/$defs/posint"}
+  dt:
+    type: object
+    additionalProperties: false
+    required: [max_depth]
+    properties:
+      max_depth: {anyOf: [{type: "null"}, {$ref: "#/$defs/posint"}]}
+  rf:
+    type: object
+    additionalProperties: false
+    required: [n_estimators, max_depth]
+    properties:
+      n_estimators: {$ref: "#/$defs/posint"}
+      max_depth: {anyOf: [{type: "null"}, {$ref: "#/$defs/posint"}]}
+  ab:
+    type: object
+    additionalProperties: false
+    required: [n_estimators, learning_rate]
+    properties:
+      n_estimators: {$ref: "#/$defs/posint"}
+      learning_rate: {type: number, exclusiveMinimum: 0}
+  gn:
+    type: object
+    additionalProperties: false
+    required: [var_smoothing]
+    properties:
+      var_smoothing: {type: number, minimum: 0}
   recognition:
     type: object
     additionalProperties: false
