@@ -194,6 +194,54 @@ def test_ablations_stacks_present_combinations(summary):
     pd.testing.assert_frame_equal(mlp_aug.reset_index(drop=True), tables.table2(summary), check_like=True)
 
 
+def test_ablations_has_a_block_per_classifier_in_registry_order(tmp_path):
+    accs = PROJECTIONS[(MS_SS, MW_SS)]
+    items = [("aug", (MS_SS, MW_SS), result(MS_SS, MW_SS, "aug", accs, classifiers=("gn", "knn", "mlp")))]
+    ab = tables.ablations(tables.projection_summary(tables.load_transfer_records(write_results(tmp_path, items))))
+    assert list(dict.fromkeys(ab.classifier)) == ["mlp", "knn", "gn"]
+    md = tables.to_markdown(ab)
+    assert "| KNN, aug |" in md and "| GN, aug |" in md
+
+
+def fusion_result(source, target, rules_accs):
+    """Fused records only: rule -> condition -> accuracy per repeat (MLP, aug)."""
+    from tooltransfer.fuse import fused_modality
+
+    records = [{"repeat": r, "classifier": "mlp", "condition": cond, "modality": fused_modality(rule),
+                "fusion": rule, "accuracy": acc, "train_accuracy": None}
+               for rule, accs in rules_accs.items() for cond, values in accs.items()
+               for r, acc in enumerate(values)]  # fmt: skip
+    return {"source": source, "target": target, "setting": "aug", "records": records}
+
+
+def test_fusion_table_reports_every_rule_and_marks_the_optimistic_one(tmp_path):
+    b = {"baseline1": (.5, .75), "baseline2": (.25, .25), "tl": (.25, .5), "kema": (0., .25)}
+    u = {"baseline1": (.5, .5), "baseline2": (.5, .25), "tl": (.5, .5), "kema": (.25, .25)}
+    t = {"baseline1": (1., .75), "baseline2": (.5, .5), "tl": (.75, .75), "kema": (.25, .5)}
+    items = [("aug", (MS_SS, MW_SS), fusion_result(MS_SS, MW_SS, {"train_accuracy": b, "uniform": u, "test_accuracy": t})),
+             ("aug", (MW_SS, MS_SS), fusion_result(MW_SS, MS_SS, {"train_accuracy": u, "uniform": u, "test_accuracy": t}))]
+    df = tables.load_transfer_records(write_results(tmp_path, items))
+    # the main tables see the default rule only
+    main = tables.projection_summary(df)
+    assert row(main, MS_SS, MW_SS).tl == 0.375
+    fs = tables.fusion_summary(df)
+    assert list(dict.fromkeys(fs.fusion)) == ["train_accuracy", "uniform", "test_accuracy"]
+    ft = tables.fusion_table(fs)
+    assert list(ft.fusion) == ["train_accuracy", "uniform", "test_accuracy"]
+    assert list(ft.optimistic) == [False, False, True] and (ft.n_projections == 2).all()
+    # TL mean over the two projections: (0.375 + 0.5) / 2, 0.5, 0.75
+    assert ft.tl_mean.tolist() == [0.4375, 0.5, 0.75]
+    assert ft.baseline1_mean.tolist() == [0.5625, 0.5, 0.875]
+    md = tables.to_markdown(ft, caption=tables.default_caption(ft))
+    assert "| MLP | training accuracy | 56.2 ± 8.8% |" in md
+    assert "|  | test accuracy † | 87.5 ± 0.0% |" in md and "optimistic upper bound" in md
+    long = tables.to_long(ft)
+    assert set(long.condition) == {"baseline1", "baseline2", "tl", "kema"} and len(long) == 12
+    assert long.loc[long.optimistic, "fusion"].unique().tolist() == ["test_accuracy"]
+    tex = tables.to_latex(ft, caption=tables.default_caption(ft))
+    assert _balanced(tex)
+
+
 def test_table3_groups_by_behavior_and_tool(summary):
     t3 = tables.table3(summary)
     assert list(zip(t3.task, t3.group)) == [

@@ -18,10 +18,6 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-import torch
-
-from .device import select_device, select_precision
-from .stacked import StackedMLP, init_mlp, mlp_apply
 
 
 def _seed32(seed) -> int:
@@ -186,6 +182,10 @@ def fit_mlp_stack(X_train: list, y_train: list, n_classes: list, seeds: list, *,
     seeded permutation each epoch, last partial batch kept). Returns each entry's layers
     ``[(W (in, out), b), ...]`` as float32 arrays.
     """
+    import torch  # here, so that the registry loads without torch (tables, planning)
+
+    from .device import select_device, select_precision
+    from .stacked import StackedMLP, init_mlp
     E = len(seeds)
     n = len(X_train[0])
     if any(len(X) != n for X in X_train):
@@ -280,6 +280,8 @@ def _proba(est, X, n_classes) -> np.ndarray:
 
 
 def _fit_mlp_entries(prepared, seeds, opts, device, precision) -> list[Prediction]:
+    from .stacked import mlp_apply
+
     out: list[Prediction | None] = [None] * len(prepared)
     by_rows: dict[int, list[int]] = {}
     for e, (X, *_rest) in enumerate(prepared):

@@ -17,6 +17,17 @@ RULES = ("train_accuracy", "uniform", "test_accuracy")
 DEFAULT_RULE = "train_accuracy"
 #: rules that look at the test labels (an upper bound, marked in every table)
 OPTIMISTIC = frozenset({"test_accuracy"})
+#: the records' ``modality`` of each rule's fused accuracy (the default's is plain "fused")
+FUSED = "fused"
+
+
+def fused_modality(rule: str) -> str:
+    """``"fused"`` for the default rule, ``"fused:<rule>"`` for the others."""
+    if rule not in RULES:
+        raise ValueError(f"rule: {rule!r} is not a fusion rule; expected one of {list(RULES)}")
+    return FUSED if rule == DEFAULT_RULE else f"{FUSED}:{rule}"
+
+
 LABELS = {
     "train_accuracy": "weighted by training accuracy",
     "uniform": "uniform",

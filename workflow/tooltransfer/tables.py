@@ -29,6 +29,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from . import fuse
+from .classify import KINDS as CLASSIFIERS
+from .classify import LABELS as CLASSIFIER_LABELS
 from .io.atomic import atomic_path, write_text
 from .layout import (
     BEHAVIORS,
@@ -43,7 +46,6 @@ CONDITIONS = ("baseline1", "baseline2", "tl", "kema")
 BASELINES = ("baseline1", "baseline2")
 METHODS = ("kema", "tl")
 TASKS = ("cross_tool", "cross_behavior")
-CLASSIFIERS = ("mlp", "svm")
 SETTINGS = ("aug", "noaug")
 #: per-(method, task) quantities of Table II, in display order
 QUANTITIES = ("baseline1", "baseline2", "transfer", "delta_b1", "delta_b2")
@@ -55,12 +57,13 @@ ALL_BEHAVIORS_ROW = "All behaviors"
 
 METHOD_LABELS = {"kema": "KEMA", "tl": "TL"}
 TASK_LABELS = {"cross_tool": "Cross-Tool", "cross_behavior": "Cross-Behavior"}
-CLASSIFIER_LABELS = {"mlp": "MLP", "svm": "SVM"}
+FUSION_LABELS = {"train_accuracy": "training accuracy", "uniform": "uniform",
+                 "test_accuracy": "test accuracy †"}  # † optimistic (fuse.OPTIMISTIC)
 SETTING_LABELS = {"aug": "aug", "noaug": "no aug"}
 
 __all__ = [
-    "load_transfer_records", "projection_summary", "table1", "table2", "ablations", "table3",
-    "delta_matrix", "to_markdown", "to_latex", "to_long", "default_caption", "Display",
+    "load_transfer_records", "projection_summary", "fusion_summary", "fusion_table", "table1",
+    "table2", "ablations", "table3", "delta_matrix", "to_markdown", "to_latex", "to_long", "default_caption", "Display",
     "context_short_label", "read_json", "read_recognition", "write_markdown", "write_latex",
     "write_csv", "read_csv", "write_table",
 ]  # fmt: skip
@@ -273,10 +276,10 @@ def table2(
 
 
 def ablations(summary: pd.DataFrame, ddof: int = 1) -> pd.DataFrame:
-    """Table II for every (classifier, setting) of {mlp, svm} × {aug, noaug} present, stacked."""
+    """Table II for every (classifier, setting) present, stacked (classifiers in registry order)."""
     present = set(zip(summary["classifier"], summary["setting"]))
     parts = []
-    for c in CLASSIFIERS:
+    for c in _ordered(summary["classifier"], CLASSIFIERS):
         for s in SETTINGS:
             if (c, s) in present:
                 t = table2(summary, setting=s, classifier=c, ddof=ddof)
@@ -287,6 +290,60 @@ def ablations(summary: pd.DataFrame, ddof: int = 1) -> pd.DataFrame:
         raise ValueError(f"summary: none of {CLASSIFIERS} × {SETTINGS} present")
     out = pd.concat(parts, ignore_index=True)
     out.attrs = {"table": "ablations"}
+    return out
+
+
+def fusion_summary(df: pd.DataFrame, rules=fuse.RULES) -> pd.DataFrame:
+    """:func:`projection_summary` of each fusion rule's fused records, stacked, with ``fusion``.
+
+    A rule's fused accuracies are the records of modality :func:`fuse.fused_modality` (rule);
+    rules without records are left out.
+    """
+    modality = df["modality"].astype(str)
+    parts = []
+    for rule in rules:
+        sub = df[modality == fuse.fused_modality(rule)]
+        if sub.empty:
+            continue
+        s = projection_summary(sub.assign(modality=fuse.FUSED))
+        s.insert(0, "fusion", rule)
+        parts.append(s)
+    if not parts:
+        raise ValueError(f"records: no fused records of any of the rules {list(rules)}")
+    out = pd.concat(parts, ignore_index=True)
+    out.attrs["table"] = "summary"
+    return out
+
+
+def fusion_table(fsummary: pd.DataFrame, setting: str = "aug", tasks=TASKS, ddof: int = 1) -> pd.DataFrame:
+    """Each classifier's fused accuracy under each fusion rule, per task (one setting).
+
+    One row per (classifier, fusion, task) present: ``optimistic`` (the rule looks at the test
+    labels), ``n_projections`` and ``<condition>_mean`` / ``_std`` over projections for
+    baseline 1, baseline 2 and each method.
+    """
+    sub = fsummary[fsummary["setting"] == setting]
+    if sub.empty:
+        raise ValueError(f"summary: no projections for setting={setting!r}")
+    rows = []
+    for c in _ordered(sub["classifier"], CLASSIFIERS):
+        for rule in _ordered(sub["fusion"], fuse.RULES):
+            for t in tasks:
+                proj = sub[(sub["classifier"] == c) & (sub["fusion"] == rule) & (sub["task"] == t)]
+                if proj.empty:
+                    continue
+                row = {"classifier": c, "fusion": rule, "optimistic": rule in fuse.OPTIMISTIC,
+                       "task": t, "n_projections": int(len(proj))}
+                for cond in CONDITIONS:
+                    v = proj[cond].dropna() if cond in proj.columns else pd.Series(dtype=float)
+                    row[f"{cond}_mean"] = float(v.mean()) if len(v) else math.nan
+                    row[f"{cond}_std"] = float(v.std(ddof=ddof)) if len(v) > ddof else math.nan
+                rows.append(row)
+    columns = ["classifier", "fusion", "optimistic", "task", "n_projections"] + [
+        f"{c}_{s}" for c in CONDITIONS for s in ("mean", "std")
+    ]
+    out = pd.DataFrame(rows, columns=columns)
+    out.attrs.update(table="fusion", setting=setting)
     return out
 
 
@@ -621,6 +678,32 @@ def _display_delta_matrix(dm: pd.DataFrame, target: str) -> Display:
     return Display(header, rows, (), 1)
 
 
+_CONDITION_LABELS = {"baseline1": "Baseline 1", "baseline2": "Baseline 2", **METHOD_LABELS}
+
+
+def _display_fusion(ft: pd.DataFrame, target: str) -> Display:
+    na = "–" if target == "md" else "--"
+    tasks = _ordered(ft["task"], TASKS)
+    conds = [c for c in CONDITIONS if ft[f"{c}_mean"].notna().any()]
+    top = [("", 1), ("", 1)] + [(_label(TASK_LABELS.get(t, t), target), len(conds)) for t in tasks]
+    bottom = [(_label("Classifier", target), 1), (_label("Fusion", target), 1)]
+    bottom += [(_label(_CONDITION_LABELS.get(c, c), target), 1) for _ in tasks for c in conds]
+    by = {(r.classifier, r.fusion, r.task): r for r in ft.itertuples(index=False)}
+    rows, rules = [], []
+    for c in dict.fromkeys(ft["classifier"]):
+        rule_names = list(dict.fromkeys(ft.loc[ft["classifier"] == c, "fusion"]))
+        for i, rule in enumerate(rule_names):
+            cells = []
+            for t in tasks:
+                r = by.get((c, rule, t))
+                for cond in conds:
+                    cells.append(na if r is None else _pm(getattr(r, f"{cond}_mean"), getattr(r, f"{cond}_std"), target))
+            name = CLASSIFIER_LABELS.get(c, c) if i == 0 else ""
+            rows.append([_label(name, target), _label(FUSION_LABELS.get(rule, rule), target)] + cells)
+        rules.append(len(rows) - 1)
+    return Display([top, bottom], rows, tuple(rules[:-1]), 2)
+
+
 def _display_generic(df: pd.DataFrame, target: str) -> Display:
     header = [[(_label(str(df.index.name or ""), target), 1)]]
     header[0] += [(_label(str(c), target), 1) for c in df.columns]
@@ -634,6 +717,7 @@ _DISPLAYS = {
     "ablations": _display_ablations,
     "table3": _display_table3,
     "delta_matrix": _display_delta_matrix,
+    "fusion": _display_fusion,
 }
 
 
@@ -738,6 +822,8 @@ def to_long(table: pd.DataFrame, kind: str | None = None) -> pd.DataFrame:
       (mean | std | count), value, unit (percent | projections)
     * table3: task, group, label, n_projections, mean_percent, std_percent
     * delta_matrix: source, target, delta_percent (diagonal included, missing omitted)
+    * fusion: classifier, fusion, optimistic, task, condition, n_projections, mean_percent,
+      std_percent
     """
     kind = kind or table.attrs.get("table")
     if kind == "table1":
@@ -772,6 +858,17 @@ def to_long(table: pd.DataFrame, kind: str | None = None) -> pd.DataFrame:
         long = table.stack(future_stack=True).rename("delta_percent").reset_index()
         long["delta_percent"] *= 100.0
         return long.dropna(subset=["delta_percent"]).reset_index(drop=True)
+    if kind == "fusion":
+        rows = [
+            {c: r[c] for c in ("classifier", "fusion", "optimistic", "task", "n_projections")}
+            | {"condition": cond, "mean_percent": 100.0 * r[f"{cond}_mean"],
+               "std_percent": 100.0 * r[f"{cond}_std"]}
+            for r in table.to_dict("records")
+            for cond in CONDITIONS
+        ]  # fmt: skip
+        cols = ["classifier", "fusion", "optimistic", "task", "condition", "n_projections",
+                "mean_percent", "std_percent"]  # fmt: skip
+        return pd.DataFrame(rows, columns=cols).dropna(subset=["mean_percent"]).reset_index(drop=True)
     raise ValueError(f"table: no tidy form for kind {kind!r}")
 
 
@@ -802,6 +899,12 @@ def default_caption(table: pd.DataFrame, kind: str | None = None) -> str:
         return (
             f"Mean AΔ (baseline 1 − {m}) per behavior over cross-tool projections and per tool "
             f"over cross-behavior projections ({cls}, {setting}); mean ± std (↓)."
+        )
+    if kind == "fusion":
+        return (
+            f"Fused accuracy (↑) of each classifier under each rule that fuses the modalities "
+            f"({setting}); mean ± std over projections. † Weights by test accuracy look at the "
+            f"test labels: an optimistic upper bound, not a result."
         )
     if kind == "delta_matrix":
         m = METHOD_LABELS.get(a.get("method"), a.get("method"))
