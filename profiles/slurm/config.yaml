@@ -68,14 +68,19 @@ default-resources:
 
 # Per-rule resources on top of the rule's own.
 set-resources:
-  # The projection jobs train the TL encoders: one GPU for each job (for each group job: its
+  # The alignment jobs train the TL encoders: one GPU for each job (for each group job: its
   # members share the GPU; tl.device auto uses CUDA where a job sees a GPU). gres is the
   # plugin's GRES syntax (-> --gres=gpu:1); a string, it is requested once per group job,
   # where an integer `gpu: 1` would be added up over a group's parallel members. For a GPU
   # model, write gres: "gpu:a100:1" (or gpu_model: "a100" -> --gpus=a100:1).
   # The rules' integer `gpu` resource (config resources.gpu) is set to 0 here for the same
   # reason: the GPU is asked for by gres alone.
-  transfer_projection:
+  align_projection:
+    slurm_partition: "gpu"
+    gres: "gpu:1"
+    gpu: 0
+  # The classification jobs (their MLPs use the group's GPU where there is one).
+  classify_projection:
     slurm_partition: "gpu"
     gres: "gpu:1"
     gpu: 0
@@ -95,8 +100,10 @@ groups:
   # Per tool: recognition of each of its contexts and their fusion over behaviors.
   recognize_context: recognition
   recognize_all_behaviors: recognition
-  # The projection jobs, bundled 30 to a submission (group-components below).
-  transfer_projection: transfer
+  # A projection's alignment jobs (one per setting) and its classification job, bundled by
+  # the projection (group-components below).
+  align_projection: transfer
+  classify_projection: transfer
   # Tables, figures and the archive: short jobs at the end, one submission.
   illustrative_latents: summary
   fig2_illustrative: summary

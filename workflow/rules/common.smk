@@ -2,13 +2,16 @@
 from pathlib import Path
 
 from tooltransfer import layout
-from tooltransfer.plan import make_plan
+from tooltransfer.plan import align_config, classify_config, make_plan
 from tooltransfer.provenance import config_name_from_paths, make_provenance
 
 PLAN = make_plan(config)
 CONTEXTS = PLAN.contexts
 MODALITIES = PLAN.modalities
 PROJECTIONS = PLAN.projections(config["tasks"])
+# The config parts the alignment and classification jobs read (their rerun triggers).
+ALIGN_CONFIG = align_config(config)
+CLASSIFY_CONFIG = classify_config(config)
 
 
 wildcard_constraints:

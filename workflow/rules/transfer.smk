@@ -1,20 +1,24 @@
-# Transfer: one job per projection and setting, all repeats × modalities × methods ×
-# classifiers of that projection inside (the TL encoders of the job train as one stack).
+# Transfer, split at the latent rows: per projection and setting, one alignment job trains the
+# TL encoders (all repeats × modalities as one stack) and runs KEMA, and writes the projected
+# rows the classifiers need (results/latent/); per projection, one classification job reads
+# them (every setting) with the features (for the baselines), fits every classifier of every
+# condition and fuses the modalities. Classifier and fusion settings are parameters of the
+# classification rule only, so changing them reruns no alignment.
 # Resources measured at paper scale (config/paper.yaml data, 30 encoders per stack, one CPU
-# thread): 979 MB peak RSS; TL about 1.6 s per epoch, so about 14 min per job at 500 epochs
-# (runtime asks for about 3 times that, for slower cluster CPUs).
+# thread): 979 MB peak RSS; TL about 1.6 s per epoch, so about 14 min per alignment job at 500
+# epochs (runtime asks for about 3 times that, for slower cluster CPUs).
 
 
-rule transfer_projection:
+rule align_projection:
     input:
         source=lambda wildcards: features_path(wildcards.source),
         target=lambda wildcards: features_path(wildcards.target),
     output:
-        "results/transfer/{setting}/{source}__{target}.json",
+        "results/latent/{setting}/{source}__{target}.npz",
     log:
-        "logs/transfer_projection/{setting}/{source}__{target}.log",
+        "logs/align_projection/{setting}/{source}__{target}.log",
     benchmark:
-        "benchmarks/transfer_projection/{setting}/{source}__{target}.tsv"
+        "benchmarks/align_projection/{setting}/{source}__{target}.tsv"
     conda:
         "../../envs/tooltransfer.yaml"
     threads: config["resources"]["threads"]
@@ -23,14 +27,43 @@ rule transfer_projection:
         runtime=45,
         gpu=config["resources"]["gpu"],
     params:
-        config=lambda wildcards: {
-            k: config[k]
-            for k in ("protocol", "tl", "kema", "mlp", "svm", "methods", "classifiers")
-        },
+        config=lambda wildcards: ALIGN_CONFIG,
+        modalities=MODALITIES,
+    script:
+        "../scripts/align_projection.py"
+
+
+rule classify_projection:
+    input:
+        latent=expand(
+            "results/latent/{setting}/{{source}}__{{target}}.npz",
+            setting=config["settings"],
+        ),
+        source=lambda wildcards: features_path(wildcards.source),
+        target=lambda wildcards: features_path(wildcards.target),
+    output:
+        expand(
+            "results/transfer/{setting}/{{source}}__{{target}}.json",
+            setting=config["settings"],
+        ),
+    log:
+        "logs/classify_projection/{source}__{target}.log",
+    benchmark:
+        "benchmarks/classify_projection/{source}__{target}.tsv"
+    conda:
+        "../../envs/tooltransfer.yaml"
+    threads: config["resources"]["threads"]
+    resources:
+        mem_mb=2000,
+        runtime=30,
+        gpu=config["resources"]["gpu"],
+    params:
+        config=lambda wildcards: CLASSIFY_CONFIG,
+        settings=config["settings"],
         modalities=MODALITIES,
         source=PLAN.source,
     script:
-        "../scripts/transfer_projection.py"
+        "../scripts/classify_projection.py"
 
 
 rule illustrative_latents:
@@ -49,9 +82,7 @@ rule illustrative_latents:
         runtime=30,
         gpu=config["resources"]["gpu"],
     params:
-        config=lambda wildcards: {
-            k: config[k] for k in ("protocol", "tl", "kema", "mlp", "svm")
-        },
+        config=lambda wildcards: ALIGN_CONFIG,
         figure=config["figures"],
     script:
         "../scripts/illustrative_latents.py"

@@ -199,3 +199,27 @@ def make_plan(config: dict) -> Plan:
 def _raw_has_context(root: str, tool: str, behavior: str) -> bool:
     trials = Path(root, f"ur5_{tool}").glob("*/trial-*")
     return any((trial / behavior).is_dir() for trial in trials)
+
+
+# What each transfer step reads of the config: a step's jobs rerun when these parts change, and
+# only then (an alignment job never sees the classifiers' settings).
+_CLASSIFY_ONLY = ("transfer_rows", "augment_baselines", "augment_transfer")
+
+
+def align_config(config: dict) -> dict:
+    """The config an alignment job (TL encoders, KEMA, the illustrative latents) reads."""
+    protocol = {k: v for k, v in config["protocol"].items() if k not in _CLASSIFY_ONLY}
+    kema = {k: v for k, v in config["kema"].items() if k != "variants"}
+    return {"protocol": protocol, "tl": dict(config["tl"]), "kema": kema, "methods": list(config["methods"])}
+
+
+def classify_config(config: dict) -> dict:
+    """The config a classification job (every classifier, condition and fusion rule) reads."""
+    out = {"protocol": dict(config["protocol"]), "methods": list(config["methods"]),
+           "classifiers": list(config["classifiers"]), "fusion": list(config["fusion"]),
+           "kema": {"variants": list(config["kema"].get("variants", []))},
+           "tl": {"device": config["tl"]["device"]}}
+    from .classify import SECTIONS
+
+    out.update({s: dict(config[s]) for s in SECTIONS})
+    return out
