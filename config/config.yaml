@@ -180,6 +180,26 @@ gn:
   # GaussianNB: added to every per-class variance, as a fraction of the largest variance.
   var_smoothing: 1.0e-9
 
+curve:
+  # `snakemake --cores 2 curve` (not part of `all`): the shared-object curve, the harness's
+  # -increment-train-objects. For each projection below the alignment (TL and KEMA) sees
+  # only the first n of each repeat's shared objects (in the split's order), for each n of
+  # `counts`; baselines 1 and 2 and the transfer condition are classified as in the main run.
+  # Writes results/tables/curve.csv and results/figures/curve.png/.pdf: fused accuracy, mean
+  # ± std over repeats (and projections), against n, one panel per task.
+  # Projections: [source, target] pairs and/or task names (cross_tool, cross_behavior:
+  # every such projection of the run's grid). Default: the Fig. 2 projection (cross-behavior)
+  # and one cross-tool projection. config/curve.yaml: every cross-tool and cross-behavior
+  # projection of the paper's grid.
+  projections:
+    - [plastic-spoon_2-stirring-slow, plastic-spoon_3-stirring-fast]
+    - [metal-scissor_3-stirring-fast, plastic-spoon_3-stirring-fast]
+  # Numbers of shared objects (each at most protocol.shared_objects).
+  counts: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
+  # The setting, the classifier and (always) the default fusion rule of the curve.
+  setting: aug
+  classifier: mlp
+
 recognition:
   # Table I: 15-object recognition per context, 5-fold CV over trials, MLP, fused,
   # training folds augmented as in setting "aug".

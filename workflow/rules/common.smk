@@ -2,7 +2,7 @@
 from pathlib import Path
 
 from tooltransfer import layout
-from tooltransfer.plan import align_config, classify_config, make_plan
+from tooltransfer.plan import align_config, classify_config, curve_projections, make_plan
 from tooltransfer.provenance import config_name_from_paths, make_provenance
 
 PLAN = make_plan(config)
@@ -12,12 +12,19 @@ PROJECTIONS = PLAN.projections(config["tasks"])
 # The config parts the alignment and classification jobs read (their rerun triggers).
 ALIGN_CONFIG = align_config(config)
 CLASSIFY_CONFIG = classify_config(config)
+# The shared-object curve: its projections, and its classification (one classifier, the
+# default fusion rule).
+CURVE_PROJECTIONS = curve_projections(PLAN, config)
+CURVE_CLASSIFY_CONFIG = dict(
+    CLASSIFY_CONFIG, classifiers=[config["curve"]["classifier"]], fusion=["train_accuracy"]
+)
 
 
 wildcard_constraints:
     tool="[a-z]+-[a-z]+",
     behavior="[1-6]-[a-z-]+",
     setting="aug|noaug",
+    count="[0-9]+",
     source="[a-z]+-[a-z]+_[1-6]-[a-z-]+",
     target="[a-z]+-[a-z]+_[1-6]-[a-z-]+",
 
@@ -40,6 +47,14 @@ def transfer_outputs():
         f"results/transfer/{setting}/{layout.projection_id(s, t)}.json"
         for setting in config["settings"]
         for s, t in PROJECTIONS
+    ]
+
+
+def curve_outputs():
+    return [
+        f"results/curve/transfer/{config['curve']['setting']}/{n}/{layout.projection_id(s, t)}.json"
+        for n in config["curve"]["counts"]
+        for s, t in CURVE_PROJECTIONS
     ]
 
 

@@ -28,8 +28,8 @@ $defs:
       time_bins: {$ref: "#/$defs/posint"}
       freq_bins: {$ref: "#/$defs/posint"}
 required: [dataset, simulation, contexts, features, protocol, tasks, methods, classifiers,
-           fusion, settings, tl, kema, mlp, svm, knn, dt, rf, ab, gn, recognition, figures,
-           resources, bench]
+           fusion, settings, tl, kema, mlp, svm, knn, dt, rf, ab, gn, curve, recognition,
+           figures, resources, bench]
 properties:
   dataset:
     type: object
@@ -205,6 +205,21 @@ properties:
     required: [var_smoothing]
     properties:
       var_smoothing: {type: number, minimum: 0}
+  curve:
+    type: object
+    additionalProperties: false
+    required: [projections, counts, setting, classifier]
+    properties:
+      projections:
+        type: array
+        minItems: 1
+        items:
+          anyOf:
+            - {enum: [cross_tool, cross_behavior]}
+            - {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/$defs/context"}}
+      counts: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/posint"}}
+      setting: {enum: [aug, noaug]}
+      classifier: {enum: [mlp, svm, svm-lin, knn, dt, rf, ab, gn]}
   recognition:
     type: object
     additionalProperties: false

@@ -223,3 +223,30 @@ def classify_config(config: dict) -> dict:
 
     out.update({s: dict(config[s]) for s in SECTIONS})
     return out
+
+
+def curve_projections(plan: Plan, config: dict) -> list[tuple[str, str]]:
+    """The shared-object curve's projections (config ``curve``), in order, without repeats.
+
+    Task names expand to that task's projections of the run's grid; a pair must be of two
+    of the run's contexts. ConfigError naming the key otherwise, or when a count exceeds
+    ``protocol.shared_objects``.
+    """
+    curve = config["curve"]
+    n_shared = config["protocol"]["shared_objects"]
+    too_many = [n for n in curve["counts"] if n > n_shared]
+    if too_many:
+        raise ConfigError(f"curve.counts: {too_many} exceed protocol.shared_objects = {n_shared}")
+    out = {}
+    for i, item in enumerate(curve["projections"]):
+        if isinstance(item, str):
+            out.update(dict.fromkeys(plan.projections([item])))
+            continue
+        source, target = item
+        missing = [c for c in (source, target) if c not in plan.contexts]
+        if missing:
+            raise ConfigError(f"curve.projections[{i}]: {missing[0]} is not one of the run's contexts")
+        if source == target:
+            raise ConfigError(f"curve.projections[{i}]: source and target are both {source}")
+        out[(source, target)] = None
+    return list(out)
