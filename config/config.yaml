@@ -188,14 +188,13 @@ curve:
   # Writes results/tables/curve.csv and results/figures/curve.png/.pdf: fused accuracy, mean
   # ± std over repeats (and projections), against n, one panel per task.
   # Projections: [source, target] pairs and/or task names (cross_tool, cross_behavior:
-  # every such projection of the run's grid). Default: the Fig. 2 projection (cross-behavior)
-  # and one cross-tool projection. config/curve.yaml: every cross-tool and cross-behavior
+  # every such projection of the run's grid); null: the Fig. 2 projection (cross-behavior)
+  # and the first cross-tool projection into its target (metal-scissor_3-stirring-fast ->
+  # plastic-spoon_3-stirring-fast). config/curve.yaml: every cross-tool and cross-behavior
   # projection of the paper's grid.
-  projections:
-    - [plastic-spoon_2-stirring-slow, plastic-spoon_3-stirring-fast]
-    - [metal-scissor_3-stirring-fast, plastic-spoon_3-stirring-fast]
-  # Numbers of shared objects (each at most protocol.shared_objects).
-  counts: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
+  projections: null
+  # Numbers of shared objects, each at most protocol.shared_objects; null: 1, 2, …, all of them.
+  counts: null
   # The setting, the classifier and (always) the default fusion rule of the curve.
   setting: aug
   classifier: mlp

@@ -45,7 +45,7 @@ slurm-delete-logfiles-older-than: 10
 # Wait up to 60 s for outputs written on a compute node to appear on the shared file system.
 latency-wait: 60
 # Go on with the independent jobs when one fails (a failed projection does not stop the
-# other 1,739); the run still ends with an error and lists what failed.
+# other 869); the run still ends with an error and lists what failed.
 keep-going: true
 # Resubmit a failed job once (a node lost mid-job); a job that fails twice stays failed.
 retries: 1
@@ -89,10 +89,10 @@ set-resources:
     gpu: 0
 
 # Job granularity: bundle many small jobs into one submission each (Snakemake groups).
-# The paper config plans 1,818 jobs; without groups that is 1,818 sbatch calls, each job
+# The paper config plans 2,688 jobs; without groups that is 2,688 sbatch calls, each job
 # waiting in the queue and starting Snakemake (parsing the workflow, importing torch) for
 # itself. With these groups it is 71 submissions (6 data, 6 recognition, 58 transfer, 1
-# summary), the tiny config 6 instead of 42 (dry-run counts; timings in README).
+# summary), the tiny config 6 instead of 54 (dry-run counts; timings in README).
 groups:
   # Per tool: its simulator job and the featurization of its behaviors (connected jobs).
   simulate_tool: data
@@ -113,11 +113,13 @@ groups:
   fig3_context_map: summary
   make_archive: summary
 group-components:
-  # 30 independent projection jobs per group job: 1,740 -> 58 submissions; with cores 10
-  # each runs them 10 side by side (3 layers), asking for 10 CPUs, one GPU, 10 x 2,000 MB
-  # (the rule's mem_mb) and 3 x 45 min (its runtime; a paper-scale projection takes about
-  # 14 min on one CPU thread, so a group about 45 min on CPUs).
-  transfer: 30
+  # 15 projections per group job, each its 2 alignment jobs and its classification job:
+  # 870 projections -> 58 submissions. With cores 10 each runs 10 jobs side by side, asking for
+  # 10 CPUs, one GPU, 10 x 2,000 MB (the rules' mem_mb) and, as Snakemake adds up a group's
+  # layers, 3 x 45 min (30 alignment jobs) + 2 x 30 min (15 classification jobs) = 195 min; a
+  # paper-scale alignment takes about 14 min on one CPU thread. (30 per group would halve the
+  # submissions but ask for 6 h.)
+  transfer: 15
   # The summary jobs form up to 5 unconnected pieces (Table I; the transfer tables and
   # Fig. 3; Fig. 2; the features figure; the archive): all in one submission.
   summary: 5

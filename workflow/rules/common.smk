@@ -2,7 +2,7 @@
 from pathlib import Path
 
 from tooltransfer import layout
-from tooltransfer.plan import align_config, classify_config, curve_projections, make_plan
+from tooltransfer.plan import align_config, classify_config, curve_plan, make_plan
 from tooltransfer.provenance import config_name_from_paths, make_provenance
 
 PLAN = make_plan(config)
@@ -14,7 +14,7 @@ ALIGN_CONFIG = align_config(config)
 CLASSIFY_CONFIG = classify_config(config)
 # The shared-object curve: its projections, and its classification (one classifier, the
 # default fusion rule).
-CURVE_PROJECTIONS = curve_projections(PLAN, config)
+CURVE_PROJECTIONS, CURVE_COUNTS = curve_plan(PLAN, config)
 CURVE_CLASSIFY_CONFIG = dict(
     CLASSIFY_CONFIG, classifiers=[config["curve"]["classifier"]], fusion=["train_accuracy"]
 )
@@ -24,7 +24,7 @@ wildcard_constraints:
     tool="[a-z]+-[a-z]+",
     behavior="[1-6]-[a-z-]+",
     setting="aug|noaug",
-    count="[0-9]+",
+    n_shared="[0-9]+",
     source="[a-z]+-[a-z]+_[1-6]-[a-z-]+",
     target="[a-z]+-[a-z]+_[1-6]-[a-z-]+",
 
@@ -53,7 +53,7 @@ def transfer_outputs():
 def curve_outputs():
     return [
         f"results/curve/transfer/{config['curve']['setting']}/{n}/{layout.projection_id(s, t)}.json"
-        for n in config["curve"]["counts"]
+        for n in CURVE_COUNTS
         for s, t in CURVE_PROJECTIONS
     ]
 

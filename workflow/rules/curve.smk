@@ -8,11 +8,11 @@ rule align_curve:
         source=lambda wildcards: features_path(wildcards.source),
         target=lambda wildcards: features_path(wildcards.target),
     output:
-        "results/curve/latent/{setting}/{count}/{source}__{target}.npz",
+        "results/curve/latent/{setting}/{n_shared}/{source}__{target}.npz",
     log:
-        "logs/align_curve/{setting}/{count}/{source}__{target}.log",
+        "logs/align_curve/{setting}/{n_shared}/{source}__{target}.log",
     benchmark:
-        "benchmarks/align_curve/{setting}/{count}/{source}__{target}.tsv"
+        "benchmarks/align_curve/{setting}/{n_shared}/{source}__{target}.tsv"
     conda:
         "../../envs/tooltransfer.yaml"
     threads: config["resources"]["threads"]
@@ -29,13 +29,13 @@ rule align_curve:
 
 rule classify_curve:
     input:
-        latent="results/curve/latent/{setting}/{count}/{source}__{target}.npz",
+        latent="results/curve/latent/{setting}/{n_shared}/{source}__{target}.npz",
         source=lambda wildcards: features_path(wildcards.source),
         target=lambda wildcards: features_path(wildcards.target),
     output:
-        "results/curve/transfer/{setting}/{count}/{source}__{target}.json",
+        "results/curve/transfer/{setting}/{n_shared}/{source}__{target}.json",
     log:
-        "logs/classify_curve/{setting}/{count}/{source}__{target}.log",
+        "logs/classify_curve/{setting}/{n_shared}/{source}__{target}.log",
     conda:
         "../../envs/tooltransfer.yaml"
     threads: config["resources"]["threads"]

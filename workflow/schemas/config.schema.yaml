@@ -211,13 +211,13 @@ properties:
     required: [projections, counts, setting, classifier]
     properties:
       projections:
-        type: array
+        type: [array, "null"]
         minItems: 1
         items:
           anyOf:
             - {enum: [cross_tool, cross_behavior]}
             - {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/$defs/context"}}
-      counts: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/posint"}}
+      counts: {type: [array, "null"], minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/posint"}}
       setting: {enum: [aug, noaug]}
       classifier: {enum: [mlp, svm, svm-lin, knn, dt, rf, ab, gn]}
   recognition:

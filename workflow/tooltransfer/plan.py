@@ -225,19 +225,30 @@ def classify_config(config: dict) -> dict:
     return out
 
 
-def curve_projections(plan: Plan, config: dict) -> list[tuple[str, str]]:
-    """The shared-object curve's projections (config ``curve``), in order, without repeats.
+def curve_plan(plan: Plan, config: dict) -> tuple[list[tuple[str, str]], list[int]]:
+    """The shared-object curve's projections and counts (config ``curve``).
 
-    Task names expand to that task's projections of the run's grid; a pair must be of two
-    of the run's contexts. ConfigError naming the key otherwise, or when a count exceeds
-    ``protocol.shared_objects``.
+    ``projections``: task names expand to that task's projections of the run's grid; a pair
+    must be of two of the run's contexts. null: the Fig. 2 projection and the first
+    cross-tool projection into its target, those of them that the run has. ``counts``: null
+    is 1, 2, …, ``protocol.shared_objects``. ConfigError naming the key on a value the run
+    cannot use.
     """
     curve = config["curve"]
     n_shared = config["protocol"]["shared_objects"]
-    too_many = [n for n in curve["counts"] if n > n_shared]
+    counts = list(curve["counts"] or range(1, n_shared + 1))
+    too_many = [n for n in counts if n > n_shared]
     if too_many:
         raise ConfigError(f"curve.counts: {too_many} exceed protocol.shared_objects = {n_shared}")
     out = {}
+    if curve["projections"] is None:
+        fig = config["figures"]
+        pair = (fig["illustrative_source"], fig["illustrative_target"])
+        if all(c in plan.contexts for c in pair):
+            out[pair] = None
+        into = [p for p in plan.projections(["cross_tool"]) if p[1] == pair[1]]
+        out.update(dict.fromkeys(into[:1]))
+        return list(out), counts
     for i, item in enumerate(curve["projections"]):
         if isinstance(item, str):
             out.update(dict.fromkeys(plan.projections([item])))
@@ -249,4 +260,4 @@ def curve_projections(plan: Plan, config: dict) -> list[tuple[str, str]]:
         if source == target:
             raise ConfigError(f"curve.projections[{i}]: source and target are both {source}")
         out[(source, target)] = None
-    return list(out)
+    return list(out), counts
