@@ -220,3 +220,21 @@ def test_read_illustrative(tmp_path):
     np.savez(p, source_X=np.zeros((3, 2)))
     with pytest.raises(ValueError, match="missing array"):
         figures.read_illustrative(p)
+
+
+def test_curve_figure_one_panel_per_task_one_line_per_condition(tmp_path):
+    rows = [{"task": t, "n_shared": n, "condition": c, "n_projections": 1, "n_values": 2,
+             "mean": 0.1 * n if c == "tl" else 0.5, "std": 0.05}
+            for t in ("cross_tool", "cross_behavior") for n in (1, 2, 3) for c in ("baseline1", "baseline2", "tl")]
+    fig = figures.curve_figure(pd.DataFrame(rows), footer="SIMULATED data")
+    axes = [ax for ax in fig.axes if ax.get_title()]
+    assert [ax.get_title() for ax in axes] == ["Cross-tool (1 projection)", "Cross-behavior (1 projection)"]
+    for ax in axes:
+        lines = {ln.get_label(): ln for ln in ax.get_lines()}
+        assert set(lines) == {"Baseline 1", "Baseline 2", "Transfer (TL)"}
+        np.testing.assert_allclose(lines["Transfer (TL)"].get_ydata(), [10.0, 20.0, 30.0])
+        np.testing.assert_array_equal(lines["Transfer (TL)"].get_xdata(), [1, 2, 3])
+    png, pdf = figures.save_figure(fig, tmp_path / "curve")
+    assert png.stat().st_size > 0 and pdf.stat().st_size > 0
+    with pytest.raises(ValueError, match="no curve points"):
+        figures.curve_figure(pd.DataFrame(columns=["task", "n_shared", "condition", "mean", "std", "n_projections"]))

@@ -242,6 +242,39 @@ def test_fusion_table_reports_every_rule_and_marks_the_optimistic_one(tmp_path):
     assert _balanced(tex)
 
 
+def test_curve_summary_pools_repeats_and_projections_per_count(tmp_path):
+    items = []
+    for n, tl in ((1, (.25, .5)), (2, (.5, .75))):
+        for key in ((MS_SS, MW_SS), (MW_SS, MS_SS)):
+            data = fusion_result(*key, {"train_accuracy": {"baseline1": (.75, .75), "tl": tl}})
+            data["n_shared"] = n
+            p = tmp_path / str(n) / f"{key[0]}__{key[1]}.json"
+            p.parent.mkdir(exist_ok=True)
+            p.write_text(json.dumps(data))
+            items.append(p)
+    # one cross-behavior projection, TL only at n = 2
+    data = fusion_result(MS_SS, MS_P, {"train_accuracy": {"tl": (1.0, 0.0)}})
+    data["n_shared"] = 2
+    (tmp_path / "cb.json").write_text(json.dumps(data))
+    df = tables.load_transfer_records([*items, tmp_path / "cb.json"], modalities=["fused"], fields=("n_shared",))
+    assert set(df.n_shared) == {1, 2}
+    cs = tables.curve_summary(df)
+    assert list(zip(cs.task, cs.n_shared, cs.condition)) == [
+        ("cross_tool", 1, "baseline1"), ("cross_tool", 1, "tl"), ("cross_tool", 2, "baseline1"),
+        ("cross_tool", 2, "tl"), ("cross_behavior", 2, "tl")]  # fmt: skip
+    tl1 = cs[(cs.task == "cross_tool") & (cs.n_shared == 1) & (cs.condition == "tl")].iloc[0]
+    # two projections x two repeats: values .25, .5, .25, .5 -> mean .375, np.std .125
+    assert (tl1.n_projections, tl1.n_values, tl1["mean"], tl1["std"]) == (2, 4, 0.375, 0.125)
+    cb = cs[cs.task == "cross_behavior"].iloc[0]
+    assert (cb["mean"], cb["std"]) == (0.5, 0.5)
+    long = tables.to_long(cs)
+    assert long.mean_percent.tolist()[:2] == [75.0, 37.5]
+    with pytest.raises(ValueError, match="missing key n_shared"):
+        tables.load_transfer_records([tmp_path / "1" / f"{MS_SS}__{MW_SS}.json", *write_results(
+            tmp_path, [("aug", (MS_SS, MW_SS), fusion_result(MS_SS, MW_SS, {"train_accuracy": {"tl": (1.0,)}}))])],
+            fields=("n_shared",))
+
+
 def test_table3_groups_by_behavior_and_tool(summary):
     t3 = tables.table3(summary)
     assert list(zip(t3.task, t3.group)) == [

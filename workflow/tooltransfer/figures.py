@@ -64,7 +64,7 @@ MODALITY_UNITS = {"audio": "dB", "effort": "Nm", "force": "N"}
 FORCE_AXES = ("x", "y", "z")
 
 __all__ = [
-    "fig2_illustrative", "fig3_context_map", "features_figure", "save_figure",
+    "fig2_illustrative", "fig3_context_map", "features_figure", "curve_figure", "save_figure",
     "context_title", "select_example", "read_illustrative", "impute_delta_matrix",
 ]  # fmt: skip
 
@@ -520,6 +520,52 @@ def features_figure(
             cb.set_label(units.get(m, ""), fontsize=FONT_SIZE)
             cb.ax.tick_params(labelsize=FONT_SIZE, width=0.5, length=2)
             cb.outline.set_linewidth(0.5)
+    return fig
+
+
+# ----------------------------------------------------------------------------- curve
+CURVE_LABELS = {"baseline1": "Baseline 1", "baseline2": "Baseline 2", "tl": "Transfer (TL)",
+                "kema": "Transfer (KEMA)", "kema_aligned": "Transfer (KEMA, signs aligned)"}
+CURVE_STYLES = {"baseline1": ("0.2", "--"), "baseline2": ("0.55", ":")}
+TASK_TITLES = {"cross_tool": "Cross-tool", "cross_behavior": "Cross-behavior", "other": "Other"}
+
+
+def curve_figure(summary: pd.DataFrame, footer: str = "", width: float = TEXT_WIDTH,
+                 height: float = 2.6) -> Figure:
+    """The shared-object curve: fused accuracy (mean ± std band) against the number of shared
+    objects the alignment saw, one panel per task, one line per condition.
+
+    ``summary``: :func:`tooltransfer.tables.curve_summary` (fractions; plotted in percent).
+    """
+    need = {"task", "n_shared", "condition", "mean", "std", "n_projections"}
+    if not need <= set(summary.columns):
+        raise ValueError(f"summary: missing column(s) {', '.join(sorted(need - set(summary.columns)))}")
+    if summary.empty:
+        raise ValueError("summary: no curve points")
+    tasks = list(dict.fromkeys(summary["task"]))
+    conds = list(dict.fromkeys(summary["condition"]))
+    with _style():
+        palette = iter(sns.color_palette("colorblind", len(conds)))
+        styles = {c: CURVE_STYLES.get(c) or (next(palette), "-") for c in conds}
+        fig = _new_figure(width, height, footer)
+        axes = np.atleast_1d(fig.subplots(1, len(tasks), sharey=True, squeeze=False)[0])
+        for ax, task in zip(axes, tasks):
+            part = summary[summary["task"] == task]
+            for c in conds:
+                line = part[part["condition"] == c].sort_values("n_shared")
+                if line.empty:
+                    continue
+                colour, ls = styles[c]
+                x, m, sd = line["n_shared"].to_numpy(), 100 * line["mean"].to_numpy(), 100 * line["std"].to_numpy()
+                ax.plot(x, m, ls=ls, color=colour, marker="o", markersize=2.5, lw=1.0, label=CURVE_LABELS.get(c, c))
+                ax.fill_between(x, m - np.nan_to_num(sd), m + np.nan_to_num(sd), color=colour, alpha=0.15, lw=0)
+            n = int(part["n_projections"].max())
+            ax.set_title(f"{TASK_TITLES.get(task, task)} ({n} projection{'s' if n != 1 else ''})")
+            ax.set_xlabel("Shared objects in the alignment")
+            ax.set_xticks(sorted(set(part["n_shared"].astype(int))))
+            sns.despine(ax=ax)
+        axes[0].set_ylabel("Fused accuracy (%)")
+        axes[-1].legend(frameon=False, loc="best", fontsize=FONT_SIZE - 1)
     return fig
 
 

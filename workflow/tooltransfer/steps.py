@@ -255,6 +255,20 @@ def make_transfer_tables(transfer_paths, contexts, provenance, outdir, log):
     log.info(f"tables from {len(transfer_paths)} projection files: {', '.join(built)} + delta_matrix ({line})")
 
 
+def make_curve(curve_paths, provenance, csv, stem, log):
+    """The shared-object curve (CSV and figure) from its per-count, per-projection result files."""
+    from . import figures, tables
+    from .provenance import describe
+
+    line = describe(provenance)
+    records = tables.load_transfer_records(curve_paths, modalities=["fused"], fields=("n_shared",))
+    summary = tables.curve_summary(records)
+    tables.write_csv(csv, summary, line)
+    figures.save_figure(figures.curve_figure(summary, footer=line), stem)
+    log.info(f"shared-object curve from {len(curve_paths)} result files: counts "
+             f"{sorted(set(summary['n_shared']))}, tasks {sorted(set(summary['task']))}")
+
+
 def make_fig2(illustrative_npz, provenance, stem, n_objects, log):
     """Fig. 2: original source, original target and shared latent features in 2-D."""
     from . import figures

@@ -62,7 +62,8 @@ FUSION_LABELS = {"train_accuracy": "training accuracy", "uniform": "uniform",
 SETTING_LABELS = {"aug": "aug", "noaug": "no aug"}
 
 __all__ = [
-    "load_transfer_records", "projection_summary", "fusion_summary", "fusion_table", "table1",
+    "load_transfer_records", "projection_summary", "fusion_summary", "fusion_table",
+    "curve_summary", "table1",
     "table2", "ablations", "table3", "delta_matrix", "to_markdown", "to_latex", "to_long", "default_caption", "Display",
     "context_short_label", "read_json", "read_recognition", "write_markdown", "write_latex",
     "write_csv", "read_csv", "write_table",
@@ -112,17 +113,20 @@ class _Codes:
         return pd.Categorical.from_codes(codes, categories=list(self.index))
 
 
-def load_transfer_records(paths, modalities=None) -> pd.DataFrame:
+def load_transfer_records(paths, modalities=None, fields=()) -> pd.DataFrame:
     """Tidy frame of all records of the per-projection transfer JSON files.
 
     Columns: source, target, setting, task, repeat, classifier, condition, modality, accuracy
-    (string columns categorical). Files are read one at a time; only these columns are kept.
-    ``modalities`` (e.g. ``["fused"]``) keeps only those records.
+    (string columns categorical), then one column per top-level key of ``fields`` (e.g.
+    ``"n_shared"`` of the curve's files), each file's value on its records. Files are read one
+    at a time; only these columns are kept. ``modalities`` (e.g. ``["fused"]``) keeps only
+    those records.
     """
     keep = None if modalities is None else {str(m) for m in modalities}
     str_cols = ("source", "target", "setting", "task", "classifier", "condition", "modality")
     codes = {c: _Codes() for c in str_cols}
     chunks: dict[str, list[np.ndarray]] = {c: [] for c in RECORD_COLUMNS}
+    extra: dict[str, list[np.ndarray]] = {}
     for path in paths:
         data = read_json(path)
         missing = [k for k in ("source", "target", "setting", "records") if k not in data]
@@ -166,13 +170,19 @@ def load_transfer_records(paths, modalities=None) -> pd.DataFrame:
             chunks[col].append(np.asarray(values, dtype=np.int32))
         chunks["repeat"].append(np.asarray(rep, dtype=np.int64))
         chunks["accuracy"].append(np.asarray(acc, dtype=np.float64))
+        for f in fields:
+            if f not in data:
+                raise ValueError(f"{path}: missing key {f}")
+            extra.setdefault(f, []).append(np.full(n, data[f]))
         del data, records
     out = {}
     for col in RECORD_COLUMNS:
         dtype = {"repeat": np.int64, "accuracy": np.float64}.get(col, np.int32)
         values = np.concatenate(chunks[col]) if chunks[col] else np.empty(0, dtype=dtype)
         out[col] = codes[col].categorical(values) if col in codes else values
-    return pd.DataFrame(out, columns=list(RECORD_COLUMNS))
+    for f in fields:
+        out[f] = np.concatenate(extra[f]) if extra.get(f) else np.empty(0)
+    return pd.DataFrame(out, columns=list(RECORD_COLUMNS) + list(fields))
 
 
 # ----------------------------------------------------------------------------- aggregation
@@ -344,6 +354,34 @@ def fusion_table(fsummary: pd.DataFrame, setting: str = "aug", tasks=TASKS, ddof
     ]
     out = pd.DataFrame(rows, columns=columns)
     out.attrs.update(table="fusion", setting=setting)
+    return out
+
+
+def curve_summary(df: pd.DataFrame, ddof: int = 0) -> pd.DataFrame:
+    """The shared-object curve: fused accuracy per (task, n_shared, condition).
+
+    ``df``: fused records of one classifier and setting with an ``n_shared`` column. Columns:
+    task, n_shared, condition, n_projections, n_values (repeats × projections), mean and std
+    (``ddof``) over those values, fractions.
+    """
+    need = ["task", "n_shared", "condition", "accuracy", "source", "target"]
+    missing = [c for c in need if c not in df.columns]
+    if missing:
+        raise ValueError(f"records: missing column(s) {', '.join(missing)}")
+    d = df.astype({"task": str, "condition": str, "source": str, "target": str})
+    rows = []
+    for (task, n, cond), part in d.groupby(["task", "n_shared", "condition"], sort=False):
+        v = part["accuracy"].dropna()
+        rows.append({"task": task, "n_shared": int(n), "condition": cond,
+                     "n_projections": int(part[["source", "target"]].drop_duplicates().shape[0]),
+                     "n_values": int(len(v)), "mean": float(v.mean()) if len(v) else math.nan,
+                     "std": float(v.std(ddof=ddof)) if len(v) > ddof else math.nan})  # fmt: skip
+    out = pd.DataFrame(rows, columns=["task", "n_shared", "condition", "n_projections", "n_values", "mean", "std"])
+    order = {c: i for i, c in enumerate(list(CONDITIONS) + sorted(set(out["condition"]) - set(CONDITIONS)))}
+    tasks = {t: i for i, t in enumerate(_ordered(out["task"], TASKS))}
+    keys = out.assign(_task=out["task"].map(tasks), _cond=out["condition"].map(order))
+    out = out.loc[keys.sort_values(["_task", "n_shared", "_cond"]).index].reset_index(drop=True)
+    out.attrs.update(table="curve", ddof=ddof)
     return out
 
 
@@ -869,6 +907,11 @@ def to_long(table: pd.DataFrame, kind: str | None = None) -> pd.DataFrame:
         cols = ["classifier", "fusion", "optimistic", "task", "condition", "n_projections",
                 "mean_percent", "std_percent"]  # fmt: skip
         return pd.DataFrame(rows, columns=cols).dropna(subset=["mean_percent"]).reset_index(drop=True)
+    if kind == "curve":
+        long = table[["task", "n_shared", "condition", "n_projections", "n_values"]].copy()
+        long["mean_percent"] = 100.0 * table["mean"]
+        long["std_percent"] = 100.0 * table["std"]
+        return long.reset_index(drop=True)
     raise ValueError(f"table: no tidy form for kind {kind!r}")
 
 
