@@ -4,6 +4,7 @@ from snakemake.utils import min_version
 
 from tooltransfer.io.locks import claim as claim_lock
 from tooltransfer.plan import validate_config
+from tooltransfer.variants import resolve as resolve_variant
 
 min_version("9.0")
 
@@ -16,6 +17,9 @@ configfile: "config/config.yaml"
 claim_lock()
 # One line naming the config key and what is wrong (tooltransfer/plan.py).
 validate_config(config)
+# Decisions left null take protocol.variant's value (tooltransfer/variants.py); rules, result
+# files and the config hash of the provenance line all see the resolved values.
+config.update(resolve_variant(config))
 
 
 include: "workflow/rules/common.smk"

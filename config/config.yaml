@@ -66,21 +66,53 @@ features:
   overrides: {}
 
 protocol:
-  # Seeded repeats per projection (paper: 10). Reduced: 2.
+  # Which evaluation protocol sets the decisions below that are left null (docs/protocol.md):
+  #   released  — the authors' released evaluation code (transfer_robot_knowledge.py and
+  #               utils.py of their repository), the code behind the paper's KEMA numbers;
+  #   equalized — the project's earlier protocol: every classifier's training set augmented
+  #               from its own 8 trials (the transfer one in latent space), seeded splits,
+  #               standardised classifier inputs. Kept as a named variant for comparison.
+  # Each null key below says what either variant gives it; a value set there overrides the
+  # variant, and the provenance line of every table and figure then lists it.
+  variant: released
+  # Repeats per projection (paper: 10). Reduced: 2.
   repeats: 2
   # Master seed of splits, augmentation, encoders and classifiers.
   seed: 0
   # Objects shared by source and target (paper: 10 of 15); the rest are novel to the target.
   shared_objects: 10
+  # Where repeat r's shared/novel objects come from. released: fold r of the ten fixed splits
+  # of the authors' code (configs/objects_splits.yaml there; carried here as
+  # workflow/tooltransfer/data/released_object_splits.yaml), the same for every projection.
+  # seeded: drawn per projection and repeat from the seed (equalized). Where the released
+  # folds cannot apply (other objects, as in config/tiny.yaml; shared_objects other than 10;
+  # more than 10 repeats) the seeded splits are used and the job log says so.
+  object_splits: null
   # Trial folds (5 folds of 2 trials: 8 train / 2 test). Folds are contiguous in trial
-  # order (trials 0-1, 2-3, …); each repeat picks one fold at random.
+  # order (trials 0-1, 2-3, …); each repeat draws one fold from the seed, shared by its
+  # modalities (the released code draws one per modality, so its fused modalities see
+  # different test trials; not copied).
   folds: 5
-  # Augmented trials drawn per object (setting "aug").
+  # Augmented trials drawn per object (setting "aug"), per dimension from Normal(mean, std)
+  # of that object's rows, in input space, before the alignment.
   augment_trials: 10
-  # Decision (the paper is silent): the transfer classifier's extra trials are drawn in the
-  # space it is trained in (latent), from its own training trials, like every classifier.
-  # Standard deviation of the augmentation Normal: population (ddof 0) per dimension.
+  # Standard deviation of the augmentation Normal: population (ddof 0, np.std) per dimension.
   augment_ddof: 0
+  # Source objects that get augmented rows in the alignment data (setting "aug"). novel: only
+  # the 5 novel ones (released: augment_trials(s_data, s_y, n, novel_labels)); all: every
+  # object (equalized). The target's alignment data are its shared objects, all augmented.
+  augment_source: null
+  # Rows of the transfer classifier. alignment: the method's projection of every source row of
+  # the novel objects that entered the alignment (10 real trials + 10 augmented in "aug" =
+  # 20 per object; 10 in "noaug") (released). train_trials: the projection of their 8
+  # training trials only (equalized).
+  transfer_rows: null
+  # Augment the baselines' training rows (8 trials per novel object) from themselves in
+  # setting "aug": false (released: neither baseline is augmented), true (equalized).
+  augment_baselines: null
+  # Augment the transfer classifier's rows from themselves in latent space in setting "aug":
+  # false (released), true (equalized).
+  augment_transfer: null
 
 # Transfer tasks: cross_tool (150 projections on the full grid), cross_behavior (120),
 # all_pairs (870, includes the other two; feeds the context map of Fig. 3).
@@ -132,8 +164,15 @@ kema:
   mu: 0.5
   # At most this many latent dimensions.
   n_components: 100
-  # Named variant: flip each target dimension's sign to match the source (not the paper's).
-  align_signs: false
+  # Kernel width sigma = sigma_scale x the mean distance over: pairs, the distinct pairs i < j
+  # (released: 15 * mean(pdist(X)) in project2Domains_v2.m); matrix, all n x n entries of the
+  # distance matrix, zero diagonal included (equalized).
+  sigma_mean: null
+  # KEMA variants computed in every job, from one alignment and one classifier: faithful (the
+  # paper's code: no sign alignment; the Table II condition "kema") and aligned (each target
+  # dimension's sign flipped so that shared-class means co-vary with the source's; not the
+  # paper's; condition "kema_aligned", a row group of the ablations table).
+  variants: [faithful, aligned]
 
 mlp:
   # Object classifier: one hidden layer of 100 ReLU units, softmax output.
@@ -143,10 +182,27 @@ mlp:
   epochs: 500
   # Mini-batch size (the paper does not say; same as the encoder's).
   batch_size: 32
+  # Standardise inputs with the training rows' mean and std. The MLP's code was never
+  # released and the paper is silent: decided from a measured comparison on the default run
+  # (docs/protocol.md). Both variants: true.
+  standardize: null
 
 svm:
   # scikit-learn SVC with an RBF kernel, gamma='auto', probability=True.
   C: 1.0
+  # Standardise inputs with the training rows' statistics: false (released: SVC is fitted on
+  # the raw rows), true (equalized).
+  standardize: null
+  # The fusion weight, accuracy on the classifier's own training rows, read from: proba, the
+  # most probable class of predict_proba (released); predict, SVC.predict (equalized).
+  train_accuracy: null
+
+tables:
+  # ddof of every ± (a std over projections) in Tables II, III and the ablations: 0, np.std
+  # as the released code computes every spread it reports (released); 1, the sample std
+  # (equalized). The transfer jobs' logs give each projection's mean ± std over its repeats
+  # with ddof 0.
+  std_ddof: null
 
 recognition:
   # Table I: 15-object recognition per context, 5-fold CV over trials, MLP, fused,

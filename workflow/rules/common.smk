@@ -1,8 +1,10 @@
 # Shared parse-time logic: the resolved plan, paths and input functions.
+import sys
 from pathlib import Path
 
 from tooltransfer import layout
 from tooltransfer.plan import make_plan
+from tooltransfer.splits import object_splits_used
 from tooltransfer.provenance import config_name_from_paths, make_provenance
 
 PLAN = make_plan(config)
@@ -51,6 +53,17 @@ def context_files(root, tool, behavior):
 PROVENANCE = make_provenance(
     config, config_name_from_paths(workflow.configfiles), config["dataset"]["source"]
 )
+
+# Released object splits that cannot serve this run's objects fall back to seeded ones; say so
+# once here (each transfer job's log says it too).
+_, SPLITS_NOTE = object_splits_used(
+    config["protocol"]["object_splits"],
+    PLAN.objects,
+    config["protocol"]["shared_objects"],
+    config["protocol"]["repeats"],
+)
+if SPLITS_NOTE:
+    print(SPLITS_NOTE, file=sys.stderr)
 
 # The figures' contexts that this run has (a reduced grid or a features file may lack some).
 FEATURE_FIGURE_CONTEXTS = [

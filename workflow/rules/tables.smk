@@ -46,6 +46,7 @@ rule make_transfer_tables:
     params:
         contexts=CONTEXTS,
         provenance=PROVENANCE,
+        std_ddof=config["tables"]["std_ddof"],
     script:
         "../scripts/make_transfer_tables.py"
 

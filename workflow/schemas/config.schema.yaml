@@ -28,7 +28,7 @@ $defs:
       time_bins: {$ref: "#/$defs/posint"}
       freq_bins: {$ref: "#/$defs/posint"}
 required: [dataset, simulation, contexts, features, protocol, tasks, methods, classifiers,
-           settings, tl, kema, mlp, svm, recognition, figures, resources, bench]
+           settings, tl, kema, mlp, svm, tables, recognition, figures, resources, bench]
 properties:
   dataset:
     type: object
@@ -94,14 +94,21 @@ properties:
   protocol:
     type: object
     additionalProperties: false
-    required: [repeats, seed, shared_objects, folds, augment_trials, augment_ddof]
+    required: [variant, repeats, seed, shared_objects, object_splits, folds, augment_trials,
+               augment_ddof, augment_source, transfer_rows, augment_baselines, augment_transfer]
     properties:
+      variant: {enum: [released, equalized]}
       repeats: {$ref: "#/$defs/posint"}
       seed: {type: integer, minimum: 0}
       shared_objects: {$ref: "#/$defs/posint"}
+      object_splits: {enum: [released, seeded, null]}
       folds: {type: integer, minimum: 2}
       augment_trials: {type: integer, minimum: 0}
       augment_ddof: {enum: [0, 1]}
+      augment_source: {enum: [novel, all, null]}
+      transfer_rows: {enum: [alignment, train_trials, null]}
+      augment_baselines: {type: [boolean, "null"]}
+      augment_transfer: {type: [boolean, "null"]}
   tasks:
     type: array
     minItems: 1
@@ -144,28 +151,42 @@ properties:
   kema:
     type: object
     additionalProperties: false
-    required: [sigma_scale, k, mu, n_components, align_signs]
+    required: [sigma_scale, k, mu, n_components, sigma_mean, variants]
     properties:
       sigma_scale: {type: number, exclusiveMinimum: 0}
       k: {$ref: "#/$defs/posint"}
       mu: {type: number, minimum: 0, maximum: 1}
       n_components: {$ref: "#/$defs/posint"}
-      align_signs: {type: boolean}
+      sigma_mean: {enum: [pairs, matrix, null]}
+      variants:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [faithful, aligned]}
   mlp:
     type: object
     additionalProperties: false
-    required: [hidden, lr, epochs, batch_size]
+    required: [hidden, lr, epochs, batch_size, standardize]
     properties:
       hidden: {$ref: "#/$defs/posint"}
       lr: {type: number, exclusiveMinimum: 0}
       epochs: {$ref: "#/$defs/posint"}
       batch_size: {$ref: "#/$defs/posint"}
+      standardize: {type: [boolean, "null"]}
   svm:
     type: object
     additionalProperties: false
-    required: [C]
+    required: [C, standardize, train_accuracy]
     properties:
       C: {type: number, exclusiveMinimum: 0}
+      standardize: {type: [boolean, "null"]}
+      train_accuracy: {enum: [proba, predict, null]}
+  tables:
+    type: object
+    additionalProperties: false
+    required: [std_ddof]
+    properties:
+      std_ddof: {enum: [0, 1, null]}
   recognition:
     type: object
     additionalProperties: false

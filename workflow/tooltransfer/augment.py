@@ -5,18 +5,20 @@ from __future__ import annotations
 import numpy as np
 
 
-def augment(X, y, n_extra: int, rng, ddof: int = 0):
+def augment(X, y, n_extra: int, rng, ddof: int = 0, labels=None):
     """Return ``X, y`` followed by ``n_extra`` synthetic rows per label.
 
     Each synthetic row of label ``c`` is drawn from Normal(mean, std) per dimension, with the
-    mean and std of the rows of ``X`` labelled ``c``. Only pass rows the consumer may train on.
+    mean and std of the rows of ``X`` labelled ``c``. ``labels`` (default: every label of
+    ``y``) limits which labels get synthetic rows, in ascending order. Only pass rows the
+    consumer may train on.
     """
     X = np.asarray(X, dtype=np.float64)
     y = np.asarray(y)
     if n_extra == 0:
         return X, y
     rng = np.random.default_rng(rng)
-    labels = np.unique(y)
+    labels = np.unique(y) if labels is None else np.intersect1d(y, labels)
     extra_X, extra_y = [], []
     for c in labels:
         rows = X[y == c]

@@ -122,19 +122,22 @@ def fit_mlp_stack(X_train: list, y_train: list, n_classes: list, seeds: list, *,
 
 def fit_predict(kind: str, train_sets, test_X, seeds, *, standardize: bool = True,
                 mlp_hidden: int = 100, mlp_lr: float = 1e-4, mlp_epochs: int = 500,
-                mlp_batch_size: int = 32, svm_C: float = 1.0, device="auto",
-                precision="fp32") -> list[Prediction]:
+                mlp_batch_size: int = 32, svm_C: float = 1.0, svm_train_accuracy: str = "predict",
+                device="auto", precision="fp32") -> list[Prediction]:
     """Train one ``kind`` ("mlp" | "svm") classifier per entry and predict its test rows.
 
     ``train_sets[e] = (X, y)``, ``test_X[e]`` its test rows, ``seeds[e]`` its seed. Inputs are
     standardised with the training rows' statistics (``standardize``). MLP: one hidden ReLU
     layer of ``mlp_hidden`` units, softmax output, Adam; entries with equal numbers of
     training rows train together in one stack. SVM: scikit-learn ``SVC(kernel="rbf",
-    gamma="auto", C=svm_C, probability=True, random_state=seed)``; its training accuracy is
-    that of ``SVC.predict``.
+    gamma="auto", C=svm_C, probability=True, random_state=seed)``; its training accuracy (the
+    fusion weight) is that of ``SVC.predict`` (``svm_train_accuracy="predict"``) or of the most
+    probable class of ``predict_proba`` (``"proba"``, as the authors' released code reads it).
     """
     if kind not in KINDS:
         raise ValueError(f"kind: {kind!r} is neither 'mlp' nor 'svm'")
+    if svm_train_accuracy not in ("predict", "proba"):
+        raise ValueError(f"svm_train_accuracy: {svm_train_accuracy!r} is neither 'predict' nor 'proba'")
     entries = _check(train_sets, test_X, seeds)
     prepared = []
     for X, y_idx, classes, Xt in entries:
@@ -157,7 +160,11 @@ def fit_predict(kind: str, train_sets, test_X, seeds, *, standardize: bool = Tru
                 svc.fit(X, y_idx)
                 proba = np.zeros((len(Xt), len(classes)))
                 proba[:, svc.classes_] = svc.predict_proba(Xt)
-            acc = float(np.mean(svc.predict(X) == y_idx))
+                if svm_train_accuracy == "proba":
+                    fitted = svc.classes_[np.argmax(svc.predict_proba(X), axis=1)]
+                else:
+                    fitted = svc.predict(X)
+            acc = float(np.mean(fitted == y_idx))
             out.append(Prediction(classes=classes, proba=proba, train_accuracy=acc))
         return out
 

@@ -3,12 +3,13 @@
 A float64 numpy/scipy port of the algorithm the authors ran (``shared/reference/kema.md``),
 quirks included. Rows are samples. The decisions kema.md leaves open:
 
-* **Kernel width.** ``sigma_i = sigma_scale * mean(D_i)`` where ``D_i`` is the full
-  ``n_i x n_i`` Euclidean distance matrix of domain ``i``, zero diagonal included (the mean
-  over all ``n_i**2`` entries, as MATLAB's ``mean(mean(L2_distance(X, X)))``), computed on
-  the rows that enter KEMA (after any small-domain duplication). Distances are computed
-  directly from differences (exact zeros for identical rows), not by the ``|a|^2+|b|^2-2ab``
-  expansion.
+* **Kernel width.** ``sigma_i = sigma_scale * mean distance`` of domain ``i``, computed on
+  the rows that enter KEMA (after any small-domain duplication). ``sigma_mean="pairs"`` (the
+  default, as the released code's ``15 * mean(pdist(X))``) averages over the distinct pairs
+  ``i < j``; ``"matrix"`` over all ``n_i**2`` entries of the distance matrix, zero diagonal
+  included (``mean(mean(L2_distance(X, X)))``, smaller by the factor ``(n_i - 1) / n_i``).
+  Distances are computed directly from differences (exact zeros for identical rows), not by
+  the ``|a|^2+|b|^2-2ab`` expansion.
 * **kNN graph.** Column-wise stable sort of ``D_i``; ranks 2..k+1 get 1, ranks k+2.. get 0,
   rank 1 keeps its own distance (0 for the point itself; for duplicated rows the lower
   index sorts first); then ``max(G, G.T)``.
@@ -52,7 +53,7 @@ import numpy as np
 import scipy.linalg
 from scipy.spatial.distance import cdist, pdist, squareform
 
-__all__ = ["kema", "kema_timing", "matlab_rank"]
+__all__ = ["kema", "kema_timing", "matlab_rank", "sign_alignment", "class_mean_correlations"]
 
 
 # ----------------------------------------------------------------------------- ranks
@@ -97,9 +98,21 @@ def _distances(X):
     return np.sqrt(sq), sq
 
 
-def rbf_sigma(D, sigma_scale: float = 15.0) -> float:
-    """``sigma_scale`` times the mean of all n**2 entries of the distance matrix D."""
-    return float(sigma_scale * D.mean())
+SIGMA_MEANS = ("pairs", "matrix")
+
+
+def rbf_sigma(D, sigma_scale: float = 15.0, sigma_mean: str = "pairs") -> float:
+    """``sigma_scale`` times the mean distance of the square distance matrix D.
+
+    ``"pairs"``: over the distinct pairs (the strict upper triangle, as ``pdist``);
+    ``"matrix"``: over all n**2 entries, zero diagonal included.
+    """
+    if sigma_mean == "matrix":
+        return float(sigma_scale * D.mean())
+    n = D.shape[0]
+    if n < 2:
+        return 0.0
+    return float(sigma_scale * D[np.triu_indices(n, 1)].mean())
 
 
 def rbf_kernel(sqdist, sigma: float):
@@ -269,6 +282,7 @@ def kema(
     mu: float = 0.5,
     n_components: int = 100,
     align_signs: bool = False,
+    sigma_mean: str = "pairs",
     min_rows: int = 11,
     rng=None,
     return_info: bool = False,
@@ -277,6 +291,7 @@ def kema(
     """Align source (X1, y1) and target (X2, y2) by KEMA; project X2_test like X2.
 
     Labels are any integers (object ids; the same id is the same class in both domains).
+    ``sigma_mean`` is how the kernel width averages distances ("pairs" | "matrix", above).
     Returns ``(Z1, Z2, Z2_test)``: z-scored latent features with ``nV <= n_components``
     columns and the input row counts. With ``return_info=True`` a fourth item, a dict:
     ``eigenvalues`` (the nV kept, ascending), ``sigmas``, ``ranks`` (KAK, KBK, B), ``n_eig``,
@@ -307,6 +322,8 @@ def kema(
         raise ValueError(f"n_components: expected a positive integer, got {n_components!r}")
     if not sigma_scale > 0:
         raise ValueError(f"sigma_scale: expected a positive number, got {sigma_scale!r}")
+    if sigma_mean not in SIGMA_MEANS:
+        raise ValueError(f"sigma_mean: expected one of {', '.join(SIGMA_MEANS)}, got {sigma_mean!r}")
     if X1.shape[0] == 0 or X2.shape[0] == 0:
         raise ValueError("X1, X2: each domain needs at least one row")
 
@@ -329,6 +346,7 @@ def kema(
             mu,
             int(n_components),
             align_signs,
+            sigma_mean,
             min_rows,
             gen,
             return_info,
@@ -346,6 +364,7 @@ def kema(
             mu,
             int(n_components),
             align_signs,
+            sigma_mean,
             min_rows,
             gen,
             return_info,
@@ -381,6 +400,7 @@ def _kema(
     mu,
     n_components,
     align_signs,
+    sigma_mean,
     min_rows,
     gen,
     return_info,
@@ -393,7 +413,7 @@ def _kema(
     # 1. kernels
     D1, S1 = _distances(X1p)
     D2, S2 = _distances(X2p)
-    sigma1, sigma2 = rbf_sigma(D1, sigma_scale), rbf_sigma(D2, sigma_scale)
+    sigma1, sigma2 = rbf_sigma(D1, sigma_scale, sigma_mean), rbf_sigma(D2, sigma_scale, sigma_mean)
     if sigma1 == 0 or sigma2 == 0:
         raise ValueError("X1, X2: all rows of a domain are identical (zero kernel width)")
     K1, K2 = rbf_kernel(S1, sigma1), rbf_kernel(S2, sigma2)
@@ -450,17 +470,42 @@ def _kema(
     return Z1, Z2, Zt, info
 
 
+def _shared_class_means(Z1, c1, Z2, c2):
+    """Per-class means of Z1 and Z2 (rows: the classes present in both, ascending)."""
+    shared = np.intersect1d(c1, c2)
+    m1 = np.stack([Z1[c1 == c].mean(axis=0) for c in shared]) if shared.size else np.zeros((0, Z1.shape[1]))
+    m2 = np.stack([Z2[c2 == c].mean(axis=0) for c in shared]) if shared.size else np.zeros((0, Z2.shape[1]))
+    return m1, m2
+
+
 def sign_alignment(Z1, c1, Z2, c2):
     """Per-column signs (+1/-1) for Z2 making shared-class means co-vary with Z1's."""
-    shared = np.intersect1d(c1, c2)
-    if shared.size == 0:
+    m1, m2 = _shared_class_means(Z1, c1, Z2, c2)
+    if m1.shape[0] == 0:
         return np.ones(Z1.shape[1])
-    m1 = np.stack([Z1[c1 == c].mean(axis=0) for c in shared])
-    m2 = np.stack([Z2[c2 == c].mean(axis=0) for c in shared])
-    if shared.size > 1:
+    if m1.shape[0] > 1:
         m1, m2 = m1 - m1.mean(axis=0), m2 - m2.mean(axis=0)
     s = np.einsum("cj,cj->j", m1, m2)
     return np.where(s < 0, -1.0, 1.0)
+
+
+def class_mean_correlations(Z1, y1, Z2, y2):
+    """Per latent dimension, the Pearson correlation between the domains' class means.
+
+    Over the classes present in both y1 and y2: ``corr(mean of Z1[:, j] per class, mean of
+    Z2[:, j] per class)``; NaN where fewer than 2 classes are shared or a column is constant.
+    A negative value means the dimension orders the shared classes oppositely in the two
+    domains (anti-aligned).
+    """
+    m1, m2 = _shared_class_means(np.asarray(Z1), np.asarray(y1), np.asarray(Z2), np.asarray(y2))
+    out = np.full(m1.shape[1], np.nan)
+    if m1.shape[0] < 2:
+        return out
+    a, b = m1 - m1.mean(axis=0), m2 - m2.mean(axis=0)
+    norm = np.sqrt((a * a).sum(axis=0) * (b * b).sum(axis=0))
+    ok = norm > 0
+    out[ok] = (a * b).sum(axis=0)[ok] / norm[ok]
+    return out
 
 
 def kema_timing(n1=300, n2=200, d=100, repeats=5, seed=0, n_test=50, blas_threads=1) -> dict:

@@ -1,29 +1,46 @@
-"""The evaluation protocol (protocol.md): one projection's repeats, and Table I recognition.
+"""The evaluation protocol (docs/protocol.md): one projection's repeats, and Table I recognition.
 
 ``run_projection`` trains, for every repeat and modality, the TL encoders (all of them in one
 stacked model) and KEMA, then every classifier of every condition (baseline 1, baseline 2 and
 the transfer condition of each method) on the same split, fuses the modalities by training
-accuracy and returns tidy records. Nothing here reads or writes files.
+accuracy and returns tidy records. Which rows enter each set is decided by the
+:class:`ProtocolParams` (``protocol.variant`` and the keys it sets, :mod:`tooltransfer.variants`).
+Nothing here reads or writes files.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from itertools import product
 
 import numpy as np
 
-from . import classify, fuse, kema, triplet
+from . import classify, fuse, kema, triplet, variants
 from .augment import augment
 from .layout import projection_task
-from .splits import projection_splits, stable_seed, trial_folds
+from .splits import object_splits_used, projection_splits, stable_seed, trial_folds
 
 BASELINES = ("baseline1", "baseline2")
+KEMA_VARIANTS = {"faithful": "kema", "aligned": "kema_aligned"}  # variant -> condition
+AUGMENTED = -1  # the trial number recorded for an augmented row
+
+# config (section, key) -> ProtocolParams field, for the decisions a variant sets
+_DECISION_FIELDS = {
+    ("protocol", "object_splits"): "object_splits",
+    ("protocol", "augment_source"): "augment_source",
+    ("protocol", "transfer_rows"): "transfer_rows",
+    ("protocol", "augment_baselines"): "augment_baselines",
+    ("protocol", "augment_transfer"): "augment_transfer",
+    ("mlp", "standardize"): "mlp_standardize",
+    ("svm", "standardize"): "svm_standardize",
+    ("svm", "train_accuracy"): "svm_train_accuracy",
+    ("kema", "sigma_mean"): "kema_sigma_mean",
+}
 
 
 @dataclass
 class ProtocolParams:
-    """Every knob of the protocol, with protocol.md's defaults."""
+    """Every knob of the protocol; the defaults are the ``released`` variant's."""
 
     repeats: int = 10
     seed: int = 0
@@ -31,18 +48,48 @@ class ProtocolParams:
     folds: int = 5
     augment_trials: int = 10
     augment_ddof: int = 0
+    variant: str = "released"
+    #: released (the authors' ten folds, repeat r = fold r) | seeded (drawn per projection)
+    object_splits: str = "released"
+    #: source objects augmented in the alignment data: novel (released) | all
+    augment_source: str = "novel"
+    #: transfer classifier rows: alignment (every source row of the novel objects that entered
+    #: the alignment, augmented ones included) | train_trials (their 8 training trials)
+    transfer_rows: str = "alignment"
+    #: augment the baselines' / the transfer classifier's training rows from their own rows
+    augment_baselines: bool = False
+    augment_transfer: bool = False
+    mlp_standardize: bool = True
+    svm_standardize: bool = False
+    svm_train_accuracy: str = "proba"
+    kema_sigma_mean: str = "pairs"
+    kema_variants: tuple = ("faithful", "aligned")
     tl: dict = field(default_factory=dict)
     kema: dict = field(default_factory=dict)
     mlp: dict = field(default_factory=dict)
     svm: dict = field(default_factory=dict)
 
     @classmethod
+    def for_variant(cls, variant: str, **kwargs) -> "ProtocolParams":
+        """Parameters with every decision of ``variant`` (keyword arguments override)."""
+        chosen = variants.decisions(variant)
+        decided = {f: chosen[f"{s}.{k}"] for (s, k), f in _DECISION_FIELDS.items()}
+        return cls(**{"variant": variant, **decided, **kwargs})
+
+    @classmethod
     def from_config(cls, config: dict) -> "ProtocolParams":
-        """Protocol parameters from the workflow's (validated) config, or the part of it a step uses."""
+        """Protocol parameters from the workflow's (validated) config, or the part of it a step uses.
+
+        Decisions left null take the value of ``protocol.variant``.
+        """
+        config = variants.resolve(config)
         p = config["protocol"]
         tl = dict(config.get("tl", {}))
         if "hidden" in tl:
             tl["hidden"] = tuple(tl["hidden"])
+        decided = {f: config[s][k] for (s, k), f in _DECISION_FIELDS.items()}
+        kema_opts = {k: v for k, v in config.get("kema", {}).items() if k not in ("variants", "sigma_mean")}
+        own = {"standardize", "train_accuracy"}
         return cls(
             repeats=p["repeats"],
             seed=p["seed"],
@@ -50,11 +97,21 @@ class ProtocolParams:
             folds=p["folds"],
             augment_trials=p["augment_trials"],
             augment_ddof=p["augment_ddof"],
+            variant=p["variant"],
+            kema_variants=tuple(config.get("kema", {}).get("variants", ("faithful", "aligned"))),
             tl=tl,
-            kema=dict(config.get("kema", {})),
-            mlp={f"mlp_{k}": v for k, v in config.get("mlp", {}).items()},
-            svm={f"svm_{k}": v for k, v in config.get("svm", {}).items()},
+            kema=kema_opts,
+            mlp={f"mlp_{k}": v for k, v in config.get("mlp", {}).items() if k not in own},
+            svm={f"svm_{k}": v for k, v in config.get("svm", {}).items() if k not in own},
+            **decided,
         )
+
+    def decisions(self) -> dict:
+        """The variant and every decision, as recorded in a projection's result."""
+        out = {"variant": self.variant}
+        out.update({f"{s}.{k}": getattr(self, f) for (s, k), f in _DECISION_FIELDS.items()})
+        out["kema.variants"] = list(self.kema_variants)
+        return out
 
 
 def common_rows(source, target):
@@ -74,7 +131,10 @@ def _labels(data, objects):
 
 
 def _fit_classifiers(kind, train_sets, test_sets, seeds, params, device):
-    opts = params.mlp if kind == "mlp" else params.svm
+    if kind == "mlp":
+        opts = dict(params.mlp, standardize=params.mlp_standardize)
+    else:
+        opts = dict(params.svm, standardize=params.svm_standardize, svm_train_accuracy=params.svm_train_accuracy)
     return classify.fit_predict(kind, train_sets, test_sets, seeds, device=device, **opts)
 
 
@@ -86,112 +146,200 @@ def _fused_accuracy(preds, y_test):
     return fuse.accuracy(y_test, y_hat)
 
 
+@dataclass
+class Rows:
+    """Rows of one set: features ``X``, object labels ``y`` and ``trial`` (AUGMENTED for a drawn row)."""
+
+    X: np.ndarray
+    y: np.ndarray
+    trial: np.ndarray
+
+    def take(self, mask) -> "Rows":
+        return Rows(self.X[mask], self.y[mask], self.trial[mask])
+
+    def augmented(self, n_extra, rng, ddof, labels=None) -> "Rows":
+        """These rows followed by ``n_extra`` drawn rows per label (of ``labels``)."""
+        X, y = augment(self.X, self.y, n_extra, rng, ddof=ddof, labels=labels)
+        return Rows(X, y, np.concatenate([self.trial, np.full(len(y) - len(self.y), AUGMENTED)]))
+
+    def composition(self, objects, spaces=()) -> dict:
+        """Per object: its real trials and how many drawn rows; where they were drawn (input
+        space before the alignment, latent space after it). For the result file."""
+        out = {}
+        for i in np.unique(self.y):
+            t = self.trial[self.y == i]
+            out[objects[int(i)]] = {"trials": sorted(int(v) for v in t if v != AUGMENTED),
+                                    "augmented": int(np.sum(t == AUGMENTED))}
+        return {"augmented_in": list(spaces), "objects": out}
+
+
+def repeat_sets(source_data, target_data, split, modality, *, objects, trials, setting, source, target,
+                params: ProtocolParams, repeat: int) -> dict:
+    """The input-space sets of one repeat and modality.
+
+    ``align_source`` / ``align_target``: the alignment data (input space, augmented in "aug"
+    as the params say); ``baseline1`` / ``baseline2``: the baselines' training rows;
+    ``source_train``: the source's real training trials of the novel objects (transfer rows of
+    ``transfer_rows = train_trials``); ``target_test``: the target's novel objects' test trials.
+    Every draw is seeded by (seed, projection, set, repeat, modality).
+    """
+    n_align = params.augment_trials if setting == "aug" else 0
+    ys, yt = _labels(source_data, objects), _labels(target_data, objects)
+    keep_s, keep_t = _mask(source_data, objects, trials), _mask(target_data, objects, trials)
+    novel_ids = [objects.index(o) for o in split.novel]
+
+    def rows(data, y, mask):
+        return Rows(np.asarray(data.X[modality], dtype=np.float64)[mask], y[mask], np.asarray(data.trial)[mask])
+
+    def rng(*key):
+        return np.random.default_rng(stable_seed("augment", params.seed, source, target, *key))
+
+    src_labels = novel_ids if params.augment_source == "novel" else None
+    shared_t = np.isin(target_data.object, split.shared) & keep_t
+    novel_s, novel_t = np.isin(source_data.object, split.novel), np.isin(target_data.object, split.novel)
+    train_s, train_t = np.isin(source_data.trial, split.train_trials), np.isin(target_data.trial, split.train_trials)
+    test_t = np.isin(target_data.trial, split.test_trials)
+    return {
+        "align_source": rows(source_data, ys, keep_s).augmented(
+            n_align, rng("align-source", repeat, modality), params.augment_ddof, labels=src_labels),
+        "align_target": rows(target_data, yt, shared_t).augmented(
+            n_align, rng("align-target", repeat, modality), params.augment_ddof),
+        "source_train": rows(source_data, ys, novel_s & train_s),
+        "baseline1": rows(target_data, yt, novel_t & train_t),
+        "baseline2": rows(source_data, ys, novel_s & train_s),
+        "target_test": rows(target_data, yt, novel_t & test_t),
+        "target_novel": rows(target_data, yt, novel_t & keep_t),
+    }
+
+
+def _classifier_rows(train: Rows, n_extra, params, source, target, cond, r, m) -> Rows:
+    """A classifier's training rows, augmented from themselves when ``n_extra`` (seeded per set)."""
+    rng = np.random.default_rng(stable_seed("augment", params.seed, source, target, "classifier", cond, r, m))
+    return train.augmented(n_extra, rng, params.augment_ddof)
+
+
 def run_projection(source_data, target_data, *, source, target, setting, modalities, methods,
                    classifiers, params: ProtocolParams, log=None) -> dict:
     """All repeats of one projection in one setting; returns the per-projection result dict."""
     log = log or (lambda msg: None)
     objects, trials = common_rows(source_data, target_data)
+    kind, why = object_splits_used(params.object_splits, objects, params.shared_objects, params.repeats)
+    if why:
+        log(f"{source} -> {target} [{setting}]: {why}")
     splits = projection_splits(
         source, target, objects, trials, repeats=params.repeats,
-        n_shared=params.shared_objects, n_folds=params.folds, seed=params.seed,
+        n_shared=params.shared_objects, n_folds=params.folds, seed=params.seed, object_splits=kind,
     )
-    aug = setting == "aug"
-    n_extra = params.augment_trials if aug else 0
-    ys, yt = _labels(source_data, objects), _labels(target_data, objects)
-    keep_s, keep_t = _mask(source_data, objects, trials), _mask(target_data, objects, trials)
+    if params.transfer_rows not in ("alignment", "train_trials"):
+        raise ValueError(f"protocol.transfer_rows: {params.transfer_rows!r} is neither alignment nor train_trials")
+    n_extra = params.augment_trials if setting == "aug" else 0
+    n_baseline = n_extra if params.augment_baselines else 0
+    n_transfer = n_extra if params.augment_transfer else 0
+    from_alignment = params.transfer_rows == "alignment"
 
-    def extra(X, y, *key):
-        rng = np.random.default_rng(stable_seed("augment", params.seed, source, target, *key))
-        return augment(X, y, n_extra, rng, ddof=params.augment_ddof)
-
-    # ---- alignment data and classifier rows, per (repeat, modality)
     entries = list(product(range(len(splits)), modalities))
-    align, rows = {}, {}
-    for r, m in entries:
-        sp = splits[r]
-        shared = np.isin(target_data.object, sp.shared) & keep_t
-        Xs, Xt = source_data.X[m], target_data.X[m]
-        align[r, m] = (
-            extra(Xs[keep_s], ys[keep_s], "align-source", r, m),
-            extra(Xt[shared], yt[shared], "align-target", r, m),
-        )
-        rows[r, m] = {
-            "src_train": np.isin(source_data.object, sp.novel) & np.isin(source_data.trial, sp.train_trials),
-            "tgt_train": np.isin(target_data.object, sp.novel) & np.isin(target_data.trial, sp.train_trials),
-            "tgt_test": np.isin(target_data.object, sp.novel) & np.isin(target_data.trial, sp.test_trials),
-        }
+    novel_ids = [[objects.index(o) for o in sp.novel] for sp in splits]
+    sets = {
+        (r, m): repeat_sets(source_data, target_data, splits[r], m, objects=objects, trials=trials, setting=setting,
+                            source=source, target=target, params=params, repeat=r)
+        for r, m in entries
+    }
 
     name = f"{source} -> {target} [{setting}]"
     for r, sp in enumerate(splits):
-        log(f"{name} repeat {r + 1}/{len(splits)}: shared {len(sp.shared)} objects, novel {', '.join(sp.novel)}; "
-            f"test trials {', '.join(map(str, sp.test_trials))}")
+        where = f"released fold {sp.object_fold}" if sp.object_fold is not None else "seeded"
+        log(f"{name} repeat {r + 1}/{len(splits)}: objects {where}, shared {len(sp.shared)}, novel "
+            f"{', '.join(sp.novel)}; test trials {', '.join(map(str, sp.test_trials))}")
 
-    # ---- the methods: latent training and test features per (method, repeat, modality)
+    def transfer_source(r, m) -> Rows:
+        """The source rows whose projections train the transfer classifier (input space)."""
+        st = sets[r, m]
+        if from_alignment:
+            a = st["align_source"]
+            return a.take(np.isin(a.y, novel_ids[r]))
+        return st["source_train"]
+
+    # ---- the methods: latent training rows and test rows per (condition, repeat, modality)
     latent = {}
     if "tl" in methods:
         epochs = params.tl.get("epochs", "?")
         log(f"{name}: training {len(entries)} TL encoders together "
             f"({len(splits)} repeats x {len(modalities)} modalities, {epochs} epochs)")
+        align = [(sets[e]["align_source"], sets[e]["align_target"]) for e in entries]
         enc = triplet.fit_triplet_encoders(
-            [align[e][0][0] for e in entries], [align[e][0][1] for e in entries],
-            [align[e][1][0] for e in entries], [align[e][1][1] for e in entries],
+            [a.X for a, _ in align], [a.y for a, _ in align], [b.X for _, b in align], [b.y for _, b in align],
             [stable_seed("tl", params.seed, source, target, r, m) for r, m in entries],
             progress=lambda epoch, losses: log(_tl_progress(name, epoch, epochs, losses, entries)),
             **params.tl,
         )
         log(f"{name}: TL trained on {enc.device} in {enc.dtype}, {enc.update} Adam update")
         for i, (r, m) in enumerate(entries):
-            rw = rows[r, m]
-            latent["tl", r, m] = (
-                (enc.transform(i, source_data.X[m][rw["src_train"]], "source"), ys[rw["src_train"]]),
-                enc.transform(i, target_data.X[m][rw["tgt_test"]], "target"),
-            )
+            src = transfer_source(r, m)
+            latent["tl", r, m] = (Rows(enc.transform(i, src.X, "source"), src.y, src.trial),
+                                  [("tl", enc.transform(i, sets[r, m]["target_test"].X, "target"))])
+    kema_conds = [KEMA_VARIANTS[v] for v in KEMA_VARIANTS if v in params.kema_variants]
     if "kema" in methods:
-        log(f"{source} -> {target} [{setting}]: {len(entries)} KEMA alignments")
+        log(f"{name}: {len(entries)} KEMA alignments ({', '.join(kema_conds)})")
         for r, m in entries:
-            (X1, y1), (X2, y2) = align[r, m]
-            rw = rows[r, m]
-            novel_t = np.isin(target_data.object, splits[r].novel) & keep_t
-            Z1, _, Z2t = kema.kema(
-                X1, y1, X2, y2, target_data.X[m][novel_t],
-                rng=stable_seed("kema", params.seed, source, target, r, m), **params.kema,
-            )
-            # the first rows of the alignment data are the original ones, in data order
-            src_train = rw["src_train"][keep_s]
-            test_in_novel = rw["tgt_test"][novel_t]
-            latent["kema", r, m] = ((Z1[: keep_s.sum()][src_train], ys[rw["src_train"]]), Z2t[test_in_novel])
+            st = sets[r, m]
+            a, b, novel_t = st["align_source"], st["align_target"], st["target_novel"]
+            Z1, Z2, Z2t = kema.kema(a.X, a.y, b.X, b.y, novel_t.X,
+                                    rng=stable_seed("kema", params.seed, source, target, r, m),
+                                    sigma_mean=params.kema_sigma_mean, **params.kema)
+            if from_alignment:
+                take = np.isin(a.y, novel_ids[r])
+                train = Rows(Z1[take], a.y[take], a.trial[take])
+            else:
+                # the real training trials of the novel objects (real rows are never AUGMENTED)
+                take = np.isin(a.y, novel_ids[r]) & np.isin(a.trial, splits[r].train_trials)
+                train = Rows(Z1[take], a.y[take], a.trial[take])
+            test = Z2t[np.isin(novel_t.trial, splits[r].test_trials)]
+            tests = []
+            if "kema" in kema_conds:
+                tests.append(("kema", test))
+            if "kema_aligned" in kema_conds:
+                tests.append(("kema_aligned", test * kema.sign_alignment(Z1, a.y, Z2, b.y)))
+            latent["kema", r, m] = (train, tests)
 
-    # ---- classifiers: every condition of every (repeat, modality), trained together
-    conditions = list(BASELINES) + list(methods)
-    jobs, train_sets, test_sets, y_tests = [], [], [], []
-    for (r, m), cond in product(entries, conditions):
-        rw = rows[r, m]
-        if cond == "baseline1":
-            train = (target_data.X[m][rw["tgt_train"]], yt[rw["tgt_train"]])
-            test = target_data.X[m][rw["tgt_test"]]
-        elif cond == "baseline2":
-            train = (source_data.X[m][rw["src_train"]], ys[rw["src_train"]])
-            test = target_data.X[m][rw["tgt_test"]]
+    # ---- classifiers: every condition of every (repeat, modality), trained together; a
+    # method's variants that differ only in their test rows (KEMA's) share one classifier
+    expand = {"tl": ["tl"], "kema": kema_conds}
+    trained = list(BASELINES) + list(methods)
+    conditions = list(BASELINES) + [c for m in methods for c in expand[m]]
+    jobs, train_sets, test_sets, y_tests, composition = [], [], [], [], {}
+    for (r, m), cond in product(entries, trained):
+        st = sets[r, m]
+        if cond in BASELINES:
+            train, n, spaces = st[cond], n_baseline, []
+            tests = [(cond, st["target_test"].X)]
         else:
-            train, test = latent[cond, r, m]
-        jobs.append((r, m, cond))
-        train_sets.append(extra(*train, "classifier", cond, r, m))
-        test_sets.append(test)
-        y_tests.append(yt[rw["tgt_test"]])
+            (train, tests), n = latent[cond, r, m], n_transfer
+            spaces = ["input"] if from_alignment and n_extra else []
+        rows = _classifier_rows(train, n, params, source, target, cond, r, m)
+        spaces += ["latent" if cond not in BASELINES else "input"] if n else []
+        jobs.append((r, m, cond, [c for c, _ in tests], [len(t) for _, t in tests]))
+        train_sets.append((rows.X, rows.y))
+        test_sets.append(np.concatenate([t for _, t in tests]))
+        y_tests.append(st["target_test"].y)
+        if m == modalities[0]:
+            for c, _ in tests:
+                composition.setdefault(r, {})[c] = rows.composition(objects, spaces)
 
     records = []
-    for kind in classifiers:
-        log(f"{source} -> {target} [{setting}]: {len(jobs)} {kind.upper()} classifiers")
-        seeds = [stable_seed(kind, params.seed, source, target, r, m, c) for r, m, c in jobs]
-        preds = _fit_classifiers(kind, train_sets, test_sets, seeds, params, params.tl.get("device", "auto"))
+    for kind_ in classifiers:
+        log(f"{name}: {len(jobs)} {kind_.upper()} classifiers")
+        seeds = [stable_seed(kind_, params.seed, source, target, r, m, c) for r, m, c, _, _ in jobs]
+        preds = _fit_classifiers(kind_, train_sets, test_sets, seeds, params, params.tl.get("device", "auto"))
         by_key = {}
-        for (r, m, cond), pred, y_test in zip(jobs, preds, y_tests):
-            acc = fuse.accuracy(y_test, pred.classes[np.argmax(pred.proba, axis=1)])
-            records.append(_record(r, kind, cond, m, acc, pred.train_accuracy))
-            by_key.setdefault((r, cond), []).append((pred, y_test))
+        for (r, m, _, conds, sizes), pred, y_test in zip(jobs, preds, y_tests):
+            for cond, part in zip(conds, np.split(pred.proba, np.cumsum(sizes)[:-1])):
+                p = classify.Prediction(pred.classes, part, pred.train_accuracy)
+                acc = fuse.accuracy(y_test, p.predict())
+                records.append(_record(r, kind_, cond, m, acc, pred.train_accuracy))
+                by_key.setdefault((r, cond), []).append(p)
         for (r, cond), items in by_key.items():
-            acc = _fused_accuracy([p for p, _ in items], items[0][1])
-            records.append(_record(r, kind, cond, "fused", acc, None))
+            y_test = sets[r, modalities[0]]["target_test"].y
+            records.append(_record(r, kind_, cond, "fused", _fused_accuracy(items, y_test), None))
 
     return {
         "source": source,
@@ -204,6 +352,20 @@ def run_projection(source_data, target_data, *, source, target, setting, modalit
         "objects": objects,
         "splits": [s.as_dict() for s in splits],
         "records": records,
+        "protocol": params.decisions() | {"object_splits_used": kind},
+        "rows": [_repeat_rows(sets[r, modalities[0]], composition.get(r, {}), objects, n_extra > 0)
+                 for r in range(len(splits))],
+    }
+
+
+def _repeat_rows(st, classifiers, objects, drawn: bool) -> dict:
+    """What entered one repeat's sets (first modality; the others use the same rows)."""
+    space = ["input"] if drawn else []
+    return {
+        "alignment_source": st["align_source"].composition(objects, space),
+        "alignment_target": st["align_target"].composition(objects, space),
+        "test": st["target_test"].composition(objects),
+        "train": classifiers,
     }
 
 
@@ -233,20 +395,12 @@ def illustrative_latents(source_data, target_data, *, source, target, modality,
     """TL latent features of every row of both contexts, trained as in repeat 0 (Fig. 2)."""
     log = log or (lambda msg: None)
     objects, trials = common_rows(source_data, target_data)
+    kind, _ = object_splits_used(params.object_splits, objects, params.shared_objects, params.repeats)
     sp = projection_splits(source, target, objects, trials, repeats=1, n_shared=params.shared_objects,
-                           n_folds=params.folds, seed=params.seed)[0]
-    n_extra = params.augment_trials if setting == "aug" else 0
-    ys, yt = _labels(source_data, objects), _labels(target_data, objects)
-    shared = np.isin(target_data.object, sp.shared)
-
-    def extra(X, y, *key):
-        rng = np.random.default_rng(stable_seed("augment", params.seed, source, target, *key))
-        return augment(X, y, n_extra, rng, ddof=params.augment_ddof)
-
-    (Xs, ys_a), (Xt, yt_a) = (
-        extra(source_data.X[modality], ys, "align-source", 0, modality),
-        extra(target_data.X[modality][shared], yt[shared], "align-target", 0, modality),
-    )
+                           n_folds=params.folds, seed=params.seed, object_splits=kind)[0]
+    st = repeat_sets(source_data, target_data, sp, modality, objects=objects, trials=trials, setting=setting,
+                     source=source, target=target, params=params, repeat=0)
+    (Xs, ys_a), (Xt, yt_a) = (st["align_source"].X, st["align_source"].y), (st["align_target"].X, st["align_target"].y)
     name = f"{source} -> {target} [{setting}, {modality}, illustrative]"
     epochs = params.tl.get("epochs", "?")
     log(f"{name}: training one TL encoder ({epochs} epochs)")

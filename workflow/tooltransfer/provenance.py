@@ -10,8 +10,11 @@ import hashlib
 import json
 from pathlib import Path, PurePath
 
+from . import variants
+
 DATASET_SOURCES = ("simulated", "raw", "features", "download")
-KEYS = ("dataset_source", "config_name", "config_sha256", "repeats", "seed", "simulated")
+KEYS = ("dataset_source", "config_name", "config_sha256", "repeats", "seed", "simulated", "variant",
+        "overrides")
 
 
 def config_sha256(config: dict) -> str:
@@ -50,6 +53,7 @@ def make_provenance(
         raise TypeError(f"config: expected a dict, got {type(config).__name__}")
     repeats = _lookup(config, "repeats") if repeats is None else repeats
     seed = _lookup(config, "seed") if seed is None else seed
+    variant = _lookup(config, "variant")
     return {
         "dataset_source": dataset_source,
         "config_name": str(config_name),
@@ -57,11 +61,14 @@ def make_provenance(
         "repeats": None if repeats is None else int(repeats),
         "seed": None if seed is None else int(seed),
         "simulated": dataset_source == "simulated",
+        "variant": None if variant is None else str(variant),
+        "overrides": [] if variant is None else variants.overrides(config, str(variant)),
     }
 
 
 def describe(prov: dict) -> str:
-    """One line, e.g. ``"SIMULATED data · config default (3f2a1b…) · 10 repeats · seed 0"``."""
+    """One line, e.g. ``"SIMULATED data · config default (3f2a1b…) · 10 repeats · seed 0 ·
+    protocol released"``; decisions set against the variant follow it in parentheses."""
     missing = [k for k in ("dataset_source", "config_name", "config_sha256") if k not in prov]
     if missing:
         raise ValueError(f"provenance: missing key(s) {', '.join(missing)}")
@@ -76,6 +83,9 @@ def describe(prov: dict) -> str:
         parts.append(f"{repeats} repeat{'s' if repeats != 1 else ''}")
     if prov.get("seed") is not None:
         parts.append(f"seed {prov['seed']}")
+    if prov.get("variant"):
+        changed = prov.get("overrides") or []
+        parts.append(f"protocol {prov['variant']}" + (f" ({', '.join(changed)})" if changed else ""))
     return " · ".join(parts)
 
 

@@ -1,15 +1,22 @@
-"""Seeded splits of one projection: shared/novel objects and the trial fold.
+"""Splits of one projection: shared/novel objects and the trial fold of every repeat.
 
 Every method, classifier, setting and condition of a projection uses the same splits, so that
-their comparisons are paired.
+their comparisons are paired. The objects come from the authors' ten released folds (repeat r =
+fold r, the same for every projection; ``data/released_object_splits.yaml``) or are drawn per
+projection and repeat from a seed; the trial fold is always drawn from the seed.
 """
 
 from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
+
+RELEASED_SPLITS = Path(__file__).resolve().parent / "data" / "released_object_splits.yaml"
+OBJECT_SPLITS = ("released", "seeded")
 
 
 def stable_seed(*parts) -> int:
@@ -36,6 +43,7 @@ class Split:
     novel: tuple[str, ...]
     train_trials: tuple[int, ...]
     test_trials: tuple[int, ...]
+    object_fold: int | None = None  # the released fold of the objects; None: seeded
 
     def as_dict(self) -> dict:
         return {
@@ -45,14 +53,80 @@ class Split:
             "novel": list(self.novel),
             "train_trials": list(self.train_trials),
             "test_trials": list(self.test_trials),
+            "object_fold": self.object_fold,
         }
 
 
+@lru_cache(maxsize=4)
+def released_object_splits(path=RELEASED_SPLITS) -> tuple[tuple[tuple[str, ...], tuple[str, ...]], ...]:
+    """The released folds in order, each ``(shared, novel)``; checked to partition one object set."""
+    import yaml
+
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise ValueError(f"{path}: cannot read the released object splits ({err})") from None
+    if not isinstance(data, dict) or not data:
+        raise ValueError(f"{path}: expected a mapping fold_0, fold_1, ... of train/test object lists")
+    folds, universe = [], None
+    for i in range(len(data)):
+        fold = data.get(f"fold_{i}")
+        if not isinstance(fold, dict) or not all(isinstance(fold.get(k), list) for k in ("train", "test")):
+            raise ValueError(f"{path}: fold_{i} is missing or lacks 'train'/'test' object lists")
+        shared, novel = tuple(map(str, fold["train"])), tuple(map(str, fold["test"]))
+        objects = set(shared) | set(novel)
+        if len(objects) != len(shared) + len(novel):
+            raise ValueError(f"{path}: fold_{i} repeats an object or shares one between train and test")
+        if universe is not None and objects != universe:
+            raise ValueError(f"{path}: fold_{i} covers other objects than fold_0")
+        universe = objects
+        folds.append((shared, novel))
+    return tuple(folds)
+
+
+def object_splits_problem(objects, n_shared: int, repeats: int, folds=None) -> str | None:
+    """Why the released object splits cannot serve this run, or None when they can."""
+    folds = released_object_splits() if folds is None else folds
+    universe = set(folds[0][0]) | set(folds[0][1])
+    if set(objects) != universe:
+        return f"the run's {len(set(objects))} objects are not the {len(universe)} of the released folds"
+    if n_shared != len(folds[0][0]):
+        return f"protocol.shared_objects = {n_shared}, the released folds share {len(folds[0][0])}"
+    if repeats > len(folds):
+        return f"protocol.repeats = {repeats} exceeds the {len(folds)} released folds"
+    return None
+
+
+def object_splits_used(requested: str, objects, n_shared: int, repeats: int) -> tuple[str, str | None]:
+    """The object splits a run uses and, when released ones were asked for but cannot apply
+    (other objects, another shared count, more repeats than folds), the line saying why."""
+    if requested != "released":
+        return requested, None
+    problem = object_splits_problem(objects, n_shared, repeats)
+    if problem is None:
+        return "released", None
+    return "seeded", f"protocol.object_splits: the released splits cannot apply ({problem}); seeded splits used"
+
+
 def projection_splits(
-    source: str, target: str, objects, trials, *, repeats: int, n_shared: int, n_folds: int, seed: int
+    source: str, target: str, objects, trials, *, repeats: int, n_shared: int, n_folds: int, seed: int,
+    object_splits: str = "seeded",
 ) -> list[Split]:
-    """The ``repeats`` seeded splits of projection ``source -> target``."""
+    """The ``repeats`` splits of projection ``source -> target``.
+
+    ``object_splits="released"``: repeat r takes the objects of released fold r (raises if
+    :func:`object_splits_problem` objects); ``"seeded"``: drawn from the seed. Either way the
+    trial fold is drawn from the seed, after the same object permutation, so both kinds of
+    split give a repeat the same trial fold.
+    """
+    if object_splits not in OBJECT_SPLITS:
+        raise ValueError(f"protocol.object_splits: {object_splits!r} is not one of {', '.join(OBJECT_SPLITS)}")
     objects = list(objects)
+    if object_splits == "released":
+        problem = object_splits_problem(objects, n_shared, repeats)
+        if problem:
+            raise ValueError(f"protocol.object_splits = released cannot apply: {problem}")
     if not 0 < n_shared < len(objects):
         raise ValueError(
             f"protocol.shared_objects = {n_shared} must be between 1 and {len(objects) - 1} "
@@ -65,9 +139,15 @@ def projection_splits(
         s = stable_seed("split", seed, source, target, r)
         rng = np.random.default_rng(s)
         order = rng.permutation(len(objects))
-        shared = sorted((objects[i] for i in order[:n_shared]), key=objects.index)
-        novel = sorted((objects[i] for i in order[n_shared:]), key=objects.index)
+        fold = None
+        if object_splits == "released":
+            fold = r
+            shared, novel = released_object_splits()[r]
+        else:
+            shared, novel = [objects[i] for i in order[:n_shared]], [objects[i] for i in order[n_shared:]]
+        shared = sorted(shared, key=objects.index)
+        novel = sorted(novel, key=objects.index)
         test = folds[int(rng.integers(len(folds)))]
         train = np.setdiff1d(all_trials, test)
-        out.append(Split(r, s, tuple(shared), tuple(novel), tuple(map(int, train)), tuple(map(int, test))))
+        out.append(Split(r, s, tuple(shared), tuple(novel), tuple(map(int, train)), tuple(map(int, test)), fold))
     return out

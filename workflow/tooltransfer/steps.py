@@ -203,8 +203,11 @@ def transfer(source_features, target_features, source, target, setting, config, 
     for r in res["records"]:
         if r["modality"] == "fused" and r["classifier"] == config["classifiers"][0]:
             fused.setdefault(r["condition"], []).append(r["accuracy"])
-    summary = ", ".join(f"{c} {100 * np.mean(v):.1f} %" for c, v in fused.items())
-    log.info(f"{source} -> {target} [{setting}] done in {time.perf_counter() - t0:.1f} s: {summary}")
+    # mean ± std over repeats with np.std's ddof 0, as the authors' harness reports a projection
+    summary = ", ".join(f"{c} {100 * np.mean(v):.1f} ± {100 * np.std(v):.1f} %" for c, v in fused.items())
+    log.info(f"{source} -> {target} [{setting}, protocol {params.variant}] done in "
+             f"{time.perf_counter() - t0:.1f} s: {summary} (fused {config['classifiers'][0].upper()}, "
+             f"mean ± std over {params.repeats} repeats, ddof 0)")
 
 
 def illustrative(source_features, target_features, figure, config, output, threads, log):
@@ -241,15 +244,19 @@ def make_table1(recognition_paths, all_behavior_paths, provenance, outdir, log):
     log.info(f"Table I from {len(recognition_paths)} contexts and {len(all_behavior_paths)} tools")
 
 
-def make_transfer_tables(transfer_paths, contexts, provenance, outdir, log):
-    """Tables II and III, the ablations and the AΔ matrix from the per-projection result files."""
+def make_transfer_tables(transfer_paths, contexts, provenance, outdir, log, std_ddof=1):
+    """Tables II and III, the ablations and the AΔ matrix from the per-projection result files.
+
+    ``std_ddof`` is the ddof of every ± (a std over projections).
+    """
     from . import tables
     from .provenance import describe
 
     line = describe(provenance)
     summary = tables.projection_summary(tables.load_transfer_records(transfer_paths, modalities=["fused"]))
-    built = {"table2_transfer": tables.table2(summary), "table3_delta": tables.table3(summary),
-             "ablations": tables.ablations(summary)}
+    built = {"table2_transfer": tables.table2(summary, ddof=std_ddof),
+             "table3_delta": tables.table3(summary, ddof=std_ddof),
+             "ablations": tables.ablations(summary, ddof=std_ddof)}
     _write_tables(built, outdir, line)
     tables.write_csv(Path(outdir) / "delta_matrix.csv", tables.delta_matrix(summary, list(contexts)), line)
     log.info(f"tables from {len(transfer_paths)} projection files: {', '.join(built)} + delta_matrix ({line})")

@@ -7,8 +7,12 @@ File I/O is confined to the ``read_*`` / ``write_*`` helpers at the end.
 
 Decisions:
 
-* ``std`` over projections is the sample standard deviation (``ddof=1``, an argument); with a
-  single projection it is NaN and renders as "–".
+* ``std`` over projections takes ``ddof`` as an argument (the workflow passes
+  ``tables.std_ddof``: 0, np.std's default, under the released protocol; 1, the sample std,
+  under equalized); with ``ddof`` or fewer projections it is NaN and renders as "–". Captions
+  name the ddof.
+* KEMA's sign-aligned variant (condition ``kema_aligned``) is a method of its own in the
+  summary and the ablations; Table II keeps the paper's two methods.
 * A projection's AΔ vs baseline ``b`` for method ``m`` is the mean over its repeats of
   ``acc[b] − acc[m]`` on the fused modality (= difference of the means when no repeat is
   missing a condition).
@@ -42,6 +46,8 @@ from .layout import (
 CONDITIONS = ("baseline1", "baseline2", "tl", "kema")
 BASELINES = ("baseline1", "baseline2")
 METHODS = ("kema", "tl")
+#: every method a summary may hold, in display order (kema_aligned: KEMA with sign alignment)
+ALL_METHODS = ("kema", "kema_aligned", "tl")
 TASKS = ("cross_tool", "cross_behavior")
 CLASSIFIERS = ("mlp", "svm")
 SETTINGS = ("aug", "noaug")
@@ -53,7 +59,7 @@ RECORD_COLUMNS = (
 )  # fmt: skip
 ALL_BEHAVIORS_ROW = "All behaviors"
 
-METHOD_LABELS = {"kema": "KEMA", "tl": "TL"}
+METHOD_LABELS = {"kema": "KEMA", "kema_aligned": "KEMA, signs aligned", "tl": "TL"}
 TASK_LABELS = {"cross_tool": "Cross-Tool", "cross_behavior": "Cross-Behavior"}
 CLASSIFIER_LABELS = {"mlp": "MLP", "svm": "SVM"}
 SETTING_LABELS = {"aug": "aug", "noaug": "no aug"}
@@ -183,9 +189,10 @@ def _delta_col(baseline: str, method: str) -> str:
 def projection_summary(df: pd.DataFrame) -> pd.DataFrame:
     """Per (setting, classifier, source, target, task): repeat-means of fused accuracy.
 
-    Columns: the keys, ``n_repeats``, ``baseline1``, ``baseline2``, ``tl``, ``kema`` and
-    ``delta_b1_<m>`` = mean over repeats of (baseline1 − m), ``delta_b2_<m>`` likewise, for
-    m in {tl, kema}. Conditions absent from the records give NaN columns.
+    Columns: the keys, ``n_repeats``, ``baseline1``, ``baseline2``, ``tl``, ``kema`` (and any
+    other condition present, e.g. ``kema_aligned``) and ``delta_b1_<m>`` = mean over repeats
+    of (baseline1 − m), ``delta_b2_<m>`` likewise, for m in {tl, kema} and every other
+    non-baseline condition present. Conditions absent from the records give NaN columns.
     """
     missing = [c for c in RECORD_COLUMNS if c not in df.columns]
     if missing:
@@ -200,8 +207,9 @@ def projection_summary(df: pd.DataFrame) -> pd.DataFrame:
     wide = fused.set_index(index)["accuracy"].unstack("condition")
     extra = sorted(set(wide.columns) - set(CONDITIONS))
     wide = wide.reindex(columns=list(CONDITIONS) + extra)
+    methods = list(METHODS) + [c for c in extra if c not in BASELINES]
     for b in BASELINES:
-        for m in METHODS:
+        for m in methods:
             wide[_delta_col(b, m)] = wide[b] - wide[m]
     grouped = wide.groupby(level=SUMMARY_KEYS, sort=True)
     summary = grouped.mean()
@@ -268,25 +276,26 @@ def table2(
         f"{q}_{s}" for q in QUANTITIES for s in ("mean", "std")
     ]
     out = pd.DataFrame(rows, columns=columns)
-    out.attrs.update(table="table2", setting=setting, classifier=classifier)
+    out.attrs.update(table="table2", setting=setting, classifier=classifier, ddof=ddof)
     return out
 
 
-def ablations(summary: pd.DataFrame, ddof: int = 1) -> pd.DataFrame:
-    """Table II for every (classifier, setting) of {mlp, svm} × {aug, noaug} present, stacked."""
+def ablations(summary: pd.DataFrame, ddof: int = 1, methods=ALL_METHODS) -> pd.DataFrame:
+    """Table II for every (classifier, setting) of {mlp, svm} × {aug, noaug} present, stacked,
+    for every method of ``methods`` present (KEMA's sign-aligned variant included)."""
     present = set(zip(summary["classifier"], summary["setting"]))
     parts = []
     for c in CLASSIFIERS:
         for s in SETTINGS:
             if (c, s) in present:
-                t = table2(summary, setting=s, classifier=c, ddof=ddof)
+                t = table2(summary, setting=s, classifier=c, methods=methods, ddof=ddof)
                 t.insert(0, "setting", s)
                 t.insert(0, "classifier", c)
                 parts.append(t)
     if not parts:
         raise ValueError(f"summary: none of {CLASSIFIERS} × {SETTINGS} present")
     out = pd.concat(parts, ignore_index=True)
-    out.attrs = {"table": "ablations"}
+    out.attrs = {"table": "ablations", "ddof": ddof}
     return out
 
 
@@ -333,8 +342,9 @@ def table3(
             )
     out = pd.DataFrame(rows, columns=["task", "group", "label", "n_projections", "mean", "std"])
     out.attrs.update(
-        table="table3", setting=setting, classifier=classifier, method=method, baseline=baseline
-    )
+        table="table3", setting=setting, classifier=classifier, method=method, baseline=baseline,
+        ddof=ddof,
+    )  # fmt: skip
     return out
 
 
@@ -536,7 +546,7 @@ def _t2_block(t2: pd.DataFrame, cols, target: str):
 
 def _t2_columns(t2: pd.DataFrame) -> list[tuple[str, str]]:
     present = set(zip(t2["method"], t2["task"]))
-    methods = _ordered({m for m, _ in present}, METHODS)
+    methods = _ordered({m for m, _ in present}, ALL_METHODS)
     tasks = _ordered({t for _, t in present}, TASKS)
     return [(m, t) for m in methods for t in tasks]
 
@@ -787,21 +797,22 @@ def default_caption(table: pd.DataFrame, kind: str | None = None) -> str:
             "(k-fold cross-validation over trials, modalities fused); last row: fusion over "
             "all behaviors (↑)."
         )
+    std = f"std (ddof {a['ddof']})" if a.get("ddof") is not None else "std"
     if kind == "table2":
         return (
             f"Mean accuracy (↑) and AΔ (↓) of transfer and both baselines over cross-tool and "
-            f"cross-behavior projections ({cls}, {setting}); mean ± std over projections."
+            f"cross-behavior projections ({cls}, {setting}); mean ± {std} over projections."
         )
     if kind == "ablations":
         return (
-            "Table II for each classifier and augmentation setting: mean accuracy (↑) and "
-            "AΔ (↓), mean ± std over projections."
+            "Table II for each classifier and augmentation setting, with KEMA's sign-aligned "
+            f"variant where it was run: mean accuracy (↑) and AΔ (↓), mean ± {std} over projections."
         )
     if kind == "table3":
         m = METHOD_LABELS.get(a.get("method"), a.get("method"))
         return (
             f"Mean AΔ (baseline 1 − {m}) per behavior over cross-tool projections and per tool "
-            f"over cross-behavior projections ({cls}, {setting}); mean ± std (↓)."
+            f"over cross-behavior projections ({cls}, {setting}); mean ± {std} (↓)."
         )
     if kind == "delta_matrix":
         m = METHOD_LABELS.get(a.get("method"), a.get("method"))
