@@ -32,3 +32,16 @@ def test_constant_dimension_gives_constant_draws():
     X = np.column_stack([np.full(4, 2.5), np.arange(4.0)])
     Xa, _ = augment(X, np.zeros(4, int), 10, rng=0)
     assert np.all(Xa[:, 0] == 2.5)
+
+
+def test_augment_only_the_given_labels_leaves_the_others_unaugmented():
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(12, 2))
+    y = np.repeat([0, 1, 2], 4)
+    Xa, ya = augment(X, y, 5, rng=1, labels=[2, 0, 9])  # 9: absent, ignored
+    np.testing.assert_array_equal(Xa[:12], X)
+    np.testing.assert_array_equal(ya[12:], np.repeat([0, 2], 5))  # ascending label order
+    # the same draws as augmenting those labels' rows alone
+    keep = y != 1
+    Xb, _ = augment(X[keep], y[keep], 5, rng=1)
+    np.testing.assert_array_equal(Xa[12:], Xb[8:])

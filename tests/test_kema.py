@@ -119,6 +119,8 @@ def test_align_signs_only_flips_domain2_columns():
     np.testing.assert_array_equal(A1, Z1)
     np.testing.assert_array_equal(A2, Z2 * s)
     np.testing.assert_array_equal(At, Zt * s)
+    # the protocol's aligned variant: the faithful outputs times these signs, from the same call
+    np.testing.assert_array_equal(km.sign_alignment(Z1, y1, Z2, y2), s)
 
 
 # ----------------------------------------------------------------------------- ranks
@@ -272,16 +274,41 @@ def test_class_graphs_and_laplacian():
         km.class_graphs(np.array([4, 4, 4]), 1.0)
 
 
-def test_sigma_is_mean_over_all_entries_including_the_diagonal():
+def test_sigma_is_the_mean_over_distinct_pairs_or_over_the_whole_matrix():
     X = np.array([[0.0, 0.0], [3.0, 4.0], [0.0, 8.0]])
     D, S = km._distances(X)
-    # distances 5, 8, 5 (each twice) over 9 entries
-    assert km.rbf_sigma(D, 15.0) == pytest.approx(15.0 * 36.0 / 9.0)
+    # distances 5, 8, 5: 18 over the 3 distinct pairs, 36 over the 9 entries of the matrix
+    assert km.rbf_sigma(D, 15.0) == pytest.approx(15.0 * 18.0 / 3.0)
+    assert km.rbf_sigma(D, 15.0, "pairs") == pytest.approx(15.0 * 6.0)
+    assert km.rbf_sigma(D, 15.0, "matrix") == pytest.approx(15.0 * 36.0 / 9.0)
     np.testing.assert_allclose(S, D**2)
-    _, _, _, info = kema(*small_problem(0), return_info=True)
-    X1 = small_problem(0)[0]
+    X1, y1, X2, y2, Xt = small_problem(0)
+    _, _, _, info = kema(X1, y1, X2, y2, Xt, return_info=True)
+    # the released code's 15 * mean(pdist(X)), per domain
+    assert info["sigmas"][0] == pytest.approx(15.0 * scipy.spatial.distance.pdist(X1).mean(), rel=1e-12)
+    assert info["sigmas"][1] == pytest.approx(15.0 * scipy.spatial.distance.pdist(X2).mean(), rel=1e-12)
+    _, _, _, full = kema(X1, y1, X2, y2, Xt, sigma_mean="matrix", return_info=True)
     D1 = scipy.spatial.distance.cdist(X1, X1)
-    assert info["sigmas"][0] == pytest.approx(15.0 * D1.sum() / X1.shape[0] ** 2, rel=1e-12)
+    assert full["sigmas"][0] == pytest.approx(15.0 * D1.sum() / X1.shape[0] ** 2, rel=1e-12)
+    assert full["sigmas"][0] == pytest.approx(info["sigmas"][0] * (len(X1) - 1) / len(X1), rel=1e-12)
+    with pytest.raises(ValueError, match="sigma_mean"):
+        kema(X1, y1, X2, y2, Xt, sigma_mean="rows")
+
+
+def test_class_mean_correlations_known_answers():
+    rng = np.random.default_rng(0)
+    y1 = np.repeat(np.arange(6), 4)
+    means = rng.normal(size=(6, 3))
+    Z1 = means[y1] + 0.01 * rng.normal(size=(24, 3))
+    y2 = np.repeat(np.arange(4), 3)  # classes 0-3 shared; 4, 5 only in domain 1
+    Z2 = means[y2] * np.array([2.0, -1.0, 1.0]) + [5.0, 0.0, 0.0]
+    Z2[:, 2] = 7.0  # a constant column: no correlation defined
+    c = km.class_mean_correlations(Z1, y1, Z2, y2)
+    assert c[0] == pytest.approx(1.0, abs=1e-3) and c[1] == pytest.approx(-1.0, abs=1e-3)
+    assert np.isnan(c[2])
+    # the sign alignment flips exactly the anti-aligned column
+    np.testing.assert_array_equal(km.sign_alignment(Z1, y1, Z2, y2)[:2], [1.0, -1.0])
+    assert np.all(np.isnan(km.class_mean_correlations(Z1, y1, Z2[:3], y2[:3])))  # one shared class
 
 
 # ----------------------------------------------------------------------------- outputs
@@ -386,7 +413,8 @@ def test_bad_input_raises_one_clear_error():
 
 # ----------------------------------------------------------------------------- reference
 def reference_kema(X1, Y1, X2, Y2, X2t, sigma_scale=15.0, k=10, mu=0.5, NF=100):
-    """kema.md step by step, the slow obvious way (labels already 1-based)."""
+    """kema.md step by step, the slow obvious way (labels already 1-based); the kernel width
+    from the mean distance over distinct pairs."""
 
     def dist(A, B):
         return np.array([[np.sqrt(np.sum((a - b) ** 2)) for b in B] for a in A])
@@ -399,7 +427,10 @@ def reference_kema(X1, Y1, X2, Y2, X2t, sigma_scale=15.0, k=10, mu=0.5, NF=100):
         return int(np.sum(s > max(M.shape) * np.spacing(s.max())))
 
     D1, D2 = dist(X1, X1), dist(X2, X2)
-    s1, s2 = sigma_scale * D1.mean(), sigma_scale * D2.mean()
+    def pairs_mean(D):
+        return np.mean([D[i, j] for i in range(len(D)) for j in range(i + 1, len(D))])
+
+    s1, s2 = sigma_scale * pairs_mean(D1), sigma_scale * pairs_mean(D2)
     K1, K2 = np.exp(-(D1**2) / (2 * s1**2)), np.exp(-(D2**2) / (2 * s2**2))
     KT = np.exp(-dist(X2, X2t) ** 2 / (2 * s2**2))
     K = scipy.linalg.block_diag(K1, K2)

@@ -1,12 +1,15 @@
 """The evaluation protocol on synthetic contexts with known structure."""
 
+import json
+
 import numpy as np
 import pytest
 
 from tooltransfer import protocol
 from tooltransfer.io.store import ContextData
 from tooltransfer.layout import OBJECTS
-from tooltransfer.protocol import ProtocolParams, fuse_contexts, recognize_context, run_projection
+from tooltransfer.protocol import ProtocolParams, fuse_contexts, recognize_context, repeat_sets, run_projection
+from tooltransfer.splits import Split, released_object_splits
 
 FAST = dict(
     tl=dict(hidden=(64, 32), latent_dim=16, epochs=30, lr=1e-3, batch_size=32, device="cpu", precision="fp32",
@@ -35,13 +38,26 @@ def turned(X):
     return 1.5 * X @ TURN.T + 20.0
 
 
+SOURCE, TARGET = "metal-scissor_2-stirring-slow", "plastic-spoon_2-stirring-slow"
+
+
+def project(src, tgt, params, setting="aug", modalities=("audio", "force"), methods=("tl", "kema"),
+            classifiers=("mlp", "svm"), log=None):
+    return run_projection(src, tgt, source=SOURCE, target=TARGET, setting=setting, modalities=list(modalities),
+                          methods=list(methods), classifiers=list(classifiers), params=params, log=log)
+
+
 @pytest.fixture(scope="module")
-def result():
+def results():
+    """One projection per setting under the default (released) protocol, as its result file holds it."""
     src, tgt = context(1), context(2, turned)
-    params = ProtocolParams(repeats=2, **FAST)
-    return run_projection(src, tgt, source="metal-scissor_2-stirring-slow", target="plastic-spoon_2-stirring-slow",
-                          setting="aug", modalities=["audio", "force"], methods=["tl", "kema"],
-                          classifiers=["mlp", "svm"], params=params)
+    return {s: json.loads(json.dumps(project(src, tgt, ProtocolParams(repeats=2, **FAST), s)))
+            for s in ("aug", "noaug")}
+
+
+@pytest.fixture(scope="module")
+def result(results):
+    return results["aug"]
 
 
 def fused(result, classifier, condition):
@@ -51,7 +67,9 @@ def fused(result, classifier, condition):
 
 def test_every_record_is_there_once(result):
     keys = [(r["repeat"], r["classifier"], r["condition"], r["modality"]) for r in result["records"]]
-    assert len(keys) == len(set(keys)) == 2 * 2 * 4 * 3
+    # 2 repeats x 2 classifiers x 5 conditions (both baselines, TL, KEMA faithful and aligned) x 3
+    assert len(keys) == len(set(keys)) == 2 * 2 * 5 * 3
+    assert result["conditions"] == ["baseline1", "baseline2", "tl", "kema", "kema_aligned"]
     assert result["task"] == "cross_tool" and len(result["splits"]) == 2
     for s in result["splits"]:
         assert len(s["shared"]) == 10 and len(s["novel"]) == 5 and len(s["test_trials"]) == 2
@@ -69,14 +87,93 @@ def test_known_answers_on_a_rotated_target(result):
 
 
 def test_runs_are_deterministic(result):
+    again = project(context(1), context(2, turned), ProtocolParams(repeats=2, **FAST))
+    assert json.loads(json.dumps(again)) == result
+
+
+@pytest.mark.parametrize("setting", ["aug", "noaug"])
+def test_one_repeats_sets_rebuilt_from_the_result_file(results, setting):
+    """The released protocol, row by row: what the result file says entered each set, against
+    what the library rebuilds from its split and against the released harness's counts."""
+    res = results[setting]
+    n_aug = 10 if setting == "aug" else 0
+    drawn = ["input"] if n_aug else []
+    trials = list(range(10))
+    assert res["protocol"]["variant"] == "released" and res["protocol"]["object_splits_used"] == "released"
     src, tgt = context(1), context(2, turned)
-    again = run_projection(src, tgt, source="metal-scissor_2-stirring-slow", target="plastic-spoon_2-stirring-slow",
-                           setting="aug", modalities=["audio", "force"], methods=["tl", "kema"],
-                           classifiers=["mlp", "svm"], params=ProtocolParams(repeats=2, **FAST))
-    assert again == result
+    for r, (sp, rows) in enumerate(zip(res["splits"], res["rows"])):
+        shared, novel = map(set, released_object_splits()[r])
+        assert sp["object_fold"] == r and set(sp["shared"]) == shared and set(sp["novel"]) == novel
+        train_trials, test_trials = sp["train_trials"], set(sp["test_trials"])
+        assert len(train_trials) == 8 and len(test_trials) == 2
+
+        rebuilt = repeat_sets(src, tgt, Split(**sp), "force", objects=res["objects"], trials=trials, setting=setting,
+                              source=SOURCE, target=TARGET, params=ProtocolParams(repeats=2, **FAST), repeat=r)
+        for name, key in (("alignment_source", "align_source"), ("alignment_target", "align_target")):
+            assert rows[name] == rebuilt[key].composition(res["objects"], drawn)
+        for cond in ("baseline1", "baseline2"):
+            assert rows["train"][cond] == rebuilt[cond].composition(res["objects"])
+
+        # alignment data: every source object's 10 trials, augmented rows for the novel ones only
+        align_s = rows["alignment_source"]["objects"]
+        assert set(align_s) == set(OBJECTS)
+        assert all(c == {"trials": trials, "augmented": n_aug if o in novel else 0} for o, c in align_s.items())
+        align_t = rows["alignment_target"]["objects"]
+        assert set(align_t) == shared and all(c == {"trials": trials, "augmented": n_aug} for c in align_t.values())
+        # transfer: every source row of the novel objects that entered the alignment, 20 (aug) or 10 each
+        for cond in ("tl", "kema", "kema_aligned"):
+            tr = rows["train"][cond]
+            assert tr["augmented_in"] == drawn and set(tr["objects"]) == novel
+            for c in tr["objects"].values():
+                assert c == {"trials": trials, "augmented": n_aug} and len(c["trials"]) + c["augmented"] == 10 + n_aug
+        # baselines: the 8 training trials of each novel object, never augmented
+        for cond in ("baseline1", "baseline2"):
+            b = rows["train"][cond]
+            assert b["augmented_in"] == [] and set(b["objects"]) == novel
+            assert all(c == {"trials": train_trials, "augmented": 0} for c in b["objects"].values())
+        # the test rows, and no target test trial in any alignment or training set
+        assert set(rows["test"]["objects"]) == novel
+        assert all(c["trials"] == sp["test_trials"] for c in rows["test"]["objects"].values())
+        for target_set in (rows["alignment_target"], rows["train"]["baseline1"]):
+            for o, c in target_set["objects"].items():
+                assert o not in novel or not test_trials & set(c["trials"])
 
 
-def test_no_augmentation_or_classifier_ever_sees_a_target_test_trial_of_a_novel_object(monkeypatch):
+def test_equalized_variant_keeps_the_earlier_protocols_sets():
+    params = ProtocolParams.for_variant("equalized", repeats=2, **FAST)
+    res = project(context(1), context(2, turned), params, methods=["kema"], classifiers=["svm"])
+    assert res["protocol"]["variant"] == "equalized" and res["protocol"]["object_splits_used"] == "seeded"
+    for sp, rows in zip(res["splits"], res["rows"]):
+        assert sp["object_fold"] is None
+        # every source object augmented in the alignment data
+        assert all(c["augmented"] == 10 for c in rows["alignment_source"]["objects"].values())
+        # transfer: the 8 training trials, augmented in latent space; baselines augmented too
+        tr = rows["train"]["kema"]
+        assert tr["augmented_in"] == ["latent"]
+        assert all(c == {"trials": sp["train_trials"], "augmented": 10} for c in tr["objects"].values())
+        for cond in ("baseline1", "baseline2"):
+            assert rows["train"][cond]["augmented_in"] == ["input"]
+            assert all(c["augmented"] == 10 for c in rows["train"][cond]["objects"].values())
+
+
+def test_released_splits_that_cannot_apply_fall_back_to_seeded_with_a_log_line():
+    few = OBJECTS[:5]
+
+    def subset(c):
+        keep = np.isin(c.object, few)
+        return ContextData({m: x[keep] for m, x in c.X.items()}, np.asarray(c.object)[keep], np.asarray(c.trial)[keep])
+
+    lines = []
+    res = project(subset(context(1)), subset(context(2, turned)), ProtocolParams(repeats=2, shared_objects=3, **FAST),
+                  modalities=["audio"], methods=["kema"], classifiers=["svm"], log=lines.append)
+    assert res["protocol"]["protocol.object_splits"] == "released" and res["protocol"]["object_splits_used"] == "seeded"
+    assert all(s["object_fold"] is None and len(s["novel"]) == 2 for s in res["splits"])
+    assert sum("the released splits cannot apply (the run's 5 objects are not the 15" in x
+               and "seeded splits used" in x for x in lines) == 1
+
+
+@pytest.mark.parametrize("variant", ["released", "equalized"])
+def test_no_augmentation_or_classifier_ever_sees_a_target_test_trial_of_a_novel_object(monkeypatch, variant):
     # feature 0 encodes where a row comes from: 1e5 * context + 100 * trial + object
     def tagged(ctx, seed, transform=None):
         c = context(seed, transform)
@@ -88,15 +185,16 @@ def test_no_augmentation_or_classifier_ever_sees_a_target_test_trial_of_a_novel_
     seen = []
     real = protocol.augment
 
-    def spy(X, y, n_extra, rng, ddof=0):
+    def spy(X, y, n_extra, rng, ddof=0, labels=None):
         seen.append(np.asarray(X)[:, 0].copy())
-        return real(X, y, n_extra, rng, ddof=ddof)
+        return real(X, y, n_extra, rng, ddof=ddof, labels=labels)
 
     monkeypatch.setattr(protocol, "augment", spy)
     res = run_projection(src, tgt, source="metal-scissor_2-stirring-slow", target="plastic-spoon_2-stirring-slow",
                          setting="aug", modalities=["audio"], methods=["kema"], classifiers=["svm"],
-                         params=ProtocolParams(repeats=3, **FAST))
+                         params=ProtocolParams.for_variant(variant, repeats=3, **FAST))
     # calls: two alignment sets per repeat, then three classifier sets (b1, b2, kema) per repeat
+    # (under released the classifier sets pass through with nothing to draw)
     assert len(seen) == 3 * (2 + 3)
     for r, s in enumerate(res["splits"]):
         forbidden = {1e5 + 100 * t + OBJECTS.index(o) for o in s["novel"] for t in s["test_trials"]}
@@ -105,6 +203,9 @@ def test_no_augmentation_or_classifier_ever_sees_a_target_test_trial_of_a_novel_
         # the target's alignment data hold its shared objects only
         target_align = {c for c in seen[2 * r + 1].tolist() if c >= 1e5}
         assert {OBJECTS[int(c) % 100] for c in target_align} == set(s["shared"])
+        # the classifiers' rows: 8 trials per novel object for the baselines; the transfer
+        # classifier's 20 (every alignment row of the novel objects) or 8 (training trials)
+        assert [len(x) for x in seen[6 + 3 * r: 9 + 3 * r]] == [40, 40, 100 if variant == "released" else 40]
 
 
 def test_recognition_and_all_behaviors_fusion():

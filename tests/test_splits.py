@@ -44,3 +44,69 @@ def test_stable_seed_is_stable_and_sensitive():
 
     digest = hashlib.sha256(b"split\x1f0\x1fa\x1fb\x1f0").digest()
     assert stable_seed("split", 0, "a", "b", 0) == int.from_bytes(digest[:8], "little") >> 1
+
+
+def test_released_splits_are_the_ten_folds_of_the_data_file():
+    import yaml
+
+    from tooltransfer.splits import RELEASED_SPLITS, released_object_splits
+
+    folds = released_object_splits()
+    raw = yaml.safe_load(RELEASED_SPLITS.read_text())
+    assert len(folds) == 10
+    for r, (shared, novel) in enumerate(folds):
+        assert list(shared) == raw[f"fold_{r}"]["train"] and list(novel) == raw[f"fold_{r}"]["test"]
+        assert len(shared) == 10 and len(novel) == 5 and set(shared) | set(novel) == set(OBJECTS)
+    # fold 0 as released: the novel objects of repeat 0
+    assert set(folds[0][1]) == {"plastic-bead", "metal-nut-bolt", "kidney-bean", "chia-seed", "water"}
+
+
+def test_released_repeat_r_is_fold_r_for_every_projection_with_the_seeded_trial_fold():
+    from tooltransfer.splits import released_object_splits
+
+    kw = dict(repeats=10, n_shared=10, n_folds=5, seed=0)
+    a = projection_splits("a_1-x", "b_1-x", OBJECTS, range(10), object_splits="released", **kw)
+    b = projection_splits("c_1-x", "d_1-x", OBJECTS, range(10), object_splits="released", **kw)
+    seeded = projection_splits("a_1-x", "b_1-x", OBJECTS, range(10), **kw)
+    for r, (s, fold) in enumerate(zip(a, released_object_splits())):
+        assert s.object_fold == r and s.as_dict()["object_fold"] == r
+        assert set(s.shared) == set(fold[0]) and set(s.novel) == set(fold[1])
+        assert list(s.novel) == sorted(s.novel, key=OBJECTS.index)  # layout order, like seeded
+        assert (s.shared, s.novel) == (b[r].shared, b[r].novel)  # the same for every projection
+        assert s.test_trials == seeded[r].test_trials  # the trial fold does not depend on the kind
+    assert all(s.object_fold is None for s in seeded)
+    with pytest.raises(ValueError, match="protocol.object_splits"):
+        projection_splits("a_1-x", "b_1-x", OBJECTS, range(10), object_splits="fixed", **kw)
+
+
+def test_released_splits_fall_back_to_seeded_where_they_cannot_apply():
+    from tooltransfer.splits import object_splits_problem, object_splits_used
+
+    assert object_splits_used("released", OBJECTS, 10, 10) == ("released", None)
+    assert object_splits_used("seeded", OBJECTS[:5], 3, 2) == ("seeded", None)
+    for objects, n_shared, repeats, why in (
+        (OBJECTS[:5], 3, 2, "5 objects are not the 15"),
+        (OBJECTS, 9, 2, "shared_objects = 9"),
+        (OBJECTS, 10, 11, "repeats = 11 exceeds the 10"),
+    ):
+        assert why in object_splits_problem(objects, n_shared, repeats)
+        kind, line = object_splits_used("released", objects, n_shared, repeats)
+        assert kind == "seeded" and line.startswith("protocol.object_splits:") and why in line
+    with pytest.raises(ValueError, match="cannot apply"):
+        projection_splits("a_1-x", "b_1-x", OBJECTS[:5], range(4), repeats=2, n_shared=3, n_folds=2, seed=0,
+                          object_splits="released")
+
+
+def test_a_bad_splits_file_is_refused_naming_it(tmp_path):
+    from tooltransfer.splits import released_object_splits
+
+    bad = tmp_path / "splits.yaml"
+    bad.write_text("fold_0: {train: [salt, water], test: [water]}\n")
+    with pytest.raises(ValueError, match="splits.yaml: fold_0 repeats an object"):
+        released_object_splits(bad)
+    bad.write_text("fold_0: {train: [salt], test: [water]}\nfold_1: {train: [salt], test: [wheat]}\n")
+    with pytest.raises(ValueError, match="fold_1 covers other objects"):
+        released_object_splits(bad)
+    bad.write_text("fold_1: {train: [salt], test: [water]}\n")
+    with pytest.raises(ValueError, match="fold_0 is missing"):
+        released_object_splits(bad)

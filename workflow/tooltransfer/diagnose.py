@@ -1,0 +1,212 @@
+"""Measurements behind the protocol's decisions (docs/protocol.md, docs/kema.md), on a run's features.
+
+Both commands read the feature files of a finished run (``results/features``) and the config
+(``config/config.yaml`` plus any ``--configfile``, validated and resolved like the workflow's),
+and print JSON::
+
+    python -m tooltransfer.diagnose compare mlp.standardize=false [KEY=VALUE ...]
+    python -m tooltransfer.diagnose kema-correlations
+
+``compare`` reruns the cross-tool and cross-behavior projections of one setting twice, with the
+config as it is and with the overrides, and reports per classifier and condition the mean fused
+accuracy of both arms and their paired difference (mean and standard error over projections).
+``kema-correlations`` runs KEMA as the transfer jobs do and reports, per latent dimension, the
+correlation between the two domains' class means (:func:`tooltransfer.kema.class_mean_correlations`):
+over the shared objects (the classes the alignment saw) and over the novel ones (the source's
+rows that train the transfer classifier against the target's test rows).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from . import layout
+
+ROOT = Path(__file__).resolve().parents[2]
+BANDS = ((1, 5), (6, 20), (21, 60), (61, 100))
+
+
+# ----------------------------------------------------------------------------- library
+def fused_means(result: dict) -> dict:
+    """``{(classifier, condition): mean fused accuracy over repeats}`` of one projection's result."""
+    acc = {}
+    for r in result["records"]:
+        if r["modality"] == "fused":
+            acc.setdefault((r["classifier"], r["condition"]), []).append(r["accuracy"])
+    return {k: float(np.mean(v)) for k, v in acc.items()}
+
+
+def paired_summary(base: list[dict], other: list[dict]) -> list[dict]:
+    """Per (classifier, condition): both arms' means over projections and their paired difference
+    (other − base), mean and standard error (sample std / sqrt(n))."""
+    out = []
+    for key in base[0]:
+        a = np.array([b[key] for b in base])
+        o = np.array([x[key] for x in other])
+        d = o - a
+        se = float(d.std(ddof=1) / np.sqrt(len(d))) if len(d) > 1 else float("nan")
+        out.append({"classifier": key[0], "condition": key[1], "n_projections": len(d),
+                    "base": float(a.mean()), "other": float(o.mean()),
+                    "difference": float(d.mean()), "difference_se": se})
+    return out
+
+
+def kema_correlations(source_data, target_data, *, source, target, setting, modalities, params) -> dict:
+    """Class-mean correlations of faithful KEMA's latent dimensions, per repeat and modality.
+
+    Returns ``{"shared": C, "novel": C}``, each ``(repeats * modalities, n_components)`` with
+    NaN beyond the dimensions KEMA kept.
+    """
+    from . import kema
+    from .protocol import common_rows, repeat_sets
+    from .splits import object_splits_used, projection_splits, stable_seed
+
+    objects, trials = common_rows(source_data, target_data)
+    kind, _ = object_splits_used(params.object_splits, objects, params.shared_objects, params.repeats)
+    splits = projection_splits(source, target, objects, trials, repeats=params.repeats,
+                               n_shared=params.shared_objects, n_folds=params.folds, seed=params.seed,
+                               object_splits=kind)
+    width = params.kema.get("n_components", 100)
+    out = {"shared": [], "novel": []}
+    for r, sp in enumerate(splits):
+        for m in modalities:
+            st = repeat_sets(source_data, target_data, sp, m, objects=objects, trials=trials, setting=setting,
+                             source=source, target=target, params=params, repeat=r)
+            a, b, nt = st["align_source"], st["align_target"], st["target_novel"]
+            Z1, Z2, Zt = kema.kema(a.X, a.y, b.X, b.y, nt.X, rng=stable_seed("kema", params.seed, source, target, r, m),
+                                   sigma_mean=params.kema_sigma_mean, **params.kema)
+            test = np.isin(nt.trial, sp.test_trials)
+            for name, c in (("shared", kema.class_mean_correlations(Z1, a.y, Z2, b.y)),
+                            ("novel", kema.class_mean_correlations(Z1, a.y, Zt[test], nt.y[test]))):
+                row = np.full(width, np.nan)
+                row[: len(c)] = c
+                out[name].append(row)
+    return {k: np.array(v) for k, v in out.items()}
+
+
+def band_summary(C: np.ndarray, bands=BANDS) -> list[dict]:
+    """Mean correlation and share of negative ones per band of (1-based) latent dimensions."""
+    out = []
+    for lo, hi in bands:
+        part = C[:, lo - 1: hi]
+        vals = part[np.isfinite(part)]
+        if vals.size == 0:
+            continue
+        out.append({"dimensions": f"{lo}-{hi}", "n": int(vals.size), "mean": float(vals.mean()),
+                    "negative_share": float(np.mean(vals < 0))})
+    return out
+
+
+# ----------------------------------------------------------------------------- command line
+def load_config(configfiles=()) -> dict:
+    """config/config.yaml with ``configfiles`` merged in, validated and resolved."""
+    from .plan import validate_config
+    from .variants import resolve
+
+    def merge(base, over):
+        for k, v in over.items():
+            if isinstance(v, dict) and isinstance(base.get(k), dict):
+                merge(base[k], v)
+            else:
+                base[k] = v
+        return base
+
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    for f in configfiles:
+        merge(config, yaml.safe_load(Path(f).read_text()) or {})
+    validate_config(config)
+    return resolve(config)
+
+
+def _set(config: dict, assignment: str) -> dict:
+    key, _, text = assignment.partition("=")
+    section, _, name = key.partition(".")
+    if not name or section not in config or name not in config[section]:
+        raise SystemExit(f"{assignment}: expected SECTION.KEY=VALUE with a key of the config")
+    config[section][name] = yaml.safe_load(text)
+    return config
+
+
+def _projections(config, tasks):
+    from .plan import make_plan
+
+    return make_plan(config).projections(tasks)
+
+
+def _features(results, context):
+    from .io.store import load_context
+
+    tool, behavior = layout.split_context(context)
+    return load_context(Path(results) / "features" / tool / f"{behavior}.npz")
+
+
+def _run_one(job):
+    from .protocol import ProtocolParams, run_projection
+    from .steps import limited_threads
+
+    results, config, source, target, setting, classifiers = job
+    with limited_threads(1):
+        src, tgt = _features(results, source), _features(results, target)
+        mods = [m for m in layout.MODALITIES if m in config["contexts"]["modalities"] and m in src.X]
+        res = run_projection(src, tgt, source=source, target=target, setting=setting, modalities=mods,
+                             methods=config["methods"], classifiers=classifiers,
+                             params=ProtocolParams.from_config(config))
+    return fused_means(res)
+
+
+def _correlations_one(job):
+    from .protocol import ProtocolParams
+    from .steps import limited_threads
+
+    results, config, source, target, setting = job
+    with limited_threads(1):
+        src, tgt = _features(results, source), _features(results, target)
+        mods = [m for m in layout.MODALITIES if m in config["contexts"]["modalities"] and m in src.X]
+        return kema_correlations(src, tgt, source=source, target=target, setting=setting, modalities=mods,
+                                 params=ProtocolParams.from_config(config))
+
+
+def main(argv=None) -> int:  # pragma: no cover - exercised by hand
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("command", choices=["compare", "kema-correlations"])
+    ap.add_argument("overrides", nargs="*", help="SECTION.KEY=VALUE (compare)")
+    ap.add_argument("--configfile", nargs="*", default=[])
+    ap.add_argument("--results", default="results")
+    ap.add_argument("--setting", default="aug")
+    ap.add_argument("--tasks", nargs="*", default=["cross_tool", "cross_behavior"])
+    ap.add_argument("--classifiers", nargs="*", default=["mlp"])
+    ap.add_argument("--jobs", type=int, default=2)
+    args = ap.parse_args(argv)
+    config = load_config(args.configfile)
+    pairs = _projections(config, args.tasks)
+    with ProcessPoolExecutor(max_workers=args.jobs) as ex:
+        if args.command == "compare":
+            other = json.loads(json.dumps(config))
+            for a in args.overrides:
+                _set(other, a)
+            base = list(ex.map(_run_one, [(args.results, config, s, t, args.setting, args.classifiers)
+                                          for s, t in pairs]))
+            alt = list(ex.map(_run_one, [(args.results, other, s, t, args.setting, args.classifiers)
+                                         for s, t in pairs]))
+            out = {"setting": args.setting, "variant": config["protocol"]["variant"], "overrides": args.overrides,
+                   "projections": len(pairs), "summary": paired_summary(base, alt)}
+        else:
+            parts = list(ex.map(_correlations_one, [(args.results, config, s, t, args.setting) for s, t in pairs]))
+            out = {"setting": args.setting, "variant": config["protocol"]["variant"], "projections": len(pairs)}
+            for name in ("shared", "novel"):
+                C = np.concatenate([p[name] for p in parts])
+                out[name] = {"bands": band_summary(C), "per_dimension_mean": np.nanmean(C, axis=0)[:20].round(3).tolist()}
+    json.dump(out, sys.stdout, indent=1)
+    print()
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
