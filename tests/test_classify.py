@@ -143,3 +143,24 @@ def test_standardizer_zero_std_becomes_one():
     mean, std = classify.standardizer(X)
     np.testing.assert_array_equal(mean, [2.0, 5.0])
     np.testing.assert_array_equal(std, [1.0, 1.0])
+
+
+@pytest.mark.filterwarnings("ignore::FutureWarning")  # scikit-learn's notice on probability=True
+def test_unstandardised_svm_is_scikit_learns_svc_on_the_raw_rows_and_its_weight_reads_predict_proba():
+    from sklearn.svm import SVC
+
+    rng = np.random.default_rng(4)
+    X, y, _ = gaussian_classes(rng, 3, 5, 8, spread=1.0, noise=1.5)  # overlapping: training errors
+    X = X * [1.0, 10.0, 100.0, 1.0, 1.0] + 40.0  # scales that standardising would change
+    Xt = rng.normal(size=(6, 5)) * 3 + 40.0
+    seed = 2**40 + 5
+    svc = SVC(kernel="rbf", gamma="auto", probability=True, random_state=seed % 2**32).fit(X, y)
+    (raw,) = classify.fit_predict("svm", [(X, y)], [Xt], [seed], standardize=False, svm_train_accuracy="proba")
+    np.testing.assert_allclose(raw.proba, svc.predict_proba(Xt))
+    assert raw.train_accuracy == np.mean(np.argmax(svc.predict_proba(X), axis=1) == y)
+    (pred,) = classify.fit_predict("svm", [(X, y)], [Xt], [seed], standardize=False)
+    assert pred.train_accuracy == np.mean(svc.predict(X) == y)
+    (std,) = classify.fit_predict("svm", [(X, y)], [Xt], [seed], svm_train_accuracy="proba")
+    assert not np.allclose(std.proba, raw.proba)  # standardised inputs give another model
+    with pytest.raises(ValueError, match="svm_train_accuracy"):
+        classify.fit_predict("svm", [(X, y)], [Xt], [seed], svm_train_accuracy="decision")

@@ -194,6 +194,28 @@ def test_ablations_stacks_present_combinations(summary):
     pd.testing.assert_frame_equal(mlp_aug.reset_index(drop=True), tables.table2(summary), check_like=True)
 
 
+def test_kema_aligned_is_a_method_of_the_ablations_not_of_table2(tmp_path):
+    # the sign-aligned variant of KEMA as the workflow writes it: one more condition per projection
+    items = [("aug", key, result(*key, "aug", dict(PROJECTIONS[key], kema_aligned=aligned)))
+             for key, aligned in (((MS_SS, MW_SS), (.5, .25)), ((MW_SS, MS_SS), (.75, .75)))]
+    summary = tables.projection_summary(tables.load_transfer_records(write_results(tmp_path, items)))
+    r = row(summary, MS_SS, MW_SS)
+    assert r.kema_aligned == 0.375 and r.delta_b1_kema_aligned == 0.25 and r.delta_b2_kema_aligned == -0.125
+    assert set(tables.table2(summary).method) == {"kema", "tl"}
+    ab = tables.ablations(summary, ddof=0)
+    assert list(dict.fromkeys(ab.method)) == ["kema", "kema_aligned", "tl"]
+    al = ab[ab.method == "kema_aligned"].iloc[0]
+    assert al.transfer_mean == 0.5625 and al.transfer_std == pytest.approx(statistics.pstdev([0.375, 0.75]))
+    assert al.n_beats_b1 == 1  # MW_SS -> MS_SS: 0.75 > 0.5
+    md = tables.to_markdown(ab, tables.default_caption(ab))
+    head = md.splitlines()[2]
+    assert head.index("KEMA · Cross-Tool") < head.index("KEMA, signs aligned · Cross-Tool") < head.index("TL ·")
+    assert "mean ± std (ddof 0) over projections" in md
+    assert "std (ddof 1)" in tables.default_caption(tables.table2(summary))
+    long = tables.to_long(ab)
+    assert set(long.method) == {"kema", "kema_aligned", "tl"}
+
+
 def test_table3_groups_by_behavior_and_tool(summary):
     t3 = tables.table3(summary)
     assert list(zip(t3.task, t3.group)) == [
@@ -366,6 +388,7 @@ def test_make_provenance_and_describe():
     prov = provenance.make_provenance(config, "default", "simulated")
     assert tuple(prov) == provenance.KEYS
     assert prov["repeats"] == 10 and prov["seed"] == 0 and prov["simulated"] is True
+    assert prov["variant"] is None and prov["overrides"] == []  # a config without protocol.variant
     import hashlib
 
     expect = hashlib.sha256(json.dumps(config, sort_keys=True).encode()).hexdigest()[:12]
@@ -458,7 +481,7 @@ def test_report_captions_render(name, tmp_path):
         assert ("Simulated data" in html) == (source == "simulated")
         assert "{{" not in html and "{%" not in html
         # the full provenance: source, config name and hash, repeats, seed
-        assert f"config tiny ({prov['config_sha256'][:6]}…), 3 repeats, seed 0" in html
+        assert f"config tiny ({prov['config_sha256'][:6]}…), 3 repeats, seed 0, protocol released." in html
         if source != "simulated":
             assert "Data source: raw" in html
     if name in ("table1_recognition", "table2_transfer", "table3_delta", "ablations"):

@@ -63,7 +63,11 @@ def test_tiny_run_produces_every_output(tiny_run):
     data = json.loads(res[0].read_text())
     assert data["dataset_source"] == "simulated"
     conds = {(r["classifier"], r["condition"]) for r in data["records"]}
-    assert conds == {(c, k) for c in ("mlp", "svm") for k in ("baseline1", "baseline2", "tl", "kema")}
+    assert conds == {(c, k) for c in ("mlp", "svm") for k in ("baseline1", "baseline2", "tl", "kema", "kema_aligned")}
+    # the tiny grid's 5 objects are not the released folds' 15: seeded splits, said in the log
+    assert data["protocol"]["object_splits_used"] == "seeded"
+    log = (tiny_run / "logs/transfer_projection/aug" / f"{res[0].stem}.log").read_text()
+    assert "the released splits cannot apply" in log
     assert {r["modality"] for r in data["records"]} == {"audio", "effort", "force", "fused"}
     assert len(data["splits"]) == 2 and all(len(s["novel"]) == 2 for s in data["splits"])
     rec = json.loads((tiny_run / "results/recognition/metal-scissor/2-stirring-slow.json").read_text())
