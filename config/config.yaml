@@ -182,9 +182,11 @@ mlp:
   epochs: 500
   # Mini-batch size (the paper does not say; same as the encoder's).
   batch_size: 32
-  # Standardise inputs with the training rows' mean and std. The MLP's code was never
-  # released and the paper is silent: decided from a measured comparison on the default run
-  # (docs/protocol.md). Both variants: true.
+  # Standardise inputs with the training rows' mean and std (every MLP of the run, Table I's
+  # included). The MLP's code was never released and the paper is silent; decided from a
+  # measured comparison on the default run (docs/protocol.md): without standardisation the
+  # MLP recognises the target's own objects as well (baseline 1: +0.3 ± 2.8 points), so it
+  # gets raw inputs like the released code's SVM: false (released), true (equalized).
   standardize: null
 
 svm:

@@ -22,6 +22,7 @@ def test_the_default_config_leaves_every_decision_to_the_released_variant():
     assert resolved["protocol"]["transfer_rows"] == "alignment"
     assert resolved["protocol"]["augment_baselines"] is False and resolved["protocol"]["augment_transfer"] is False
     assert resolved["svm"]["standardize"] is False and resolved["svm"]["train_accuracy"] == "proba"
+    assert resolved["mlp"]["standardize"] is False
     assert resolved["kema"]["sigma_mean"] == "pairs" and resolved["tables"]["std_ddof"] == 0
     assert config["kema"]["sigma_mean"] is None  # resolve copies, never edits its input
     validate(resolved, SCHEMA)

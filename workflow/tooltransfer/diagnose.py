@@ -4,12 +4,13 @@ Both commands read the feature files of a finished run (``results/features``) an
 (``config/config.yaml`` plus any ``--configfile``, validated and resolved like the workflow's),
 and print JSON::
 
-    python -m tooltransfer.diagnose compare mlp.standardize=false [KEY=VALUE ...]
+    python -m tooltransfer.diagnose compare mlp.standardize=false [KEY=VALUE[,KEY=VALUE...] ...]
     python -m tooltransfer.diagnose kema-correlations
 
-``compare`` reruns the cross-tool and cross-behavior projections of one setting twice, with the
-config as it is and with the overrides, and reports per classifier and condition the mean fused
-accuracy of both arms and their paired difference (mean and standard error over projections).
+``compare`` reruns the cross-tool and cross-behavior projections of one setting with the config
+as it is and once per arm (each argument: comma-separated overrides), and reports per arm,
+classifier and condition the mean fused accuracy of the base and of the arm and their paired
+difference (mean and standard error over projections).
 ``kema-correlations`` runs KEMA as the transfer jobs do and reports, per latent dimension, the
 correlation between the two domains' class means (:func:`tooltransfer.kema.class_mean_correlations`):
 over the shared objects (the classes the alignment saw) and over the novel ones (the source's
@@ -61,8 +62,9 @@ def paired_summary(base: list[dict], other: list[dict]) -> list[dict]:
 def kema_correlations(source_data, target_data, *, source, target, setting, modalities, params) -> dict:
     """Class-mean correlations of faithful KEMA's latent dimensions, per repeat and modality.
 
-    Returns ``{"shared": C, "novel": C}``, each ``(repeats * modalities, n_components)`` with
-    NaN beyond the dimensions KEMA kept.
+    Returns ``{"shared": C, "novel": C, "novel_aligned": C}``, each ``(repeats * modalities,
+    n_components)`` with NaN beyond the dimensions KEMA kept; ``novel_aligned`` after the sign
+    alignment (learnt on the shared classes) of the aligned variant.
     """
     from . import kema
     from .protocol import common_rows, repeat_sets
@@ -74,7 +76,7 @@ def kema_correlations(source_data, target_data, *, source, target, setting, moda
                                n_shared=params.shared_objects, n_folds=params.folds, seed=params.seed,
                                object_splits=kind)
     width = params.kema.get("n_components", 100)
-    out = {"shared": [], "novel": []}
+    out = {"shared": [], "novel": [], "novel_aligned": []}
     for r, sp in enumerate(splits):
         for m in modalities:
             st = repeat_sets(source_data, target_data, sp, m, objects=objects, trials=trials, setting=setting,
@@ -83,8 +85,10 @@ def kema_correlations(source_data, target_data, *, source, target, setting, moda
             Z1, Z2, Zt = kema.kema(a.X, a.y, b.X, b.y, nt.X, rng=stable_seed("kema", params.seed, source, target, r, m),
                                    sigma_mean=params.kema_sigma_mean, **params.kema)
             test = np.isin(nt.trial, sp.test_trials)
+            signs = kema.sign_alignment(Z1, a.y, Z2, b.y)
             for name, c in (("shared", kema.class_mean_correlations(Z1, a.y, Z2, b.y)),
-                            ("novel", kema.class_mean_correlations(Z1, a.y, Zt[test], nt.y[test]))):
+                            ("novel", kema.class_mean_correlations(Z1, a.y, Zt[test], nt.y[test])),
+                            ("novel_aligned", kema.class_mean_correlations(Z1, a.y, Zt[test] * signs, nt.y[test]))):
                 row = np.full(width, np.nan)
                 row[: len(c)] = c
                 out[name].append(row)
@@ -176,7 +180,7 @@ def _correlations_one(job):
 def main(argv=None) -> int:  # pragma: no cover - exercised by hand
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("command", choices=["compare", "kema-correlations"])
-    ap.add_argument("overrides", nargs="*", help="SECTION.KEY=VALUE (compare)")
+    ap.add_argument("arms", nargs="*", help="SECTION.KEY=VALUE[,SECTION.KEY=VALUE...], one per arm (compare)")
     ap.add_argument("--configfile", nargs="*", default=[])
     ap.add_argument("--results", default="results")
     ap.add_argument("--setting", default="aug")
@@ -188,19 +192,24 @@ def main(argv=None) -> int:  # pragma: no cover - exercised by hand
     pairs = _projections(config, args.tasks)
     with ProcessPoolExecutor(max_workers=args.jobs) as ex:
         if args.command == "compare":
-            other = json.loads(json.dumps(config))
-            for a in args.overrides:
-                _set(other, a)
-            base = list(ex.map(_run_one, [(args.results, config, s, t, args.setting, args.classifiers)
-                                          for s, t in pairs]))
-            alt = list(ex.map(_run_one, [(args.results, other, s, t, args.setting, args.classifiers)
-                                         for s, t in pairs]))
-            out = {"setting": args.setting, "variant": config["protocol"]["variant"], "overrides": args.overrides,
-                   "projections": len(pairs), "summary": paired_summary(base, alt)}
+            def runs(cfg):
+                return list(ex.map(_run_one, [(args.results, cfg, s, t, args.setting, args.classifiers)
+                                              for s, t in pairs]))
+
+            base = runs(config)
+            out = {"setting": args.setting, "variant": config["protocol"]["variant"], "projections": len(pairs),
+                   "base": [dict(zip(["classifier", "condition", "mean"], [*k, v])) for k, v in
+                            {k: float(np.mean([b[k] for b in base])) for k in base[0]}.items()],
+                   "arms": []}
+            for arm in args.arms:
+                other = json.loads(json.dumps(config))
+                for a in arm.split(","):
+                    _set(other, a)
+                out["arms"].append({"overrides": arm.split(","), "summary": paired_summary(base, runs(other))})
         else:
             parts = list(ex.map(_correlations_one, [(args.results, config, s, t, args.setting) for s, t in pairs]))
             out = {"setting": args.setting, "variant": config["protocol"]["variant"], "projections": len(pairs)}
-            for name in ("shared", "novel"):
+            for name in ("shared", "novel", "novel_aligned"):
                 C = np.concatenate([p[name] for p in parts])
                 out[name] = {"bands": band_summary(C), "per_dimension_mean": np.nanmean(C, axis=0)[:20].round(3).tolist()}
     json.dump(out, sys.stdout, indent=1)

@@ -59,7 +59,7 @@ class ProtocolParams:
     #: augment the baselines' / the transfer classifier's training rows from their own rows
     augment_baselines: bool = False
     augment_transfer: bool = False
-    mlp_standardize: bool = True
+    mlp_standardize: bool = False
     svm_standardize: bool = False
     svm_train_accuracy: str = "proba"
     kema_sigma_mean: str = "pairs"

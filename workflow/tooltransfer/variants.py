@@ -4,7 +4,8 @@
   object splits, augmentation of the alignment data only (the source's novel objects and the
   target's shared objects), the transfer classifier trained on every source row of the novel
   objects that entered the alignment, unaugmented baselines, an SVM on raw inputs whose fusion
-  weight is read from ``argmax(predict_proba)``, KEMA's width over distinct pairs, np.std.
+  weight is read from ``argmax(predict_proba)``, KEMA's width over distinct pairs, np.std. The
+  MLP's code was never released: it too gets raw inputs, a decision measured on the default run.
 * ``equalized`` is the project's earlier protocol: seeded splits, every classifier's training
   set augmented from its own 8 trials (the transfer one in latent space), standardised
   classifier inputs, KEMA's width over the full distance matrix, sample std.
@@ -26,7 +27,7 @@ DECISIONS = {
     ("protocol", "transfer_rows"): ("alignment", "train_trials"),
     ("protocol", "augment_baselines"): (False, True),
     ("protocol", "augment_transfer"): (False, True),
-    ("mlp", "standardize"): (True, True),
+    ("mlp", "standardize"): (False, True),  # measured on the default run (docs/protocol.md)
     ("svm", "standardize"): (False, True),
     ("svm", "train_accuracy"): ("proba", "predict"),
     ("kema", "sigma_mean"): ("pairs", "matrix"),
