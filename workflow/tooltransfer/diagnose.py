@@ -130,11 +130,18 @@ def load_config(configfiles=()) -> dict:
 
 
 def _set(config: dict, assignment: str) -> dict:
+    """Apply one SECTION.KEY=VALUE; ``protocol.variant`` also resets every decision to its own."""
+    from .variants import decisions
+
     key, _, text = assignment.partition("=")
     section, _, name = key.partition(".")
     if not name or section not in config or name not in config[section]:
         raise SystemExit(f"{assignment}: expected SECTION.KEY=VALUE with a key of the config")
     config[section][name] = yaml.safe_load(text)
+    if key == "protocol.variant":
+        for k, v in decisions(config[section][name]).items():
+            s, n = k.split(".")
+            config[s][n] = v
     return config
 
 
@@ -162,7 +169,7 @@ def _run_one(job):
         res = run_projection(src, tgt, source=source, target=target, setting=setting, modalities=mods,
                              methods=config["methods"], classifiers=classifiers,
                              params=ProtocolParams.from_config(config))
-    return fused_means(res)
+    return res["task"], fused_means(res)
 
 
 def _correlations_one(job):
@@ -197,15 +204,22 @@ def main(argv=None) -> int:  # pragma: no cover - exercised by hand
                                               for s, t in pairs]))
 
             base = runs(config)
+            tasks = [t for t, _ in base]
+            groups = {"all": [True] * len(tasks), **{t: [x == t for x in tasks] for t in dict.fromkeys(tasks)}}
+
+            def by_group(a, b):
+                return {g: paired_summary([x for x, k in zip(a, keep) if k], [x for x, k in zip(b, keep) if k])
+                        for g, keep in groups.items()}
+
+            base = [m for _, m in base]
             out = {"setting": args.setting, "variant": config["protocol"]["variant"], "projections": len(pairs),
-                   "base": [dict(zip(["classifier", "condition", "mean"], [*k, v])) for k, v in
-                            {k: float(np.mean([b[k] for b in base])) for k in base[0]}.items()],
                    "arms": []}
             for arm in args.arms:
                 other = json.loads(json.dumps(config))
                 for a in arm.split(","):
                     _set(other, a)
-                out["arms"].append({"overrides": arm.split(","), "summary": paired_summary(base, runs(other))})
+                out["arms"].append({"overrides": arm.split(","),
+                                    "summary": by_group(base, [m for _, m in runs(other)])})
         else:
             parts = list(ex.map(_correlations_one, [(args.results, config, s, t, args.setting) for s, t in pairs]))
             out = {"setting": args.setting, "variant": config["protocol"]["variant"], "projections": len(pairs)}
