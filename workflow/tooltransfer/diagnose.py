@@ -110,21 +110,16 @@ def band_summary(C: np.ndarray, bands=BANDS) -> list[dict]:
 
 # ----------------------------------------------------------------------------- command line
 def load_config(configfiles=()) -> dict:
-    """config/config.yaml with ``configfiles`` merged in, validated and resolved."""
+    """config/config.yaml with ``configfiles`` merged in (as Snakemake merges them), validated
+    and resolved."""
+    from snakemake.utils import update_config
+
     from .plan import validate_config
     from .variants import resolve
 
-    def merge(base, over):
-        for k, v in over.items():
-            if isinstance(v, dict) and isinstance(base.get(k), dict):
-                merge(base[k], v)
-            else:
-                base[k] = v
-        return base
-
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     for f in configfiles:
-        merge(config, yaml.safe_load(Path(f).read_text()) or {})
+        update_config(config, yaml.safe_load(Path(f).read_text()) or {})
     validate_config(config)
     return resolve(config)
 
