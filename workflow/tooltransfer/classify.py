@@ -80,8 +80,8 @@ class ClassifierSpec:
 # Defaults: the harness's settings (scikit-learn 1.2 defaults where it set none).
 _SPECS = (
     ClassifierSpec("mlp", "MLP", "mlp", {"hidden": 100, "lr": 1e-4, "epochs": 500, "batch_size": 32}),
-    ClassifierSpec("svm", "SVM-RBF", "svm", {"C": 1.0}, _svc("rbf")),
-    ClassifierSpec("svm-lin", "SVM-LIN", "svm", {"C": 1.0}, _svc("linear")),
+    ClassifierSpec("svm", "SVM-RBF", "svm", {"C": 1.0, "train_accuracy": "proba"}, _svc("rbf")),
+    ClassifierSpec("svm-lin", "SVM-LIN", "svm", {"C": 1.0, "train_accuracy": "proba"}, _svc("linear")),
     ClassifierSpec("knn", "KNN", "knn", {"n_neighbors": 1}, _knn),
     ClassifierSpec("dt", "DT", "dt", {"max_depth": None}, _dt),
     ClassifierSpec("rf", "RF", "rf", {"n_estimators": 100, "max_depth": None}, _rf),
@@ -232,7 +232,8 @@ def fit_predict(kind: str, train_sets, test_X, seeds, *, standardize: bool = Tru
     :func:`settings`). Inputs are standardised with the training rows' statistics
     (``standardize``). Every classifier's test prediction is the argmax of its probabilities, and
     its training accuracy (the fusion weight) is that of the same rule on its training rows, as
-    in the harness.
+    in the harness (for the SVMs, ``svm_train_accuracy="predict"`` reads ``SVC.predict``
+    instead: the ``equalized`` protocol's weight).
 
     * ``mlp``: one hidden ReLU layer of ``hidden`` units, softmax output, Adam; entries with
       equal numbers of training rows train together in one stack.
@@ -245,6 +246,9 @@ def fit_predict(kind: str, train_sets, test_X, seeds, *, standardize: bool = Tru
     """
     sp = spec(kind)
     opts = settings(kind, options)
+    weight = opts.pop("train_accuracy", "proba")
+    if weight not in ("proba", "predict"):
+        raise ValueError(f"svm_train_accuracy: {weight!r} is neither 'proba' nor 'predict'")
     entries = _check(train_sets, test_X, seeds)
     prepared = []
     for X, y_idx, classes, Xt in entries:
@@ -266,8 +270,9 @@ def fit_predict(kind: str, train_sets, test_X, seeds, *, standardize: bool = Tru
             # scikit-learn 1.9 deprecates SVC(probability=True); the harness and protocol use it
             warnings.filterwarnings("ignore", message=".*probability.*", category=FutureWarning)
             est.fit(X, y_idx)
-            proba, proba_train = (_proba(est, Z, len(classes)) for Z in (Xt, X))
-        acc = float(np.mean(np.argmax(proba_train, axis=1) == y_idx))
+            proba = _proba(est, Xt, len(classes))
+            fitted = est.predict(X) if weight == "predict" else np.argmax(_proba(est, X, len(classes)), axis=1)
+        acc = float(np.mean(fitted == y_idx))
         out.append(Prediction(classes=classes, proba=proba, train_accuracy=acc))
     return out
 
