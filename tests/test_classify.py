@@ -162,7 +162,7 @@ def test_registry_names_the_harness_classifiers():
 
 def test_settings_take_their_own_section_and_ignore_the_others():
     opts = {"svm_C": 3.0, "mlp_epochs": 7, "knn_n_neighbors": 2}
-    assert classify.settings("svm-lin", opts) == {"C": 3.0}
+    assert classify.settings("svm-lin", opts) == {"C": 3.0, "train_accuracy": "proba"}
     assert classify.settings("knn", opts) == {"n_neighbors": 2}
     assert classify.settings("gn", {}) == {"var_smoothing": 1e-9}
     assert classify.settings("mlp", opts)["epochs"] == 7

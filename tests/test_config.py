@@ -72,6 +72,9 @@ def test_classifier_and_fusion_names_and_defaults_match_the_library():
         props = yaml.safe_load(f)["properties"]
     assert props["classifiers"]["items"]["enum"] == list(classify.KINDS)
     assert props["fusion"]["items"]["enum"] == list(fuse.RULES)
-    config = load_config()
+    from tooltransfer.variants import resolve
+
+    config = resolve(load_config())  # the default protocol (released) decides the null keys
     for section, defaults in classify.SECTIONS.items():
-        assert config[section] == defaults, section
+        assert {k: config[section][k] for k in defaults} == defaults, section
+        assert set(config[section]) - set(defaults) <= {"standardize"}, section

@@ -8,7 +8,15 @@ import pytest
 from tooltransfer import protocol
 from tooltransfer.io.store import ContextData
 from tooltransfer.layout import OBJECTS
-from tooltransfer.protocol import ProtocolParams, fuse_contexts, recognize_context, repeat_sets, run_projection
+from tooltransfer.protocol import (
+    ProtocolParams,
+    align_projection,
+    classify_projection,
+    fuse_contexts,
+    recognize_context,
+    repeat_sets,
+    run_projection,
+)
 from tooltransfer.splits import Split, released_object_splits
 
 FAST = dict(
@@ -206,6 +214,65 @@ def test_no_augmentation_or_classifier_ever_sees_a_target_test_trial_of_a_novel_
         # the classifiers' rows: 8 trials per novel object for the baselines; the transfer
         # classifier's 20 (every alignment row of the novel objects) or 8 (training trials)
         assert [len(x) for x in seen[6 + 3 * r: 9 + 3 * r]] == [40, 40, 100 if variant == "released" else 40]
+
+
+def test_classifying_cached_latents_equals_the_whole_projection(tmp_path, result):
+    """Alignment and classification as two jobs, through the latent file, give the same result."""
+    from tooltransfer.io.results import read_npz, write_npz
+    from tooltransfer.latent import Latents
+
+    src, tgt = context(1), context(2, turned)
+    params = ProtocolParams(repeats=2, **FAST)
+    lat = align_projection(src, tgt, source=SOURCE, target=TARGET, setting="aug", modalities=["audio", "force"],
+                           methods=["tl", "kema"], params=params)
+    # per method, repeat and modality: 20 rows per novel object (10 trials + 10 drawn), 2 test trials each
+    assert {k: len(v[0]) for k, v in lat.train.items()} == {(m, r, mo): 100 for m in ("tl", "kema")
+                                                             for r in range(2) for mo in ("audio", "force")}
+    assert all(len(x) == 10 for x in lat.test.values()) and len(lat.test) == 3 * 2 * 2
+    write_npz(tmp_path / "l.npz", **lat.to_arrays())
+    back = Latents.from_arrays(read_npz(tmp_path / "l.npz"))
+    res = classify_projection(src, tgt, back, classifiers=["mlp", "svm"], params=params)
+    assert json.loads(json.dumps(res)) == result
+
+
+def test_every_fusion_rule_gets_its_records(result):
+    src, tgt = context(1), context(2, turned)
+    lat = align_projection(src, tgt, source=SOURCE, target=TARGET, setting="aug", modalities=["audio"],
+                           methods=["kema"], params=ProtocolParams(repeats=2, **FAST))
+    res = classify_projection(src, tgt, lat, classifiers=["svm"], params=ProtocolParams(repeats=2, **FAST),
+                              fusion=["train_accuracy", "uniform", "test_accuracy"])
+    assert res["fusion"] == ["train_accuracy", "uniform", "test_accuracy"]
+    by = {}
+    for r in res["records"]:
+        by.setdefault(r["modality"], []).append(r)
+    assert set(by) == {"audio", "fused", "fused:uniform", "fused:test_accuracy"}
+    assert {r["fusion"] for r in by["fused:uniform"]} == {"uniform"} and "fusion" not in by["audio"][0]
+    # one modality: training-accuracy and uniform fusion are that modality's own prediction
+    own = {(r["repeat"], r["condition"]): r["accuracy"] for r in by["audio"]}
+    for name in ("fused", "fused:uniform"):
+        assert {(r["repeat"], r["condition"]): r["accuracy"] for r in by[name]} == own
+    with pytest.raises(ValueError, match="must hold 'train_accuracy'"):
+        classify_projection(src, tgt, lat, classifiers=["svm"], params=ProtocolParams(repeats=2, **FAST),
+                            fusion=["uniform"])
+
+
+def test_the_curve_aligns_with_the_first_shared_objects_only():
+    src, tgt = context(1), context(2, turned)
+    params = ProtocolParams(repeats=2, **FAST)
+    full = align_projection(src, tgt, source=SOURCE, target=TARGET, setting="noaug", modalities=["audio"],
+                            methods=["kema"], params=params)
+    lat = align_projection(src, tgt, source=SOURCE, target=TARGET, setting="noaug", modalities=["audio"],
+                           methods=["kema"], params=params, n_shared=3)
+    assert lat.meta["n_shared"] == 3 and full.meta["n_shared"] == 10
+    for a, b, rows in zip(full.meta["splits"], lat.meta["splits"], lat.meta["alignment_rows"]):
+        assert b["shared"] == a["shared"][:3] and b["novel"] == a["novel"] and b["test_trials"] == a["test_trials"]
+        assert set(rows["alignment_target"]["objects"]) == set(a["shared"][:3])
+        assert set(rows["alignment_source"]["objects"]) == set(OBJECTS)  # the source keeps every object
+    res = classify_projection(src, tgt, lat, classifiers=["svm"], params=params)
+    assert res["n_shared"] == 3 and res["splits"][0]["shared"] == full.meta["splits"][0]["shared"][:3]
+    with pytest.raises(ValueError, match="n_shared: 11 is not between 1 and protocol.shared_objects = 10"):
+        align_projection(src, tgt, source=SOURCE, target=TARGET, setting="noaug", modalities=["audio"],
+                         methods=["kema"], params=params, n_shared=11)
 
 
 def test_recognition_and_all_behaviors_fusion():

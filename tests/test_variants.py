@@ -48,7 +48,8 @@ def test_equalized_selects_the_earlier_protocol_and_a_set_key_overrides_it():
 def test_protocol_params_follow_the_config():
     released = ProtocolParams.from_config(load_config())
     assert released == ProtocolParams.for_variant(
-        "released", repeats=2, tl=released.tl, kema=released.kema, mlp=released.mlp, svm=released.svm)
+        "released", repeats=2, tl=released.tl, kema=released.kema, mlp=released.mlp, svm=released.svm,
+        sklearn=released.sklearn)
     assert released.kema_variants == ("faithful", "aligned")
     assert "variants" not in released.kema and "sigma_mean" not in released.kema  # not kema() arguments
     assert "mlp_standardize" not in released.mlp and "svm_train_accuracy" not in released.svm

@@ -66,16 +66,22 @@ def test_tiny_run_produces_every_output(tiny_run):
     assert conds == {(c, k) for c in ("mlp", "svm") for k in ("baseline1", "baseline2", "tl", "kema", "kema_aligned")}
     # the tiny grid's 5 objects are not the released folds' 15: seeded splits, said in the log
     assert data["protocol"]["object_splits_used"] == "seeded"
-    log = (tiny_run / "logs/transfer_projection/aug" / f"{res[0].stem}.log").read_text()
+    log = (tiny_run / "logs/align_projection/aug" / f"{res[0].stem}.log").read_text()
     assert "the released splits cannot apply" in log
-    assert {r["modality"] for r in data["records"]} == {"audio", "effort", "force", "fused"}
+    assert {r["modality"] for r in data["records"]} == {"audio", "effort", "force", "fused", "fused:uniform",
+                                                         "fused:test_accuracy"}
     assert len(data["splits"]) == 2 and all(len(s["novel"]) == 2 for s in data["splits"])
     rec = json.loads((tiny_run / "results/recognition/metal-scissor/2-stirring-slow.json").read_text())
     assert 0.0 <= rec["accuracy"] <= 1.0
     assert (tiny_run / "results/recognition/all_behaviors/plastic-spoon.json").exists()
+    # every fusion rule's fused records; the latent rows each alignment job cached
+    assert {r["modality"] for r in data["records"] if "fusion" in r} == {"fused", "fused:uniform",
+                                                                       "fused:test_accuracy"}
+    assert len(sorted(tiny_run.glob("results/latent/*/*__*.npz"))) == 24
+    assert (tiny_run / "results/tables/fusion.md").exists()
     # every job wrote its log
-    assert any(tiny_run.glob("logs/transfer_projection/aug/*.log"))
-    assert "TL epoch" in next(tiny_run.glob("logs/transfer_projection/aug/*.log")).read_text()
+    assert "TL epoch" in next(tiny_run.glob("logs/align_projection/aug/*.log")).read_text()
+    assert "classified in" in next(tiny_run.glob("logs/classify_projection/*.log")).read_text()
 
 
 @pytest.mark.slow
@@ -115,7 +121,7 @@ def test_changing_one_contexts_raw_file_reruns_only_that_context(tiny_run, raw_r
     assert planned_jobs(snakemake(raw_run, "-n", "features")) == {"featurize": 1, "features": 1}
     jobs = planned_jobs(snakemake(raw_run, "-n", "transfer"))
     # the projections involving plastic-spoon_3-stirring-fast: 3 as source + 3 as target, two settings
-    assert jobs == {"featurize": 1, "transfer_projection": 24, "transfer": 1}, jobs
+    assert jobs == {"featurize": 1, "align_projection": 24, "classify_projection": 12, "transfer": 1}, jobs
 
 
 @pytest.mark.slow
@@ -128,11 +134,32 @@ def test_a_feature_override_reruns_only_that_context(tiny_run):
 
 @pytest.mark.slow
 def test_one_projection_can_be_rebuilt_alone(tiny_run):
-    out = tiny_run / "results/transfer/aug/metal-scissor_2-stirring-slow__plastic-spoon_2-stirring-slow.json"
-    before = out.read_bytes()
+    name = "metal-scissor_2-stirring-slow__plastic-spoon_2-stirring-slow"
+    out, latent = tiny_run / f"results/transfer/aug/{name}.json", tiny_run / f"results/latent/aug/{name}.npz"
+    before, latent_before = out.read_bytes(), latent.read_bytes()
     out.unlink()
-    snakemake(tiny_run, "--cores", "1", str(out.relative_to(tiny_run)), "--allowed-rules", "transfer_projection")
-    assert out.read_bytes() == before  # deterministic: same config and seed, same bytes
+    latent.unlink()
+    snakemake(tiny_run, "--cores", "1", str(out.relative_to(tiny_run)),
+              "--allowed-rules", "align_projection", "classify_projection")
+    # deterministic: same config and seed, same bytes
+    assert out.read_bytes() == before and latent.read_bytes() == latent_before
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("change", [{"mlp": {"epochs": 7}}, {"classifiers": ["mlp", "svm", "knn"]},
+                                    {"fusion": ["train_accuracy"]}, {"svm": {"C": 2.0}}])
+def test_classifier_changes_rerun_classification_and_no_alignment(tiny_run, change):
+    write_config(tiny_run, {**TINY, **change}, "changed.yaml")  # layered over config.yaml
+    jobs = planned_jobs(snakemake(tiny_run, "-n", configfile="changed.yaml"))
+    assert jobs.get("classify_projection") == 12, jobs
+    assert not {"align_projection", "illustrative_latents", "featurize"} & set(jobs), jobs
+
+
+@pytest.mark.slow
+def test_an_encoder_change_realigns_every_projection(tiny_run):
+    write_config(tiny_run, {**TINY, "tl": dict(TINY["tl"], epochs=4)}, "changed.yaml")
+    jobs = planned_jobs(snakemake(tiny_run, "-n", configfile="changed.yaml"))
+    assert jobs["align_projection"] == 24 and jobs["classify_projection"] == 12, jobs
 
 
 def test_lint_is_clean_and_rules_are_snakefmt_formatted():
@@ -150,7 +177,8 @@ def test_paper_config_plans_the_full_protocol_quickly(tmp_path):
     res = snakemake(tmp_path, "-n", configfile=str(ROOT / "config" / "paper.yaml"))
     elapsed = time.perf_counter() - t0
     jobs = planned_jobs(res)
-    assert jobs["transfer_projection"] == 1740 and jobs["featurize"] == 30, jobs
+    assert jobs["align_projection"] == 1740 and jobs["classify_projection"] == 870, jobs
+    assert jobs["featurize"] == 30, jobs
     print(f"paper dry run: {elapsed:.1f} s")  # recorded, not asserted (timings are noisy here)
 
 
@@ -174,7 +202,7 @@ def test_features_source_runs_exactly_what_the_file_holds(tmp_path):
                contexts=dict(TINY["contexts"], behaviors=["2-stirring-slow", "3-stirring-fast"]))
     write_config(tmp_path, cfg)
     jobs = planned_jobs(snakemake(tmp_path, "-n", "transfer"))
-    assert jobs == {"import_features": 1, "transfer_projection": 4, "transfer": 1}, jobs
+    assert jobs == {"import_features": 1, "align_projection": 4, "classify_projection": 2, "transfer": 1}, jobs
     snakemake(tmp_path, "--cores", "2", "transfer")
     out = sorted(p.name for p in tmp_path.glob("results/transfer/aug/*.json"))
     assert out == ["metal-scissor_3-stirring-fast__plastic-spoon_3-stirring-fast.json",

@@ -18,7 +18,9 @@ CLASSIFY_CONFIG = classify_config(config)
 # default fusion rule).
 CURVE_PROJECTIONS, CURVE_COUNTS = curve_plan(PLAN, config)
 CURVE_CLASSIFY_CONFIG = dict(
-    CLASSIFY_CONFIG, classifiers=[config["curve"]["classifier"]], fusion=["train_accuracy"]
+    CLASSIFY_CONFIG,
+    classifiers=[config["curve"]["classifier"]],
+    fusion=["train_accuracy"],
 )
 
 

@@ -26,7 +26,7 @@ rule make_transfer_tables:
     input:
         transfer_outputs(),
     output:
-        **table_outputs("table2_transfer", "table3_delta", "ablations"),
+        **table_outputs("table2_transfer", "table3_delta", "ablations", "fusion"),
         delta=report(
             "results/tables/delta_matrix.csv",
             caption="../report/delta_matrix.rst",

@@ -10,15 +10,16 @@ Nothing here reads or writes files.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from itertools import product
 
 import numpy as np
 
 from . import classify, fuse, kema, triplet, variants
 from .augment import augment
+from .latent import Latents
 from .layout import projection_task
-from .splits import object_splits_used, projection_splits, stable_seed, trial_folds
+from .splits import Split, object_splits_used, projection_splits, stable_seed, trial_folds
 
 BASELINES = ("baseline1", "baseline2")
 KEMA_VARIANTS = {"faithful": "kema", "aligned": "kema_aligned"}  # variant -> condition
@@ -68,6 +69,8 @@ class ProtocolParams:
     kema: dict = field(default_factory=dict)
     mlp: dict = field(default_factory=dict)
     svm: dict = field(default_factory=dict)
+    #: settings of the harness's other classifiers, as ``<section>_<key>`` (knn, dt, rf, ab, gn)
+    sklearn: dict = field(default_factory=dict)
 
     @classmethod
     def for_variant(cls, variant: str, **kwargs) -> "ProtocolParams":
@@ -103,6 +106,8 @@ class ProtocolParams:
             kema=kema_opts,
             mlp={f"mlp_{k}": v for k, v in config.get("mlp", {}).items() if k not in own},
             svm={f"svm_{k}": v for k, v in config.get("svm", {}).items() if k not in own},
+            sklearn={f"{sec}_{k}": v for sec in classify.SECTIONS if sec not in ("mlp", "svm")
+                     for k, v in config.get(sec, {}).items()},
             **decided,
         )
 
@@ -131,19 +136,20 @@ def _labels(data, objects):
 
 
 def _fit_classifiers(kind, train_sets, test_sets, seeds, params, device):
+    """``kind``'s classifiers; the scikit-learn ones other than the SVMs take the SVM's input
+    standardisation (the harness fits every one of them on the raw rows)."""
     if kind == "mlp":
         opts = dict(params.mlp, standardize=params.mlp_standardize)
     else:
-        opts = dict(params.svm, standardize=params.svm_standardize, svm_train_accuracy=params.svm_train_accuracy)
+        opts = dict(params.svm, **params.sklearn, standardize=params.svm_standardize,
+                    svm_train_accuracy=params.svm_train_accuracy)
     return classify.fit_predict(kind, train_sets, test_sets, seeds, device=device, **opts)
 
 
-def _fused_accuracy(preds, y_test):
-    """Fused accuracy of one condition's per-modality predictions."""
-    probas = [p.proba for p in preds]
-    weights = [p.train_accuracy for p in preds]
-    y_hat = fuse.fused_predict(probas, weights, preds[0].classes)
-    return fuse.accuracy(y_test, y_hat)
+def _fused_accuracy(preds, y_test, rule=fuse.DEFAULT_RULE):
+    """Fused accuracy (by ``rule``) of one condition's per-modality predictions."""
+    return fuse.fused_accuracy([p.proba for p in preds], preds[0].classes, y_test,
+                               [p.train_accuracy for p in preds], rule)
 
 
 @dataclass
@@ -173,43 +179,64 @@ class Rows:
         return {"augmented_in": list(spaces), "objects": out}
 
 
-def repeat_sets(source_data, target_data, split, modality, *, objects, trials, setting, source, target,
-                params: ProtocolParams, repeat: int) -> dict:
-    """The input-space sets of one repeat and modality.
+def alignment_sets(source_data, target_data, split, modality, *, objects, trials, setting, source, target,
+                   params: ProtocolParams, repeat: int) -> dict:
+    """The alignment data of one repeat and modality (input space).
 
-    ``align_source`` / ``align_target``: the alignment data (input space, augmented in "aug"
-    as the params say); ``baseline1`` / ``baseline2``: the baselines' training rows;
-    ``source_train``: the source's real training trials of the novel objects (transfer rows of
-    ``transfer_rows = train_trials``); ``target_test``: the target's novel objects' test trials.
-    Every draw is seeded by (seed, projection, set, repeat, modality).
+    ``align_source``: every source row of the run's objects and trials; ``align_target``: the
+    target's rows of ``split.shared``; both augmented in "aug" as the params say (each draw
+    seeded by seed, projection, set, repeat and modality). ``target_novel``: the target's rows of
+    the novel objects (KEMA projects them).
     """
     n_align = params.augment_trials if setting == "aug" else 0
     ys, yt = _labels(source_data, objects), _labels(target_data, objects)
     keep_s, keep_t = _mask(source_data, objects, trials), _mask(target_data, objects, trials)
-    novel_ids = [objects.index(o) for o in split.novel]
-
-    def rows(data, y, mask):
-        return Rows(np.asarray(data.X[modality], dtype=np.float64)[mask], y[mask], np.asarray(data.trial)[mask])
 
     def rng(*key):
         return np.random.default_rng(stable_seed("augment", params.seed, source, target, *key))
 
-    src_labels = novel_ids if params.augment_source == "novel" else None
+    src_labels = [objects.index(o) for o in split.novel] if params.augment_source == "novel" else None
     shared_t = np.isin(target_data.object, split.shared) & keep_t
+    novel_t = np.isin(target_data.object, split.novel)
+    return {
+        "align_source": _rows(source_data, ys, keep_s, modality).augmented(
+            n_align, rng("align-source", repeat, modality), params.augment_ddof, labels=src_labels),
+        "align_target": _rows(target_data, yt, shared_t, modality).augmented(
+            n_align, rng("align-target", repeat, modality), params.augment_ddof),
+        "target_novel": _rows(target_data, yt, novel_t & keep_t, modality),
+    }
+
+
+def classifier_sets(source_data, target_data, split, modality, *, objects) -> dict:
+    """The input-space sets of one repeat and modality that the classifiers read.
+
+    ``baseline1`` / ``baseline2``: the baselines' training rows (the novel objects' training
+    trials in the target / the source); ``source_train``: the source's real training trials of
+    the novel objects; ``target_test``: the target's novel objects' test trials.
+    """
+    ys, yt = _labels(source_data, objects), _labels(target_data, objects)
     novel_s, novel_t = np.isin(source_data.object, split.novel), np.isin(target_data.object, split.novel)
     train_s, train_t = np.isin(source_data.trial, split.train_trials), np.isin(target_data.trial, split.train_trials)
     test_t = np.isin(target_data.trial, split.test_trials)
     return {
-        "align_source": rows(source_data, ys, keep_s).augmented(
-            n_align, rng("align-source", repeat, modality), params.augment_ddof, labels=src_labels),
-        "align_target": rows(target_data, yt, shared_t).augmented(
-            n_align, rng("align-target", repeat, modality), params.augment_ddof),
-        "source_train": rows(source_data, ys, novel_s & train_s),
-        "baseline1": rows(target_data, yt, novel_t & train_t),
-        "baseline2": rows(source_data, ys, novel_s & train_s),
-        "target_test": rows(target_data, yt, novel_t & test_t),
-        "target_novel": rows(target_data, yt, novel_t & keep_t),
+        "source_train": _rows(source_data, ys, novel_s & train_s, modality),
+        "baseline1": _rows(target_data, yt, novel_t & train_t, modality),
+        "baseline2": _rows(source_data, ys, novel_s & train_s, modality),
+        "target_test": _rows(target_data, yt, novel_t & test_t, modality),
     }
+
+
+def repeat_sets(source_data, target_data, split, modality, *, objects, trials, setting, source, target,
+                params: ProtocolParams, repeat: int) -> dict:
+    """Every input-space set of one repeat and modality: :func:`alignment_sets` and
+    :func:`classifier_sets` together."""
+    return alignment_sets(source_data, target_data, split, modality, objects=objects, trials=trials,
+                          setting=setting, source=source, target=target, params=params, repeat=repeat) | \
+        classifier_sets(source_data, target_data, split, modality, objects=objects)
+
+
+def _rows(data, y, mask, modality) -> Rows:
+    return Rows(np.asarray(data.X[modality], dtype=np.float64)[mask], y[mask], np.asarray(data.trial)[mask])
 
 
 def _classifier_rows(train: Rows, n_extra, params, source, target, cond, r, m) -> Rows:
@@ -218,49 +245,59 @@ def _classifier_rows(train: Rows, n_extra, params, source, target, cond, r, m) -
     return train.augmented(n_extra, rng, params.augment_ddof)
 
 
-def run_projection(source_data, target_data, *, source, target, setting, modalities, methods,
-                   classifiers, params: ProtocolParams, log=None) -> dict:
-    """All repeats of one projection in one setting; returns the per-projection result dict."""
-    log = log or (lambda msg: None)
+def projection_split_plan(source_data, target_data, *, source, target, params: ProtocolParams, repeats=None,
+                          log=None):
+    """Objects and trials common to both contexts, the splits of the projection's repeats and
+    the kind of object split used (released folds fall back to seeded ones, logged, where
+    they cannot apply)."""
+    repeats = params.repeats if repeats is None else repeats
     objects, trials = common_rows(source_data, target_data)
-    kind, why = object_splits_used(params.object_splits, objects, params.shared_objects, params.repeats)
-    if why:
-        log(f"{source} -> {target} [{setting}]: {why}")
-    splits = projection_splits(
-        source, target, objects, trials, repeats=params.repeats,
-        n_shared=params.shared_objects, n_folds=params.folds, seed=params.seed, object_splits=kind,
-    )
-    if params.transfer_rows not in ("alignment", "train_trials"):
-        raise ValueError(f"protocol.transfer_rows: {params.transfer_rows!r} is neither alignment nor train_trials")
-    n_extra = params.augment_trials if setting == "aug" else 0
-    n_baseline = n_extra if params.augment_baselines else 0
-    n_transfer = n_extra if params.augment_transfer else 0
-    from_alignment = params.transfer_rows == "alignment"
+    kind, why = object_splits_used(params.object_splits, objects, params.shared_objects, repeats)
+    if why and log:
+        log(f"{source} -> {target}: {why}")
+    splits = projection_splits(source, target, objects, trials, repeats=repeats, n_shared=params.shared_objects,
+                               n_folds=params.folds, seed=params.seed, object_splits=kind)
+    return objects, trials, splits, kind
 
+
+def align_projection(source_data, target_data, *, source, target, setting, modalities, methods,
+                     params: ProtocolParams, n_shared: int | None = None, log=None) -> Latents:
+    """The alignment of every repeat and modality of one projection in one setting.
+
+    Trains the TL encoders (all of them in one stacked model) and runs KEMA, and returns what
+    the classifiers need (:class:`tooltransfer.latent.Latents`): per method, repeat and
+    modality, the projection of every alignment row of the source's novel objects (augmented
+    ones included, trial ``AUGMENTED``) and the projection of the target's test rows (KEMA's
+    faithful and sign-aligned variants both). ``n_shared``: the target's alignment data hold
+    only the first ``n_shared`` of each repeat's shared objects (the shared-object curve).
+    """
+    log = log or (lambda msg: None)
+    objects, trials, splits, kind = projection_split_plan(source_data, target_data, source=source, target=target,
+                                                          params=params, log=log)
+    if n_shared is not None:
+        if not 0 < n_shared <= params.shared_objects:
+            raise ValueError(f"n_shared: {n_shared} is not between 1 and protocol.shared_objects = "
+                             f"{params.shared_objects}")
+        splits = [replace(sp, shared=tuple(sp.shared[:n_shared])) for sp in splits]
     entries = list(product(range(len(splits)), modalities))
     novel_ids = [[objects.index(o) for o in sp.novel] for sp in splits]
     sets = {
-        (r, m): repeat_sets(source_data, target_data, splits[r], m, objects=objects, trials=trials, setting=setting,
-                            source=source, target=target, params=params, repeat=r)
+        (r, m): alignment_sets(source_data, target_data, splits[r], m, objects=objects, trials=trials,
+                               setting=setting, source=source, target=target, params=params, repeat=r)
+        | classifier_sets(source_data, target_data, splits[r], m, objects=objects)
         for r, m in entries
     }
-
     name = f"{source} -> {target} [{setting}]"
     for r, sp in enumerate(splits):
         where = f"released fold {sp.object_fold}" if sp.object_fold is not None else "seeded"
         log(f"{name} repeat {r + 1}/{len(splits)}: objects {where}, shared {len(sp.shared)}, novel "
             f"{', '.join(sp.novel)}; test trials {', '.join(map(str, sp.test_trials))}")
 
-    def transfer_source(r, m) -> Rows:
-        """The source rows whose projections train the transfer classifier (input space)."""
-        st = sets[r, m]
-        if from_alignment:
-            a = st["align_source"]
-            return a.take(np.isin(a.y, novel_ids[r]))
-        return st["source_train"]
+    def novel_rows(r, m) -> Rows:
+        a = sets[r, m]["align_source"]
+        return a.take(np.isin(a.y, novel_ids[r]))
 
-    # ---- the methods: latent training rows and test rows per (condition, repeat, modality)
-    latent = {}
+    out = Latents({})
     if "tl" in methods:
         epochs = params.tl.get("epochs", "?")
         log(f"{name}: training {len(entries)} TL encoders together "
@@ -274,36 +311,81 @@ def run_projection(source_data, target_data, *, source, target, setting, modalit
         )
         log(f"{name}: TL trained on {enc.device} in {enc.dtype}, {enc.update} Adam update")
         for i, (r, m) in enumerate(entries):
-            src = transfer_source(r, m)
-            latent["tl", r, m] = (Rows(enc.transform(i, src.X, "source"), src.y, src.trial),
-                                  [("tl", enc.transform(i, sets[r, m]["target_test"].X, "target"))])
-    kema_conds = [KEMA_VARIANTS[v] for v in KEMA_VARIANTS if v in params.kema_variants]
+            src = novel_rows(r, m)
+            out.train["tl", r, m] = (enc.transform(i, src.X, "source"), src.y, src.trial)
+            out.test["tl", r, m] = enc.transform(i, sets[r, m]["target_test"].X, "target")
     if "kema" in methods:
-        log(f"{name}: {len(entries)} KEMA alignments ({', '.join(kema_conds)})")
+        log(f"{name}: {len(entries)} KEMA alignments")
         for r, m in entries:
             st = sets[r, m]
             a, b, novel_t = st["align_source"], st["align_target"], st["target_novel"]
             Z1, Z2, Z2t = kema.kema(a.X, a.y, b.X, b.y, novel_t.X,
                                     rng=stable_seed("kema", params.seed, source, target, r, m),
                                     sigma_mean=params.kema_sigma_mean, **params.kema)
-            if from_alignment:
-                take = np.isin(a.y, novel_ids[r])
-                train = Rows(Z1[take], a.y[take], a.trial[take])
-            else:
-                # the real training trials of the novel objects (real rows are never AUGMENTED)
-                take = np.isin(a.y, novel_ids[r]) & np.isin(a.trial, splits[r].train_trials)
-                train = Rows(Z1[take], a.y[take], a.trial[take])
+            take = np.isin(a.y, novel_ids[r])
+            out.train["kema", r, m] = (Z1[take], a.y[take], a.trial[take])
             test = Z2t[np.isin(novel_t.trial, splits[r].test_trials)]
-            tests = []
-            if "kema" in kema_conds:
-                tests.append(("kema", test))
-            if "kema_aligned" in kema_conds:
-                tests.append(("kema_aligned", test * kema.sign_alignment(Z1, a.y, Z2, b.y)))
-            latent["kema", r, m] = (train, tests)
+            out.test["kema", r, m] = test
+            out.test["kema_aligned", r, m] = test * kema.sign_alignment(Z1, a.y, Z2, b.y)
+    first = modalities[0]
+    drawn = ["input"] if setting == "aug" and params.augment_trials else []
+    out.meta = {
+        "source": source, "target": target, "setting": setting, "modalities": list(modalities),
+        "methods": list(methods), "objects": objects, "trials": [int(t) for t in trials],
+        "splits": [sp.as_dict() for sp in splits], "object_splits_used": kind,
+        "n_shared": int(len(splits[0].shared)) if splits else params.shared_objects,
+        "n_extra": params.augment_trials if setting == "aug" else 0,
+        "alignment_rows": [
+            {"alignment_source": sets[r, first]["align_source"].composition(objects, drawn),
+             "alignment_target": sets[r, first]["align_target"].composition(objects, drawn)}
+            for r in range(len(splits))
+        ],
+    }
+    return out
 
-    # ---- classifiers: every condition of every (repeat, modality), trained together; a
-    # method's variants that differ only in their test rows (KEMA's) share one classifier
-    expand = {"tl": ["tl"], "kema": kema_conds}
+
+def classify_projection(source_data, target_data, latents: Latents, *, classifiers, params: ProtocolParams,
+                        fusion=(fuse.DEFAULT_RULE,), log=None) -> dict:
+    """Every classifier of every condition of one projection in one setting, from its latents.
+
+    Baseline 1 and 2 train on the input-space rows of the features; the transfer condition of
+    each method on its latent rows (every alignment row of the novel objects, or their real
+    training trials: ``transfer_rows``). Per classifier, repeat and modality a record, and per
+    classifier, repeat and condition one fused record per rule of ``fusion`` (modality
+    ``fused`` for the default rule, ``fused:<rule>`` for the others). Returns the
+    per-projection result dict.
+    """
+    log = log or (lambda msg: None)
+    meta = latents.meta
+    source, target, setting = meta["source"], meta["target"], meta["setting"]
+    modalities, methods, objects = meta["modalities"], meta["methods"], meta["objects"]
+    if list(common_rows(source_data, target_data)[0]) != list(objects):
+        raise ValueError(f"latents of {source} -> {target}: their objects are not those of the features")
+    splits = [Split(**{k: tuple(v) if isinstance(v, list) else v for k, v in sp.items()}) for sp in meta["splits"]]
+    if params.transfer_rows not in ("alignment", "train_trials"):
+        raise ValueError(f"protocol.transfer_rows: {params.transfer_rows!r} is neither alignment nor train_trials")
+    bad = [r for r in fusion if r not in fuse.RULES]
+    if bad or fuse.DEFAULT_RULE not in fusion:
+        raise ValueError(f"fusion: {list(fusion)} must hold {fuse.DEFAULT_RULE!r} and only rules of {list(fuse.RULES)}")
+    n_extra = meta["n_extra"]
+    n_baseline = n_extra if params.augment_baselines else 0
+    n_transfer = n_extra if params.augment_transfer else 0
+    from_alignment = params.transfer_rows == "alignment"
+    entries = list(product(range(len(splits)), modalities))
+    sets = {(r, m): classifier_sets(source_data, target_data, splits[r], m, objects=objects) for r, m in entries}
+    name = f"{source} -> {target} [{setting}]"
+
+    def transfer_rows(method, r, m) -> Rows:
+        """The latent rows of ``method`` that train its transfer classifier."""
+        rows = Rows(*latents.train[method, r, m])
+        if from_alignment:
+            return rows
+        # the real training trials of the novel objects (real rows are never AUGMENTED)
+        return rows.take(np.isin(rows.trial, splits[r].train_trials))
+
+    # every condition of every (repeat, modality), trained together; a method's variants that
+    # differ only in their test rows (KEMA's) share one classifier
+    expand = {"tl": ["tl"], "kema": [KEMA_VARIANTS[v] for v in KEMA_VARIANTS if v in params.kema_variants]}
     trained = list(BASELINES) + list(methods)
     conditions = list(BASELINES) + [c for m in methods for c in expand[m]]
     jobs, train_sets, test_sets, y_tests, composition = [], [], [], [], {}
@@ -313,8 +395,9 @@ def run_projection(source_data, target_data, *, source, target, setting, modalit
             train, n, spaces = st[cond], n_baseline, []
             tests = [(cond, st["target_test"].X)]
         else:
-            (train, tests), n = latent[cond, r, m], n_transfer
+            train, n = transfer_rows(cond, r, m), n_transfer
             spaces = ["input"] if from_alignment and n_extra else []
+            tests = [(c, latents.test[c, r, m]) for c in expand[cond]]
         rows = _classifier_rows(train, n, params, source, target, cond, r, m)
         spaces += ["latent" if cond not in BASELINES else "input"] if n else []
         jobs.append((r, m, cond, [c for c, _ in tests], [len(t) for _, t in tests]))
@@ -337,10 +420,17 @@ def run_projection(source_data, target_data, *, source, target, setting, modalit
                 acc = fuse.accuracy(y_test, p.predict())
                 records.append(_record(r, kind_, cond, m, acc, pred.train_accuracy))
                 by_key.setdefault((r, cond), []).append(p)
-        for (r, cond), items in by_key.items():
-            y_test = sets[r, modalities[0]]["target_test"].y
-            records.append(_record(r, kind_, cond, "fused", _fused_accuracy(items, y_test), None))
+        for rule in fusion:
+            for (r, cond), items in by_key.items():
+                y_test = sets[r, modalities[0]]["target_test"].y
+                records.append(_record(r, kind_, cond, fuse.fused_modality(rule), _fused_accuracy(items, y_test, rule),
+                                       None) | {"fusion": rule})
 
+    rows_used = []
+    for r in range(len(splits)):
+        aligned = meta["alignment_rows"][r]
+        rows_used.append({**aligned, "test": sets[r, modalities[0]]["target_test"].composition(objects),
+                          "train": composition.get(r, {})})
     return {
         "source": source,
         "target": target,
@@ -350,23 +440,23 @@ def run_projection(source_data, target_data, *, source, target, setting, modalit
         "classifiers": list(classifiers),
         "conditions": conditions,
         "objects": objects,
-        "splits": [s.as_dict() for s in splits],
+        "splits": meta["splits"],
         "records": records,
-        "protocol": params.decisions() | {"object_splits_used": kind},
-        "rows": [_repeat_rows(sets[r, modalities[0]], composition.get(r, {}), objects, n_extra > 0)
-                 for r in range(len(splits))],
+        "protocol": params.decisions() | {"object_splits_used": meta["object_splits_used"]},
+        "rows": rows_used,
+        "fusion": list(fusion),
+        "n_shared": meta["n_shared"],
     }
 
 
-def _repeat_rows(st, classifiers, objects, drawn: bool) -> dict:
-    """What entered one repeat's sets (first modality; the others use the same rows)."""
-    space = ["input"] if drawn else []
-    return {
-        "alignment_source": st["align_source"].composition(objects, space),
-        "alignment_target": st["align_target"].composition(objects, space),
-        "test": st["target_test"].composition(objects),
-        "train": classifiers,
-    }
+def run_projection(source_data, target_data, *, source, target, setting, modalities, methods,
+                   classifiers, params: ProtocolParams, fusion=(fuse.DEFAULT_RULE,), log=None) -> dict:
+    """All repeats of one projection in one setting: :func:`align_projection`, then
+    :func:`classify_projection`; returns the per-projection result dict."""
+    latents = align_projection(source_data, target_data, source=source, target=target, setting=setting,
+                               modalities=modalities, methods=methods, params=params, log=log)
+    return classify_projection(source_data, target_data, latents, classifiers=classifiers, params=params,
+                               fusion=fusion, log=log)
 
 
 def _tl_progress(name, epoch, epochs, losses, entries) -> str:

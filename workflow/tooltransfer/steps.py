@@ -182,32 +182,71 @@ def recognize_tool(folds_paths, tool, objects, source_kind, output, log):
 
 
 # ---------------------------------------------------------------- transfer
-def transfer(source_features, target_features, source, target, setting, config, modalities,
-             source_kind, output, threads, log):
-    """Every repeat, method, classifier and condition of one projection in one setting."""
+def align(source_features, target_features, source, target, setting, config, modalities, output, threads, log,
+          n_shared=None):
+    """The latent rows of one projection in one setting (TL encoders and KEMA), as one npz.
+
+    ``config``: the alignment's part of the config (:func:`tooltransfer.plan.align_config`);
+    ``n_shared``: align with only the first n shared objects of each repeat (the curve).
+    """
     from .io.store import load_context
-    from .protocol import ProtocolParams, run_projection
+    from .protocol import ProtocolParams, align_projection
 
     params = ProtocolParams.from_config(config)
     src, tgt = load_context(source_features), load_context(target_features)
     mods = [m for m in modalities if m in src.X and m in tgt.X]
     t0 = time.perf_counter()
     with limited_threads(threads):
-        res = run_projection(src, tgt, source=source, target=target, setting=setting, modalities=mods,
-                             methods=config["methods"], classifiers=config["classifiers"],
-                             params=params, log=log.info)
-    res["dataset_source"] = source_kind
-    res["params"] = {k: config[k] for k in ("protocol", "tl", "kema", "mlp", "svm")}
-    write_json(output, res)  # no timings inside: same config and seed give the same bytes
-    fused = {}
-    for r in res["records"]:
-        if r["modality"] == "fused" and r["classifier"] == config["classifiers"][0]:
-            fused.setdefault(r["condition"], []).append(r["accuracy"])
-    # mean ± std over repeats with np.std's ddof 0, as the authors' harness reports a projection
-    summary = ", ".join(f"{c} {100 * np.mean(v):.1f} ± {100 * np.std(v):.1f} %" for c, v in fused.items())
-    log.info(f"{source} -> {target} [{setting}, protocol {params.variant}] done in "
-             f"{time.perf_counter() - t0:.1f} s: {summary} (fused {config['classifiers'][0].upper()}, "
-             f"mean ± std over {params.repeats} repeats, ddof 0)")
+        latents = align_projection(src, tgt, source=source, target=target, setting=setting, modalities=mods,
+                                   methods=config["methods"], params=params, n_shared=n_shared, log=log.info)
+    latents.meta["config"] = {k: config[k] for k in ("protocol", "tl", "kema")}
+    write_npz(output, **latents.to_arrays())
+    log.info(f"{source} -> {target} [{setting}] aligned in {time.perf_counter() - t0:.1f} s: "
+             f"{len(latents.train)} latent training sets, {len(latents.test)} latent test sets")
+
+
+def classify(latent_paths, source_features, target_features, source, target, settings, config, modalities,
+             source_kind, outputs, threads, log):
+    """Every classifier, condition and fusion rule of one projection, one result file per setting.
+
+    ``latent_paths`` / ``outputs``: one per setting of ``settings``; ``config``: the
+    classification's part of the config (:func:`tooltransfer.plan.classify_config`).
+    """
+    from .classify import SECTIONS
+    from .io.store import load_context
+    from .latent import Latents
+    from .protocol import ProtocolParams, classify_projection
+
+    params = ProtocolParams.from_config(config)
+    src, tgt = load_context(source_features), load_context(target_features)
+    first = config["classifiers"][0]
+    for setting, latent_path, output in zip(settings, latent_paths, outputs, strict=True):
+        latents = Latents.from_arrays(read_npz(latent_path), where=str(latent_path))
+        meta = latents.meta
+        if (meta["source"], meta["target"], meta["setting"]) != (source, target, setting):
+            raise ValueError(f"{latent_path}: latents of {meta['source']} -> {meta['target']} [{meta['setting']}], "
+                             f"not of {source} -> {target} [{setting}]")
+        missing = [m for m in meta["modalities"] if m not in modalities]
+        if missing:
+            raise ValueError(f"{latent_path}: modality {missing[0]} is not one of the run's {list(modalities)}")
+        t0 = time.perf_counter()
+        with limited_threads(threads):
+            res = classify_projection(src, tgt, latents, classifiers=config["classifiers"], params=params,
+                                      fusion=config["fusion"], log=log.info)
+        res["dataset_source"] = source_kind
+        aligned = meta["config"]
+        res["params"] = {"protocol": config["protocol"], "tl": aligned["tl"],
+                         "kema": {**aligned["kema"], **config["kema"]}, **{k: config[k] for k in SECTIONS}}
+        write_json(output, res)  # no timings inside: same config and seed give the same bytes
+        fused = {}
+        for r in res["records"]:
+            if r["modality"] == "fused" and r["classifier"] == first:
+                fused.setdefault(r["condition"], []).append(r["accuracy"])
+        # mean ± std over repeats with np.std's ddof 0, as the authors' harness reports a projection
+        summary = ", ".join(f"{c} {100 * np.mean(v):.1f} ± {100 * np.std(v):.1f} %" for c, v in fused.items())
+        log.info(f"{source} -> {target} [{setting}, protocol {params.variant}] classified in "
+                 f"{time.perf_counter() - t0:.1f} s: {summary} (fused {first.upper()}, mean ± std over "
+                 f"{len(res['splits'])} repeats, ddof 0)")
 
 
 def illustrative(source_features, target_features, figure, config, output, threads, log):
@@ -245,18 +284,24 @@ def make_table1(recognition_paths, all_behavior_paths, provenance, outdir, log):
 
 
 def make_transfer_tables(transfer_paths, contexts, provenance, outdir, log, std_ddof=1):
-    """Tables II and III, the ablations and the AΔ matrix from the per-projection result files.
+    """Tables II and III, the ablations, the fusion rules and the AΔ matrix from the
+    per-projection result files.
 
-    ``std_ddof`` is the ddof of every ± (a std over projections).
+    ``std_ddof`` is the ddof of every ± (a std over projections). The fusion table shows the
+    main setting (aug, where the run has it).
     """
-    from . import tables
+    from . import fuse, tables
     from .provenance import describe
 
     line = describe(provenance)
-    summary = tables.projection_summary(tables.load_transfer_records(transfer_paths, modalities=["fused"]))
+    records = tables.load_transfer_records(transfer_paths, modalities=[fuse.fused_modality(r) for r in fuse.RULES])
+    summary = tables.projection_summary(records)
+    settings = set(summary["setting"])
+    main = "aug" if "aug" in settings else sorted(settings)[0]
     built = {"table2_transfer": tables.table2(summary, ddof=std_ddof),
              "table3_delta": tables.table3(summary, ddof=std_ddof),
-             "ablations": tables.ablations(summary, ddof=std_ddof)}
+             "ablations": tables.ablations(summary, ddof=std_ddof),
+             "fusion": tables.fusion_table(tables.fusion_summary(records), setting=main, ddof=std_ddof)}
     _write_tables(built, outdir, line)
     tables.write_csv(Path(outdir) / "delta_matrix.csv", tables.delta_matrix(summary, list(contexts)), line)
     log.info(f"tables from {len(transfer_paths)} projection files: {', '.join(built)} + delta_matrix ({line})")

@@ -344,6 +344,7 @@ def fusion_table(fsummary: pd.DataFrame, setting: str = "aug", tasks=TASKS, ddof
     sub = fsummary[fsummary["setting"] == setting]
     if sub.empty:
         raise ValueError(f"summary: no projections for setting={setting!r}")
+    conds = list(dict.fromkeys(c for c in (*CONDITIONS, *ALL_METHODS) if c in sub.columns or c in CONDITIONS))
     rows = []
     for c in _ordered(sub["classifier"], CLASSIFIERS):
         for rule in _ordered(sub["fusion"], fuse.RULES):
@@ -353,13 +354,13 @@ def fusion_table(fsummary: pd.DataFrame, setting: str = "aug", tasks=TASKS, ddof
                     continue
                 row = {"classifier": c, "fusion": rule, "optimistic": rule in fuse.OPTIMISTIC,
                        "task": t, "n_projections": int(len(proj))}
-                for cond in CONDITIONS:
+                for cond in conds:
                     v = proj[cond].dropna() if cond in proj.columns else pd.Series(dtype=float)
                     row[f"{cond}_mean"] = float(v.mean()) if len(v) else math.nan
                     row[f"{cond}_std"] = float(v.std(ddof=ddof)) if len(v) > ddof else math.nan
                 rows.append(row)
     columns = ["classifier", "fusion", "optimistic", "task", "n_projections"] + [
-        f"{c}_{s}" for c in CONDITIONS for s in ("mean", "std")
+        f"{c}_{s}" for c in conds for s in ("mean", "std")
     ]
     out = pd.DataFrame(rows, columns=columns)
     out.attrs.update(table="fusion", setting=setting, ddof=ddof)
@@ -729,10 +730,14 @@ def _display_delta_matrix(dm: pd.DataFrame, target: str) -> Display:
 _CONDITION_LABELS = {"baseline1": "Baseline 1", "baseline2": "Baseline 2", **METHOD_LABELS}
 
 
+def _fusion_conditions(ft: pd.DataFrame) -> list[str]:
+    return [c.removesuffix("_mean") for c in ft.columns if c.endswith("_mean")]
+
+
 def _display_fusion(ft: pd.DataFrame, target: str) -> Display:
     na = "–" if target == "md" else "--"
     tasks = _ordered(ft["task"], TASKS)
-    conds = [c for c in CONDITIONS if ft[f"{c}_mean"].notna().any()]
+    conds = [c for c in _fusion_conditions(ft) if ft[f"{c}_mean"].notna().any()]
     top = [("", 1), ("", 1)] + [(_label(TASK_LABELS.get(t, t), target), len(conds)) for t in tasks]
     bottom = [(_label("Classifier", target), 1), (_label("Fusion", target), 1)]
     bottom += [(_label(_CONDITION_LABELS.get(c, c), target), 1) for _ in tasks for c in conds]
@@ -912,7 +917,7 @@ def to_long(table: pd.DataFrame, kind: str | None = None) -> pd.DataFrame:
             | {"condition": cond, "mean_percent": 100.0 * r[f"{cond}_mean"],
                "std_percent": 100.0 * r[f"{cond}_std"]}
             for r in table.to_dict("records")
-            for cond in CONDITIONS
+            for cond in _fusion_conditions(table)
         ]  # fmt: skip
         cols = ["classifier", "fusion", "optimistic", "task", "condition", "n_projections",
                 "mean_percent", "std_percent"]  # fmt: skip
