@@ -78,3 +78,43 @@ def test_classifier_and_fusion_names_and_defaults_match_the_library():
     for section, defaults in classify.SECTIONS.items():
         assert {k: config[section][k] for k in defaults} == defaults, section
         assert set(config[section]) - set(defaults) <= {"standardize"}, section
+
+
+def test_curve_plan_defaults_and_errors():
+    from tooltransfer.plan import curve_plan
+
+    config = load_config()
+    plan = make_plan(config)
+    # null: the Fig. 2 projection and the first cross-tool projection into its target; 1..shared_objects
+    assert curve_plan(plan, config) == (
+        [("plastic-spoon_2-stirring-slow", "plastic-spoon_3-stirring-fast"),
+         ("metal-scissor_3-stirring-fast", "plastic-spoon_3-stirring-fast")], list(range(1, 11)))
+    tiny = load_config({"contexts": {"objects": ["chickpea", "empty", "metal-nut-bolt", "salt", "water"]},
+                        "protocol": {"shared_objects": 3}})
+    assert curve_plan(make_plan(tiny), tiny)[1] == [1, 2, 3]
+    tasks = load_config({"curve": {"projections": ["cross_tool", ["metal-scissor_6-poke", "plastic-spoon_6-poke"]]}})
+    projections, _ = curve_plan(make_plan(tasks), tasks)
+    assert projections == make_plan(tasks).projections(["cross_tool"])  # the pair is cross-tool already
+    with pytest.raises(ConfigError, match=r"curve.counts: \[11\] exceed protocol.shared_objects = 10"):
+        bad = load_config({"curve": {"counts": [1, 11]}})
+        curve_plan(make_plan(bad), bad)
+    with pytest.raises(ConfigError, match=r"curve.projections\[0\]: wooden-fork_6-poke is not one of the run's"):
+        bad = load_config({"curve": {"projections": [["wooden-fork_6-poke", "metal-scissor_6-poke"]]}})
+        curve_plan(make_plan(bad), bad)
+
+
+def test_each_transfer_step_reads_only_its_part_of_the_config():
+    from tooltransfer.plan import align_config, classify_config
+
+    config = load_config()
+    align = align_config(config)
+    assert set(align) == {"protocol", "tl", "kema", "methods"}
+    assert not {"transfer_rows", "augment_baselines", "augment_transfer"} & set(align["protocol"])
+    assert "variants" not in align["kema"]
+    cls = classify_config(config)
+    assert {"mlp", "svm", "knn", "dt", "rf", "ab", "gn", "classifiers", "fusion"} <= set(cls)
+    assert cls["tl"] == {"device": config["tl"]["device"]} and set(cls["kema"]) == {"variants"}
+    # a classifier setting is no part of the alignment's config, and the reverse
+    changed = load_config({"mlp": {"epochs": 7}, "classifiers": ["knn"]})
+    assert align_config(changed) == align
+    assert classify_config(load_config({"tl": {"epochs": 3}})) == cls

@@ -162,6 +162,28 @@ def test_an_encoder_change_realigns_every_projection(tiny_run):
     assert jobs["align_projection"] == 24 and jobs["classify_projection"] == 12, jobs
 
 
+@pytest.mark.slow
+def test_the_shared_object_curve_is_its_own_target(tiny_run):
+    # not part of `all`: the complete run planned none of it
+    assert not (tiny_run / "results/curve").exists()
+    jobs = planned_jobs(snakemake(tiny_run, "-n", "curve"))
+    # the default: Fig. 2's projection and one cross-tool projection, 1..3 shared objects (tiny)
+    assert jobs == {"align_curve": 6, "classify_curve": 6, "make_curve": 1, "curve": 1}, jobs
+    snakemake(tiny_run, "--cores", "2", "curve")
+    from tooltransfer.tables import read_csv
+
+    curve = read_csv(tiny_run / "results/tables/curve.csv")
+    assert sorted(set(curve.n_shared)) == [1, 2, 3]
+    assert set(curve.task) == {"cross_tool", "cross_behavior"} and (curve.n_projections == 1).all()
+    assert {"baseline1", "baseline2", "tl", "kema"} <= set(curve.condition)
+    # the baselines do not depend on the alignment: one value for every count
+    b1 = curve[curve.condition == "baseline1"].groupby("task").mean_percent.nunique()
+    assert (b1 == 1).all()
+    one = json.loads(next(tiny_run.glob("results/curve/transfer/aug/1/*.json")).read_text())
+    assert one["n_shared"] == 1 and all(len(s["shared"]) == 1 for s in one["splits"])
+    assert (tiny_run / "results/figures/curve.png").stat().st_size > 0
+
+
 def test_lint_is_clean_and_rules_are_snakefmt_formatted():
     lint = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], cwd=ROOT, capture_output=True, text=True)
     assert lint.returncode == 0 and "Lints for" not in lint.stdout + lint.stderr, lint.stdout[-3000:]
