@@ -277,8 +277,9 @@ resources:
   # many jobs as cores is faster here than two-thread jobs: the stacked models' small
   # matmuls and Adam updates are memory-bound and stall when threads wait on each other.
   threads: 1
-  # GPUs each training job (transfer_projection, illustrative_latents) declares as Snakemake
-  # resource `gpu`: 0 on CPU machines; 1 where jobs train on a GPU (tl.device auto/cuda), so
+  # GPUs each training job (align_projection, classify_projection, illustrative_latents, and
+  # the curve's) declares as Snakemake resource `gpu`: 0 on CPU machines; 1 where jobs train on
+  # a GPU (tl.device auto/cuda: the encoders, and the MLP classifiers), so
   # that `--resources gpu=N` (or a cluster profile) caps how many share the GPUs.
   gpu: 0
 

@@ -162,7 +162,7 @@ SlurmdDebug=info
 GresTypes=gpu
 NodeName=$HOST NodeAddr=127.0.0.1 $NODE_HW RealMemory=$MEM_MB Gres=gpu:$NCPU State=UNKNOWN
 # The profile's partitions: jobs without slurm_partition go to the default one ("cpu"),
-# transfer_projection asks for "gpu"; both are this one node.
+# align_projection and classify_projection ask for "gpu"; both are this one node.
 PartitionName=cpu Nodes=$HOST Default=YES MaxTime=INFINITE State=UP
 PartitionName=gpu Nodes=$HOST Default=NO MaxTime=INFINITE State=UP
 EOF
