@@ -506,8 +506,8 @@ def test_read_provenance(tmp_path):
 
 
 # ----------------------------------------------------------------------------- captions
-CAPTIONS = ("table1_recognition", "table2_transfer", "table3_delta", "ablations", "delta_matrix",
-            "fig2_illustrative", "fig3_context_map", "features")  # fmt: skip
+CAPTIONS = ("table1_recognition", "table2_transfer", "table3_delta", "ablations", "fusion", "delta_matrix",
+            "fig2_illustrative", "fig3_context_map", "features", "curve")  # fmt: skip
 
 
 class _Namespace(dict):
@@ -531,7 +531,7 @@ def _render_caption(name, config, source, tmp_path):
     tables_dir = tmp_path / "results" / "tables"
     tables_dir.mkdir(parents=True, exist_ok=True)
     output = {}
-    for t in ("table1_recognition", "table2_transfer", "table3_delta", "ablations"):
+    for t in ("table1_recognition", "table2_transfer", "table3_delta", "ablations", "fusion"):
         (tables_dir / f"{t}.md").write_text(f"Caption of {t}.\n\n| a | b |\n|:---|---:|\n| x | 1.0 |\n")
         output[f"{t}_md"] = f"results/tables/{t}.md"
     contexts = [f"{t}_{b}" for t in cfg["contexts"]["tools"] for b in cfg["contexts"]["behaviors"]]
@@ -565,7 +565,7 @@ def test_report_captions_render(name, tmp_path):
         assert f"config tiny ({prov['config_sha256'][:6]}…), 3 repeats, seed 0, protocol released." in html
         if source != "simulated":
             assert "Data source: raw" in html
-    if name in ("table1_recognition", "table2_transfer", "table3_delta", "ablations"):
+    if name in ("table1_recognition", "table2_transfer", "table3_delta", "ablations", "fusion"):
         assert f"Caption of {name}." in html and "| x | 1.0 |" in html  # the table itself, verbatim
 
 

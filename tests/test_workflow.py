@@ -231,4 +231,4 @@ def test_features_source_runs_exactly_what_the_file_holds(tmp_path):
                    "plastic-spoon_3-stirring-fast__metal-scissor_3-stirring-fast.json"]
     data = json.loads((tmp_path / "results/transfer/aug" / out[0]).read_text())
     assert data["modalities"] == ["audio"] and data["dataset_source"] == "features"
-    assert {r["modality"] for r in data["records"]} == {"audio", "fused"}
+    assert {r["modality"] for r in data["records"]} == {"audio", "fused", "fused:uniform", "fused:test_accuracy"}

@@ -55,7 +55,7 @@ FIGURES = {
     "features": "figures/features.png",
 }
 FIGURE_CAPTIONS = {"Fig. 2": "fig2_illustrative", "Fig. 3": "fig3_context_map", "features": "features"}
-TABLES = ("table1_recognition", "table2_transfer", "table3_delta", "ablations")
+TABLES = ("table1_recognition", "table2_transfer", "table3_delta", "ablations", "fusion")
 TABLE_FORMATS = ("csv", "md", "tex")
 EXTRA_TABLES = {("delta_matrix", "csv")}
 PROVENANCE = "Simulated data"  # every caption says so on a simulated run

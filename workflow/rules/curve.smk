@@ -29,7 +29,7 @@ rule align_curve:
 
 rule classify_curve:
     input:
-        latent="results/curve/latent/{setting}/{n_shared}/{source}__{target}.npz",
+        latent=["results/curve/latent/{setting}/{n_shared}/{source}__{target}.npz"],
         source=lambda wildcards: features_path(wildcards.source),
         target=lambda wildcards: features_path(wildcards.target),
     output:
