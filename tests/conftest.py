@@ -10,9 +10,18 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def snakemake_command(workdir, *configfiles, root=ROOT) -> list[str]:
     """Snakemake on this workflow in ``workdir``: config/config.yaml with ``configfiles`` layered on."""
-    return [sys.executable, "-m", "snakemake", "--snakefile", str(Path(root) / "Snakefile"),
-            "--directory", str(workdir), "--configfile", str(Path(root) / "config" / "config.yaml"),
-            *map(str, configfiles)]
+    return [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "--snakefile",
+        str(Path(root) / "Snakefile"),
+        "--directory",
+        str(workdir),
+        "--configfile",
+        str(Path(root) / "config" / "config.yaml"),
+        *map(str, configfiles),
+    ]
 
 
 def load_config(*overlays):

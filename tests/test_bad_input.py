@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 import soundfile as sf
 import yaml
-
 from conftest import ROOT, load_config, snakemake_command
+
 from tooltransfer import layout
 from tooltransfer.download import DownloadError, fetch
 from tooltransfer.io import raw, store
@@ -119,8 +119,9 @@ def test_empty_wav(data, tmp_path, kind):
 def test_truncated_wav(data, tmp_path):
     wav = recording(data) / raw.AUDIO_FILE
     wav.write_bytes(wav.read_bytes()[:2000])
-    fails_featurizing(data, tmp_path,
-                      rf"{re.escape(str(wav))}: truncated wav: header declares \d+ data bytes, file holds 1956")
+    fails_featurizing(
+        data, tmp_path, rf"{re.escape(str(wav))}: truncated wav: header declares \d+ data bytes, file holds 1956"
+    )
 
 
 def test_corrupt_wav(data, tmp_path):
@@ -170,8 +171,12 @@ def test_csv_with_a_wrong_header(data, tmp_path):
     lines = csv.read_text().split("\n")
     lines[0] = lines[0].replace("/wrench/wrench/force/x", "/wrench/force/x")
     csv.write_text("\n".join(lines))
-    fails_featurizing(data, tmp_path, rf"{re.escape(str(csv))}: header column 3 is '/wrench/force/x', "
-                                      r"expected '/wrench/wrench/force/x'")
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(csv))}: header column 3 is '/wrench/force/x', "
+        r"expected '/wrench/wrench/force/x'",
+    )
 
 
 def test_csv_with_a_wrong_column_count(data, tmp_path):
@@ -179,9 +184,13 @@ def test_csv_with_a_wrong_column_count(data, tmp_path):
     lines = csv.read_text().split("\n")
     lines[0] = lines[0].replace("/joint_states/effort.5,", "")  # a 26-column export
     csv.write_text("\n".join(lines))
-    fails_featurizing(data, tmp_path, rf"{re.escape(str(csv))}: expected 27 columns "
-                                      r"\(/joint_states/header/frame_id \.\.\. /joint_states/effort\.5\) "
-                                      r"in the header, got 26")
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(csv))}: expected 27 columns "
+        r"\(/joint_states/header/frame_id \.\.\. /joint_states/effort\.5\) "
+        r"in the header, got 26",
+    )
 
 
 def test_csv_line_with_an_extra_field(data, tmp_path):
@@ -220,16 +229,24 @@ def test_all_nan_csv_is_an_error(data, tmp_path):
     csv = recording(data) / raw.WRENCH_FILE
     n = len(raw.read_force(csv))
     _replace_rows(csv, range(n), [FORCE_COLS[2]], "nan")
-    fails_featurizing(data, tmp_path, rf"{re.escape(str(csv))}: no valid row: all {n} rows hold NaN/inf "
-                                      r"in columns \[3, 4, 5\]")
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(csv))}: no valid row: all {n} rows hold NaN/inf "
+        r"in columns \[3, 4, 5\]",
+    )
 
 
 # -------------------------------------------------------------------------------- layout
 def test_missing_trial_folder(data, tmp_path):
     shutil.rmtree(recording(data, "salt", 2).parent)
     obj = data / f"ur5_{TOOL}" / "salt"
-    fails_featurizing(data, tmp_path, rf"{re.escape(str(obj))}: trial 2 missing "
-                                      r"\(found trials 0, 1, 3; chickpea has 0-3\)")
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(obj))}: trial 2 missing "
+        r"\(found trials 0, 1, 3; chickpea has 0-3\)",
+    )
 
 
 def test_missing_behavior_folder(data, tmp_path):
@@ -238,40 +255,55 @@ def test_missing_behavior_folder(data, tmp_path):
     fails_featurizing(data, tmp_path, rf"{re.escape(str(bdir))}: behavior folder not found")
 
 
-@pytest.mark.parametrize("modality, file", [("audio", "audio.wav"), ("joint_states", "joint_states.csv"),
-                                            ("wrench", "wrench.csv")])
+@pytest.mark.parametrize(
+    "modality, file", [("audio", "audio.wav"), ("joint_states", "joint_states.csv"), ("wrench", "wrench.csv")]
+)
 def test_missing_modality_folder(data, tmp_path, modality, file):
     mdir = recording(data) / modality
     shutil.rmtree(mdir)
-    fails_featurizing(data, tmp_path, rf"{re.escape(str(mdir))}: modality folder not found "
-                                      rf"\({modality}/{re.escape(file)} expected\)")
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(mdir))}: modality folder not found "
+        rf"\({modality}/{re.escape(file)} expected\)",
+    )
 
 
 def _raw_config(root, **contexts):
-    return load_config(TINY, {"dataset": {"source": "raw", "path": str(root)},
-                              "contexts": {"tools": [TOOL], "behaviors": [SLOW, FAST], **contexts}})
+    return load_config(
+        TINY,
+        {
+            "dataset": {"source": "raw", "path": str(root)},
+            "contexts": {"tools": [TOOL], "behaviors": [SLOW, FAST], **contexts},
+        },
+    )
 
 
 def test_unknown_tool_folder_stops_the_plan(data):
     (data / "ur5_metal-spork").mkdir()
     with pytest.raises(ConfigError) as err:
         make_plan(_raw_config(data))
-    assert one_line(err) == (f"dataset.path: {data / 'ur5_metal-spork'}: unknown tool folder "
-                             f"(known: {', '.join(layout.TOOLS)})")
+    assert one_line(err) == (
+        f"dataset.path: {data / 'ur5_metal-spork'}: unknown tool folder (known: {', '.join(layout.TOOLS)})"
+    )
 
 
 def test_unknown_object_folder(data, tmp_path):
     shutil.copytree(data / f"ur5_{TOOL}" / "salt", data / f"ur5_{TOOL}" / "sand")
     with pytest.raises(ConfigError) as err:
         make_plan(_raw_config(data))
-    assert one_line(err) == (f"dataset.path: {data / f'ur5_{TOOL}' / 'sand'}: unknown object folder "
-                             f"(known: {', '.join(layout.OBJECTS)})")
+    assert one_line(err) == (
+        f"dataset.path: {data / f'ur5_{TOOL}' / 'sand'}: unknown object folder (known: {', '.join(layout.OBJECTS)})"
+    )
     fails_featurizing(data, tmp_path, rf"{re.escape(str(data / f'ur5_{TOOL}' / 'sand'))}: unknown object folder .*")
 
 
 def test_raw_objects_default_to_those_recorded(data):
-    plan = make_plan(load_config(TINY, {"dataset": {"source": "raw", "path": str(data)},
-                                        "contexts": {"tools": [TOOL], "objects": None}}))
+    plan = make_plan(
+        load_config(
+            TINY, {"dataset": {"source": "raw", "path": str(data)}, "contexts": {"tools": [TOOL], "objects": None}}
+        )
+    )
     assert plan.objects == OBJECTS and len(plan.contexts) == 2
 
 
@@ -283,8 +315,9 @@ def features_pickle(simulated, tmp_path_factory):
     contexts = {}
     for b in (SLOW, FAST):
         out = tmp / f"{b}.npz"
-        featurize_context(simulated, TOOL, b, OBJECTS, list(layout.MODALITIES), RECIPE, out,
-                          log=job_logger(tmp / "log"))
+        featurize_context(
+            simulated, TOOL, b, OBJECTS, list(layout.MODALITIES), RECIPE, out, log=job_logger(tmp / "log")
+        )
         contexts[(TOOL, b)] = store.load_context(out)
     path = tmp / "dataset_discretized.bin"
     store.write_discretized(path, contexts)
@@ -292,9 +325,14 @@ def features_pickle(simulated, tmp_path_factory):
 
 
 def _features_config(path, **protocol):
-    return load_config(TINY, {"dataset": {"source": "features", "path": str(path)},
-                              "contexts": {"tools": [TOOL], "behaviors": [SLOW, FAST]},
-                              "protocol": protocol})
+    return load_config(
+        TINY,
+        {
+            "dataset": {"source": "features", "path": str(path)},
+            "contexts": {"tools": [TOOL], "behaviors": [SLOW, FAST]},
+            "protocol": protocol,
+        },
+    )
 
 
 def _broken_pickle(features_pickle, tmp_path, mutate):
@@ -305,19 +343,33 @@ def _broken_pickle(features_pickle, tmp_path, mutate):
     return path
 
 
-@pytest.mark.parametrize("mutate, message", [
-    (lambda d: d[FAST][TOOL]["audio"]["water"].__setitem__("X", d[FAST][TOOL]["audio"]["water"]["X"][:, :99]),
-     f"dataset['{FAST}']['{TOOL}']['audio']['water']['X']: 99 columns, but 'chickpea' has 100"),
-    (lambda d: d[FAST][TOOL]["force"]["salt"].__setitem__("X", d[FAST][TOOL]["force"]["salt"]["X"][:3]),
-     f"dataset['{FAST}']['{TOOL}']['force']['salt']['Y']: expected shape (3, 1) or (3,), got (4, 1)"),
-    (lambda d: d[FAST][TOOL]["effort"]["salt"].update(
-        X=d[FAST][TOOL]["effort"]["salt"]["X"][:3], Y=d[FAST][TOOL]["effort"]["salt"]["Y"][:3]),
-     f"dataset['{FAST}']['{TOOL}']['effort']['salt']['X']: 3 trials, but 'audio' has 4"),
-    (lambda d: d[SLOW][TOOL]["effort"]["water"].__setitem__("Y", np.zeros((4, 1), dtype=np.int64)),
-     f"dataset['{SLOW}']['{TOOL}']['effort']['water']['Y']: expected every label 12 (index of 'water'), got [0]"),
-    (lambda d: d[SLOW].__setitem__("metal-spork", d[SLOW][TOOL]),
-     f"dataset['{SLOW}']['metal-spork']: unknown tool 'metal-spork'; expected one of {', '.join(layout.TOOLS)}"),
-])
+@pytest.mark.parametrize(
+    "mutate, message",
+    [
+        (
+            lambda d: d[FAST][TOOL]["audio"]["water"].__setitem__("X", d[FAST][TOOL]["audio"]["water"]["X"][:, :99]),
+            f"dataset['{FAST}']['{TOOL}']['audio']['water']['X']: 99 columns, but 'chickpea' has 100",
+        ),
+        (
+            lambda d: d[FAST][TOOL]["force"]["salt"].__setitem__("X", d[FAST][TOOL]["force"]["salt"]["X"][:3]),
+            f"dataset['{FAST}']['{TOOL}']['force']['salt']['Y']: expected shape (3, 1) or (3,), got (4, 1)",
+        ),
+        (
+            lambda d: d[FAST][TOOL]["effort"]["salt"].update(
+                X=d[FAST][TOOL]["effort"]["salt"]["X"][:3], Y=d[FAST][TOOL]["effort"]["salt"]["Y"][:3]
+            ),
+            f"dataset['{FAST}']['{TOOL}']['effort']['salt']['X']: 3 trials, but 'audio' has 4",
+        ),
+        (
+            lambda d: d[SLOW][TOOL]["effort"]["water"].__setitem__("Y", np.zeros((4, 1), dtype=np.int64)),
+            f"dataset['{SLOW}']['{TOOL}']['effort']['water']['Y']: expected every label 12 (index of 'water'), got [0]",
+        ),
+        (
+            lambda d: d[SLOW].__setitem__("metal-spork", d[SLOW][TOOL]),
+            f"dataset['{SLOW}']['metal-spork']: unknown tool 'metal-spork'; expected one of {', '.join(layout.TOOLS)}",
+        ),
+    ],
+)
 def test_features_pickle_with_inconsistent_shapes_or_labels(features_pickle, tmp_path, mutate, message):
     path = _broken_pickle(features_pickle, tmp_path, mutate)
     with pytest.raises(ValueError) as err:
@@ -343,8 +395,11 @@ def _evil_pickle(features_pickle, tmp_path):
     import os
 
     marker = tmp_path / "pwned"
-    path = _broken_pickle(features_pickle, tmp_path, lambda d: d[FAST][TOOL]["audio"]["salt"].__setitem__(
-        "Y", _Payload(os.system, f"touch {marker}")))
+    path = _broken_pickle(
+        features_pickle,
+        tmp_path,
+        lambda d: d[FAST][TOOL]["audio"]["salt"].__setitem__("Y", _Payload(os.system, f"touch {marker}")),
+    )
     return path, marker
 
 
@@ -352,8 +407,11 @@ def test_pickle_that_runs_code_is_refused(features_pickle, tmp_path):
     path, marker = _evil_pickle(features_pickle, tmp_path)
     with pytest.raises(UnsafePickleError) as err:
         make_plan(_features_config(path))
-    assert re.fullmatch(rf"{re.escape(str(path))}: refused global (os|posix)\.system \(only numpy arrays, "
-                        r"dtypes, scalars and builtin containers may be unpickled\)", one_line(err))
+    assert re.fullmatch(
+        rf"{re.escape(str(path))}: refused global (os|posix)\.system \(only numpy arrays, "
+        r"dtypes, scalars and builtin containers may be unpickled\)",
+        one_line(err),
+    )
     assert not marker.exists()
     pickle.loads(path.read_bytes())  # sanity: a plain unpickler would have run it
     assert marker.exists()
@@ -378,7 +436,10 @@ def served(simulated, tmp_path):
     thread = threading.Thread(target=httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
     thread.start()
     try:
-        yield f"http://127.0.0.1:{httpd.server_address[1]}/ur5-tools.zip", hashlib.sha256(archive.read_bytes()).hexdigest()
+        yield (
+            f"http://127.0.0.1:{httpd.server_address[1]}/ur5-tools.zip",
+            hashlib.sha256(archive.read_bytes()).hexdigest(),
+        )
     finally:
         httpd.shutdown()
         httpd.server_close()
@@ -399,18 +460,25 @@ def test_download_with_a_different_checksum(served, tmp_path):
 
 
 # -------------------------------------------------------------------------------- config
-@pytest.mark.parametrize("overlay, message", [
-    ({"protocol": {"repeats": "ten"}}, "config protocol.repeats: 'ten' is not of type 'integer'"),
-    ({"tl": {"epochs": 1.5}}, "config tl.epochs: 1.5 is not of type 'integer'"),
-    ({"tasks": ["cross_tool", "cross_everything"]},
-     "config tasks[1]: 'cross_everything' is not one of ['cross_tool', 'cross_behavior', 'all_pairs']"),
-    ({"methods": ["tl", "pca"]}, "config methods[1]: 'pca' is not one of ['tl', 'kema']"),
-    ({"protocol": {"repeats": 0}}, "config protocol.repeats: 0 is less than the minimum of 1"),
-    ({"contexts": {"tools": ["golden-spoon"]}},
-     f"config contexts.tools[0]: 'golden-spoon' is not one of {list(layout.TOOLS)}"),
-    ({"dataset": {"source": "features"}}, "config dataset.path: None is not of type 'string'"),
-    ({"surprise": 1}, "config: Additional properties are not allowed ('surprise' was unexpected)"),
-])
+@pytest.mark.parametrize(
+    "overlay, message",
+    [
+        ({"protocol": {"repeats": "ten"}}, "config protocol.repeats: 'ten' is not of type 'integer'"),
+        ({"tl": {"epochs": 1.5}}, "config tl.epochs: 1.5 is not of type 'integer'"),
+        (
+            {"tasks": ["cross_tool", "cross_everything"]},
+            "config tasks[1]: 'cross_everything' is not one of ['cross_tool', 'cross_behavior', 'all_pairs']",
+        ),
+        ({"methods": ["tl", "pca"]}, "config methods[1]: 'pca' is not one of ['tl', 'kema']"),
+        ({"protocol": {"repeats": 0}}, "config protocol.repeats: 0 is less than the minimum of 1"),
+        (
+            {"contexts": {"tools": ["golden-spoon"]}},
+            f"config contexts.tools[0]: 'golden-spoon' is not one of {list(layout.TOOLS)}",
+        ),
+        ({"dataset": {"source": "features"}}, "config dataset.path: None is not of type 'string'"),
+        ({"surprise": 1}, "config: Additional properties are not allowed ('surprise' was unexpected)"),
+    ],
+)
 def test_invalid_config_values_name_the_key(overlay, message):
     with pytest.raises(ConfigError) as err:
         validate_config(load_config(TINY, overlay))
@@ -422,15 +490,23 @@ def test_more_shared_objects_than_exist():
     validate_config(config)  # the schema cannot know: the plan does
     with pytest.raises(ConfigError) as err:
         make_plan(config)
-    assert one_line(err) == ("protocol.shared_objects = 5 must be smaller than the 5 objects used "
-                             "(contexts.objects)")
+    assert one_line(err) == ("protocol.shared_objects = 5 must be smaller than the 5 objects used (contexts.objects)")
 
 
 def test_more_shared_objects_than_a_features_file_holds(features_pickle, tmp_path):
     keep = OBJECTS[:3]
-    path = _broken_pickle(features_pickle, tmp_path, lambda d: [
-        mods[m].pop(o) for tools in d.values() for mods in tools.values() for m in mods for o in OBJECTS
-        if o not in keep])
+    path = _broken_pickle(
+        features_pickle,
+        tmp_path,
+        lambda d: [
+            mods[m].pop(o)
+            for tools in d.values()
+            for mods in tools.values()
+            for m in mods
+            for o in OBJECTS
+            if o not in keep
+        ],
+    )
     config = load_config(_features_config(path, shared_objects=3), {"contexts": {"objects": None}})
     with pytest.raises(ConfigError) as err:
         make_plan(config)
@@ -442,8 +518,12 @@ def snakemake(workdir, overlay, *args):
     """Snakemake on the tiny config plus ``overlay`` in ``workdir``; (exit status, output)."""
     Path(workdir).mkdir(parents=True, exist_ok=True)
     Path(workdir, "case.yaml").write_text(yaml.safe_dump(overlay))
-    cmd = [*snakemake_command(workdir, ROOT / "config" / "tiny.yaml", Path(workdir, "case.yaml")),
-           "--cores", "2", *args]
+    cmd = [
+        *snakemake_command(workdir, ROOT / "config" / "tiny.yaml", Path(workdir, "case.yaml")),
+        "--cores",
+        "2",
+        *args,
+    ]
     res = subprocess.run(cmd, capture_output=True, text=True)
     return res.returncode, res.stdout + res.stderr
 
@@ -456,8 +536,7 @@ def assert_stopped_cleanly(workdir, out, line):
     assert hidden == [], hidden
 
 
-RAW_GRID = {"contexts": {"tools": [TOOL], "behaviors": [SLOW, FAST]}, "tasks": ["cross_behavior"],
-            "settings": ["aug"]}
+RAW_GRID = {"contexts": {"tools": [TOOL], "behaviors": [SLOW, FAST]}, "tasks": ["cross_behavior"], "settings": ["aug"]}
 
 
 @pytest.mark.slow
@@ -468,8 +547,9 @@ def test_workflow_stops_on_a_truncated_wav_before_any_job(data, tmp_path):
     rc, out = snakemake(work, {**RAW_GRID, "dataset": {"source": "raw", "path": str(data)}})
     assert rc != 0
     # found while Snakemake plans (headers are checked when the recordings are listed)
-    assert_stopped_cleanly(work, out, f"  RawFormatError: {wav}: truncated wav: header declares 26368 data bytes, "
-                                      "file holds 1956")
+    assert_stopped_cleanly(
+        work, out, f"  RawFormatError: {wav}: truncated wav: header declares 26368 data bytes, file holds 1956"
+    )
     assert not (work / "results").exists()
 
 
@@ -499,8 +579,9 @@ def test_workflow_stops_on_a_missing_trial_before_any_job(data, tmp_path):
     rc, out = snakemake(work, {**RAW_GRID, "dataset": {"source": "raw", "path": str(data)}})
     assert rc != 0
     obj = data / f"ur5_{TOOL}" / "salt"
-    assert_stopped_cleanly(work, out, f"  RawFormatError: {obj}: trial 2 missing (found trials 0, 1, 3; "
-                                      "chickpea has 0-3)")
+    assert_stopped_cleanly(
+        work, out, f"  RawFormatError: {obj}: trial 2 missing (found trials 0, 1, 3; chickpea has 0-3)"
+    )
     assert not (work / "results").exists()
 
 
@@ -527,10 +608,12 @@ def test_workflow_stops_on_an_invalid_config_value(tmp_path):
 def test_workflow_stops_on_a_download_with_a_different_checksum(served, tmp_path):
     url, actual = served
     work = tmp_path / "work"
-    rc, out = snakemake(work, {**RAW_GRID, "dataset": {"source": "download", "url": url, "sha256": WRONG_SHA,
-                                                       "format": "raw"}})
+    rc, out = snakemake(
+        work, {**RAW_GRID, "dataset": {"source": "download", "url": url, "sha256": WRONG_SHA, "format": "raw"}}
+    )
     assert rc != 0
     dest = Path("resources/download/ur5-tools.zip")
-    assert_stopped_cleanly(work, out, f"ERROR: {dest}: checksum mismatch for {url}: expected sha256 {WRONG_SHA}, "
-                                      f"got {actual}")
+    assert_stopped_cleanly(
+        work, out, f"ERROR: {dest}: checksum mismatch for {url}: expected sha256 {WRONG_SHA}, got {actual}"
+    )
     assert not (work / dest).exists() and not (work / "results").exists()

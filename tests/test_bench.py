@@ -21,14 +21,34 @@ def test_synthetic_projection_shapes():
     assert set(yt) == set(range(15)) - set(yn)
 
 
-@pytest.mark.parametrize("update", [
-    "eager", pytest.param("compiled", marks=pytest.mark.skipif(
-        not cpp_compiler_available(), reason="no C++ compiler for torch.compile's CPU kernels"))])
+@pytest.mark.parametrize(
+    "update",
+    [
+        "eager",
+        pytest.param(
+            "compiled",
+            marks=pytest.mark.skipif(
+                not cpp_compiler_available(), reason="no C++ compiler for torch.compile's CPU kernels"
+            ),
+        ),
+    ],
+)
 def test_benchmark_runs_and_reports_json(update):
     """A smoke run at paper size (no timing is asserted: this is a benchmark)."""
-    r = tl_throughput(n_encoders=2, d=20, n_source=60, n_target=40, timed_epochs=1,
-                      naive_encoders=1, accuracy_epochs=1, accuracy_seeds=1, threads=1,
-                      stack_sizes=(1, 2), precision="bf16", update=update)
+    r = tl_throughput(
+        n_encoders=2,
+        d=20,
+        n_source=60,
+        n_target=40,
+        timed_epochs=1,
+        naive_encoders=1,
+        accuracy_epochs=1,
+        accuracy_seeds=1,
+        threads=1,
+        stack_sizes=(1, 2),
+        precision="bf16",
+        update=update,
+    )
     json.dumps(r)
     assert r["stacked"]["update"] == update and r["optimizer_floor"]["update"] == update
     assert r["naive"]["s_per_encoder"] > 0 and r["stacked"]["s_per_encoder"] > 0
@@ -55,10 +75,16 @@ def test_step_flops_and_bytes_known_answer():
 
 
 def _result(source, accs, condition="tl"):
-    return {"source": source, "target": "t", "setting": "aug",
-            "records": [{"repeat": i, "classifier": "mlp", "condition": condition, "modality": "fused",
-                         "accuracy": a} for i, a in enumerate(accs)]
-            + [{"repeat": 0, "classifier": "svm", "condition": condition, "modality": "fused", "accuracy": 0.0}]}
+    return {
+        "source": source,
+        "target": "t",
+        "setting": "aug",
+        "records": [
+            {"repeat": i, "classifier": "mlp", "condition": condition, "modality": "fused", "accuracy": a}
+            for i, a in enumerate(accs)
+        ]
+        + [{"repeat": 0, "classifier": "svm", "condition": condition, "modality": "fused", "accuracy": 0.0}],
+    }
 
 
 def test_precision_agreement_known_answer():
@@ -79,8 +105,11 @@ def test_benchmark_summary_from_snakemake_files(tmp_path):
     from tooltransfer.bench import read_benchmark_dir, summarize_benchmarks
 
     header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
-    for rel, sec, rss in [("featurize/a/x.tsv", 2.0, 100.0), ("featurize/a/y.tsv", 4.0, 300.0),
-                          ("transfer_projection/aug/p.tsv", 30.0, 900.0)]:
+    for rel, sec, rss in [
+        ("featurize/a/x.tsv", 2.0, 100.0),
+        ("featurize/a/y.tsv", 4.0, 300.0),
+        ("transfer_projection/aug/p.tsv", 30.0, 900.0),
+    ]:
         f = tmp_path / rel
         f.parent.mkdir(parents=True, exist_ok=True)
         f.write_text(header + f"{sec}\t0:00:0{int(sec) % 10}\t{rss}\t1\t1\t1\t0\t0\t50\t1\n")

@@ -1,9 +1,9 @@
 import pytest
 import yaml
+from conftest import ROOT, load_config
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-from conftest import ROOT, load_config
 from tooltransfer.plan import ConfigError, make_plan
 
 SCHEMA = str(ROOT / "workflow" / "schemas" / "config.schema.yaml")
@@ -44,8 +44,9 @@ def test_schema_rejects_bad_values_naming_the_key(overlay, key):
 
 
 def test_plan_rejects_more_shared_objects_than_exist():
-    config = load_config({"contexts": {"objects": ["salt", "water", "wheat", "empty"]},
-                          "protocol": {"shared_objects": 4}})
+    config = load_config(
+        {"contexts": {"objects": ["salt", "water", "wheat", "empty"]}, "protocol": {"shared_objects": 4}}
+    )
     validate(config, SCHEMA)
     with pytest.raises(ConfigError, match="protocol.shared_objects = 4 must be smaller than the 4 objects"):
         make_plan(config)
@@ -87,10 +88,18 @@ def test_curve_plan_defaults_and_errors():
     plan = make_plan(config)
     # null: the Fig. 2 projection and the first cross-tool projection into its target; 1..shared_objects
     assert curve_plan(plan, config) == (
-        [("plastic-spoon_2-stirring-slow", "plastic-spoon_3-stirring-fast"),
-         ("metal-scissor_3-stirring-fast", "plastic-spoon_3-stirring-fast")], list(range(1, 11)))
-    tiny = load_config({"contexts": {"objects": ["chickpea", "empty", "metal-nut-bolt", "salt", "water"]},
-                        "protocol": {"shared_objects": 3}})
+        [
+            ("plastic-spoon_2-stirring-slow", "plastic-spoon_3-stirring-fast"),
+            ("metal-scissor_3-stirring-fast", "plastic-spoon_3-stirring-fast"),
+        ],
+        list(range(1, 11)),
+    )
+    tiny = load_config(
+        {
+            "contexts": {"objects": ["chickpea", "empty", "metal-nut-bolt", "salt", "water"]},
+            "protocol": {"shared_objects": 3},
+        }
+    )
     assert curve_plan(make_plan(tiny), tiny)[1] == [1, 2, 3]
     tasks = load_config({"curve": {"projections": ["cross_tool", ["metal-scissor_6-poke", "plastic-spoon_6-poke"]]}})
     projections, _ = curve_plan(make_plan(tasks), tasks)

@@ -13,8 +13,8 @@ import sys
 import time
 
 import pytest
-
 from conftest import ROOT
+
 from tooltransfer.io import atomic, locks
 
 _spec = importlib.util.spec_from_file_location("kill_resume", ROOT / "tests" / "faults" / "kill_resume.py")
@@ -122,8 +122,9 @@ def test_two_runs_from_scratch_give_byte_identical_tables(code, reference_run, t
 @pytest.mark.slow
 def test_killed_three_times_and_resumed_gives_the_same_tables(code, reference_run, tmp_path):
     lines = []
-    s = kill_resume.kill_resume(3, 1, tmp_path, repo=code, reference=reference_run, use_snapshot=False,
-                                max_delay=20.0, say=lines.append)
+    s = kill_resume.kill_resume(
+        3, 1, tmp_path, repo=code, reference=reference_run, use_snapshot=False, max_delay=20.0, say=lines.append
+    )
     kill_resume.print_summary(s, say=lines.append)
     print("\n".join(lines))
     assert s["kills"] == 3 and s["lock_refusals"] == 0 and s["finished"], lines
@@ -141,7 +142,9 @@ def test_every_rule_that_runs_code_logs_under_logs():
     checked = 0
     for f in files:
         text = f.read_text()
-        for m in re.finditer(r"^\s*(?:rule|checkpoint) (\w+):\n(.*?)(?=^\s*(?:rule|checkpoint) \w+:|\Z)", text, re.S | re.M):
+        for m in re.finditer(
+            r"^\s*(?:rule|checkpoint) (\w+):\n(.*?)(?=^\s*(?:rule|checkpoint) \w+:|\Z)", text, re.S | re.M
+        ):
             name, body = m.groups()
             if not re.search(r"^\s+(script|shell|run|notebook|wrapper):", body, re.M):
                 continue  # a target: no code runs
@@ -173,5 +176,7 @@ def test_tl_progress_names_projection_epoch_loss_and_repeat():
 
     entries = [(r, m) for r in range(2) for m in ("audio", "effort")]
     line = _tl_progress("a_2-stirring-slow -> b_3-stirring-fast [aug]", 25, 500, [0.5, 0.3, 0.2, 0.2], entries)
-    assert line == ("a_2-stirring-slow -> b_3-stirring-fast [aug] TL epoch 25/500: mean loss 0.3000 "
-                    "(min 0.2000, max 0.5000); by repeat 1:0.4000 2:0.2000")
+    assert line == (
+        "a_2-stirring-slow -> b_3-stirring-fast [aug] TL epoch 25/500: mean loss 0.3000 "
+        "(min 0.2000, max 0.5000); by repeat 1:0.4000 2:0.2000"
+    )

@@ -41,13 +41,16 @@ def test_accuracy():
     assert accuracy(np.array(["a", "b"]), np.array(["a", "b"])) == 1.0
 
 
-@pytest.mark.parametrize("probas, weights", [
-    ([], []),
-    ([P1, P2], [1.0]),
-    ([P1, P2[:1]], [1.0, 1.0]),
-    ([P1], [-1.0]),
-    ([P1], [np.nan]),
-])
+@pytest.mark.parametrize(
+    "probas, weights",
+    [
+        ([], []),
+        ([P1, P2], [1.0]),
+        ([P1, P2[:1]], [1.0, 1.0]),
+        ([P1], [-1.0]),
+        ([P1], [np.nan]),
+    ],
+)
 def test_bad_input_raises(probas, weights):
     with pytest.raises(ValueError):
         fuse(probas, weights)
@@ -73,7 +76,7 @@ def test_rule_weights():
         rule_weights("test_accuracy", [0.2])
     with pytest.raises(ValueError, match="'vote' is not a fusion rule"):
         rule_weights("vote", [0.2])
-    assert fusion.DEFAULT_RULE == "train_accuracy" and fusion.OPTIMISTIC == {"test_accuracy"}
+    assert fusion.DEFAULT_RULE == "train_accuracy" and {"test_accuracy"} == fusion.OPTIMISTIC
 
 
 def test_uniform_keeps_a_classifier_at_zero_training_accuracy():

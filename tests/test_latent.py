@@ -32,7 +32,9 @@ def test_malformed_files_name_the_file():
         Latents.from_arrays({"meta": np.array(json.dumps({"format": 7}))}, where="f.npz")
     meta = np.array(json.dumps({"format": 1}))
     with pytest.raises(ValueError, match="lacks labels or trials of its 3 rows"):
-        Latents.from_arrays({"meta": meta, "train__tl__0__audio__X": np.zeros((3, 2)),
-                             "train__tl__0__audio__y": np.zeros(2)}, where="f.npz")
+        Latents.from_arrays(
+            {"meta": meta, "train__tl__0__audio__X": np.zeros((3, 2)), "train__tl__0__audio__y": np.zeros(2)},
+            where="f.npz",
+        )
     with pytest.raises(ValueError, match="unexpected entry 'junk'"):
         Latents.from_arrays({"meta": meta, "junk": np.zeros(1)}, where="f.npz")

@@ -12,7 +12,6 @@ import subprocess
 import sys
 
 import pytest
-
 from conftest import ROOT
 
 sys.path.insert(0, str(ROOT / "tests" / "report"))
@@ -23,8 +22,10 @@ def _install_chromium() -> str | None:
     """apt-get install chromium when allowed here; the reason it was not, else None."""
     wanted = os.environ.get("TOOLTRANSFER_INSTALL_CHROMIUM") == "1" or bool(os.environ.get("CI"))
     if not wanted:
-        return ("Chromium is not installed: apt-get install chromium (about 70 s), or set "
-                "TOOLTRANSFER_INSTALL_CHROMIUM=1 to let this test install it")
+        return (
+            "Chromium is not installed: apt-get install chromium (about 70 s), or set "
+            "TOOLTRANSFER_INSTALL_CHROMIUM=1 to let this test install it"
+        )
     if not shutil.which("apt-get") or os.geteuid() != 0:
         return "Chromium is not installed and apt-get cannot install it here (needs root and apt-get)"
     env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
@@ -50,9 +51,19 @@ def chromium():
 def test_report_renders_every_table_and_figure_in_chromium(chromium, tmp_path):
     shots = tmp_path / "screenshots"
     res = subprocess.run(
-        [sys.executable, str(ROOT / "tests" / "report" / "check_report.py"), "--workdir", str(tmp_path / "run"),
-         "--out", str(shots), "--chromium", chromium],
-        capture_output=True, text=True, env=dict(os.environ, PYTHONHASHSEED="0"),
+        [
+            sys.executable,
+            str(ROOT / "tests" / "report" / "check_report.py"),
+            "--workdir",
+            str(tmp_path / "run"),
+            "--out",
+            str(shots),
+            "--chromium",
+            chromium,
+        ],
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, PYTHONHASHSEED="0"),
     )
     assert res.returncode == 0, f"{res.stdout[-3000:]}\n{res.stderr[-6000:]}"
     for view in check_report.VIEWS:

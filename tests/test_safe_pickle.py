@@ -40,8 +40,17 @@ def _released_shape():
                 "effort": {"salt": {"X": rng.normal(size=(10, 60)).astype(np.float32), "Y": np.full((10, 1), 9)}},
             }
         },
-        "extras": [np.float32(1.5), np.int64(3), np.bool_(True), complex(1, 2), frozenset({1}), {2, 3},
-                   np.array(["a", "bc"]), np.arange(6).reshape(2, 3).T, slice(1, 2)],
+        "extras": [
+            np.float32(1.5),
+            np.int64(3),
+            np.bool_(True),
+            complex(1, 2),
+            frozenset({1}),
+            {2, 3},
+            np.array(["a", "bc"]),
+            np.arange(6).reshape(2, 3).T,
+            slice(1, 2),
+        ],
     }
 
 
@@ -85,8 +94,9 @@ def _payloads(marker: Path):
     }
 
 
-@pytest.mark.parametrize("kind", ["os.system", "subprocess.call", "builtins.eval", "builtins.exec",
-                                  "builtins.getattr", "builtins.open"])
+@pytest.mark.parametrize(
+    "kind", ["os.system", "subprocess.call", "builtins.eval", "builtins.exec", "builtins.getattr", "builtins.open"]
+)
 def test_refuses_code_execution_and_runs_nothing(tmp_path, kind):
     marker = tmp_path / "pwned"
     payload = _payloads(marker)[kind]

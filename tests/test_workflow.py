@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-
 from conftest import ROOT, snakemake_command
 
 # The tiny smoke-test config shipped with the workflow (also used by the scripts).
@@ -68,15 +67,24 @@ def test_tiny_run_produces_every_output(tiny_run):
     assert data["protocol"]["object_splits_used"] == "seeded"
     log = (tiny_run / "logs/align_projection/aug" / f"{res[0].stem}.log").read_text()
     assert "the released splits cannot apply" in log
-    assert {r["modality"] for r in data["records"]} == {"audio", "effort", "force", "fused", "fused:uniform",
-                                                         "fused:test_accuracy"}
+    assert {r["modality"] for r in data["records"]} == {
+        "audio",
+        "effort",
+        "force",
+        "fused",
+        "fused:uniform",
+        "fused:test_accuracy",
+    }
     assert len(data["splits"]) == 2 and all(len(s["novel"]) == 2 for s in data["splits"])
     rec = json.loads((tiny_run / "results/recognition/metal-scissor/2-stirring-slow.json").read_text())
     assert 0.0 <= rec["accuracy"] <= 1.0
     assert (tiny_run / "results/recognition/all_behaviors/plastic-spoon.json").exists()
     # every fusion rule's fused records; the latent rows each alignment job cached
-    assert {r["modality"] for r in data["records"] if "fusion" in r} == {"fused", "fused:uniform",
-                                                                       "fused:test_accuracy"}
+    assert {r["modality"] for r in data["records"] if "fusion" in r} == {
+        "fused",
+        "fused:uniform",
+        "fused:test_accuracy",
+    }
     assert len(sorted(tiny_run.glob("results/latent/*/*__*.npz"))) == 24
     assert (tiny_run / "results/tables/fusion.md").exists()
     # every job wrote its log
@@ -114,8 +122,11 @@ def test_raw_source_gives_the_simulated_runs_features(tiny_run, raw_run):
 def test_changing_one_contexts_raw_file_reruns_only_that_context(tiny_run, raw_run):
     from tooltransfer.io.raw import read_wav, write_wav
 
-    wav = next(Path(tiny_run, "resources/raw/simulated/ur5_plastic-spoon/salt").glob(
-        "trial-1_*/3-stirring-fast/audio/audio.wav"))
+    wav = next(
+        Path(tiny_run, "resources/raw/simulated/ur5_plastic-spoon/salt").glob(
+            "trial-1_*/3-stirring-fast/audio/audio.wav"
+        )
+    )
     samples, sr = read_wav(wav)
     write_wav(wav, 0.5 * samples, sr)  # new content (Snakemake ignores a bare touch: same checksum)
     assert planned_jobs(snakemake(raw_run, "-n", "features")) == {"featurize": 1, "features": 1}
@@ -139,15 +150,29 @@ def test_one_projection_can_be_rebuilt_alone(tiny_run):
     before, latent_before = out.read_bytes(), latent.read_bytes()
     out.unlink()
     latent.unlink()
-    snakemake(tiny_run, "--cores", "1", str(out.relative_to(tiny_run)),
-              "--allowed-rules", "align_projection", "classify_projection")
+    snakemake(
+        tiny_run,
+        "--cores",
+        "1",
+        str(out.relative_to(tiny_run)),
+        "--allowed-rules",
+        "align_projection",
+        "classify_projection",
+    )
     # deterministic: same config and seed, same bytes
     assert out.read_bytes() == before and latent.read_bytes() == latent_before
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("change", [{"mlp": {"epochs": 7}}, {"classifiers": ["mlp", "svm", "knn"]},
-                                    {"fusion": ["train_accuracy"]}, {"svm": {"C": 2.0}}])
+@pytest.mark.parametrize(
+    "change",
+    [
+        {"mlp": {"epochs": 7}},
+        {"classifiers": ["mlp", "svm", "knn"]},
+        {"fusion": ["train_accuracy"]},
+        {"svm": {"C": 2.0}},
+    ],
+)
 def test_classifier_changes_rerun_classification_and_no_alignment(tiny_run, change):
     write_config(tiny_run, {**TINY, **change}, "changed.yaml")  # layered over config.yaml
     jobs = planned_jobs(snakemake(tiny_run, "-n", configfile="changed.yaml"))
@@ -216,19 +241,26 @@ def test_features_source_runs_exactly_what_the_file_holds(tmp_path):
     contexts = {
         (tool, "3-stirring-fast"): ContextData(
             {"audio": scale * centres[[objects.index(o) for o, _ in rows]] + rng.normal(0, 0.3, (len(rows), 744))},
-            [o for o, _ in rows], [t for _, t in rows])
+            [o for o, _ in rows],
+            [t for _, t in rows],
+        )
         for tool, scale in (("metal-scissor", 1.0), ("plastic-spoon", -2.0))
     }
     write_discretized(tmp_path / "dataset_discretized.bin", contexts)
-    cfg = dict(TINY, dataset={"source": "features", "path": str(tmp_path / "dataset_discretized.bin")},
-               contexts=dict(TINY["contexts"], behaviors=["2-stirring-slow", "3-stirring-fast"]))
+    cfg = dict(
+        TINY,
+        dataset={"source": "features", "path": str(tmp_path / "dataset_discretized.bin")},
+        contexts=dict(TINY["contexts"], behaviors=["2-stirring-slow", "3-stirring-fast"]),
+    )
     write_config(tmp_path, cfg)
     jobs = planned_jobs(snakemake(tmp_path, "-n", "transfer"))
     assert jobs == {"import_features": 1, "align_projection": 4, "classify_projection": 2, "transfer": 1}, jobs
     snakemake(tmp_path, "--cores", "2", "transfer")
     out = sorted(p.name for p in tmp_path.glob("results/transfer/aug/*.json"))
-    assert out == ["metal-scissor_3-stirring-fast__plastic-spoon_3-stirring-fast.json",
-                   "plastic-spoon_3-stirring-fast__metal-scissor_3-stirring-fast.json"]
+    assert out == [
+        "metal-scissor_3-stirring-fast__plastic-spoon_3-stirring-fast.json",
+        "plastic-spoon_3-stirring-fast__metal-scissor_3-stirring-fast.json",
+    ]
     data = json.loads((tmp_path / "results/transfer/aug" / out[0]).read_text())
     assert data["modalities"] == ["audio"] and data["dataset_source"] == "features"
     assert {r["modality"] for r in data["records"]} == {"audio", "fused", "fused:uniform", "fused:test_accuracy"}

@@ -14,8 +14,8 @@ today's id of the harness's SVM-RBF). Each reads its settings from one config se
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -49,15 +49,13 @@ def _dt(seed, max_depth):
 def _rf(seed, n_estimators, max_depth):
     from sklearn.ensemble import RandomForestClassifier
 
-    return RandomForestClassifier(n_estimators=n_estimators, max_depth=max_depth,
-                                  random_state=_seed32(seed))
+    return RandomForestClassifier(n_estimators=n_estimators, max_depth=max_depth, random_state=_seed32(seed))
 
 
 def _ab(seed, n_estimators, learning_rate):
     from sklearn.ensemble import AdaBoostClassifier
 
-    return AdaBoostClassifier(n_estimators=n_estimators, learning_rate=learning_rate,
-                              random_state=_seed32(seed))
+    return AdaBoostClassifier(n_estimators=n_estimators, learning_rate=learning_rate, random_state=_seed32(seed))
 
 
 def _gn(seed, var_smoothing):
@@ -172,9 +170,19 @@ def _softmax(z: np.ndarray) -> np.ndarray:
     return p / p.sum(axis=1, keepdims=True)
 
 
-def fit_mlp_stack(X_train: list, y_train: list, n_classes: list, seeds: list, *, hidden: int = 100,
-                  lr: float = 1e-4, epochs: int = 500, batch_size: int = 32, device="auto",
-                  precision="fp32") -> list:
+def fit_mlp_stack(
+    X_train: list,
+    y_train: list,
+    n_classes: list,
+    seeds: list,
+    *,
+    hidden: int = 100,
+    lr: float = 1e-4,
+    epochs: int = 500,
+    batch_size: int = 32,
+    device="auto",
+    precision="fp32",
+) -> list:
     """Train one softmax MLP ``D -> hidden (ReLU) -> n_classes`` per entry, all together.
 
     ``y_train[e]`` are class indices in ``0..n_classes[e]-1``; every entry must have the same
@@ -186,6 +194,7 @@ def fit_mlp_stack(X_train: list, y_train: list, n_classes: list, seeds: list, *,
 
     from .device import select_device, select_precision
     from .stacked import StackedMLP, init_mlp
+
     E = len(seeds)
     n = len(X_train[0])
     if any(len(X) != n for X in X_train):
@@ -203,8 +212,9 @@ def fit_mlp_stack(X_train: list, y_train: list, n_classes: list, seeds: list, *,
     for e, c in enumerate(n_classes):
         mask[e, 0, c:] = float("-inf")
 
-    layers = [init_mlp(torch.Generator().manual_seed(int(s)), [D[e], hidden, n_classes[e]])
-              for e, s in enumerate(seeds)]
+    layers = [
+        init_mlp(torch.Generator().manual_seed(int(s)), [D[e], hidden, n_classes[e]]) for e, s in enumerate(seeds)
+    ]
     model = StackedMLP(layers, lr=lr, device=dev, dtype=dtype)
     rngs = [np.random.default_rng(s) for s in seeds]
     rows = torch.arange(E, device=dev)[:, None]
@@ -212,19 +222,19 @@ def fit_mlp_stack(X_train: list, y_train: list, n_classes: list, seeds: list, *,
         for _ in range(epochs):
             order = torch.from_numpy(np.stack([r.permutation(n) for r in rngs])).to(dev)
             for start in range(0, n, batch_size):
-                idx = order[:, start:start + batch_size]
+                idx = order[:, start : start + batch_size]
                 b = idx.shape[1]
                 logits, cache = model.forward(X_dev[rows, idx])
                 p = torch.softmax(logits + mask, dim=-1)
-                p.scatter_add_(2, Y.gather(1, idx).unsqueeze(-1),
-                               torch.full((E, b, 1), -1.0, device=dev))
+                p.scatter_add_(2, Y.gather(1, idx).unsqueeze(-1), torch.full((E, b, 1), -1.0, device=dev))
                 model.backward(p.div_(b), cache)  # d(mean cross-entropy)/d(logits)
                 model.step()
     return model.export()
 
 
-def fit_predict(kind: str, train_sets, test_X, seeds, *, standardize: bool = True, device="auto",
-                precision="fp32", **options) -> list[Prediction]:
+def fit_predict(
+    kind: str, train_sets, test_X, seeds, *, standardize: bool = True, device="auto", precision="fp32", **options
+) -> list[Prediction]:
     """Train one ``kind`` classifier (a :data:`KINDS` id) per entry and predict its test rows.
 
     ``train_sets[e] = (X, y)``, ``test_X[e]`` its test rows, ``seeds[e]`` its seed; ``options``
@@ -293,9 +303,13 @@ def _fit_mlp_entries(prepared, seeds, opts, device, precision) -> list[Predictio
         by_rows.setdefault(len(X), []).append(e)
     for group in by_rows.values():
         layers = fit_mlp_stack(
-            [prepared[e][0] for e in group], [prepared[e][1] for e in group],
-            [len(prepared[e][2]) for e in group], [seeds[e] for e in group],
-            device=device, precision=precision, **opts,
+            [prepared[e][0] for e in group],
+            [prepared[e][1] for e in group],
+            [len(prepared[e][2]) for e in group],
+            [seeds[e] for e in group],
+            device=device,
+            precision=precision,
+            **opts,
         )
         for e, ls in zip(group, layers):
             X, y_idx, classes, Xt = prepared[e]

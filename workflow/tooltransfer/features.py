@@ -134,8 +134,14 @@ def featurize_trials(trials, modalities=("audio", "effort", "force"), params: di
             samples, sr = raw.read_wav(tf.audio, expected_sr=p["wav_sample_rate"])
             rows["audio"].append(
                 audio_features(
-                    samples, sr, p["time_bins"], p["freq_bins"], target_sr=p["audio_sample_rate"],
-                    n_fft=p["n_fft"], hop_length=p["hop_length"], n_mels=p["n_mels"],
+                    samples,
+                    sr,
+                    p["time_bins"],
+                    p["freq_bins"],
+                    target_sr=p["audio_sample_rate"],
+                    n_fft=p["n_fft"],
+                    hop_length=p["hop_length"],
+                    n_mels=p["n_mels"],
                 )
             )
         if "effort" in rows:

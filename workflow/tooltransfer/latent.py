@@ -40,7 +40,7 @@ class Latents:
         return out
 
     @classmethod
-    def from_arrays(cls, arrays: dict, where: str = "latent") -> "Latents":
+    def from_arrays(cls, arrays: dict, where: str = "latent") -> Latents:
         """The inverse of :meth:`to_arrays`; ValueError naming ``where`` on a malformed file."""
         if "meta" not in arrays:
             raise ValueError(f"{where}: no 'meta' entry; not a latent file")

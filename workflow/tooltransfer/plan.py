@@ -132,9 +132,7 @@ def make_plan(config: dict) -> Plan:
             raise ConfigError(f"contexts.behaviors: {missing} are not in simulation.behaviors")
         trials = config["simulation"]["trials"]
         if config["protocol"]["folds"] > trials:
-            raise ConfigError(
-                f"protocol.folds = {config['protocol']['folds']} exceeds simulation.trials = {trials}"
-            )
+            raise ConfigError(f"protocol.folds = {config['protocol']['folds']} exceeds simulation.trials = {trials}")
     elif source == "raw":
         path = ds["path"]
         if not Path(path).exists():
@@ -168,7 +166,9 @@ def make_plan(config: dict) -> Plan:
         contexts = [c for c in contexts if c in have_ctx]
         modalities = [m for m in modalities if m in have_mod]
         if not contexts:
-            raise ConfigError(f"dataset.path: {pickle} holds none of the contexts in contexts.tools × contexts.behaviors")
+            raise ConfigError(
+                f"dataset.path: {pickle} holds none of the contexts in contexts.tools × contexts.behaviors"
+            )
         if not modalities:
             raise ConfigError(f"dataset.path: {pickle} holds none of contexts.modalities")
         objects = [o for o in objects if o in have_obj]
@@ -189,11 +189,11 @@ def make_plan(config: dict) -> Plan:
     if n_shared >= len(objects):
         where = "contexts.objects" if source == "simulated" or configured_objects else f"in {ds['path']}"
         raise ConfigError(
-            f"protocol.shared_objects = {n_shared} must be smaller than the {len(objects)} objects "
-            f"used ({where})"
+            f"protocol.shared_objects = {n_shared} must be smaller than the {len(objects)} objects used ({where})"
         )
-    return Plan(source, data_format, raw_root, archive, pickle, download, tools, behaviors,
-                modalities, objects, contexts)
+    return Plan(
+        source, data_format, raw_root, archive, pickle, download, tools, behaviors, modalities, objects, contexts
+    )
 
 
 def _raw_has_context(root: str, tool: str, behavior: str) -> bool:
@@ -215,10 +215,14 @@ def align_config(config: dict) -> dict:
 
 def classify_config(config: dict) -> dict:
     """The config a classification job (every classifier, condition and fusion rule) reads."""
-    out = {"protocol": dict(config["protocol"]), "methods": list(config["methods"]),
-           "classifiers": list(config["classifiers"]), "fusion": list(config["fusion"]),
-           "kema": {"variants": list(config["kema"].get("variants", []))},
-           "tl": {"device": config["tl"]["device"]}}
+    out = {
+        "protocol": dict(config["protocol"]),
+        "methods": list(config["methods"]),
+        "classifiers": list(config["classifiers"]),
+        "fusion": list(config["fusion"]),
+        "kema": {"variants": list(config["kema"].get("variants", []))},
+        "tl": {"device": config["tl"]["device"]},
+    }
     from .classify import SECTIONS
 
     out.update({s: dict(config[s]) for s in SECTIONS})

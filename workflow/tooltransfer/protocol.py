@@ -10,7 +10,7 @@ Nothing here reads or writes files.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from itertools import product
 
 import numpy as np
@@ -73,14 +73,14 @@ class ProtocolParams:
     sklearn: dict = field(default_factory=dict)
 
     @classmethod
-    def for_variant(cls, variant: str, **kwargs) -> "ProtocolParams":
+    def for_variant(cls, variant: str, **kwargs) -> ProtocolParams:
         """Parameters with every decision of ``variant`` (keyword arguments override)."""
         chosen = variants.decisions(variant)
         decided = {f: chosen[f"{s}.{k}"] for (s, k), f in _DECISION_FIELDS.items()}
         return cls(**{"variant": variant, **decided, **kwargs})
 
     @classmethod
-    def from_config(cls, config: dict) -> "ProtocolParams":
+    def from_config(cls, config: dict) -> ProtocolParams:
         """Protocol parameters from the workflow's (validated) config, or the part of it a step uses.
 
         Decisions left null take the value of ``protocol.variant``.
@@ -106,8 +106,12 @@ class ProtocolParams:
             kema=kema_opts,
             mlp={f"mlp_{k}": v for k, v in config.get("mlp", {}).items() if k not in own},
             svm={f"svm_{k}": v for k, v in config.get("svm", {}).items() if k not in own},
-            sklearn={f"{sec}_{k}": v for sec in classify.SECTIONS if sec not in ("mlp", "svm")
-                     for k, v in config.get(sec, {}).items()},
+            sklearn={
+                f"{sec}_{k}": v
+                for sec in classify.SECTIONS
+                if sec not in ("mlp", "svm")
+                for k, v in config.get(sec, {}).items()
+            },
             **decided,
         )
 
@@ -141,15 +145,20 @@ def _fit_classifiers(kind, train_sets, test_sets, seeds, params, device):
     if kind == "mlp":
         opts = dict(params.mlp, standardize=params.mlp_standardize)
     else:
-        opts = dict(params.svm, **params.sklearn, standardize=params.svm_standardize,
-                    svm_train_accuracy=params.svm_train_accuracy)
+        opts = dict(
+            params.svm,
+            **params.sklearn,
+            standardize=params.svm_standardize,
+            svm_train_accuracy=params.svm_train_accuracy,
+        )
     return classify.fit_predict(kind, train_sets, test_sets, seeds, device=device, **opts)
 
 
 def _fused_accuracy(preds, y_test, rule=fuse.DEFAULT_RULE):
     """Fused accuracy (by ``rule``) of one condition's per-modality predictions."""
-    return fuse.fused_accuracy([p.proba for p in preds], preds[0].classes, y_test,
-                               [p.train_accuracy for p in preds], rule)
+    return fuse.fused_accuracy(
+        [p.proba for p in preds], preds[0].classes, y_test, [p.train_accuracy for p in preds], rule
+    )
 
 
 @dataclass
@@ -160,10 +169,10 @@ class Rows:
     y: np.ndarray
     trial: np.ndarray
 
-    def take(self, mask) -> "Rows":
+    def take(self, mask) -> Rows:
         return Rows(self.X[mask], self.y[mask], self.trial[mask])
 
-    def augmented(self, n_extra, rng, ddof, labels=None) -> "Rows":
+    def augmented(self, n_extra, rng, ddof, labels=None) -> Rows:
         """These rows followed by ``n_extra`` drawn rows per label (of ``labels``)."""
         X, y = augment(self.X, self.y, n_extra, rng, ddof=ddof, labels=labels)
         return Rows(X, y, np.concatenate([self.trial, np.full(len(y) - len(self.y), AUGMENTED)]))
@@ -174,13 +183,27 @@ class Rows:
         out = {}
         for i in np.unique(self.y):
             t = self.trial[self.y == i]
-            out[objects[int(i)]] = {"trials": sorted(int(v) for v in t if v != AUGMENTED),
-                                    "augmented": int(np.sum(t == AUGMENTED))}
+            out[objects[int(i)]] = {
+                "trials": sorted(int(v) for v in t if v != AUGMENTED),
+                "augmented": int(np.sum(t == AUGMENTED)),
+            }
         return {"augmented_in": list(spaces), "objects": out}
 
 
-def alignment_sets(source_data, target_data, split, modality, *, objects, trials, setting, source, target,
-                   params: ProtocolParams, repeat: int) -> dict:
+def alignment_sets(
+    source_data,
+    target_data,
+    split,
+    modality,
+    *,
+    objects,
+    trials,
+    setting,
+    source,
+    target,
+    params: ProtocolParams,
+    repeat: int,
+) -> dict:
     """The alignment data of one repeat and modality (input space).
 
     ``align_source``: every source row of the run's objects and trials; ``align_target``: the
@@ -200,9 +223,11 @@ def alignment_sets(source_data, target_data, split, modality, *, objects, trials
     novel_t = np.isin(target_data.object, split.novel)
     return {
         "align_source": _rows(source_data, ys, keep_s, modality).augmented(
-            n_align, rng("align-source", repeat, modality), params.augment_ddof, labels=src_labels),
+            n_align, rng("align-source", repeat, modality), params.augment_ddof, labels=src_labels
+        ),
         "align_target": _rows(target_data, yt, shared_t, modality).augmented(
-            n_align, rng("align-target", repeat, modality), params.augment_ddof),
+            n_align, rng("align-target", repeat, modality), params.augment_ddof
+        ),
         "target_novel": _rows(target_data, yt, novel_t & keep_t, modality),
     }
 
@@ -226,13 +251,35 @@ def classifier_sets(source_data, target_data, split, modality, *, objects) -> di
     }
 
 
-def repeat_sets(source_data, target_data, split, modality, *, objects, trials, setting, source, target,
-                params: ProtocolParams, repeat: int) -> dict:
+def repeat_sets(
+    source_data,
+    target_data,
+    split,
+    modality,
+    *,
+    objects,
+    trials,
+    setting,
+    source,
+    target,
+    params: ProtocolParams,
+    repeat: int,
+) -> dict:
     """Every input-space set of one repeat and modality: :func:`alignment_sets` and
     :func:`classifier_sets` together."""
-    return alignment_sets(source_data, target_data, split, modality, objects=objects, trials=trials,
-                          setting=setting, source=source, target=target, params=params, repeat=repeat) | \
-        classifier_sets(source_data, target_data, split, modality, objects=objects)
+    return alignment_sets(
+        source_data,
+        target_data,
+        split,
+        modality,
+        objects=objects,
+        trials=trials,
+        setting=setting,
+        source=source,
+        target=target,
+        params=params,
+        repeat=repeat,
+    ) | classifier_sets(source_data, target_data, split, modality, objects=objects)
 
 
 def _rows(data, y, mask, modality) -> Rows:
@@ -245,8 +292,7 @@ def _classifier_rows(train: Rows, n_extra, params, source, target, cond, r, m) -
     return train.augmented(n_extra, rng, params.augment_ddof)
 
 
-def projection_split_plan(source_data, target_data, *, source, target, params: ProtocolParams, repeats=None,
-                          log=None):
+def projection_split_plan(source_data, target_data, *, source, target, params: ProtocolParams, repeats=None, log=None):
     """Objects and trials common to both contexts, the splits of the projection's repeats and
     the kind of object split used (released folds fall back to seeded ones, logged, where
     they cannot apply)."""
@@ -255,13 +301,33 @@ def projection_split_plan(source_data, target_data, *, source, target, params: P
     kind, why = object_splits_used(params.object_splits, objects, params.shared_objects, repeats)
     if why and log:
         log(f"{source} -> {target}: {why}")
-    splits = projection_splits(source, target, objects, trials, repeats=repeats, n_shared=params.shared_objects,
-                               n_folds=params.folds, seed=params.seed, object_splits=kind)
+    splits = projection_splits(
+        source,
+        target,
+        objects,
+        trials,
+        repeats=repeats,
+        n_shared=params.shared_objects,
+        n_folds=params.folds,
+        seed=params.seed,
+        object_splits=kind,
+    )
     return objects, trials, splits, kind
 
 
-def align_projection(source_data, target_data, *, source, target, setting, modalities, methods,
-                     params: ProtocolParams, n_shared: int | None = None, log=None) -> Latents:
+def align_projection(
+    source_data,
+    target_data,
+    *,
+    source,
+    target,
+    setting,
+    modalities,
+    methods,
+    params: ProtocolParams,
+    n_shared: int | None = None,
+    log=None,
+) -> Latents:
     """The alignment of every repeat and modality of one projection in one setting.
 
     Trains the TL encoders (all of them in one stacked model) and runs KEMA, and returns what
@@ -272,26 +338,41 @@ def align_projection(source_data, target_data, *, source, target, setting, modal
     only the first ``n_shared`` of each repeat's shared objects (the shared-object curve).
     """
     log = log or (lambda msg: None)
-    objects, trials, splits, kind = projection_split_plan(source_data, target_data, source=source, target=target,
-                                                          params=params, log=log)
+    objects, trials, splits, kind = projection_split_plan(
+        source_data, target_data, source=source, target=target, params=params, log=log
+    )
     if n_shared is not None:
         if not 0 < n_shared <= params.shared_objects:
-            raise ValueError(f"n_shared: {n_shared} is not between 1 and protocol.shared_objects = "
-                             f"{params.shared_objects}")
+            raise ValueError(
+                f"n_shared: {n_shared} is not between 1 and protocol.shared_objects = {params.shared_objects}"
+            )
         splits = [replace(sp, shared=tuple(sp.shared[:n_shared])) for sp in splits]
     entries = list(product(range(len(splits)), modalities))
     novel_ids = [[objects.index(o) for o in sp.novel] for sp in splits]
     sets = {
-        (r, m): alignment_sets(source_data, target_data, splits[r], m, objects=objects, trials=trials,
-                               setting=setting, source=source, target=target, params=params, repeat=r)
+        (r, m): alignment_sets(
+            source_data,
+            target_data,
+            splits[r],
+            m,
+            objects=objects,
+            trials=trials,
+            setting=setting,
+            source=source,
+            target=target,
+            params=params,
+            repeat=r,
+        )
         | classifier_sets(source_data, target_data, splits[r], m, objects=objects)
         for r, m in entries
     }
     name = f"{source} -> {target} [{setting}]"
     for r, sp in enumerate(splits):
         where = f"released fold {sp.object_fold}" if sp.object_fold is not None else "seeded"
-        log(f"{name} repeat {r + 1}/{len(splits)}: objects {where}, shared {len(sp.shared)}, novel "
-            f"{', '.join(sp.novel)}; test trials {', '.join(map(str, sp.test_trials))}")
+        log(
+            f"{name} repeat {r + 1}/{len(splits)}: objects {where}, shared {len(sp.shared)}, novel "
+            f"{', '.join(sp.novel)}; test trials {', '.join(map(str, sp.test_trials))}"
+        )
 
     def novel_rows(r, m) -> Rows:
         a = sets[r, m]["align_source"]
@@ -300,11 +381,16 @@ def align_projection(source_data, target_data, *, source, target, setting, modal
     out = Latents({})
     if "tl" in methods:
         epochs = params.tl.get("epochs", "?")
-        log(f"{name}: training {len(entries)} TL encoders together "
-            f"({len(splits)} repeats x {len(modalities)} modalities, {epochs} epochs)")
+        log(
+            f"{name}: training {len(entries)} TL encoders together "
+            f"({len(splits)} repeats x {len(modalities)} modalities, {epochs} epochs)"
+        )
         align = [(sets[e]["align_source"], sets[e]["align_target"]) for e in entries]
         enc = triplet.fit_triplet_encoders(
-            [a.X for a, _ in align], [a.y for a, _ in align], [b.X for _, b in align], [b.y for _, b in align],
+            [a.X for a, _ in align],
+            [a.y for a, _ in align],
+            [b.X for _, b in align],
+            [b.y for _, b in align],
             [stable_seed("tl", params.seed, source, target, r, m) for r, m in entries],
             progress=lambda epoch, losses: log(_tl_progress(name, epoch, epochs, losses, entries)),
             **params.tl,
@@ -319,9 +405,16 @@ def align_projection(source_data, target_data, *, source, target, setting, modal
         for r, m in entries:
             st = sets[r, m]
             a, b, novel_t = st["align_source"], st["align_target"], st["target_novel"]
-            Z1, Z2, Z2t = kema.kema(a.X, a.y, b.X, b.y, novel_t.X,
-                                    rng=stable_seed("kema", params.seed, source, target, r, m),
-                                    sigma_mean=params.kema_sigma_mean, **params.kema)
+            Z1, Z2, Z2t = kema.kema(
+                a.X,
+                a.y,
+                b.X,
+                b.y,
+                novel_t.X,
+                rng=stable_seed("kema", params.seed, source, target, r, m),
+                sigma_mean=params.kema_sigma_mean,
+                **params.kema,
+            )
             take = np.isin(a.y, novel_ids[r])
             out.train["kema", r, m] = (Z1[take], a.y[take], a.trial[take])
             test = Z2t[np.isin(novel_t.trial, splits[r].test_trials)]
@@ -330,22 +423,38 @@ def align_projection(source_data, target_data, *, source, target, setting, modal
     first = modalities[0]
     drawn = ["input"] if setting == "aug" and params.augment_trials else []
     out.meta = {
-        "source": source, "target": target, "setting": setting, "modalities": list(modalities),
-        "methods": list(methods), "objects": objects, "trials": [int(t) for t in trials],
-        "splits": [sp.as_dict() for sp in splits], "object_splits_used": kind,
+        "source": source,
+        "target": target,
+        "setting": setting,
+        "modalities": list(modalities),
+        "methods": list(methods),
+        "objects": objects,
+        "trials": [int(t) for t in trials],
+        "splits": [sp.as_dict() for sp in splits],
+        "object_splits_used": kind,
         "n_shared": int(len(splits[0].shared)) if splits else params.shared_objects,
         "n_extra": params.augment_trials if setting == "aug" else 0,
         "alignment_rows": [
-            {"alignment_source": sets[r, first]["align_source"].composition(objects, drawn),
-             "alignment_target": sets[r, first]["align_target"].composition(objects, drawn)}
+            {
+                "alignment_source": sets[r, first]["align_source"].composition(objects, drawn),
+                "alignment_target": sets[r, first]["align_target"].composition(objects, drawn),
+            }
             for r in range(len(splits))
         ],
     }
     return out
 
 
-def classify_projection(source_data, target_data, latents: Latents, *, classifiers, params: ProtocolParams,
-                        fusion=(fuse.DEFAULT_RULE,), log=None) -> dict:
+def classify_projection(
+    source_data,
+    target_data,
+    latents: Latents,
+    *,
+    classifiers,
+    params: ProtocolParams,
+    fusion=(fuse.DEFAULT_RULE,),
+    log=None,
+) -> dict:
     """Every classifier of every condition of one projection in one setting, from its latents.
 
     Baseline 1 and 2 train on the input-space rows of the features; the transfer condition of
@@ -423,14 +532,21 @@ def classify_projection(source_data, target_data, latents: Latents, *, classifie
         for rule in fusion:
             for (r, cond), items in by_key.items():
                 y_test = sets[r, modalities[0]]["target_test"].y
-                records.append(_record(r, kind_, cond, fuse.fused_modality(rule), _fused_accuracy(items, y_test, rule),
-                                       None) | {"fusion": rule})
+                records.append(
+                    _record(r, kind_, cond, fuse.fused_modality(rule), _fused_accuracy(items, y_test, rule), None)
+                    | {"fusion": rule}
+                )
 
     rows_used = []
     for r in range(len(splits)):
         aligned = meta["alignment_rows"][r]
-        rows_used.append({**aligned, "test": sets[r, modalities[0]]["target_test"].composition(objects),
-                          "train": composition.get(r, {})})
+        rows_used.append(
+            {
+                **aligned,
+                "test": sets[r, modalities[0]]["target_test"].composition(objects),
+                "train": composition.get(r, {}),
+            }
+        )
     return {
         "source": source,
         "target": target,
@@ -449,14 +565,36 @@ def classify_projection(source_data, target_data, latents: Latents, *, classifie
     }
 
 
-def run_projection(source_data, target_data, *, source, target, setting, modalities, methods,
-                   classifiers, params: ProtocolParams, fusion=(fuse.DEFAULT_RULE,), log=None) -> dict:
+def run_projection(
+    source_data,
+    target_data,
+    *,
+    source,
+    target,
+    setting,
+    modalities,
+    methods,
+    classifiers,
+    params: ProtocolParams,
+    fusion=(fuse.DEFAULT_RULE,),
+    log=None,
+) -> dict:
     """All repeats of one projection in one setting: :func:`align_projection`, then
     :func:`classify_projection`; returns the per-projection result dict."""
-    latents = align_projection(source_data, target_data, source=source, target=target, setting=setting,
-                               modalities=modalities, methods=methods, params=params, log=log)
-    return classify_projection(source_data, target_data, latents, classifiers=classifiers, params=params,
-                               fusion=fusion, log=log)
+    latents = align_projection(
+        source_data,
+        target_data,
+        source=source,
+        target=target,
+        setting=setting,
+        modalities=modalities,
+        methods=methods,
+        params=params,
+        log=log,
+    )
+    return classify_projection(
+        source_data, target_data, latents, classifiers=classifiers, params=params, fusion=fusion, log=log
+    )
 
 
 def _tl_progress(name, epoch, epochs, losses, entries) -> str:
@@ -464,9 +602,11 @@ def _tl_progress(name, epoch, epochs, losses, entries) -> str:
     losses = np.asarray(losses, dtype=np.float64)
     repeats = sorted({r for r, _ in entries})
     by_repeat = [float(np.mean([losses[i] for i, (r, _) in enumerate(entries) if r == rr])) for rr in repeats]
-    return (f"{name} TL epoch {epoch}/{epochs}: mean loss {float(np.mean(losses)):.4f} "
-            f"(min {float(np.min(losses)):.4f}, max {float(np.max(losses)):.4f}); by repeat "
-            + " ".join(f"{rr + 1}:{v:.4f}" for rr, v in zip(repeats, by_repeat)))
+    return (
+        f"{name} TL epoch {epoch}/{epochs}: mean loss {float(np.mean(losses)):.4f} "
+        f"(min {float(np.min(losses)):.4f}, max {float(np.max(losses)):.4f}); by repeat "
+        + " ".join(f"{rr + 1}:{v:.4f}" for rr, v in zip(repeats, by_repeat))
+    )
 
 
 def _record(repeat, classifier, condition, modality, accuracy, train_accuracy):
@@ -480,22 +620,47 @@ def _record(repeat, classifier, condition, modality, accuracy, train_accuracy):
     }
 
 
-def illustrative_latents(source_data, target_data, *, source, target, modality,
-                         params: ProtocolParams, setting="aug", log=None) -> dict:
+def illustrative_latents(
+    source_data, target_data, *, source, target, modality, params: ProtocolParams, setting="aug", log=None
+) -> dict:
     """TL latent features of every row of both contexts, trained as in repeat 0 (Fig. 2)."""
     log = log or (lambda msg: None)
     objects, trials = common_rows(source_data, target_data)
     kind, _ = object_splits_used(params.object_splits, objects, params.shared_objects, params.repeats)
-    sp = projection_splits(source, target, objects, trials, repeats=1, n_shared=params.shared_objects,
-                           n_folds=params.folds, seed=params.seed, object_splits=kind)[0]
-    st = repeat_sets(source_data, target_data, sp, modality, objects=objects, trials=trials, setting=setting,
-                     source=source, target=target, params=params, repeat=0)
+    sp = projection_splits(
+        source,
+        target,
+        objects,
+        trials,
+        repeats=1,
+        n_shared=params.shared_objects,
+        n_folds=params.folds,
+        seed=params.seed,
+        object_splits=kind,
+    )[0]
+    st = repeat_sets(
+        source_data,
+        target_data,
+        sp,
+        modality,
+        objects=objects,
+        trials=trials,
+        setting=setting,
+        source=source,
+        target=target,
+        params=params,
+        repeat=0,
+    )
     (Xs, ys_a), (Xt, yt_a) = (st["align_source"].X, st["align_source"].y), (st["align_target"].X, st["align_target"].y)
     name = f"{source} -> {target} [{setting}, {modality}, illustrative]"
     epochs = params.tl.get("epochs", "?")
     log(f"{name}: training one TL encoder ({epochs} epochs)")
     enc = triplet.fit_triplet_encoders(
-        [Xs], [ys_a], [Xt], [yt_a], [stable_seed("tl", params.seed, source, target, 0, modality)],
+        [Xs],
+        [ys_a],
+        [Xt],
+        [yt_a],
+        [stable_seed("tl", params.seed, source, target, 0, modality)],
         progress=lambda epoch, losses: log(f"{name} TL epoch {epoch}/{epochs}: loss {float(np.mean(losses)):.4f}"),
         **params.tl,
     )
@@ -513,8 +678,9 @@ def illustrative_latents(source_data, target_data, *, source, target, modality,
     }
 
 
-def recognize_context(data, *, modalities, params: ProtocolParams, context: str, augment_train=True,
-                      device="auto") -> dict:
+def recognize_context(
+    data, *, modalities, params: ProtocolParams, context: str, augment_train=True, device="auto"
+) -> dict:
     """Table I for one context: 5-fold CV over trials, MLP per modality, fused by training accuracy.
 
     Returns records per fold and modality plus, for the all-behaviors fusion, each fold's test
@@ -539,14 +705,20 @@ def recognize_context(data, *, modalities, params: ProtocolParams, context: str,
         items = [(m, p) for (ff, m), p in zip(jobs, preds) if ff == f]
         for m, p in items:
             acc = fuse.accuracy(y[test], p.classes[np.argmax(p.proba, axis=1)])
-            records.append({"fold": f, "modality": m, "accuracy": float(acc), "train_accuracy": float(p.train_accuracy)})
+            records.append(
+                {"fold": f, "modality": m, "accuracy": float(acc), "train_accuracy": float(p.train_accuracy)}
+            )
         fused = _fused_accuracy([p for _, p in items], y[test])
         records.append({"fold": f, "modality": "fused", "accuracy": float(fused), "train_accuracy": None})
-        fold_out.append({
-            "object": data.object[test], "trial": data.trial[test],
-            "proba": {m: p.proba for m, p in items}, "classes": items[0][1].classes,
-            "train_accuracy": {m: p.train_accuracy for m, p in items},
-        })
+        fold_out.append(
+            {
+                "object": data.object[test],
+                "trial": data.trial[test],
+                "proba": {m: p.proba for m, p in items},
+                "classes": items[0][1].classes,
+                "train_accuracy": {m: p.train_accuracy for m, p in items},
+            }
+        )
     fused_accs = [r["accuracy"] for r in records if r["modality"] == "fused"]
     return {"objects": objects, "records": records, "accuracy": float(np.mean(fused_accs)), "folds": fold_out}
 

@@ -43,8 +43,10 @@ def simulate_tool(root, tool, behaviors, objects, trials, seed, length_scale, ma
     t0 = time.perf_counter()
     paths = write_tool(root, tool, behaviors, objects, range(trials), seed, length_scale)
     write_text(manifest, "path\tbytes\n" + "".join(f"{p}\t{Path(p).stat().st_size}\n" for p in paths))
-    log.info(f"simulated ur5_{tool}: {len(behaviors)} behaviors x {len(objects)} objects x "
-             f"{trials} trials in {time.perf_counter() - t0:.1f} s (length_scale {length_scale})")
+    log.info(
+        f"simulated ur5_{tool}: {len(behaviors)} behaviors x {len(objects)} objects x "
+        f"{trials} trials in {time.perf_counter() - t0:.1f} s (length_scale {length_scale})"
+    )
 
 
 def download_dataset(url, sha256, output, log):
@@ -131,18 +133,32 @@ def recognize(features, context, config, modalities, source_kind, json_out, fold
     mods = [m for m in modalities if m in data.X]
     t0 = time.perf_counter()
     with limited_threads(threads):
-        res = recognize_context(data, modalities=mods, params=params, context=context,
-                                augment_train=config["recognition"]["augment"],
-                                device=config["tl"]["device"])
+        res = recognize_context(
+            data,
+            modalities=mods,
+            params=params,
+            context=context,
+            augment_train=config["recognition"]["augment"],
+            device=config["tl"]["device"],
+        )
     tool, behavior = layout.split_context(context)
     write_npz(folds_out, **_folds_arrays(res["folds"], mods))
-    write_json(json_out, {
-        "tool": tool, "behavior": behavior, "dataset_source": source_kind,
-        "modalities": mods, "objects": res["objects"],
-        "records": res["records"], "accuracy": res["accuracy"],
-    })
-    log.info(f"{context}: fused accuracy {100 * res['accuracy']:.2f} % over {params.folds} folds "
-             f"in {time.perf_counter() - t0:.1f} s")
+    write_json(
+        json_out,
+        {
+            "tool": tool,
+            "behavior": behavior,
+            "dataset_source": source_kind,
+            "modalities": mods,
+            "objects": res["objects"],
+            "records": res["records"],
+            "accuracy": res["accuracy"],
+        },
+    )
+    log.info(
+        f"{context}: fused accuracy {100 * res['accuracy']:.2f} % over {params.folds} folds "
+        f"in {time.perf_counter() - t0:.1f} s"
+    )
 
 
 def _folds_arrays(folds, modalities):
@@ -161,7 +177,8 @@ def _folds_from_arrays(arrays):
     mods = [str(m) for m in arrays["modalities"]]
     return [
         {
-            "object": arrays[f"f{f}_object"], "trial": arrays[f"f{f}_trial"],
+            "object": arrays[f"f{f}_object"],
+            "trial": arrays[f"f{f}_trial"],
             "classes": arrays[f"f{f}_classes"],
             "proba": {m: arrays[f"f{f}_proba_{m}"] for m in mods},
             "train_accuracy": {m: float(arrays[f"f{f}_train_accuracy_{m}"]) for m in mods},
@@ -176,14 +193,23 @@ def recognize_tool(folds_paths, tool, objects, source_kind, output, log):
 
     per_context = [_folds_from_arrays(read_npz(p)) for p in folds_paths]
     res = fuse_contexts(per_context, list(objects))
-    write_json(output, {"tool": tool, "dataset_source": source_kind, "n_contexts": len(per_context),
-                        "records": res["records"], "accuracy": res["accuracy"]})
+    write_json(
+        output,
+        {
+            "tool": tool,
+            "dataset_source": source_kind,
+            "n_contexts": len(per_context),
+            "records": res["records"],
+            "accuracy": res["accuracy"],
+        },
+    )
     log.info(f"{tool}: all-behaviors fused accuracy {100 * res['accuracy']:.2f} %")
 
 
 # ---------------------------------------------------------------- transfer
-def align(source_features, target_features, source, target, setting, config, modalities, output, threads, log,
-          n_shared=None):
+def align(
+    source_features, target_features, source, target, setting, config, modalities, output, threads, log, n_shared=None
+):
     """The latent rows of one projection in one setting (TL encoders and KEMA), as one npz.
 
     ``config``: the alignment's part of the config (:func:`tooltransfer.plan.align_config`);
@@ -197,16 +223,40 @@ def align(source_features, target_features, source, target, setting, config, mod
     mods = [m for m in modalities if m in src.X and m in tgt.X]
     t0 = time.perf_counter()
     with limited_threads(threads):
-        latents = align_projection(src, tgt, source=source, target=target, setting=setting, modalities=mods,
-                                   methods=config["methods"], params=params, n_shared=n_shared, log=log.info)
+        latents = align_projection(
+            src,
+            tgt,
+            source=source,
+            target=target,
+            setting=setting,
+            modalities=mods,
+            methods=config["methods"],
+            params=params,
+            n_shared=n_shared,
+            log=log.info,
+        )
     latents.meta["config"] = {k: config[k] for k in ("protocol", "tl", "kema")}
     write_npz(output, **latents.to_arrays())
-    log.info(f"{source} -> {target} [{setting}] aligned in {time.perf_counter() - t0:.1f} s: "
-             f"{len(latents.train)} latent training sets, {len(latents.test)} latent test sets")
+    log.info(
+        f"{source} -> {target} [{setting}] aligned in {time.perf_counter() - t0:.1f} s: "
+        f"{len(latents.train)} latent training sets, {len(latents.test)} latent test sets"
+    )
 
 
-def classify(latent_paths, source_features, target_features, source, target, settings, config, modalities,
-             source_kind, outputs, threads, log):
+def classify(
+    latent_paths,
+    source_features,
+    target_features,
+    source,
+    target,
+    settings,
+    config,
+    modalities,
+    source_kind,
+    outputs,
+    threads,
+    log,
+):
     """Every classifier, condition and fusion rule of one projection, one result file per setting.
 
     ``latent_paths`` / ``outputs``: one per setting of ``settings``; ``config``: the
@@ -224,19 +274,32 @@ def classify(latent_paths, source_features, target_features, source, target, set
         latents = Latents.from_arrays(read_npz(latent_path), where=str(latent_path))
         meta = latents.meta
         if (meta["source"], meta["target"], meta["setting"]) != (source, target, setting):
-            raise ValueError(f"{latent_path}: latents of {meta['source']} -> {meta['target']} [{meta['setting']}], "
-                             f"not of {source} -> {target} [{setting}]")
+            raise ValueError(
+                f"{latent_path}: latents of {meta['source']} -> {meta['target']} [{meta['setting']}], "
+                f"not of {source} -> {target} [{setting}]"
+            )
         missing = [m for m in meta["modalities"] if m not in modalities]
         if missing:
             raise ValueError(f"{latent_path}: modality {missing[0]} is not one of the run's {list(modalities)}")
         t0 = time.perf_counter()
         with limited_threads(threads):
-            res = classify_projection(src, tgt, latents, classifiers=config["classifiers"], params=params,
-                                      fusion=config["fusion"], log=log.info)
+            res = classify_projection(
+                src,
+                tgt,
+                latents,
+                classifiers=config["classifiers"],
+                params=params,
+                fusion=config["fusion"],
+                log=log.info,
+            )
         res["dataset_source"] = source_kind
         aligned = meta["config"]
-        res["params"] = {"protocol": config["protocol"], "tl": aligned["tl"],
-                         "kema": {**aligned["kema"], **config["kema"]}, **{k: config[k] for k in SECTIONS}}
+        res["params"] = {
+            "protocol": config["protocol"],
+            "tl": aligned["tl"],
+            "kema": {**aligned["kema"], **config["kema"]},
+            **{k: config[k] for k in SECTIONS},
+        }
         write_json(output, res)  # no timings inside: same config and seed give the same bytes
         fused = {}
         for r in res["records"]:
@@ -244,9 +307,11 @@ def classify(latent_paths, source_features, target_features, source, target, set
                 fused.setdefault(r["condition"], []).append(r["accuracy"])
         # mean ± std over repeats with np.std's ddof 0, as the authors' harness reports a projection
         summary = ", ".join(f"{c} {100 * np.mean(v):.1f} ± {100 * np.std(v):.1f} %" for c, v in fused.items())
-        log.info(f"{source} -> {target} [{setting}, protocol {params.variant}] classified in "
-                 f"{time.perf_counter() - t0:.1f} s: {summary} (fused {first.upper()}, mean ± std over "
-                 f"{len(res['splits'])} repeats, ddof 0)")
+        log.info(
+            f"{source} -> {target} [{setting}, protocol {params.variant}] classified in "
+            f"{time.perf_counter() - t0:.1f} s: {summary} (fused {first.upper()}, mean ± std over "
+            f"{len(res['splits'])} repeats, ddof 0)"
+        )
 
 
 def illustrative(source_features, target_features, figure, config, output, threads, log):
@@ -256,11 +321,22 @@ def illustrative(source_features, target_features, figure, config, output, threa
 
     params = ProtocolParams.from_config(config)
     with limited_threads(threads):
-        res = illustrative_latents(load_context(source_features), load_context(target_features),
-                                   source=figure["illustrative_source"], target=figure["illustrative_target"],
-                                   modality=figure["illustrative_modality"], params=params, log=log.info)
-    write_npz(output, **{k: (np.asarray(v).astype(str) if k.endswith("object") or isinstance(v, (str, list)) else v)
-                         for k, v in res.items()})
+        res = illustrative_latents(
+            load_context(source_features),
+            load_context(target_features),
+            source=figure["illustrative_source"],
+            target=figure["illustrative_target"],
+            modality=figure["illustrative_modality"],
+            params=params,
+            log=log.info,
+        )
+    write_npz(
+        output,
+        **{
+            k: (np.asarray(v).astype(str) if k.endswith("object") or isinstance(v, (str, list)) else v)
+            for k, v in res.items()
+        },
+    )
     log.info(f"illustrative latents of {res['source']} -> {res['target']} ({res['modality']}) written")
 
 
@@ -269,8 +345,14 @@ def _write_tables(built: dict, outdir, line: str):
     from . import tables
 
     for name, table in built.items():
-        tables.write_table(table, csv=Path(outdir) / f"{name}.csv", markdown=Path(outdir) / f"{name}.md",
-                           latex=Path(outdir) / f"{name}.tex", label=f"tab:{name}", provenance=line)
+        tables.write_table(
+            table,
+            csv=Path(outdir) / f"{name}.csv",
+            markdown=Path(outdir) / f"{name}.md",
+            latex=Path(outdir) / f"{name}.tex",
+            label=f"tab:{name}",
+            provenance=line,
+        )
 
 
 def make_table1(recognition_paths, all_behavior_paths, provenance, outdir, log):
@@ -298,10 +380,12 @@ def make_transfer_tables(transfer_paths, contexts, provenance, outdir, log, std_
     summary = tables.projection_summary(records)
     settings = set(summary["setting"])
     main = "aug" if "aug" in settings else sorted(settings)[0]
-    built = {"table2_transfer": tables.table2(summary, ddof=std_ddof),
-             "table3_delta": tables.table3(summary, ddof=std_ddof),
-             "ablations": tables.ablations(summary, ddof=std_ddof),
-             "fusion": tables.fusion_table(tables.fusion_summary(records), setting=main, ddof=std_ddof)}
+    built = {
+        "table2_transfer": tables.table2(summary, ddof=std_ddof),
+        "table3_delta": tables.table3(summary, ddof=std_ddof),
+        "ablations": tables.ablations(summary, ddof=std_ddof),
+        "fusion": tables.fusion_table(tables.fusion_summary(records), setting=main, ddof=std_ddof),
+    }
     _write_tables(built, outdir, line)
     tables.write_csv(Path(outdir) / "delta_matrix.csv", tables.delta_matrix(summary, list(contexts)), line)
     log.info(f"tables from {len(transfer_paths)} projection files: {', '.join(built)} + delta_matrix ({line})")
@@ -317,8 +401,10 @@ def make_curve(curve_paths, provenance, csv, stem, log):
     summary = tables.curve_summary(records)
     tables.write_csv(csv, summary, line)
     figures.save_figure(figures.curve_figure(summary, footer=line), stem)
-    log.info(f"shared-object curve from {len(curve_paths)} result files: counts "
-             f"{sorted(set(summary['n_shared']))}, tasks {sorted(set(summary['task']))}")
+    log.info(
+        f"shared-object curve from {len(curve_paths)} result files: counts "
+        f"{sorted(set(summary['n_shared']))}, tasks {sorted(set(summary['task']))}"
+    )
 
 
 def make_fig2(illustrative_npz, provenance, stem, n_objects, log):
@@ -328,11 +414,18 @@ def make_fig2(illustrative_npz, provenance, stem, n_objects, log):
 
     d = figures.read_illustrative(illustrative_npz)
     fig = figures.fig2_illustrative(
-        d["source_X"], d["source_object"], d["target_X"], d["target_object"],
-        d["latent_source"], d["latent_target"], n_objects=n_objects,
-        titles=(f"(A) {figures.context_title(str(d['source']), sep=' ')}",
-                f"(B) {figures.context_title(str(d['target']), sep=' ')}",
-                f"(C) shared latent space ({d['modality']})"),
+        d["source_X"],
+        d["source_object"],
+        d["target_X"],
+        d["target_object"],
+        d["latent_source"],
+        d["latent_target"],
+        n_objects=n_objects,
+        titles=(
+            f"(A) {figures.context_title(str(d['source']), sep=' ')}",
+            f"(B) {figures.context_title(str(d['target']), sep=' ')}",
+            f"(C) shared latent space ({d['modality']})",
+        ),
         footer=describe(provenance),
     )
     figures.save_figure(fig, stem)
@@ -381,8 +474,10 @@ def archive(result_files, input_lists, config, provenance, repo, output, log):
         inputs.append(p)
     prefix = Path(output).name.removesuffix(".tar.gz")
     manifest = write_archive(output, result_files, inputs, config, provenance, repo, prefix)
-    log.info(f"archive {output}: {len(manifest['results'])} result files, {manifest['n_input_files']} "
-             f"input checksums, code {manifest['code']}")
+    log.info(
+        f"archive {output}: {len(manifest['results'])} result files, {manifest['n_input_files']} "
+        f"input checksums, code {manifest['code']}"
+    )
 
 
 # ---------------------------------------------------------------- benchmark
@@ -391,11 +486,15 @@ def benchmark(n_encoders, threads, output, log):
     from .bench import tl_throughput
     from .kema import kema_timing
 
-    log.info("training %d paper-size encoders the naive way and stacked (%d threads)",
-             n_encoders, threads)
+    log.info("training %d paper-size encoders the naive way and stacked (%d threads)", n_encoders, threads)
     tl = tl_throughput(n_encoders=n_encoders, threads=threads)
-    log.info("TL: naive %.1f s/encoder, stacked %.1f s/encoder (%s): %.2fx",
-             tl["naive"]["s_per_encoder"], tl["stacked"]["s_per_encoder"], tl["dtype"], tl["ratio"])
+    log.info(
+        "TL: naive %.1f s/encoder, stacked %.1f s/encoder (%s): %.2fx",
+        tl["naive"]["s_per_encoder"],
+        tl["stacked"]["s_per_encoder"],
+        tl["dtype"],
+        tl["ratio"],
+    )
     km = kema_timing(blas_threads=1)
     log.info("KEMA at paper size: %.3f s per call (median of %d)", km["median_s"], km["repeats"])
     write_json(output, {"tl_throughput": tl, "kema": km})

@@ -63,8 +63,11 @@ ALL_BEHAVIORS_ROW = "All behaviors"
 
 METHOD_LABELS = {"kema": "KEMA", "kema_aligned": "KEMA, signs aligned", "tl": "TL"}
 TASK_LABELS = {"cross_tool": "Cross-Tool", "cross_behavior": "Cross-Behavior"}
-FUSION_LABELS = {"train_accuracy": "training accuracy", "uniform": "uniform",
-                 "test_accuracy": "test accuracy †"}  # † optimistic (fuse.OPTIMISTIC)
+FUSION_LABELS = {
+    "train_accuracy": "training accuracy",
+    "uniform": "uniform",
+    "test_accuracy": "test accuracy †",
+}  # † optimistic (fuse.OPTIMISTIC)
 SETTING_LABELS = {"aug": "aug", "noaug": "no aug"}
 
 __all__ = [
@@ -152,9 +155,7 @@ def load_transfer_records(paths, modalities=None, fields=()) -> pd.DataFrame:
                 value = rec["accuracy"]
                 r, cls, cond = rec["repeat"], rec["classifier"], rec["condition"]
             except (KeyError, TypeError):
-                raise ValueError(
-                    f"{path}: record {i} lacks repeat/classifier/condition/modality/accuracy"
-                ) from None
+                raise ValueError(f"{path}: record {i} lacks repeat/classifier/condition/modality/accuracy") from None
             value = math.nan if value is None else value
             bad = isinstance(value, bool) or not isinstance(value, (int, float))
             if bad or not (0.0 <= value <= 1.0 or value != value):
@@ -237,10 +238,7 @@ def _select(summary: pd.DataFrame, setting: str, classifier: str) -> pd.DataFram
     sub = summary[(summary["setting"] == setting) & (summary["classifier"] == classifier)]
     if sub.empty:
         have = sorted(set(zip(summary["classifier"], summary["setting"])))
-        raise ValueError(
-            f"summary: no projections for classifier={classifier!r}, setting={setting!r}"
-            f" (have {have})"
-        )
+        raise ValueError(f"summary: no projections for classifier={classifier!r}, setting={setting!r} (have {have})")
     return sub
 
 
@@ -352,8 +350,13 @@ def fusion_table(fsummary: pd.DataFrame, setting: str = "aug", tasks=TASKS, ddof
                 proj = sub[(sub["classifier"] == c) & (sub["fusion"] == rule) & (sub["task"] == t)]
                 if proj.empty:
                     continue
-                row = {"classifier": c, "fusion": rule, "optimistic": rule in fuse.OPTIMISTIC,
-                       "task": t, "n_projections": int(len(proj))}
+                row = {
+                    "classifier": c,
+                    "fusion": rule,
+                    "optimistic": rule in fuse.OPTIMISTIC,
+                    "task": t,
+                    "n_projections": int(len(proj)),
+                }
                 for cond in conds:
                     v = proj[cond].dropna() if cond in proj.columns else pd.Series(dtype=float)
                     row[f"{cond}_mean"] = float(v.mean()) if len(v) else math.nan
@@ -447,9 +450,7 @@ def table3(
 def _recognition_accuracy(rec: dict, what: str) -> float:
     acc = rec.get("accuracy")
     if acc is None:
-        fused = [
-            r["accuracy"] for r in rec.get("records", []) if r.get("modality", "fused") == "fused"
-        ]
+        fused = [r["accuracy"] for r in rec.get("records", []) if r.get("modality", "fused") == "fused"]
         if not fused:
             raise ValueError(f"recognition result {what}: no 'accuracy' and no fused records")
         acc = float(np.mean(fused))
@@ -685,9 +686,7 @@ def _display_table3(t3: pd.DataFrame, target: str) -> Display:
             continue
         head_top.append((_label(TASK_LABELS[task], target), 2))
         head_bottom += [(_label(group_name, target), 1), (_label("Mean AΔ", target), 1)]
-        columns.append(
-            [(_label(r.label, target), _pm(r.mean, r.std, target)) for r in part.itertuples()]
-        )
+        columns.append([(_label(r.label, target), _pm(r.mean, r.std, target)) for r in part.itertuples()])
     rows = []
     for parts in zip_longest(*columns, fillvalue=(na, na)):
         rows.append([x for pair in parts for x in pair])
@@ -720,8 +719,7 @@ def _display_delta_matrix(dm: pd.DataFrame, target: str) -> Display:
         + [(_label(context_short_label(c), target), 1) for c in dm.columns]
     ]
     rows = [
-        [_label(context_short_label(s), target)]
-        + [_pct(v, 1) if np.isfinite(v) else na for v in values]
+        [_label(context_short_label(s), target)] + [_pct(v, 1) if np.isfinite(v) else na for v in values]
         for s, values in dm.iterrows()
     ]
     return Display(header, rows, (), 1)
@@ -750,7 +748,9 @@ def _display_fusion(ft: pd.DataFrame, target: str) -> Display:
             for t in tasks:
                 r = by.get((c, rule, t))
                 for cond in conds:
-                    cells.append(na if r is None else _pm(getattr(r, f"{cond}_mean"), getattr(r, f"{cond}_std"), target))
+                    cells.append(
+                        na if r is None else _pm(getattr(r, f"{cond}_mean"), getattr(r, f"{cond}_std"), target)
+                    )
             name = CLASSIFIER_LABELS.get(c, c) if i == 0 else ""
             rows.append([_label(name, target), _label(FUSION_LABELS.get(rule, rule), target)] + cells)
         rules.append(len(rows) - 1)
@@ -980,9 +980,7 @@ def write_markdown(path, table, caption: str = "", provenance: str | None = None
     write_text(path, to_markdown(table, caption, provenance, kind=kind))
 
 
-def write_latex(
-    path, table, caption: str = "", label: str = "", provenance: str | None = None, kind=None
-):
+def write_latex(path, table, caption: str = "", label: str = "", provenance: str | None = None, kind=None):
     """Atomically write :func:`to_latex` to ``path``."""
     write_text(path, to_latex(table, caption, label, provenance, kind=kind))
 
@@ -994,11 +992,10 @@ def write_csv(path, table, provenance: str | None = None, kind=None):
     """
     kind = kind or (table.attrs.get("table") if isinstance(table, pd.DataFrame) else None)
     long = to_long(table, kind) if kind else table
-    with atomic_path(path) as tmp:
-        with tmp.open("w", newline="") as fh:
-            if provenance:
-                fh.write(f"# provenance: {provenance.replace(chr(10), ' ')}\n")
-            long.to_csv(fh, index=False, lineterminator="\n")
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
+        if provenance:
+            fh.write(f"# provenance: {provenance.replace(chr(10), ' ')}\n")
+        long.to_csv(fh, index=False, lineterminator="\n")
 
 
 def read_csv(path) -> pd.DataFrame:

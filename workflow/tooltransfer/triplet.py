@@ -14,8 +14,7 @@ import numpy as np
 import torch
 
 from .device import select_device, select_precision
-from .stacked import (StackedMLP, cpp_compiler_available, init_mlp, mlp_apply, mlp_params,
-                      resolve_update)
+from .stacked import StackedMLP, cpp_compiler_available, init_mlp, mlp_apply, mlp_params, resolve_update
 
 STANDARDIZE = ("pooled", "per_context", "none")
 CONTEXTS = ("source", "target")
@@ -118,8 +117,7 @@ def _check_inputs(X_source, y_source, X_target, y_target, seeds):
     E = len(seeds)
     if E == 0:
         raise ValueError("seeds: no encoder to train")
-    for name, v in (("X_source", X_source), ("y_source", y_source), ("X_target", X_target),
-                    ("y_target", y_target)):
+    for name, v in (("X_source", X_source), ("y_source", y_source), ("X_target", X_target), ("y_target", y_target)):
         if len(v) != E:
             raise ValueError(f"{name}: {len(v)} entries for {E} seeds")
     Xs = [np.asarray(x, dtype=np.float64) for x in X_source]
@@ -136,8 +134,10 @@ def _check_inputs(X_source, y_source, X_target, y_target, seeds):
         if not (np.isfinite(Xs[e]).all() and np.isfinite(Xt[e]).all()):
             raise ValueError(f"X_source/X_target[{e}]: non-finite values")
         if (len(Xs[e]), len(Xt[e])) != (len(Xs[0]), len(Xt[0])):
-            raise ValueError(f"X_source/X_target[{e}]: {len(Xs[e])}/{len(Xt[e])} rows, entry 0 has "
-                             f"{len(Xs[0])}/{len(Xt[0])}; one call trains equal-sized alignment sets")
+            raise ValueError(
+                f"X_source/X_target[{e}]: {len(Xs[e])}/{len(Xt[e])} rows, entry 0 has "
+                f"{len(Xs[0])}/{len(Xt[0])}; one call trains equal-sized alignment sets"
+            )
     return Xs, ys, Xt, yt
 
 
@@ -146,7 +146,7 @@ def triplet_loss_and_grad(z: torch.Tensor, b: int, margin: float):
 
     Same as ``torch.nn.TripletMarginLoss(margin)`` (Euclidean, eps 1e-6 inside the distance).
     """
-    a, p, n = z[:, :b], z[:, b:2 * b], z[:, 2 * b:]
+    a, p, n = z[:, :b], z[:, b : 2 * b], z[:, 2 * b :]
     dp = a - p + PAIRWISE_EPS
     dn = a - n + PAIRWISE_EPS
     d_ap = torch.linalg.vector_norm(dp, dim=-1, keepdim=True)
@@ -161,12 +161,28 @@ def triplet_loss_and_grad(z: torch.Tensor, b: int, margin: float):
     return loss, grad
 
 
-def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidden=(1000, 500, 250),
-                         latent_dim: int = 125, margin: float = 1.0, lr: float = 1e-4,
-                         epochs: int = 500, batch_size: int = 32, redraw_each_epoch: bool = False,
-                         per_context: bool = False, standardize: str = "pooled",
-                         device: str = "auto", precision: str = "auto", update: str = "auto",
-                         progress=None, log_every: int = 50) -> TripletEncoders:
+def fit_triplet_encoders(
+    X_source,
+    y_source,
+    X_target,
+    y_target,
+    seeds,
+    *,
+    hidden=(1000, 500, 250),
+    latent_dim: int = 125,
+    margin: float = 1.0,
+    lr: float = 1e-4,
+    epochs: int = 500,
+    batch_size: int = 32,
+    redraw_each_epoch: bool = False,
+    per_context: bool = False,
+    standardize: str = "pooled",
+    device: str = "auto",
+    precision: str = "auto",
+    update: str = "auto",
+    progress=None,
+    log_every: int = 50,
+) -> TripletEncoders:
     """Train one TL encoder per entry (lists indexed alike), all together; see the module doc.
 
     Entry ``e``: source rows ``X_source[e]`` (labels ``y_source[e]``) and target alignment rows
@@ -208,12 +224,17 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
             layers_tgt.append(init_mlp(gen, dims))
     n_entries = len(layers_src) + len(layers_tgt)
     n_updates = n_entries * epochs * -(-n_s // batch_size) * mlp_params([D[0], *hidden, latent_dim])
-    model = StackedMLP(layers_src + layers_tgt, lr=lr, device=dev, dtype=dtype,
-                       update=resolve_update(update, dev.type, dtype, n_updates,
-                                             compiler=cpp_compiler_available()))
+    model = StackedMLP(
+        layers_src + layers_tgt,
+        lr=lr,
+        device=dev,
+        dtype=dtype,
+        update=resolve_update(update, dev.type, dtype, n_updates, compiler=cpp_compiler_available()),
+    )
 
-    schedules = [triplet_schedule(ys[e], yt[e], seeds[e], epochs, redraw_each_epoch=redraw_each_epoch)
-                 for e in range(E)]
+    schedules = [
+        triplet_schedule(ys[e], yt[e], seeds[e], epochs, redraw_each_epoch=redraw_each_epoch) for e in range(E)
+    ]
     rows = torch.arange(E, device=dev)[:, None]
     history, last = [], None
     with torch.no_grad():
@@ -222,7 +243,7 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
             loss_sum = torch.zeros(E, device=dev)
             n_batches = 0
             for start in range(0, n_s, batch_size):
-                t = T[:, start:start + batch_size]
+                t = T[:, start : start + batch_size]
                 b = t.shape[1]
                 idx = t.transpose(1, 2).reshape(E, 3 * b)  # [anchors, positives, negatives]
                 x = X_dev[rows, idx]
@@ -248,8 +269,13 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
                     progress(epoch, last)
 
     exported = model.export()
-    layers = [{"source": exported[e], "target": exported[E + e] if per_context else exported[e]}
-              for e in range(E)]
-    return TripletEncoders(layers=layers, stats=stats, final_loss=last, history=history,
-                           device=str(dev), dtype=str(dtype).removeprefix("torch."),
-                           update=model.update)
+    layers = [{"source": exported[e], "target": exported[E + e] if per_context else exported[e]} for e in range(E)]
+    return TripletEncoders(
+        layers=layers,
+        stats=stats,
+        final_loss=last,
+        history=history,
+        device=str(dev),
+        dtype=str(dtype).removeprefix("torch."),
+        update=model.update,
+    )

@@ -185,8 +185,9 @@ def write_joint_states(path, stamps, position, velocity, effort, frame_id: str =
     """
     stamps = np.asarray(stamps, dtype=np.float64).reshape(-1)
     n = stamps.shape[0]
-    values = np.hstack([_as_rows(q, a, n, 6, path) for q, a in
-                        (("position", position), ("velocity", velocity), ("effort", effort))])
+    values = np.hstack(
+        [_as_rows(q, a, n, 6, path) for q, a in (("position", position), ("velocity", velocity), ("effort", effort))]
+    )
     _write_csv(path, JOINT_STATES_HEADER, f"{frame_id}," + ",".join(JOINT_NAMES) + ",", stamps, values)
 
 
@@ -281,9 +282,7 @@ def read_csv_columns(path, header, columns) -> np.ndarray:
     if bad.size:
         i = int(bad[0])
         what = "truncated last line" if i == len(body) - 1 else "line"
-        raise RawFormatError(
-            f"{path}: {what} {i + 2}: expected {ncols} fields, got {len(_split_fields(body[i]))}"
-        )
+        raise RawFormatError(f"{path}: {what} {i + 2}: expected {ncols} fields, got {len(_split_fields(body[i]))}")
     try:
         frame = pd.read_csv(
             io.BytesIO(b"\n".join(body)),
@@ -418,8 +417,9 @@ def _missing_file_error(bdir: Path, f: Path) -> RawFormatError:
     return RawFormatError(f"{f}: missing file")
 
 
-def scan_context(root, tool: str, behavior: str, objects=None, check_headers: bool = True,
-                 expected_sr: int | None = 16000) -> list[TrialFiles]:
+def scan_context(
+    root, tool: str, behavior: str, objects=None, check_headers: bool = True, expected_sr: int | None = 16000
+) -> list[TrialFiles]:
     """The recordings of one (tool, behavior) context under ``root``, sorted by (object, trial).
 
     ``objects`` restricts to those objects (each must be present); by default every object
@@ -478,7 +478,7 @@ def _tool_folders(root: Path) -> list[str]:
     for e in _subdirs(root):
         if not e.name.startswith(TOOL_PREFIX):
             continue
-        tool = e.name[len(TOOL_PREFIX):]
+        tool = e.name[len(TOOL_PREFIX) :]
         if tool not in layout.TOOLS:
             raise RawFormatError(f"{root / e.name}: unknown tool folder (known: {', '.join(layout.TOOLS)})")
         tools.append(tool)

@@ -42,9 +42,9 @@ _RESOLVERS = {
 }
 for _spelling in ("numpy.core", "numpy._core"):
     for _sub, _name in (("multiarray", "_reconstruct"), ("multiarray", "scalar"), ("numeric", "_frombuffer")):
-        _RESOLVERS[(f"{_spelling}.{_sub}", _name)] = (lambda s=_sub, n=_name: _numpy_core(s, n))
+        _RESOLVERS[(f"{_spelling}.{_sub}", _name)] = lambda s=_sub, n=_name: _numpy_core(s, n)
 for _name in ("set", "frozenset", "tuple", "list", "dict", "complex", "slice", "bytearray"):
-    _RESOLVERS[("builtins", _name)] = (lambda n=_name: getattr(builtins, n))
+    _RESOLVERS[("builtins", _name)] = lambda n=_name: getattr(builtins, n)
 
 #: the globals a pickle may reference, as "module.name"
 ALLOWED_GLOBALS = tuple(sorted(f"{m}.{n}" for m, n in _RESOLVERS))
@@ -96,8 +96,17 @@ def _load(fh, name: str):
         if str(err).startswith(f"{name}:"):
             raise
         raise UnsafePickleError(f"{name}: {err}") from None
-    except (pickle.UnpicklingError, EOFError, ValueError, TypeError, AttributeError, IndexError,
-            KeyError, MemoryError, UnicodeDecodeError) as err:
+    except (
+        pickle.UnpicklingError,
+        EOFError,
+        ValueError,
+        TypeError,
+        AttributeError,
+        IndexError,
+        KeyError,
+        MemoryError,
+        UnicodeDecodeError,
+    ) as err:
         msg = " ".join(str(err).split()) or type(err).__name__
         raise pickle.UnpicklingError(f"{name}: not a readable pickle of numpy data ({msg})") from None
 

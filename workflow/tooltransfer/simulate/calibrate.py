@@ -22,8 +22,15 @@ from tooltransfer import layout
 ALL_BEHAVIORS = "All behaviors"
 
 
-def context_data(tool: str, behavior: str, seed: int = 0, length_scale: float = 0.15,
-                 n_trials: int = 10, variability: float = 1.0, objects=layout.OBJECTS):
+def context_data(
+    tool: str,
+    behavior: str,
+    seed: int = 0,
+    length_scale: float = 0.15,
+    n_trials: int = 10,
+    variability: float = 1.0,
+    objects=layout.OBJECTS,
+):
     """Features of one simulated context as a :class:`tooltransfer.io.store.ContextData`."""
     from tooltransfer import features
     from tooltransfer.io.store import ContextData
@@ -46,8 +53,9 @@ def _context_job(args):
     return (args[0], args[1]), context_data(*args)
 
 
-def simulate_contexts(contexts, seed: int = 0, length_scale: float = 0.15, n_trials: int = 10,
-                      variability: float = 1.0, n_jobs: int = 2) -> dict:
+def simulate_contexts(
+    contexts, seed: int = 0, length_scale: float = 0.15, n_trials: int = 10, variability: float = 1.0, n_jobs: int = 2
+) -> dict:
     """``{(tool, behavior): ContextData}`` for each (tool, behavior) in ``contexts``."""
     jobs = [(t, b, seed, length_scale, n_trials, variability) for t, b in contexts]
     if n_jobs == 1:
@@ -56,10 +64,18 @@ def simulate_contexts(contexts, seed: int = 0, length_scale: float = 0.15, n_tri
         return dict(ex.map(_context_job, jobs))
 
 
-def table1_quick(tools=layout.TOOLS, behaviors=layout.INTERACTIVE_BEHAVIORS, seed: int = 0,
-                 length_scale: float = 0.15, n_trials: int = 10, variability: float = 1.0,
-                 n_jobs: int = 2, per_modality: bool = False, data: dict | None = None,
-                 device="cpu") -> pd.DataFrame:
+def table1_quick(
+    tools=layout.TOOLS,
+    behaviors=layout.INTERACTIVE_BEHAVIORS,
+    seed: int = 0,
+    length_scale: float = 0.15,
+    n_trials: int = 10,
+    variability: float = 1.0,
+    n_jobs: int = 2,
+    per_modality: bool = False,
+    data: dict | None = None,
+    device="cpu",
+) -> pd.DataFrame:
     """Recognition accuracy (%) per behavior (rows, then "All behaviors") and tool (columns).
 
     With ``per_modality`` the rows are (behavior, modality) pairs, "fused" included. ``data``
@@ -68,15 +84,21 @@ def table1_quick(tools=layout.TOOLS, behaviors=layout.INTERACTIVE_BEHAVIORS, see
     from tooltransfer.protocol import ProtocolParams, fuse_contexts, recognize_context
 
     if data is None:
-        data = simulate_contexts([(t, b) for t in tools for b in behaviors], seed, length_scale,
-                                 n_trials, variability, n_jobs)
+        data = simulate_contexts(
+            [(t, b) for t in tools for b in behaviors], seed, length_scale, n_trials, variability, n_jobs
+        )
     params = ProtocolParams(seed=seed)
     rows = {}
     for tool in tools:
         folds = []
         for b in behaviors:
-            r = recognize_context(data[(tool, b)], modalities=layout.MODALITIES, params=params,
-                                  context=layout.context_id(tool, b), device=device)
+            r = recognize_context(
+                data[(tool, b)],
+                modalities=layout.MODALITIES,
+                params=params,
+                context=layout.context_id(tool, b),
+                device=device,
+            )
             for m in (*layout.MODALITIES, "fused"):
                 rows[(b, m, tool)] = 100 * float(np.mean([x["accuracy"] for x in r["records"] if x["modality"] == m]))
             folds.append(r["folds"])
@@ -125,14 +147,21 @@ def transfer_quick(data: dict, pairs, seed: int = 0, n_folds: int = 5, device="c
                     train_sets.append((Xtr, ytr))
                     tests.append((Xte, yb[tb]))
                     kinds.append(kind)
-            preds = classify.fit_predict("mlp", train_sets, [t[0] for t in tests],
-                                         [seed * 7919 + i for i in range(len(kinds))], device=device)
+            preds = classify.fit_predict(
+                "mlp", train_sets, [t[0] for t in tests], [seed * 7919 + i for i in range(len(kinds))], device=device
+            )
             acc = {k: [] for k in dict.fromkeys(kinds)}
             for k, p, (_, y) in zip(kinds, preds, tests):
                 acc[k].append(np.mean(p.predict() == y))
-            rows.append({"source": layout.context_id(*src), "target": layout.context_id(*tgt),
-                         "task": layout.projection_task(layout.context_id(*src), layout.context_id(*tgt)),
-                         "modality": m, **{k: 100 * float(np.mean(v)) for k, v in acc.items()}})
+            rows.append(
+                {
+                    "source": layout.context_id(*src),
+                    "target": layout.context_id(*tgt),
+                    "task": layout.projection_task(layout.context_id(*src), layout.context_id(*tgt)),
+                    "modality": m,
+                    **{k: 100 * float(np.mean(v)) for k, v in acc.items()},
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -145,12 +174,18 @@ def main(argv=None) -> None:
     ap.add_argument("--variability", type=float, default=1.0)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--per-modality", action="store_true")
-    ap.add_argument("--transfer", type=int, default=0, metavar="N",
-                    help="also zero-shot transfer on N random cross-tool and N cross-behavior pairs")
+    ap.add_argument(
+        "--transfer",
+        type=int,
+        default=0,
+        metavar="N",
+        help="also zero-shot transfer on N random cross-tool and N cross-behavior pairs",
+    )
     a = ap.parse_args(argv)
     pd.set_option("display.width", 200)
-    data = simulate_contexts([(t, b) for t in a.tools for b in a.behaviors], a.seed, a.length_scale,
-                             variability=a.variability, n_jobs=a.jobs)
+    data = simulate_contexts(
+        [(t, b) for t in a.tools for b in a.behaviors], a.seed, a.length_scale, variability=a.variability, n_jobs=a.jobs
+    )
     table = table1_quick(a.tools, a.behaviors, a.seed, per_modality=a.per_modality, data=data)
     print(table.round(1).to_string())
     if a.transfer:
@@ -158,8 +193,12 @@ def main(argv=None) -> None:
         rng = np.random.default_rng(a.seed)
         pairs = []
         for task in ("cross_tool", "cross_behavior"):
-            cand = [(s, t) for s in keys for t in keys
-                    if s != t and layout.projection_task(layout.context_id(*s), layout.context_id(*t)) == task]
+            cand = [
+                (s, t)
+                for s in keys
+                for t in keys
+                if s != t and layout.projection_task(layout.context_id(*s), layout.context_id(*t)) == task
+            ]
             pairs += [cand[i] for i in rng.permutation(len(cand))[: a.transfer]]
         tr = transfer_quick(data, pairs, a.seed)
         cols = ["within_target", "zero_shot", "zero_shot_own"]
