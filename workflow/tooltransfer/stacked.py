@@ -20,6 +20,11 @@ Exactness of the stacking: Adam (either update) over the stacked parameters is e
 so it is per-entry Adam when the loss is the sum over entries of each entry's own loss. Padded
 input columns see zero inputs and padded output units zero upstream gradients, so their weights
 get exactly zero gradients, Adam leaves them at zero, and each entry equals its unpadded training.
+
+Fixed points (:func:`adam_drift_ulps`): under exactly zero gradients Adam keeps moving each
+parameter by ``lr * m_hat / (sqrt(v_hat) + eps)``, with ``|m|`` never growing; once a bound on
+every remaining move is below half the float32 spacing at the parameter, ``p - move`` rounds to
+``p`` and the parameter is bitwise fixed for the rest of the training.
 """
 
 from __future__ import annotations
@@ -81,6 +86,34 @@ def adam_update(p, g, m, v, p_compute, step_size, bias_correction2_sqrt, *, beta
     denom = (v.sqrt() / bias_correction2_sqrt).add_(eps)
     p.sub_(step_size * m / denom)
     p_compute.copy_(p)
+
+
+#: :func:`adam_drift_ulps`' bound is multiplied by this; it covers the few roundings of any
+#: implementation of Adam's step (each at most 2**-24 relative) many times over
+DRIFT_SAFETY = 2.0
+
+
+def adam_drift_ulps(p, m, v, step: int, remaining: int, *, lr: float, betas=(0.9, 0.999),
+                    eps: float = 1e-8) -> torch.Tensor:
+    """Per float32 parameter ``p``: a bound on any of the next ``remaining`` Adam moves under exactly
+    zero gradients, in units of the float32 spacing at ``p`` toward zero (float64).
+
+    ``m``, ``v``: Adam's moments after ``step`` steps. Under zero gradients ``|m|`` never grows
+    (it is rounded from ``beta1 * m``), ``v`` decays by at most ``beta2 * (1 - 2**-22)`` per step
+    (taken as 0 once that bound falls below 2**-100, away from subnormals), the step size
+    ``lr / (1 - beta1**t)`` shrinks and the bias correction ``sqrt(1 - beta2**t)`` is at most 1; so
+    every move is at most ``lr / (1 - beta1**(step + 1)) * |m| / (sqrt(v_min) + eps)``, times
+    :data:`DRIFT_SAFETY`. A value below 0.5 proves ``fl(p - move) == p`` for all those steps (the
+    spacing toward zero is the smaller of the two; 2**-149 at 0, so a 0 moves only if ``m == 0``).
+    """
+    beta1, beta2 = betas
+    step_size = lr / (1 - beta1 ** (step + 1))
+    v_min = v.double() * (beta2 * (1 - 2.0 ** -22)) ** remaining
+    v_min = torch.where(v_min >= 2.0 ** -100, v_min, 0.0)
+    bound = (DRIFT_SAFETY * step_size) * m.double().abs() / (v_min.sqrt() + eps)
+    a = p.abs()
+    spacing = (a - torch.nextafter(a, torch.zeros_like(a))).double().clamp_min(2.0 ** -149)
+    return bound / spacing
 
 
 _COMPILED_UPDATE = None
@@ -289,6 +322,45 @@ class StackedMLP:
         self._bc2_sqrt.fill_((1 - beta2 ** self.t) ** 0.5)
         self._update(self.P, self._Gc, self.m, self.v, self._Pc, self._step_size, self._bc2_sqrt,
                      beta1=beta1, beta2=beta2, eps=self.EPS)
+
+    def adam_state(self):
+        """``(m, v, step)``: Adam's flat float32 moments and its step count (None before a step)."""
+        if self.opt is None:
+            return (self.m, self.v, self.t) if self.t else None
+        state = self.opt.state.get(self.P)
+        if not state:
+            return None
+        return state["exp_avg"], state["exp_avg_sq"], int(state["step"])
+
+    def per_entry(self, fn, flats, entries=None, *, reduce: str = "max") -> np.ndarray:
+        """Per entry (all, or the indices ``entries``): ``fn(*views)`` of the flat buffers ``flats``
+        (laid out as the parameters) reduced over the entry's elements by ``max`` or ``sum``."""
+        entries = list(range(self.K)) if entries is None else list(entries)
+        out = np.zeros(len(entries))
+        combine = np.maximum if reduce == "max" else np.add
+        per_entry = self.P.numel() // self.K
+        chunk = max(1, (1 << 22) // per_entry)  # float64 temporaries of at most ~32 MB
+        split = [self._views(t, self._w_shapes, self._b_shapes) for t in flats]
+        for views in zip(*(w + b for w, b in split)):
+            for s in range(0, len(entries), chunk):
+                idx = torch.tensor(entries[s:s + chunk], device=self.device)
+                r = fn(*(x.index_select(0, idx) for x in views)).flatten(1)
+                r = r.amax(dim=1) if reduce == "max" else r.sum(dim=1, dtype=torch.float64)
+                out[s:s + chunk] = combine(out[s:s + chunk], r.double().cpu().numpy())
+        return out
+
+    def drift_ulps(self, remaining: int, entries=None) -> np.ndarray:
+        """Per entry (all, or the indices ``entries``): the largest :func:`adam_drift_ulps` over its
+        parameters for ``remaining`` further zero-gradient steps; below 0.5 the entry's float32
+        parameters are bitwise fixed for those steps (inf before the first step)."""
+        state = self.adam_state()
+        if state is None:
+            return np.full(self.K if entries is None else len(entries), np.inf)
+        m, v, step = state
+        return self.per_entry(
+            lambda p, mm, vv: adam_drift_ulps(p, mm, vv, step, remaining, lr=self.lr,
+                                              betas=self.BETAS, eps=self.EPS),
+            (self.P, m, v), entries)
 
     def export(self) -> list[list[tuple[np.ndarray, np.ndarray]]]:
         """Per entry, its unpadded layers as ``(weight (in, out), bias (out,))`` float32 arrays."""

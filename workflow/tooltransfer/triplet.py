@@ -4,6 +4,18 @@ shared latent space where rows of the same object lie closer than rows of differ
 Many independent encoder trainings (e.g. every repeat × modality of a projection) train together
 as one stacked model (:mod:`tooltransfer.stacked`); entry ``e`` of a call is exactly the training
 it would be alone: its own seed gives its initial weights, triplets and batch order.
+
+Exact early exit (``early_exit="exact"``, triplet set drawn once): an entry whose every triplet
+had a strictly negative hinge in every batch of an epoch got exactly zero gradients in it; if
+Adam's remaining zero-gradient moves were provably below half a float32 spacing of each of its
+parameters at the start of that epoch (:func:`tooltransfer.stacked.adam_drift_ulps`), the
+parameters did not change during the epoch and cannot change later: the same triplets meet the
+same weights in every remaining epoch, so every remaining step repeats the same arithmetic. Such
+an entry is *frozen*; once all entries are, training stops, and the exported weights, latent
+features and losses are bitwise those of the full training. The one property of the kernels this
+relies on, that a row's latent does not depend on the other rows of its batch or its position in
+it, is checked at the first freeze (the exit is switched off where it fails), and a frozen entry
+that shows a non-negative hinge again also switches it off.
 """
 
 from __future__ import annotations
@@ -18,6 +30,7 @@ from .stacked import (StackedMLP, cpp_compiler_available, init_mlp, mlp_apply, m
                       resolve_update)
 
 STANDARDIZE = ("pooled", "per_context", "none")
+EARLY_EXIT = ("off", "exact")
 CONTEXTS = ("source", "target")
 #: ``torch.nn.functional.pairwise_distance``'s default eps, added to the difference
 PAIRWISE_EPS = 1e-6
@@ -81,9 +94,24 @@ class TripletEncoders:
     device: str = "cpu"
     dtype: str = "float32"
     update: str = "eager"  # how Adam's step ran: eager | compiled
+    frozen_after: np.ndarray | None = None  # per entry: epoch after which it was frozen (0: never)
+    epochs_run: int = 0  # epochs the stack actually trained
+    early_exit: str = "off"  # off | exact, with the reason where it was switched off
 
     def __len__(self) -> int:
         return len(self.layers)
+
+    def early_exit_summary(self, epochs: int) -> str:
+        """One line: when the entries froze and how many of ``epochs`` the training ran."""
+        if not self.early_exit.startswith("exact"):
+            return f"early exit {self.early_exit}"
+        f = np.asarray(self.frozen_after)
+        done = f[f > 0]
+        line = (f"early exit exact: {len(done)}/{len(f)} encoders frozen"
+                + (f" after epochs {int(done.min())}-{int(done.max())} (median {np.median(done):g})"
+                   if len(done) else "")
+                + f"; trained {self.epochs_run} of {epochs} epochs")
+        return line + (f", {epochs - self.epochs_run} skipped" if self.epochs_run < epochs else "")
 
     def transform(self, e: int, X, context: str = "source") -> np.ndarray:
         """Latent features (float64) of rows ``X`` of ``context`` ("source" | "target") under entry ``e``."""
@@ -142,7 +170,8 @@ def _check_inputs(X_source, y_source, X_target, y_target, seeds):
 
 
 def triplet_loss_and_grad(z: torch.Tensor, b: int, margin: float):
-    """Per-entry mean triplet margin loss of latents ``z`` (K, 3b, L) = [A; P; N] and d(loss)/dz.
+    """Per-entry mean triplet margin loss of latents ``z`` (K, 3b, L) = [A; P; N], d(loss)/dz and
+    per entry the number of triplets whose hinge is not strictly negative (those get gradient).
 
     Same as ``torch.nn.TripletMarginLoss(margin)`` (Euclidean, eps 1e-6 inside the distance).
     """
@@ -158,7 +187,7 @@ def triplet_loss_and_grad(z: torch.Tensor, b: int, margin: float):
     up = dp.div_(d_ap.clamp_min(tiny)).mul_(c)
     un = dn.div_(d_an.clamp_min(tiny)).mul_(c)
     grad = torch.cat([up - un, -up, un], dim=1)
-    return loss, grad
+    return loss, grad, (~(hinge < 0)).sum(dim=(1, 2))
 
 
 def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidden=(1000, 500, 250),
@@ -166,7 +195,8 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
                          epochs: int = 500, batch_size: int = 32, redraw_each_epoch: bool = False,
                          per_context: bool = False, standardize: str = "pooled",
                          device: str = "auto", precision: str = "auto", update: str = "auto",
-                         progress=None, log_every: int = 50) -> TripletEncoders:
+                         early_exit: str = "off", progress=None, log_every: int = 50,
+                         epoch_end=None) -> TripletEncoders:
     """Train one TL encoder per entry (lists indexed alike), all together; see the module doc.
 
     Entry ``e``: source rows ``X_source[e]`` (labels ``y_source[e]``) and target alignment rows
@@ -176,11 +206,18 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
     Triplets from :func:`triplet_schedule`; mini-batches of ``batch_size`` triplets (last partial
     batch kept); Adam; inputs standardised ``pooled`` | ``per_context`` | ``none``. ``update``:
     Adam's step ``eager`` | ``compiled`` | ``auto`` (:func:`tooltransfer.stacked.resolve_update`).
-    ``progress(epoch, losses)`` is called every ``log_every`` epochs and after the last one with
-    each entry's mean batch loss of that epoch.
+    ``early_exit``: ``off`` | ``exact`` (module doc; no effect with ``redraw_each_epoch``).
+    ``progress(epoch, losses)`` is called every ``log_every`` epochs and after the last epoch
+    trained with each entry's mean batch loss of that epoch. ``epoch_end(epoch, stats)``, if
+    given, is called after every epoch trained with per-entry arrays: ``active_fraction``
+    (triplets whose hinge was not negative), ``drift_ulps`` (the fixed-point bound, < 0.5 when
+    the parameters can no longer change), ``changed`` (float32 parameters changed in the epoch)
+    and ``frozen``.
     """
     if standardize not in STANDARDIZE:
         raise ValueError(f"standardize: {standardize!r} is not one of {', '.join(STANDARDIZE)}")
+    if early_exit not in EARLY_EXIT:
+        raise ValueError(f"early_exit: {early_exit!r} is not one of {', '.join(EARLY_EXIT)}")
     if epochs < 1 or batch_size < 1 or log_every < 1:
         raise ValueError("epochs, batch_size and log_every must be positive")
     Xs, ys, Xt, yt = _check_inputs(X_source, y_source, X_target, y_target, seeds)
@@ -207,7 +244,8 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
         if per_context:
             layers_tgt.append(init_mlp(gen, dims))
     n_entries = len(layers_src) + len(layers_tgt)
-    n_updates = n_entries * epochs * -(-n_s // batch_size) * mlp_params([D[0], *hidden, latent_dim])
+    steps = -(-n_s // batch_size)
+    n_updates = n_entries * epochs * steps * mlp_params([D[0], *hidden, latent_dim])
     model = StackedMLP(layers_src + layers_tgt, lr=lr, device=dev, dtype=dtype,
                        update=resolve_update(update, dev.type, dtype, n_updates,
                                              compiler=cpp_compiler_available()))
@@ -215,24 +253,39 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
     schedules = [triplet_schedule(ys[e], yt[e], seeds[e], epochs, redraw_each_epoch=redraw_each_epoch)
                  for e in range(E)]
     rows = torch.arange(E, device=dev)[:, None]
-    history, last = [], None
+
+    def latents(t):
+        """The training's forward pass of triplets ``t`` (E, b, 3): (z, cache, is_target)."""
+        b = t.shape[1]
+        idx = t.transpose(1, 2).reshape(E, 3 * b)  # [anchors, positives, negatives]
+        x = X_dev[rows, idx]
+        if per_context:
+            x = torch.cat([x, x], dim=0)
+        z, cache = model.forward(x)
+        is_t = None
+        if per_context:
+            is_t = (idx >= n_s).unsqueeze(-1)
+            z = torch.where(is_t, z[E:], z[:E])
+        return z, cache, is_t
+
+    exit_mode = "exact" if early_exit == "exact" else "off"
+    if exit_mode == "exact" and redraw_each_epoch:
+        exit_mode = "off (redraw_each_epoch)"
+    watch = exit_mode == "exact" or epoch_end is not None
+    freeze = _FreezeTracker(model, E, per_context)
+    history, last, epochs_run = [], None, epochs
     with torch.no_grad():
         for epoch in range(1, epochs + 1):
             T = torch.from_numpy(np.stack([next(s) for s in schedules])).to(dev)  # (E, n_s, 3)
             loss_sum = torch.zeros(E, device=dev)
+            active = torch.zeros(E, dtype=torch.int64, device=dev)
+            before = model.P.clone() if epoch_end is not None else None
             n_batches = 0
             for start in range(0, n_s, batch_size):
                 t = T[:, start:start + batch_size]
                 b = t.shape[1]
-                idx = t.transpose(1, 2).reshape(E, 3 * b)  # [anchors, positives, negatives]
-                x = X_dev[rows, idx]
-                if per_context:
-                    x = torch.cat([x, x], dim=0)
-                z, cache = model.forward(x)
-                if per_context:
-                    is_t = (idx >= n_s).unsqueeze(-1)
-                    z = torch.where(is_t, z[E:], z[:E])
-                loss, grad = triplet_loss_and_grad(z, b, margin)
+                z, cache, is_t = latents(t)
+                loss, grad, n_active = triplet_loss_and_grad(z, b, margin)
                 if per_context:
                     grad = torch.cat([grad.masked_fill(is_t, 0.0), grad.masked_fill(~is_t, 0.0)], dim=0)
                 # the loss depends on latent differences only: with one shared encoder the output
@@ -240,16 +293,101 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
                 model.backward(grad, cache, output_bias_grad=per_context)
                 model.step()
                 loss_sum += loss
+                if watch:
+                    active += n_active
                 n_batches += 1
-            if epoch % log_every == 0 or epoch == epochs:
+            stop = False
+            if watch:
+                remaining = (epochs - epoch) * steps
+                exit_mode = freeze.end_epoch(epoch, active.cpu().numpy(), remaining, exit_mode,
+                                             lambda: _rows_independent(latents, T, batch_size),
+                                             all_drift=epoch_end is not None)
+                if epoch_end is not None:
+                    changed = model.per_entry(lambda p, q: (p != q), (model.P, before), reduce="sum")
+                    epoch_end(epoch, {"active_fraction": active.cpu().numpy() / n_s,
+                                      "drift_ulps": freeze.drift.copy(),
+                                      "changed": freeze.combine(changed, np.add),
+                                      "frozen": freeze.frozen_after > 0})
+                stop = exit_mode == "exact" and bool(np.all(freeze.frozen_after > 0)) and epoch < epochs
+            logged = epoch % log_every == 0 or epoch == epochs
+            if logged or stop:
                 last = (loss_sum / n_batches).cpu().numpy().astype(np.float64)
-                history.append((epoch, last))
+                if logged:
+                    history.append((epoch, last))
                 if progress is not None:
                     progress(epoch, last)
+            if stop:
+                # every remaining epoch repeats this one: all hinges negative, so every loss is 0
+                epochs_run = epoch
+                last = np.zeros(E)
+                history += [(e, last.copy()) for e in range(epoch + 1, epochs + 1)
+                            if e % log_every == 0 or e == epochs]
+                break
 
     exported = model.export()
     layers = [{"source": exported[e], "target": exported[E + e] if per_context else exported[e]}
               for e in range(E)]
     return TripletEncoders(layers=layers, stats=stats, final_loss=last, history=history,
                            device=str(dev), dtype=str(dtype).removeprefix("torch."),
-                           update=model.update)
+                           update=model.update, frozen_after=freeze.frozen_after.copy(),
+                           epochs_run=epochs_run, early_exit=exit_mode)
+
+
+class _FreezeTracker:
+    """Which entries of a stacked TL training are frozen (module doc), epoch by epoch."""
+
+    def __init__(self, model: StackedMLP, E: int, per_context: bool):
+        self.model, self.E, self.per_context = model, E, per_context
+        self.frozen_after = np.zeros(E, dtype=np.int64)
+        self.fixed = np.zeros(E, dtype=bool)  # drift bound below 0.5 at the end of the last epoch
+        self.drift = np.full(E, np.inf)
+        self.rows_checked = False
+
+    def combine(self, per_model_entry: np.ndarray, how=np.maximum) -> np.ndarray:
+        """Per training entry from per stacked entry (the two encoders of a per-context entry)."""
+        v = np.asarray(per_model_entry, dtype=np.float64)
+        return how(v[: self.E], v[self.E:]) if self.per_context else v
+
+    def end_epoch(self, epoch, n_active, remaining, mode, rows_independent, *, all_drift=False):
+        """Update after ``epoch`` given each entry's count of non-negative hinges; returns the
+        early-exit mode (switched off, with its reason, where an assumption fails)."""
+        quiet = n_active == 0
+        if mode == "exact":
+            if np.any((self.frozen_after > 0) & ~quiet):
+                e = int(np.argmax((self.frozen_after > 0) & ~quiet))
+                mode = f"off (entry {e} frozen after epoch {self.frozen_after[e]} had a hinge >= 0 in epoch {epoch})"
+            new = quiet & self.fixed & (self.frozen_after == 0)
+            if mode == "exact" and new.any() and not self.rows_checked:
+                self.rows_checked = True
+                if not rows_independent():
+                    mode = "off (a row's latent depends on its batch on this device)"
+            if mode == "exact":
+                self.frozen_after[new] = epoch
+            else:
+                self.frozen_after[:] = 0
+        if all_drift:
+            want = np.arange(self.E)
+        else:  # only where a freeze could follow
+            want = np.flatnonzero(quiet & (self.frozen_after == 0)) if mode == "exact" else []
+        self.drift = np.full(self.E, np.inf)
+        if len(want):
+            members = list(want) + ([int(e) + self.E for e in want] if self.per_context else [])
+            d = self.model.drift_ulps(remaining, members)
+            self.drift[want] = np.maximum(d[: len(want)], d[len(want):]) if self.per_context else d
+        self.fixed = quiet & (self.drift < 0.5)
+        return mode
+
+
+def _rows_independent(latents, T, batch_size) -> bool:
+    """Whether the latents of a batch's rows are bitwise the same in reverse order and, where the
+    epoch ends with a partial batch, in a batch of that size."""
+    t = T[:, :batch_size]
+    b = t.shape[1]
+    z = latents(t)[0].clone()
+    zr = latents(t.flip(1))[0].clone()
+    same = all(torch.equal(zr[:, k * b:(k + 1) * b].flip(1), z[:, k * b:(k + 1) * b]) for k in range(3))
+    tail = T.shape[1] % batch_size
+    if same and tail:
+        zt = latents(t[:, :tail])[0].clone()
+        same = all(torch.equal(zt[:, k * tail:(k + 1) * tail], z[:, k * b:k * b + tail]) for k in range(3))
+    return same
