@@ -120,6 +120,12 @@ tl:
   # compile per job) or auto (compiled where it pays: >= 1e10 parameter updates in the job, i.e.
   # the paper's 500-epoch jobs, not the default run's). Same arithmetic as torch.optim.Adam.
   update: auto
+  # Early exit: exact stops training an encoder once it provably cannot change any more — every
+  # triplet's hinge was negative throughout an epoch (zero gradient) and a bound on Adam's
+  # remaining moves is below half the float32 spacing of every parameter — and a job's stacked
+  # training once all its encoders are; weights, latent features and losses are bitwise those of
+  # the full training (tested). never trains every epoch. No effect with redraw_each_epoch: true.
+  early_exit: exact
   # Log training progress every this many epochs.
   log_every: 25
 

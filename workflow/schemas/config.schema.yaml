@@ -126,7 +126,7 @@ properties:
     type: object
     additionalProperties: false
     required: [hidden, latent_dim, margin, lr, epochs, batch_size, redraw_each_epoch,
-               per_context, standardize, device, precision, update, log_every]
+               per_context, standardize, device, precision, update, early_exit, log_every]
     properties:
       hidden: {type: array, minItems: 1, items: {$ref: "#/$defs/posint"}}
       latent_dim: {$ref: "#/$defs/posint"}
@@ -140,6 +140,7 @@ properties:
       device: {enum: [auto, cpu, cuda]}
       precision: {enum: [auto, fp32, bf16]}
       update: {enum: [auto, eager, compiled]}
+      early_exit: {enum: [exact, never]}
       log_every: {$ref: "#/$defs/posint"}
   kema:
     type: object

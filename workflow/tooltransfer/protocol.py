@@ -140,6 +140,7 @@ def run_projection(source_data, target_data, *, source, target, setting, modalit
             **params.tl,
         )
         log(f"{name}: TL trained on {enc.device} in {enc.dtype}, {enc.update} Adam update")
+        log(f"{name}: TL {enc.early_exit_summary()}")
         for i, (r, m) in enumerate(entries):
             rw = rows[r, m]
             latent["tl", r, m] = (

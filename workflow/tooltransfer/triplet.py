@@ -30,7 +30,7 @@ from .stacked import (StackedMLP, cpp_compiler_available, init_mlp, mlp_apply, m
                       resolve_update)
 
 STANDARDIZE = ("pooled", "per_context", "none")
-EARLY_EXIT = ("off", "exact")
+EARLY_EXIT = ("never", "exact")
 CONTEXTS = ("source", "target")
 #: ``torch.nn.functional.pairwise_distance``'s default eps, added to the difference
 PAIRWISE_EPS = 1e-6
@@ -95,23 +95,23 @@ class TripletEncoders:
     dtype: str = "float32"
     update: str = "eager"  # how Adam's step ran: eager | compiled
     frozen_after: np.ndarray | None = None  # per entry: epoch after which it was frozen (0: never)
+    epochs: int = 0  # epochs asked for
     epochs_run: int = 0  # epochs the stack actually trained
-    early_exit: str = "off"  # off | exact, with the reason where it was switched off
+    early_exit: str = "never"  # never | exact | "switched off: <why>"
 
     def __len__(self) -> int:
         return len(self.layers)
 
-    def early_exit_summary(self, epochs: int) -> str:
-        """One line: when the entries froze and how many of ``epochs`` the training ran."""
-        if not self.early_exit.startswith("exact"):
-            return f"early exit {self.early_exit}"
+    def early_exit_summary(self) -> str:
+        """One line: after which epoch each entry froze and how many epochs the stack skipped."""
+        if self.early_exit != "exact":
+            return f"early exit {self.early_exit}; trained all {self.epochs} epochs"
         f = np.asarray(self.frozen_after)
-        done = f[f > 0]
-        line = (f"early exit exact: {len(done)}/{len(f)} encoders frozen"
-                + (f" after epochs {int(done.min())}-{int(done.max())} (median {np.median(done):g})"
-                   if len(done) else "")
-                + f"; trained {self.epochs_run} of {epochs} epochs")
-        return line + (f", {epochs - self.epochs_run} skipped" if self.epochs_run < epochs else "")
+        skipped = self.epochs - self.epochs_run
+        return (f"early exit exact: {int(np.sum(f > 0))}/{len(f)} encoders frozen, after epochs "
+                + " ".join(str(int(v)) if v else "-" for v in f)
+                + f"; trained {self.epochs_run} of {self.epochs} epochs, {skipped} skipped for each "
+                f"encoder ({skipped * len(f)} encoder-epochs)")
 
     def transform(self, e: int, X, context: str = "source") -> np.ndarray:
         """Latent features (float64) of rows ``X`` of ``context`` ("source" | "target") under entry ``e``."""
@@ -195,7 +195,7 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
                          epochs: int = 500, batch_size: int = 32, redraw_each_epoch: bool = False,
                          per_context: bool = False, standardize: str = "pooled",
                          device: str = "auto", precision: str = "auto", update: str = "auto",
-                         early_exit: str = "off", progress=None, log_every: int = 50,
+                         early_exit: str = "never", progress=None, log_every: int = 50,
                          epoch_end=None) -> TripletEncoders:
     """Train one TL encoder per entry (lists indexed alike), all together; see the module doc.
 
@@ -206,13 +206,14 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
     Triplets from :func:`triplet_schedule`; mini-batches of ``batch_size`` triplets (last partial
     batch kept); Adam; inputs standardised ``pooled`` | ``per_context`` | ``none``. ``update``:
     Adam's step ``eager`` | ``compiled`` | ``auto`` (:func:`tooltransfer.stacked.resolve_update`).
-    ``early_exit``: ``off`` | ``exact`` (module doc; no effect with ``redraw_each_epoch``).
+    ``early_exit``: ``never`` | ``exact`` (module doc; no effect with ``redraw_each_epoch``).
     ``progress(epoch, losses)`` is called every ``log_every`` epochs and after the last epoch
     trained with each entry's mean batch loss of that epoch. ``epoch_end(epoch, stats)``, if
     given, is called after every epoch trained with per-entry arrays: ``active_fraction``
     (triplets whose hinge was not negative), ``drift_ulps`` (the fixed-point bound, < 0.5 when
-    the parameters can no longer change), ``changed`` (float32 parameters changed in the epoch)
-    and ``frozen``.
+    the parameters can no longer change; inf unless every hinge of the epoch was negative),
+    ``changed`` (float32 parameters that changed in the epoch), ``max_change_ulps`` (the largest
+    change, in float32 spacings at the parameter) and ``frozen``.
     """
     if standardize not in STANDARDIZE:
         raise ValueError(f"standardize: {standardize!r} is not one of {', '.join(STANDARDIZE)}")
@@ -268,9 +269,9 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
             z = torch.where(is_t, z[E:], z[:E])
         return z, cache, is_t
 
-    exit_mode = "exact" if early_exit == "exact" else "off"
+    exit_mode = early_exit
     if exit_mode == "exact" and redraw_each_epoch:
-        exit_mode = "off (redraw_each_epoch)"
+        exit_mode = "switched off: the triplets are redrawn every epoch"
     watch = exit_mode == "exact" or epoch_end is not None
     freeze = _FreezeTracker(model, E, per_context)
     history, last, epochs_run = [], None, epochs
@@ -297,17 +298,14 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
                     active += n_active
                 n_batches += 1
             stop = False
-            if watch:
+            if exit_mode == "exact" or epoch_end is not None:
                 remaining = (epochs - epoch) * steps
                 exit_mode = freeze.end_epoch(epoch, active.cpu().numpy(), remaining, exit_mode,
-                                             lambda: _rows_independent(latents, T, batch_size),
-                                             all_drift=epoch_end is not None)
+                                             lambda: _rows_independent(latents, T, batch_size))
                 if epoch_end is not None:
-                    changed = model.per_entry(lambda p, q: (p != q), (model.P, before), reduce="sum")
                     epoch_end(epoch, {"active_fraction": active.cpu().numpy() / n_s,
                                       "drift_ulps": freeze.drift.copy(),
-                                      "changed": freeze.combine(changed, np.add),
-                                      "frozen": freeze.frozen_after > 0})
+                                      **freeze.changes(before), "frozen": freeze.frozen_after > 0})
                 stop = exit_mode == "exact" and bool(np.all(freeze.frozen_after > 0)) and epoch < epochs
             logged = epoch % log_every == 0 or epoch == epochs
             if logged or stop:
@@ -330,7 +328,7 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
     return TripletEncoders(layers=layers, stats=stats, final_loss=last, history=history,
                            device=str(dev), dtype=str(dtype).removeprefix("torch."),
                            update=model.update, frozen_after=freeze.frozen_after.copy(),
-                           epochs_run=epochs_run, early_exit=exit_mode)
+                           epochs=epochs, epochs_run=epochs_run, early_exit=exit_mode)
 
 
 class _FreezeTracker:
@@ -348,27 +346,37 @@ class _FreezeTracker:
         v = np.asarray(per_model_entry, dtype=np.float64)
         return how(v[: self.E], v[self.E:]) if self.per_context else v
 
-    def end_epoch(self, epoch, n_active, remaining, mode, rows_independent, *, all_drift=False):
+    def changes(self, before: torch.Tensor) -> dict:
+        """Per entry: how many parameters differ from ``before`` and the largest change in float32
+        spacings at the old value (toward zero; 2**-149 at 0)."""
+        def ulps(p, q):
+            a = q.abs()
+            spacing = (a - torch.nextafter(a, torch.zeros_like(a))).clamp_min(2.0 ** -149)
+            return (p - q).abs() / spacing
+
+        flats = (self.model.P, before)
+        return {"changed": self.combine(self.model.per_entry(torch.ne, flats, reduce="sum"), np.add),
+                "max_change_ulps": self.combine(self.model.per_entry(ulps, flats))}
+
+    def end_epoch(self, epoch, n_active, remaining, mode, rows_independent):
         """Update after ``epoch`` given each entry's count of non-negative hinges; returns the
         early-exit mode (switched off, with its reason, where an assumption fails)."""
         quiet = n_active == 0
         if mode == "exact":
             if np.any((self.frozen_after > 0) & ~quiet):
                 e = int(np.argmax((self.frozen_after > 0) & ~quiet))
-                mode = f"off (entry {e} frozen after epoch {self.frozen_after[e]} had a hinge >= 0 in epoch {epoch})"
+                mode = (f"switched off: entry {e}, frozen after epoch {self.frozen_after[e]}, had a "
+                        f"hinge >= 0 in epoch {epoch}")
             new = quiet & self.fixed & (self.frozen_after == 0)
             if mode == "exact" and new.any() and not self.rows_checked:
                 self.rows_checked = True
                 if not rows_independent():
-                    mode = "off (a row's latent depends on its batch on this device)"
+                    mode = "switched off: a row's latent depends on its batch on this device"
             if mode == "exact":
                 self.frozen_after[new] = epoch
             else:
                 self.frozen_after[:] = 0
-        if all_drift:
-            want = np.arange(self.E)
-        else:  # only where a freeze could follow
-            want = np.flatnonzero(quiet & (self.frozen_after == 0)) if mode == "exact" else []
+        want = np.flatnonzero(quiet & (self.frozen_after == 0))  # where a freeze could follow
         self.drift = np.full(self.E, np.inf)
         if len(want):
             members = list(want) + ([int(e) + self.E for e in want] if self.per_context else [])
