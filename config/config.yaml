@@ -187,3 +187,15 @@ bench:
   n_encoders: 30
   # Torch threads of the benchmark (the machine's cores: the naive loop gets them all too).
   threads: 2
+  # Exact early exit (results/benchmarks/early_exit.json): one paper-size projection job on
+  # this run's features (`repeats` x the modalities encoders, setting aug, `epochs` epochs, the
+  # tl settings above) trained with tl.early_exit never and exact at each thread count in
+  # `threads`: wall time, epochs trained, bitwise equality, load average. source and target
+  # must be contexts of this run.
+  early_exit:
+    source: metal-scissor_3-stirring-fast
+    target: plastic-spoon_3-stirring-fast
+    # The paper's 10 repeats and 500 epochs.
+    repeats: 10
+    epochs: 500
+    threads: [2, 1]

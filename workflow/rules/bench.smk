@@ -1,6 +1,17 @@
 # Throughput benchmark (not part of `all`): `snakemake --cores 2 bench`.
 
 
+def bench_context_features(key):
+    """Input function: the features of context bench.early_exit.<key> (one of this run's)."""
+    context = config["bench"]["early_exit"][key]
+    if context not in CONTEXTS:
+        raise ValueError(
+            f"config bench.early_exit.{key}: {context!r} is not one of this run's contexts "
+            f"({', '.join(CONTEXTS)})"
+        )
+    return features_path(context)
+
+
 rule benchmark:
     output:
         "results/benchmarks/tl_throughput.json",
@@ -18,6 +29,29 @@ rule benchmark:
         "../scripts/benchmark.py"
 
 
+rule benchmark_early_exit:
+    input:
+        source=bench_context_features("source"),
+        target=bench_context_features("target"),
+    output:
+        "results/benchmarks/early_exit.json",
+    log:
+        "logs/benchmark/early_exit.log",
+    conda:
+        "../../envs/tooltransfer.yaml"
+    threads: max(config["bench"]["early_exit"]["threads"])
+    resources:
+        mem_mb=4000,
+        runtime=120,
+    params:
+        bench=config["bench"]["early_exit"],
+        config=lambda wildcards: {k: config[k] for k in ("protocol", "tl")},
+        modalities=MODALITIES,
+    script:
+        "../scripts/benchmark_early_exit.py"
+
+
 rule bench:
     input:
         rules.benchmark.output,
+        rules.benchmark_early_exit.output,

@@ -195,7 +195,17 @@ properties:
   bench:
     type: object
     additionalProperties: false
-    required: [n_encoders, threads]
+    required: [n_encoders, threads, early_exit]
     properties:
       n_encoders: {$ref: "#/$defs/posint"}
       threads: {$ref: "#/$defs/posint"}
+      early_exit:
+        type: object
+        additionalProperties: false
+        required: [source, target, repeats, epochs, threads]
+        properties:
+          source: {$ref: "#/$defs/context"}
+          target: {$ref: "#/$defs/context"}
+          repeats: {$ref: "#/$defs/posint"}
+          epochs: {$ref: "#/$defs/posint"}
+          threads: {type: array, minItems: 1, items: {$ref: "#/$defs/posint"}}

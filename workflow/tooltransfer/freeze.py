@@ -121,6 +121,7 @@ def early_exit_benchmark(job: dict, threads=(2, 1), **tl) -> dict:
             "threads": n, "full": t_full, "exact": t_fast,
             "epochs": epochs, "epochs_trained": fast.epochs_run, "early_exit": fast.early_exit,
             "frozen_after": fast.frozen_after.tolist(),
+            "active_fraction_last_epoch": fast.active_fraction.tolist(),
             "bitwise_equal": {"weights": weights_equal, "latent_features": latents_equal,
                               "final_loss": bool(np.array_equal(full.final_loss, fast.final_loss))},
             "speedup": t_full["wall_s"] / t_fast["wall_s"],

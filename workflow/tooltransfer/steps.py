@@ -320,6 +320,33 @@ def archive(result_files, input_lists, config, provenance, repo, output, log):
 
 
 # ---------------------------------------------------------------- benchmark
+def benchmark_early_exit(source_features, target_features, bench, config, modalities, output, log):
+    """One paper-size projection job trained with tl.early_exit never and exact, as one JSON."""
+    from .freeze import early_exit_benchmark, projection_tl_job
+    from .io.store import load_context
+    from .protocol import ProtocolParams
+
+    params = ProtocolParams.from_config({**config, "protocol": {**config["protocol"],
+                                                                "repeats": bench["repeats"]}})
+    tl = {**params.tl, "epochs": bench["epochs"]}
+    src, tgt = load_context(source_features), load_context(target_features)
+    mods = [m for m in modalities if m in src.X and m in tgt.X]
+    job = projection_tl_job(src, tgt, source=bench["source"], target=bench["target"],
+                            modalities=mods, params=params, setting="aug")
+    log.info("%s -> %s [aug]: %d encoders, %d epochs, trained with the early exit never and exact "
+             "at %s threads", bench["source"], bench["target"], len(job["seeds"]), tl["epochs"],
+             "/".join(map(str, bench["threads"])))
+    res = early_exit_benchmark(job, threads=bench["threads"], **tl)
+    for r in res["runs"]:
+        log.info("%d threads: %.1f s -> %.1f s (%.2fx), %d of %d epochs trained, bitwise equal %s, "
+                 "load %.2f/%.2f", r["threads"], r["full"]["wall_s"], r["exact"]["wall_s"],
+                 r["speedup"], r["epochs_trained"], r["epochs"], r["bitwise_equal"],
+                 r["full"]["load_average_before_after"][0], r["exact"]["load_average_before_after"][0])
+    write_json(output, {"source": bench["source"], "target": bench["target"], "setting": "aug",
+                        "tl": {k: (list(v) if isinstance(v, tuple) else v) for k, v in tl.items()},
+                        **res})
+
+
 def benchmark(n_encoders, threads, output, log):
     """TL throughput (naive loop vs stacked model) and KEMA time at paper size, as one JSON."""
     from .bench import tl_throughput

@@ -97,6 +97,9 @@ class TripletEncoders:
     frozen_after: np.ndarray | None = None  # per entry: epoch after which it was frozen (0: never)
     epochs: int = 0  # epochs asked for
     epochs_run: int = 0  # epochs the stack actually trained
+    #: per entry: fraction of its triplets whose hinge was not negative in the last epoch trained
+    #: (None where neither the early exit nor an epoch_end hook watched the hinges)
+    active_fraction: np.ndarray | None = None
     early_exit: str = "never"  # never | exact | "switched off: <why>"
 
     def __len__(self) -> int:
@@ -328,7 +331,8 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
     return TripletEncoders(layers=layers, stats=stats, final_loss=last, history=history,
                            device=str(dev), dtype=str(dtype).removeprefix("torch."),
                            update=model.update, frozen_after=freeze.frozen_after.copy(),
-                           epochs=epochs, epochs_run=epochs_run, early_exit=exit_mode)
+                           epochs=epochs, epochs_run=epochs_run, early_exit=exit_mode,
+                           active_fraction=active.cpu().numpy() / n_s if watch else None)
 
 
 class _FreezeTracker:
