@@ -89,3 +89,75 @@ def test_benchmark_summary_from_snakemake_files(tmp_path):
     feat = s[1]
     assert feat["jobs"] == 2 and feat["job_seconds"] == 6.0 and feat["mean_s"] == 3.0
     assert feat["max_s"] == 4.0 and feat["max_rss_mb"] == 300.0 and feat["cpu_seconds"] == 2.0
+
+
+# ------------------------------------------------------------------ the exact early exit's measurement
+
+def _contexts():
+    from tooltransfer.io.store import ContextData
+    from tooltransfer.layout import OBJECTS
+
+    rng = np.random.default_rng(0)
+    rows = [(o, t) for o in OBJECTS for t in range(10)]
+    base = rng.normal(size=(len(OBJECTS), 3))[[OBJECTS.index(o) for o, _ in rows]]
+    make = lambda shift: ContextData(  # noqa: E731
+        {"audio": base + shift + rng.normal(0, 0.1, base.shape), "force": base[:, :2] * 2 - shift},
+        [o for o, _ in rows], [t for _, t in rows])
+    return make(0.0), make(3.0)
+
+
+def test_projection_tl_job_is_the_protocols_training():
+    """Known answer: the job's repeat-0 encoder of a modality, trained alone, gives bitwise the
+    latent features the protocol's own repeat-0 training gives (Fig. 2's illustrative_latents)."""
+    from tooltransfer.freeze import projection_tl_job
+    from tooltransfer.protocol import ProtocolParams, illustrative_latents
+    from tooltransfer.triplet import fit_triplet_encoders
+
+    src, tgt = _contexts()
+    tl = dict(hidden=(8,), latent_dim=3, epochs=2, device="cpu", precision="fp32")
+    params = ProtocolParams(repeats=3, tl=tl)
+    names = dict(source="metal-scissor_2-stirring-slow", target="plastic-spoon_2-stirring-slow")
+    job = projection_tl_job(src, tgt, modalities=["audio", "force"], params=params, **names)
+    assert len(job["seeds"]) == 6 and [x.shape for x in job["X_source"][:2]] == [(300, 3), (300, 2)]
+    assert all(len(y) == 200 and len(set(y)) == 10 for y in job["y_target"])  # 10 shared objects
+    ref = illustrative_latents(src, tgt, modality="force", params=params, **names)
+    one = {k: v[1:2] for k, v in job.items()}  # entry 1: repeat 0, force
+    enc = fit_triplet_encoders(**one, **tl)
+    assert enc.transform(0, src.X["force"], "source").tobytes() == ref["latent_source"].tobytes()
+    assert enc.transform(0, tgt.X["force"], "target").tobytes() == ref["latent_target"].tobytes()
+
+
+def test_freeze_epochs_known_answer():
+    from tooltransfer.freeze import freeze_epochs
+
+    # encoder 0: quiet from epoch 2, bound < 0.5 from epoch 3 -> frozen after epoch 4;
+    # encoder 1: quiet and fixed at epoch 2, a hinge >= 0 at epoch 3, again quiet 4-5 -> after 5;
+    # encoder 2: never quiet
+    active = np.array([[0.5, 0.5, 0.1], [0.0, 0.0, 0.1], [0.0, 0.1, 0.1], [0.0, 0.0, 0.1], [0.0, 0.0, 0.1]])
+    drift = np.array([[np.inf] * 3, [9.0, 0.1, np.inf], [0.4, np.inf, np.inf], [0.1, 0.2, np.inf],
+                      [0.0, 0.1, np.inf]])
+    assert freeze_epochs(active, drift).tolist() == [4, 5, 0]
+
+
+def test_freeze_profile_and_early_exit_benchmark_report_json():
+    """Smoke run of both (no timing is asserted): a stack that freezes within 300 epochs."""
+    from tooltransfer.freeze import early_exit_benchmark, freeze_profile
+
+    rng = np.random.default_rng(0)
+    ys, yt = np.repeat(np.arange(5), 6), np.repeat(np.arange(3), 6)
+    job = {"X_source": [rng.normal(size=(30, D)) for D in (9, 5)], "y_source": [ys, ys],
+           "X_target": [rng.normal(size=(18, D)) + 1 for D in (9, 5)], "y_target": [yt, yt],
+           "seeds": [1, 2]}
+    tl = dict(hidden=(16,), latent_dim=4, epochs=300, batch_size=8, lr=1e-2, precision="bf16")
+    prof = freeze_profile(job, **tl)
+    json.dumps(prof)
+    assert prof["epochs"] == 300 and np.array(prof["active_fraction"]).shape == (300, 2)
+    assert all(0 < f < 300 for f in prof["frozen_after"])
+    assert all(c <= f for c, f in zip(prof["last_epoch_with_a_change"], prof["frozen_after"]))
+    r = early_exit_benchmark(job, threads=(1,), **tl)
+    json.dumps(r)
+    run = r["runs"][0]
+    assert run["bitwise_equal"] == {"weights": True, "latent_features": True, "final_loss": True}
+    assert run["frozen_after"] == prof["frozen_after"]  # the profile predicts the exit
+    assert run["epochs_trained"] == max(prof["frozen_after"]) and run["early_exit"] == "exact"
+    assert len(run["full"]["load_average_before_after"]) == 2 and run["full"]["wall_s"] > 0

@@ -1,17 +1,6 @@
 # Throughput benchmark (not part of `all`): `snakemake --cores 2 bench`.
 
 
-def bench_context_features(key):
-    """Input function: the features of context bench.early_exit.<key> (one of this run's)."""
-    context = config["bench"]["early_exit"][key]
-    if context not in CONTEXTS:
-        raise ValueError(
-            f"config bench.early_exit.{key}: {context!r} is not one of this run's contexts "
-            f"({', '.join(CONTEXTS)})"
-        )
-    return features_path(context)
-
-
 rule benchmark:
     output:
         "results/benchmarks/tl_throughput.json",
@@ -31,8 +20,8 @@ rule benchmark:
 
 rule benchmark_early_exit:
     input:
-        source=bench_context_features("source"),
-        target=bench_context_features("target"),
+        source=lambda wildcards: bench_context_features("source"),
+        target=lambda wildcards: bench_context_features("target"),
     output:
         "results/benchmarks/early_exit.json",
     log:

@@ -103,3 +103,14 @@ def table_outputs(*names):
         for name in names
         for ext in ("csv", "md", "tex")
     }
+
+
+def bench_context_features(key):
+    """Input function: the features of context bench.early_exit.<key> (one of this run's)."""
+    context = config["bench"]["early_exit"][key]
+    if context not in CONTEXTS:
+        raise ValueError(
+            f"config bench.early_exit.{key}: {context!r} is not one of this run's contexts "
+            f"({', '.join(CONTEXTS)})"
+        )
+    return features_path(context)
