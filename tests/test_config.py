@@ -32,6 +32,8 @@ def test_default_and_paper_configs_are_valid():
         ({"dataset": {"source": "features", "path": None}}, "path"),
         ({"dataset": {"source": "download", "url": "http://x/y.zip", "sha256": "abc"}}, "sha256"),
         ({"tl": {"epochs": 1.5}}, "epochs"),
+        ({"tl": {"early_exit": False}}, "early_exit"),  # what YAML makes of an unquoted `off`
+        ({"bench": {"early_exit": {"threads": []}}}, "threads"),
         ({"surprise": 1}, "surprise"),
     ],
 )
