@@ -332,27 +332,33 @@ class StackedMLP:
             return None
         return state["exp_avg"], state["exp_avg_sq"], int(state["step"])
 
-    def per_entry(self, fn, flats, entries=None, *, reduce: str = "max") -> np.ndarray:
+    def per_entry(self, fn, flats, entries=None, *, reduce: str = "max", stop_at=None) -> np.ndarray:
         """Per entry (all, or the indices ``entries``): ``fn(*views)`` of the flat buffers ``flats``
-        (laid out as the parameters) reduced over the entry's elements by ``max`` or ``sum``."""
-        entries = list(range(self.K)) if entries is None else list(entries)
-        out = np.zeros(len(entries))
-        combine = np.maximum if reduce == "max" else np.add
-        per_entry = self.P.numel() // self.K
-        chunk = max(1, (1 << 22) // per_entry)  # float64 temporaries of at most ~32 MB
+        (laid out as the parameters), reduced over the entry's elements by ``max`` (NaN counts as
+        inf) or ``sum``. With ``stop_at``, an entry's max stops being refined once it reaches
+        ``stop_at`` (smallest layers first), so only ``< stop_at`` is exact."""
+        entries = range(self.K) if entries is None else entries
         split = [self._views(t, self._w_shapes, self._b_shapes) for t in flats]
-        for views in zip(*(w + b for w, b in split)):
-            for s in range(0, len(entries), chunk):
-                idx = torch.tensor(entries[s:s + chunk], device=self.device)
-                r = fn(*(x.index_select(0, idx) for x in views)).flatten(1)
-                r = r.amax(dim=1) if reduce == "max" else r.sum(dim=1, dtype=torch.float64)
-                out[s:s + chunk] = combine(out[s:s + chunk], r.double().cpu().numpy())
+        views = sorted(zip(*(w + b for w, b in split)), key=lambda vs: vs[0].numel())
+        out = np.zeros(len(entries))
+        for j, k in enumerate(entries):
+            acc = 0.0
+            for vs in views:
+                r = fn(*(x[k] for x in vs))
+                if reduce == "sum":
+                    acc += float(r.sum(dtype=torch.float64))
+                    continue
+                acc = max(acc, float(torch.nan_to_num(r.max().double(), nan=math.inf)))
+                if stop_at is not None and acc >= stop_at:
+                    break
+            out[j] = acc
         return out
 
-    def drift_ulps(self, remaining: int, entries=None) -> np.ndarray:
+    def drift_ulps(self, remaining: int, entries=None, *, stop_at=None) -> np.ndarray:
         """Per entry (all, or the indices ``entries``): the largest :func:`adam_drift_ulps` over its
         parameters for ``remaining`` further zero-gradient steps; below 0.5 the entry's float32
-        parameters are bitwise fixed for those steps (inf before the first step)."""
+        parameters are bitwise fixed for those steps (inf before the first step; ``stop_at`` as
+        in :meth:`per_entry`)."""
         state = self.adam_state()
         if state is None:
             return np.full(self.K if entries is None else len(entries), np.inf)
@@ -360,7 +366,7 @@ class StackedMLP:
         return self.per_entry(
             lambda p, mm, vv: adam_drift_ulps(p, mm, vv, step, remaining, lr=self.lr,
                                               betas=self.BETAS, eps=self.EPS),
-            (self.P, m, v), entries)
+            (self.P, m, v), entries, stop_at=stop_at)
 
     def export(self) -> list[list[tuple[np.ndarray, np.ndarray]]]:
         """Per entry, its unpadded layers as ``(weight (in, out), bias (out,))`` float32 arrays."""

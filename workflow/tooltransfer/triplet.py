@@ -304,7 +304,8 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
             if exit_mode == "exact" or epoch_end is not None:
                 remaining = (epochs - epoch) * steps
                 exit_mode = freeze.end_epoch(epoch, active.cpu().numpy(), remaining, exit_mode,
-                                             lambda: _rows_independent(latents, T, batch_size))
+                                             lambda: _rows_independent(latents, T, batch_size),
+                                             exact_drift=epoch_end is not None)
                 if epoch_end is not None:
                     epoch_end(epoch, {"active_fraction": active.cpu().numpy() / n_s,
                                       "drift_ulps": freeze.drift.copy(),
@@ -362,9 +363,10 @@ class _FreezeTracker:
         return {"changed": self.combine(self.model.per_entry(torch.ne, flats, reduce="sum"), np.add),
                 "max_change_ulps": self.combine(self.model.per_entry(ulps, flats))}
 
-    def end_epoch(self, epoch, n_active, remaining, mode, rows_independent):
+    def end_epoch(self, epoch, n_active, remaining, mode, rows_independent, *, exact_drift=False):
         """Update after ``epoch`` given each entry's count of non-negative hinges; returns the
-        early-exit mode (switched off, with its reason, where an assumption fails)."""
+        early-exit mode (switched off, with its reason, where an assumption fails). The drift
+        bound is only refined to its maximum with ``exact_drift``."""
         quiet = n_active == 0
         if mode == "exact":
             if np.any((self.frozen_after > 0) & ~quiet):
@@ -384,7 +386,8 @@ class _FreezeTracker:
         self.drift = np.full(self.E, np.inf)
         if len(want):
             members = list(want) + ([int(e) + self.E for e in want] if self.per_context else [])
-            d = self.model.drift_ulps(remaining, members)
+            # only "< 0.5 or not" decides; the exact maximum only for an epoch_end hook
+            d = self.model.drift_ulps(remaining, members, stop_at=None if exact_drift else 0.5)
             self.drift[want] = np.maximum(d[: len(want)], d[len(want):]) if self.per_context else d
         self.fixed = quiet & (self.drift < 0.5)
         return mode
