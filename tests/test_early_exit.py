@@ -1,26 +1,13 @@
 """The exact early exit of TL training: the fixed-point bound, and bitwise equality with the full
 training (small encoders, so each training takes about a second)."""
 
-import json
-
 import numpy as np
 import pytest
 import torch
 
+from test_triplet import needs_compiler, one_thread, random_contexts  # noqa: F401 (fixture)
 from tooltransfer import triplet
-from tooltransfer.stacked import (StackedMLP, adam_drift_ulps, adam_update, compiled_adam_update,
-                                  cpp_compiler_available, init_mlp)
-
-needs_compiler = pytest.mark.skipif(not cpp_compiler_available(),
-                                    reason="no C++ compiler for torch.compile's CPU kernels")
-
-
-@pytest.fixture(autouse=True)
-def one_thread():
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+from tooltransfer.stacked import StackedMLP, adam_drift_ulps, adam_update, compiled_adam_update, init_mlp
 
 
 # ------------------------------------------------------------------ the bound
@@ -126,15 +113,9 @@ def test_a_rows_latent_does_not_depend_on_its_batch(dtype):
 
 # ------------------------------------------------------------------ bitwise equal to full training
 
-def contexts(rng, D, n_per=6, n_src_cls=5, n_tgt_cls=3):
-    ys = np.repeat(np.arange(n_src_cls), n_per)
-    yt = np.repeat(np.arange(n_tgt_cls), n_per)
-    return rng.normal(size=(len(ys), D)), ys, rng.normal(size=(len(yt), D)) + 1.0, yt
-
-
 def stack(seed=0):
     rng = np.random.default_rng(seed)
-    data = [contexts(rng, D) for D in (9, 5, 7)]
+    data = [random_contexts(rng, D) for D in (9, 5, 7)]
     return [[d[i] for d in data] for i in range(4)], [1, 2, 3]
 
 

@@ -304,7 +304,7 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
             if exit_mode == "exact" or epoch_end is not None:
                 remaining = (epochs - epoch) * steps
                 exit_mode = freeze.end_epoch(epoch, active.cpu().numpy(), remaining, exit_mode,
-                                             lambda: _rows_independent(latents, T, batch_size),
+                                             lambda T=T: _rows_independent(latents, T, batch_size),
                                              exact_drift=epoch_end is not None)
                 if epoch_end is not None:
                     epoch_end(epoch, {"active_fraction": active.cpu().numpy() / n_s,
