@@ -161,3 +161,6 @@ def test_freeze_profile_and_early_exit_benchmark_report_json():
     assert run["frozen_after"] == prof["frozen_after"]  # the profile predicts the exit
     assert run["epochs_trained"] == max(prof["frozen_after"]) and run["early_exit"] == "exact"
     assert len(run["full"]["load_average_before_after"]) == 2 and run["full"]["wall_s"] > 0
+    assert run["full"]["cpu_s"] > 0 and run["paper_cpu_hours_full"] > 0
+    ratio = run["paper_cpu_hours_exact_if_every_job_stops_alike"] / run["paper_cpu_hours_full"]
+    assert ratio == pytest.approx(run["exact"]["cpu_s"] / run["full"]["cpu_s"])

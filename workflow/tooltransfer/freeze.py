@@ -92,20 +92,24 @@ def _timed(job, threads, tl):
     torch.set_num_threads(threads)
     try:
         load = os.getloadavg()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         enc = fit_triplet_encoders(**job, **tl)
-        wall = time.perf_counter() - t0
-        return enc, {"threads": threads, "wall_s": wall, "load_average_before_after": [load[0], os.getloadavg()[0]]}
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        return enc, {"threads": threads, "wall_s": wall, "cpu_s": cpu,
+                     "load_average_before_after": [load[0], os.getloadavg()[0]]}
     finally:
         torch.set_num_threads(before)
 
 
 def early_exit_benchmark(job: dict, threads=(2, 1), **tl) -> dict:
     """``job`` trained with ``early_exit`` never and exact at each thread count in ``threads``:
-    wall time, epochs trained, whether the exported weights and the latent features of every
-    alignment row are bitwise equal, the load average before and after each timing, and the
-    paper-scale TL training time extrapolated from each (:data:`PAPER_ENCODER_STEPS`)."""
+    wall and CPU time (all threads of the process), epochs trained, whether the exported weights
+    and the latent features of every alignment row are bitwise equal, the load average before
+    and after each timing, and the paper's TL training (:data:`PAPER_ENCODER_STEPS`) in
+    CPU-hours at the measured CPU time per encoder-step, in full and as if every job stopped
+    after the same share of its epochs."""
     epochs = tl["epochs"]
+    steps = epochs * -(-len(job["y_source"][0]) // tl["batch_size"]) * len(job["seeds"])
     runs = []
     for n in threads:
         full, t_full = _timed(job, n, {**tl, "early_exit": "never"})
@@ -113,10 +117,7 @@ def early_exit_benchmark(job: dict, threads=(2, 1), **tl) -> dict:
         weights_equal = all(np.array_equal(a, b) for e in range(len(full)) for c in ("source", "target")
                             for la, lb in zip(full.layers[e][c], fast.layers[e][c]) for a, b in zip(la, lb))
         latents_equal = all(np.array_equal(a, b) for a, b in zip(_latents(full, job), _latents(fast, job)))
-        steps = epochs * -(-len(job["y_source"][0]) // tl["batch_size"]) * len(job["seeds"])
-        ms = 1e3 * t_full["wall_s"] / steps  # per encoder-step, set-up and export included
-        trained = fast.epochs_run / epochs
-        hours = PAPER_ENCODER_STEPS * ms * 1e-3 / 3600
+        cpu_h = PAPER_ENCODER_STEPS * t_full["cpu_s"] / steps / 3600
         runs.append({
             "threads": n, "full": t_full, "exact": t_fast,
             "epochs": epochs, "epochs_trained": fast.epochs_run, "early_exit": fast.early_exit,
@@ -124,12 +125,12 @@ def early_exit_benchmark(job: dict, threads=(2, 1), **tl) -> dict:
             "active_fraction_last_epoch": fast.active_fraction.tolist(),
             "bitwise_equal": {"weights": weights_equal, "latent_features": latents_equal,
                               "final_loss": bool(np.array_equal(full.final_loss, fast.final_loss))},
-            "speedup": t_full["wall_s"] / t_fast["wall_s"],
-            "ms_per_encoder_step_full": ms,
-            # the paper's TL training as one-thread jobs (CPU-hours) or n-thread jobs (n x wall)
-            "paper_cpu_hours_full": n * hours,
-            "paper_cpu_hours_exact_if_all_jobs_stop_alike": n * hours * t_fast["wall_s"] / t_full["wall_s"],
-            "fraction_of_epochs_trained": trained,
+            "speedup_wall": t_full["wall_s"] / t_fast["wall_s"],
+            "speedup_cpu": t_full["cpu_s"] / t_fast["cpu_s"],
+            "ms_per_encoder_step_full": {"wall": 1e3 * t_full["wall_s"] / steps,
+                                         "cpu": 1e3 * t_full["cpu_s"] / steps},
+            "paper_cpu_hours_full": cpu_h,
+            "paper_cpu_hours_exact_if_every_job_stops_alike": cpu_h * t_fast["cpu_s"] / t_full["cpu_s"],
         })
     return {"encoders": len(job["seeds"]), "source_rows": len(job["y_source"][0]),
             "target_rows": len(job["y_target"][0]), "dims": sorted({x.shape[1] for x in job["X_source"]}),

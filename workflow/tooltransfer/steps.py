@@ -338,10 +338,11 @@ def benchmark_early_exit(source_features, target_features, bench, config, modali
              "/".join(map(str, bench["threads"])))
     res = early_exit_benchmark(job, threads=bench["threads"], **tl)
     for r in res["runs"]:
-        log.info("%d threads: %.1f s -> %.1f s (%.2fx), %d of %d epochs trained, bitwise equal %s, "
-                 "load %.2f/%.2f", r["threads"], r["full"]["wall_s"], r["exact"]["wall_s"],
-                 r["speedup"], r["epochs_trained"], r["epochs"], r["bitwise_equal"],
-                 r["full"]["load_average_before_after"][0], r["exact"]["load_average_before_after"][0])
+        log.info("%d threads: %.1f s -> %.1f s wall (%.1f -> %.1f CPU-s), %d of %d epochs trained, "
+                 "bitwise equal %s, load %.2f/%.2f", r["threads"], r["full"]["wall_s"],
+                 r["exact"]["wall_s"], r["full"]["cpu_s"], r["exact"]["cpu_s"], r["epochs_trained"],
+                 r["epochs"], r["bitwise_equal"], r["full"]["load_average_before_after"][0],
+                 r["exact"]["load_average_before_after"][0])
     write_json(output, {"source": bench["source"], "target": bench["target"], "setting": "aug",
                         "tl": {k: (list(v) if isinstance(v, tuple) else v) for k, v in tl.items()},
                         **res})
