@@ -152,6 +152,12 @@ tl:
   # compile per job) or auto (compiled where it pays: >= 1e10 parameter updates in the job, i.e.
   # the paper's 500-epoch jobs, not the default run's). Same arithmetic as torch.optim.Adam.
   update: auto
+  # Early exit: exact stops training an encoder once it provably cannot change any more — every
+  # triplet's hinge was negative throughout an epoch (zero gradient) and a bound on Adam's
+  # remaining moves is below half the float32 spacing of every parameter — and a job's stacked
+  # training once all its encoders are; weights, latent features and losses are bitwise those of
+  # the full training (tested). never trains every epoch. No effect with redraw_each_epoch: true.
+  early_exit: exact
   # Log training progress every this many epochs.
   log_every: 25
 
@@ -239,3 +245,15 @@ bench:
   n_encoders: 30
   # Torch threads of the benchmark (the machine's cores: the naive loop gets them all too).
   threads: 2
+  # Exact early exit (results/benchmarks/early_exit.json): one paper-size projection job on
+  # this run's features (`repeats` x the modalities encoders, setting aug, `epochs` epochs, the
+  # tl settings above) trained with tl.early_exit never and exact at each thread count in
+  # `threads`: wall time, epochs trained, bitwise equality, load average. source and target
+  # must be contexts of this run.
+  early_exit:
+    source: metal-scissor_3-stirring-fast
+    target: plastic-spoon_3-stirring-fast
+    # The paper's 10 repeats and 500 epochs.
+    repeats: 10
+    epochs: 500
+    threads: [2, 1]

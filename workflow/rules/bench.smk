@@ -18,6 +18,29 @@ rule benchmark:
         "../scripts/benchmark.py"
 
 
+rule benchmark_early_exit:
+    input:
+        source=lambda wildcards: bench_context_features("source"),
+        target=lambda wildcards: bench_context_features("target"),
+    output:
+        "results/benchmarks/early_exit.json",
+    log:
+        "logs/benchmark/early_exit.log",
+    conda:
+        "../../envs/tooltransfer.yaml"
+    threads: max(config["bench"]["early_exit"]["threads"])
+    resources:
+        mem_mb=4000,
+        runtime=120,
+    params:
+        bench=config["bench"]["early_exit"],
+        config=lambda wildcards: {k: config[k] for k in ("protocol", "tl")},
+        modalities=MODALITIES,
+    script:
+        "../scripts/benchmark_early_exit.py"
+
+
 rule bench:
     input:
         rules.benchmark.output,
+        rules.benchmark_early_exit.output,

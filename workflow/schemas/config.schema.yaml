@@ -133,7 +133,7 @@ properties:
     type: object
     additionalProperties: false
     required: [hidden, latent_dim, margin, lr, epochs, batch_size, redraw_each_epoch,
-               per_context, standardize, device, precision, update, log_every]
+               per_context, standardize, device, precision, update, early_exit, log_every]
     properties:
       hidden: {type: array, minItems: 1, items: {$ref: "#/$defs/posint"}}
       latent_dim: {$ref: "#/$defs/posint"}
@@ -147,6 +147,7 @@ properties:
       device: {enum: [auto, cpu, cuda]}
       precision: {enum: [auto, fp32, bf16]}
       update: {enum: [auto, eager, compiled]}
+      early_exit: {enum: [exact, never]}
       log_every: {$ref: "#/$defs/posint"}
   kema:
     type: object
@@ -215,7 +216,17 @@ properties:
   bench:
     type: object
     additionalProperties: false
-    required: [n_encoders, threads]
+    required: [n_encoders, threads, early_exit]
     properties:
       n_encoders: {$ref: "#/$defs/posint"}
       threads: {$ref: "#/$defs/posint"}
+      early_exit:
+        type: object
+        additionalProperties: false
+        required: [source, target, repeats, epochs, threads]
+        properties:
+          source: {$ref: "#/$defs/context"}
+          target: {$ref: "#/$defs/context"}
+          repeats: {$ref: "#/$defs/posint"}
+          epochs: {$ref: "#/$defs/posint"}
+          threads: {type: array, minItems: 1, items: {$ref: "#/$defs/posint"}}
