@@ -72,8 +72,11 @@ def raw_context_files(wildcards):
 
 
 def raw_root():
-    """The folder holding the raw layout (after unpacking, for an archive)."""
-    return checkpoints.unpack_raw.get().output[0] if PLAN.archive else PLAN.raw_root
+    """The folder holding the raw layout (after unpacking, for an archive), a plain string.
+
+    (A checkpoint's output is an IOFile: handed on as a param it cannot be pickled for the job.)
+    """
+    return str(checkpoints.unpack_raw.get().output[0]) if PLAN.archive else PLAN.raw_root
 
 
 def archive_inputs(wildcards):
