@@ -2,7 +2,7 @@
 # Thin entry point: configuration, validation, one rule file per stage, and the targets.
 from snakemake.utils import min_version
 
-from tooltransfer.io.locks import claim as claim_lock
+from tooltransfer.io.locks import begin_run, claim as claim_lock
 from tooltransfer.plan import validate_config
 
 min_version("9.0")
@@ -11,11 +11,16 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
-# A run killed with SIGKILL leaves its lock behind: remove it if its owner is gone, so the
-# same command resumes without --unlock (tooltransfer/io/locks.py).
+# A run killed with SIGKILL leaves its lock behind: remove it if its owner and the owner's
+# jobs are gone, so the same command resumes without --unlock (tooltransfer/io/locks.py).
 claim_lock()
 # One line naming the config key and what is wrong (tooltransfer/plan.py).
 validate_config(config)
+
+
+# Once this run executes, jobs of an earlier (killed) run can no longer replace its outputs.
+onstart:
+    begin_run()
 
 
 include: "workflow/rules/common.smk"

@@ -77,6 +77,94 @@ def test_a_reused_pid_does_not_keep_a_stale_lock(tmp_path):
     assert len(locks.stale_locks(tmp_path)) == 2
 
 
+def _process_of_run(token):
+    """A live process whose environment names run ``token``, as a job of that run's would."""
+    env = dict(os.environ, **{locks.RUN_ENV: token})
+    return subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"], env=env)
+
+
+def test_lock_of_a_killed_run_is_kept_while_its_jobs_run(tmp_path):
+    dead = _dead_pid()
+    d = _lock(tmp_path, owner_pid=dead)
+    job = _process_of_run(f"{socket.gethostname()}:{dead}:?")  # the owner file's start time is "?"
+    try:
+        said = []
+        assert locks.claim(tmp_path, say=said.append) == [] and locks.stale_locks(tmp_path) == []
+        assert len(list(d.glob("*.lock"))) == 2
+        assert len(said) == 1 and "\n" not in said[0]
+        assert said[0].startswith(f"tooltransfer: the lock of a killed Snakemake run (pid {dead}) in "
+                                  f"{tmp_path.resolve()} is kept: 1 of its processes still run (pid {job.pid} ")
+        assert said[0].endswith(f"wait for them to end or stop them (kill {job.pid}), then run again")
+    finally:
+        job.kill()
+        job.wait()
+    said = []
+    assert len(locks.claim(tmp_path, say=said.append)) == 2  # the job is gone: now it is stale
+    assert "removed the stale lock" in said[0]
+
+
+def test_processes_of_a_run_are_found_by_their_environment():
+    token = f"{socket.gethostname()}:1:test-{os.getpid()}"
+    assert locks.run_processes(token) == []
+    job = _process_of_run(token)
+    try:
+        (pid, cmd), = locks.run_processes(token)
+        assert pid == job.pid and "time.sleep(60)" in cmd
+        assert locks.run_processes(token + "0") == []  # another run's token does not match
+    finally:
+        job.kill()
+        job.wait()
+
+
+@pytest.fixture
+def run_env():
+    """No run token in this process's environment; whatever begin_run sets is removed afterwards."""
+    keys = (locks.RUN_ENV, locks.RUN_FILE_ENV)
+    saved = {k: os.environ.pop(k, None) for k in keys}
+    yield
+    for k, v in saved.items():
+        os.environ.pop(k, None)
+        if v is not None:
+            os.environ[k] = v
+
+
+def test_a_job_of_a_superseded_run_cannot_replace_a_later_runs_output(tmp_path, run_env):
+    token = locks.begin_run(tmp_path)
+    assert token == locks.run_token() and os.environ[locks.RUN_ENV] == token
+    target = tmp_path / "results" / "projection.json"
+    atomic.write_text(target, "old run\n")  # this run's own output: written
+    later = f"{socket.gethostname()}:{_dead_pid()}:?"
+    (tmp_path / locks.RUN_FILE).write_text(later + "\n")  # a later run took over (and ended)
+    target.write_text("later run\n")
+    with pytest.raises(locks.SupersededRunError) as err:
+        atomic.write_text(target, "old run again\n")
+    assert str(err.value) == (f"{target}: not replaced: this job belongs to the Snakemake run pid {os.getpid()}, "
+                              f"which has been superseded by the run pid {later.split(':')[1]} started since in "
+                              "this working directory")
+    assert target.read_text() == "later run\n"
+    assert sorted(p.name for p in target.parent.iterdir()) == ["projection.json"]  # no temporary left
+    (tmp_path / locks.RUN_FILE).unlink()  # the token file is gone: refused too
+    with pytest.raises(locks.SupersededRunError, match="is gone, so this job"):
+        atomic.write_text(target, "old run again\n")
+
+
+def test_writes_outside_a_run_are_not_fenced(tmp_path, run_env):
+    atomic.write_text(tmp_path / "x.txt", "plain\n")  # no run token in the environment
+    assert (tmp_path / "x.txt").read_text() == "plain\n"
+
+
+def test_a_new_run_supersedes_a_dead_one_but_not_a_live_one(tmp_path, run_env):
+    run_file = tmp_path / locks.RUN_FILE
+    run_file.parent.mkdir(parents=True)
+    run_file.write_text(f"{socket.gethostname()}:{_dead_pid()}:?\n")
+    assert locks.begin_run(tmp_path) == locks.run_token()  # the dead run is superseded
+    assert run_file.read_text() == locks.run_token() + "\n"
+    code = "from tooltransfer.io.locks import begin_run; print(begin_run())"
+    other = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True)
+    assert other.stdout.strip() == "None"  # this (live) process's run keeps the token
+    assert run_file.read_text() == locks.run_token() + "\n"
+
+
 def test_atomic_write_removes_temporaries_of_a_killed_writer(tmp_path):
     target = tmp_path / "table.csv"
     stale = tmp_path / ".table.csv.k1ll3d_x.csv"
@@ -166,6 +254,28 @@ def test_a_failing_step_shows_one_line_and_logs_the_traceback(tmp_path, capfd):
     text = (tmp_path / "job.log").read_text()
     assert "INFO working" in text and "ERROR data/x.csv: no valid row: all 3 rows hold NaN" in text
     assert "Traceback" in text and "ValueError" in text
+
+
+def test_a_failing_script_job_exits_at_once_after_its_line(tmp_path):
+    """In a Snakemake script job the process ends right after the ERROR line (no slow teardown)."""
+    marker = tmp_path / "atexit-ran"
+    code = f"""
+import atexit, __main__
+from tooltransfer.runlog import run_step
+__main__.snakemake = object()  # what Snakemake's script preamble defines
+atexit.register(lambda: open({str(marker)!r}, "w").close())
+
+def step(log):
+    log.info("working")
+    raise ValueError("data/x.csv: no valid row")
+
+run_step({str(tmp_path / "job.log")!r}, step)
+"""
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert res.returncode == 1 and res.stderr == "ERROR: data/x.csv: no valid row\n"
+    assert not marker.exists()  # the interpreter was not unwound
+    text = (tmp_path / "job.log").read_text()
+    assert "INFO working" in text and "Traceback" in text  # the log was flushed
 
 
 def test_tl_progress_names_projection_epoch_loss_and_repeat():

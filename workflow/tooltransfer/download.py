@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
-import os
 import re
 from pathlib import Path
+
+from .io.atomic import replace
 
 #: where a user finds the dataset when it cannot be downloaded
 MANUAL_SOURCE = "the Tufts Box folder linked on https://github.com/gtatiya/Tool-Knowledge-Transfer"
@@ -81,7 +82,7 @@ def fetch(url: str, sha256: str, dest, timeout: float = 60.0) -> Path:
         actual = sha256sum(part)
         if actual != expected:
             raise DownloadError(f"{dest}: checksum mismatch for {url}: expected sha256 {expected}, got {actual}")
-        os.replace(part, dest)
+        replace(part, dest)
     finally:
         logger.setLevel(level)
         with contextlib.suppress(FileNotFoundError):

@@ -62,6 +62,8 @@ def unpack_archive(archive, dest, log):
     An archive whose top level is one folder holding the ``ur5_<tool>`` folders is unpacked so
     that ``dest`` holds the ``ur5_<tool>`` folders directly.
     """
+    from .io.locks import fenced
+
     dest = Path(dest)
     tmp = dest.with_name(dest.name + ".partial")
     shutil.rmtree(tmp, ignore_errors=True)
@@ -83,8 +85,9 @@ def unpack_archive(archive, dest, log):
             root = top[0]
         if not any(p.name.startswith("ur5_") for p in root.iterdir()):
             raise ValueError(f"{archive}: no ur5_<tool> folders at its top level")
-        shutil.rmtree(dest, ignore_errors=True)
-        root.rename(dest)
+        with fenced(dest):  # a superseded run's job leaves a later run's folder alone
+            shutil.rmtree(dest, ignore_errors=True)
+            root.rename(dest)
     except (tarfile.TarError, zipfile.BadZipFile, EOFError) as err:
         raise ValueError(f"{archive}: not a readable archive ({err})") from None
     finally:

@@ -1,4 +1,8 @@
-"""Write-then-rename, so that no reader ever sees a half-written output."""
+"""Write-then-rename, so that no reader ever sees a half-written output.
+
+The rename is fenced (:func:`tooltransfer.io.locks.fenced`): a job of a Snakemake run that a
+later run has superseded cannot put its output over the later run's.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +11,8 @@ import os
 import re
 import tempfile
 from pathlib import Path
+
+from .locks import fenced
 
 
 def _umask() -> int:
@@ -57,11 +63,17 @@ def atomic_path(path, suffix: str | None = None):
     os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual permissions
     try:
         yield Path(tmp)
-        os.replace(tmp, path)
+        replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+def replace(src, dst) -> None:
+    """``os.replace(src, dst)``, refused for a job of a superseded run (see the module doc)."""
+    with fenced(dst):
+        os.replace(src, dst)
 
 
 def write_text(path, text: str) -> None:
