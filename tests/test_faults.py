@@ -5,16 +5,21 @@ repository so that edits made meanwhile cannot make two runs differ. The full ki
 check (10 kills) is ``python tests/faults/kill_resume.py --times 10 --workdir DIR``.
 """
 
+import contextlib
 import importlib.util
+import json
 import os
+import signal
 import socket
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
+import yaml
 
-from conftest import ROOT
+from conftest import ROOT, snakemake_command
 from tooltransfer.io import atomic, locks
 
 _spec = importlib.util.spec_from_file_location("kill_resume", ROOT / "tests" / "faults" / "kill_resume.py")
@@ -219,6 +224,73 @@ def test_killed_three_times_and_resumed_gives_the_same_tables(code, reference_ru
     assert s["identical"], lines
     assert s["leftover_temporaries"] == [], lines
     assert s["ok"], lines
+
+
+# A projection whose job is caught running: one tool, one projection, TL and the MLP only.
+RACE_GRID = {"contexts": {"tools": ["metal-scissor"]}, "tasks": ["cross_behavior"], "settings": ["aug"],
+             "methods": ["tl"], "classifiers": ["mlp"]}
+RACE_TARGET = "results/transfer/aug/metal-scissor_2-stirring-slow__metal-scissor_3-stirring-fast.json"
+
+
+def _race_snakemake(workdir, epochs, *args, background=False):
+    """Snakemake with ``tl.epochs = epochs``: (exit status, output), or the process if in the background."""
+    (workdir / f"epochs{epochs}.yaml").write_text(yaml.safe_dump({**RACE_GRID, "tl": {"epochs": epochs}}))
+    cmd = [*snakemake_command(workdir, ROOT / "config" / "tiny.yaml", workdir / f"epochs{epochs}.yaml"),
+           "--cores", "1", *args]
+    if background:
+        with open(workdir.parent / "background.out", "w") as out:
+            return subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    return res.returncode, res.stdout + res.stderr
+
+
+def _wait_for(predicate, timeout: float, what: str):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        found = predicate()
+        if found:
+            return found
+        time.sleep(0.05)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+@pytest.mark.slow
+def test_a_job_left_running_by_a_killed_snakemake_cannot_replace_a_later_result(tmp_path):
+    """kill -9 of Snakemake alone: its projection job lives on, the lock is kept, and after
+    ``--unlock`` and a run with another config the orphan's old-config result is refused."""
+    work = tmp_path / "work"
+    work.mkdir()
+    first = _race_snakemake(work, 3, RACE_TARGET, background=True)
+    token = locks.run_token(first.pid)
+    try:
+        jobs = _wait_for(lambda: [p for p, cmd in locks.run_processes(token) if "transfer_projection" in cmd]
+                         and locks.run_processes(token), 300, "the projection job")
+        for pid, _ in jobs:  # hold the job (and its shell) still, so that the race is certain
+            os.kill(pid, signal.SIGSTOP)
+        os.kill(first.pid, signal.SIGKILL)  # Snakemake alone, not its process group
+        first.wait()
+        rc, out = _race_snakemake(work, 4)
+        assert rc != 0
+        kept = [ln for ln in out.splitlines() if ln.startswith("tooltransfer: the lock of a killed Snakemake run")]
+        assert len(kept) == 1 and f"(pid {first.pid})" in kept[0], out[-3000:]
+        assert all(f"pid {pid} " in kept[0] for pid, _ in jobs[:4]), kept[0]
+        assert _race_snakemake(work, 4, "--unlock")[0] == 0  # the user forces it
+        rc, out = _race_snakemake(work, 4, RACE_TARGET)
+        assert rc == 0, out[-3000:]
+        result = (work / RACE_TARGET).read_bytes()
+        assert json.loads(result)["params"]["tl"]["epochs"] == 4
+    finally:
+        for pid, _ in locks.run_processes(token):
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGCONT)
+    _wait_for(lambda: not locks.run_processes(token), 300, "the orphaned job to end")
+    assert (work / RACE_TARGET).read_bytes() == result  # the old-config result did not replace it
+    log = (work / "logs" / "transfer_projection" / "aug" / Path(RACE_TARGET).with_suffix(".log").name).read_text()
+    assert (f"{RACE_TARGET}: not replaced: this job belongs to the Snakemake run pid {first.pid}, which has been "
+            "superseded by the run pid ") in log
+    assert not [p for p in (work / "results").rglob(".*")]  # its temporary was removed
+    rc, out = _race_snakemake(work, 4, RACE_TARGET, "-n")
+    assert rc == 0 and "Nothing to be done" in out, out[-2000:]
 
 
 # ---------------------------------------------------------------- logs and progress (fast)
