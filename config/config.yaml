@@ -26,6 +26,11 @@ dataset:
   sha256: null
   # What the downloaded file is: raw (an archive of the raw layout) or features (a pickle).
   format: raw
+  # Refuse a raw recording shorter than this fraction of its behavior's length (as recorded:
+  # e.g. 20.5 s for stirring-fast; simulated data: times simulation.length_scale). The recipe
+  # would stretch a cut recording (a 1-sample wav, a 3-row CSV) into full-looking features.
+  # 0 accepts any length.
+  min_length_fraction: 0.5
 
 simulation:
   # Seed of the simulator; every recording derives its own stream from it.

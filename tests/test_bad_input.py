@@ -417,13 +417,15 @@ def test_invalid_config_values_name_the_key(overlay, message):
     assert one_line(err) == message
 
 
-def test_more_shared_objects_than_exist():
-    config = load_config(TINY, {"protocol": {"shared_objects": 5}})
+@pytest.mark.parametrize("shared", [5, 4])
+def test_more_shared_objects_than_leave_two_novel(shared):
+    config = load_config(TINY, {"protocol": {"shared_objects": shared}})
     validate_config(config)  # the schema cannot know: the plan does
     with pytest.raises(ConfigError) as err:
         make_plan(config)
-    assert one_line(err) == ("protocol.shared_objects = 5 must be smaller than the 5 objects used "
-                             "(contexts.objects)")
+    assert one_line(err) == (f"protocol.shared_objects = {shared} must leave at least 2 of the 5 objects used "
+                             "(contexts.objects) novel: the transfer classifiers need 2 classes")
+    make_plan(load_config(TINY, {"protocol": {"shared_objects": 3}}))  # 2 novel: fine
 
 
 def test_more_shared_objects_than_a_features_file_holds(features_pickle, tmp_path):
@@ -434,7 +436,8 @@ def test_more_shared_objects_than_a_features_file_holds(features_pickle, tmp_pat
     config = load_config(_features_config(path, shared_objects=3), {"contexts": {"objects": None}})
     with pytest.raises(ConfigError) as err:
         make_plan(config)
-    assert one_line(err) == f"protocol.shared_objects = 3 must be smaller than the 3 objects used (in {path})"
+    assert one_line(err) == (f"protocol.shared_objects = 3 must leave at least 2 of the 3 objects used (in {path}) "
+                             "novel: the transfer classifiers need 2 classes")
 
 
 # ------------------------------------------------------------- through the real workflow

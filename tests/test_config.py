@@ -44,7 +44,7 @@ def test_plan_rejects_more_shared_objects_than_exist():
     config = load_config({"contexts": {"objects": ["salt", "water", "wheat", "empty"]},
                           "protocol": {"shared_objects": 4}})
     validate(config, SCHEMA)
-    with pytest.raises(ConfigError, match="protocol.shared_objects = 4 must be smaller than the 4 objects"):
+    with pytest.raises(ConfigError, match="protocol.shared_objects = 4 must leave at least 2 of the 4 objects"):
         make_plan(config)
 
 

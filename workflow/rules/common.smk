@@ -1,9 +1,12 @@
 # Shared parse-time logic: the resolved plan, paths and input functions.
+import sys
 from pathlib import Path
 
 from tooltransfer import layout
-from tooltransfer.plan import make_plan
+from tooltransfer.features import context_recipe
+from tooltransfer.plan import check_raw_data, make_plan
 from tooltransfer.provenance import config_name_from_paths, make_provenance
+from tooltransfer.validate import left_out_warning, min_recording_seconds
 
 PLAN = make_plan(config)
 CONTEXTS = PLAN.contexts
@@ -26,10 +29,9 @@ def features_path(context):
 
 def feature_params(wildcards):
     """The recipe for one context: the defaults with that context's overrides."""
-    params = {k: v for k, v in config["features"].items() if k != "overrides"}
-    context = layout.context_id(wildcards.tool, wildcards.behavior)
-    params.update(config["features"]["overrides"].get(context, {}))
-    return params
+    return context_recipe(
+        config["features"], layout.context_id(wildcards.tool, wildcards.behavior)
+    )
 
 
 def transfer_outputs():
@@ -49,8 +51,13 @@ def context_files(root, tool, behavior):
 
 
 PROVENANCE = make_provenance(
-    config, config_name_from_paths(workflow.configfiles), config["dataset"]["source"]
+    config,
+    config_name_from_paths(workflow.configfiles),
+    config["dataset"]["source"],
+    left_out=PLAN.left_out,
 )
+if PLAN.left_out:
+    print(left_out_warning(PLAN, config), file=sys.stderr)
 
 # The figures' contexts that this run has (a reduced grid or a features file may lack some).
 FEATURE_FIGURE_CONTEXTS = [
@@ -75,8 +82,18 @@ def raw_root():
     """The folder holding the raw layout (after unpacking, for an archive), a plain string.
 
     (A checkpoint's output is an IOFile: handed on as a param it cannot be pickled for the job.)
+    An unpacked archive gets the checks planning makes of a raw folder, once.
     """
-    return str(checkpoints.unpack_raw.get().output[0]) if PLAN.archive else PLAN.raw_root
+    if not PLAN.archive:
+        return PLAN.raw_root
+    root = str(checkpoints.unpack_raw.get().output[0])
+    if root not in CHECKED_ROOTS:
+        check_raw_data(PLAN, config, root)
+        CHECKED_ROOTS.add(root)
+    return root
+
+
+CHECKED_ROOTS = set()
 
 
 def archive_inputs(wildcards):

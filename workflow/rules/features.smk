@@ -25,6 +25,9 @@ if PLAN.data_format == "raw":
             objects=PLAN.objects,
             modalities=MODALITIES,
             recipe=feature_params,
+            min_seconds=lambda wildcards: min_recording_seconds(
+                wildcards.behavior, config
+            ),
         script:
             "../scripts/featurize.py"
 
@@ -47,6 +50,7 @@ else:
             contexts=CONTEXTS,
             objects=PLAN.objects,
             modalities=MODALITIES,
+            folds=config["protocol"]["folds"],
         script:
             "../scripts/import_features.py"
 

@@ -33,7 +33,7 @@ properties:
   dataset:
     type: object
     additionalProperties: false
-    required: [source, path, url, sha256, format]
+    required: [source, path, url, sha256, format, min_length_fraction]
     properties:
       source: {enum: [simulated, raw, features, download]}
       path: {type: [string, "null"]}
@@ -43,6 +43,7 @@ properties:
           - {type: "null"}
           - {type: string, pattern: "^[0-9a-fA-F]{64}$"}
       format: {enum: [raw, features]}
+      min_length_fraction: {type: number, minimum: 0, maximum: 1}
     allOf:
       - if: {properties: {source: {enum: [raw, features]}}}
         then: {properties: {path: {type: string, minLength: 1}}}

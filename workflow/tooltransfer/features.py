@@ -112,15 +112,40 @@ def _resolve_params(params: dict | None) -> dict:
     return {**PARAM_DEFAULTS, **params}
 
 
-def featurize_trials(trials, modalities=("audio", "effort", "force"), params: dict | None = None) -> dict:
+def context_recipe(features_config: dict, context: str) -> dict:
+    """The recipe of one context: the ``features`` config's defaults with that context's overrides."""
+    params = {k: v for k, v in features_config.items() if k != "overrides"}
+    params.update(features_config.get("overrides", {}).get(context, {}))
+    return params
+
+
+def feature_dims(params: dict | None = None) -> dict:
+    """Dimension D of each modality's feature vector under ``params`` (keys of :data:`PARAM_DEFAULTS`)."""
+    p = _resolve_params(params)
+    return {"audio": p["time_bins"] * p["freq_bins"], "effort": p["time_bins"] * 6, "force": p["time_bins"] * 3}
+
+
+def _check_length(path, n: int, rate: float, what: str, min_seconds: float) -> None:
+    if n / rate < min_seconds:
+        from tooltransfer.io.raw import RawFormatError
+
+        raise RawFormatError(f"{path}: {n} {what} ({n / rate:.3g} s), far shorter than its behavior: at least "
+                             f"{min_seconds:.3g} s expected (dataset.min_length_fraction)")
+
+
+def featurize_trials(trials, modalities=("audio", "effort", "force"), params: dict | None = None,
+                     min_seconds: float = 0.0) -> dict:
     """Features of raw recordings (:class:`tooltransfer.io.raw.TrialFiles`), one row per trial.
 
     ``params`` holds keys of :data:`PARAM_DEFAULTS` (the workflow's ``features`` config, its
-    ``overrides`` already applied; an ``overrides`` key is ignored). Returns
-    ``{"X": {modality: (n_trials, D) float64}, "object": str array, "trial": int array}``
-    in the order of ``trials``.
+    ``overrides`` already applied; an ``overrides`` key is ignored). A recording shorter than
+    ``min_seconds`` (its samples at their rate; CSV rows at the nominal 125 Hz) raises
+    :class:`tooltransfer.io.raw.RawFormatError` naming its file: the recipe would stretch it
+    to full-looking features. Returns ``{"X": {modality: (n_trials, D) float64}, "object":
+    str array, "trial": int array}`` in the order of ``trials``.
     """
     from tooltransfer.io import raw
+    from tooltransfer.simulate.behaviors import FRAME_RATE
 
     p = _resolve_params(params)
     known = ("audio", "effort", "force")
@@ -132,6 +157,7 @@ def featurize_trials(trials, modalities=("audio", "effort", "force"), params: di
     for tf in trials:
         if "audio" in rows:
             samples, sr = raw.read_wav(tf.audio, expected_sr=p["wav_sample_rate"])
+            _check_length(tf.audio, samples.size, sr, "samples", min_seconds)
             rows["audio"].append(
                 audio_features(
                     samples, sr, p["time_bins"], p["freq_bins"], target_sr=p["audio_sample_rate"],
@@ -139,10 +165,14 @@ def featurize_trials(trials, modalities=("audio", "effort", "force"), params: di
                 )
             )
         if "effort" in rows:
-            rows["effort"].append(effort_features(raw.read_effort(tf.effort), p["time_bins"]))
+            effort = raw.read_effort(tf.effort)
+            _check_length(tf.effort, len(effort), FRAME_RATE, "rows", min_seconds)
+            rows["effort"].append(effort_features(effort, p["time_bins"]))
         if "force" in rows:
-            rows["force"].append(force_features(raw.read_force(tf.force), p["time_bins"]))
-    dims = {"audio": p["time_bins"] * p["freq_bins"], "effort": p["time_bins"] * 6, "force": p["time_bins"] * 3}
+            force = raw.read_force(tf.force)
+            _check_length(tf.force, len(force), FRAME_RATE, "rows", min_seconds)
+            rows["force"].append(force_features(force, p["time_bins"]))
+    dims = feature_dims(p)
     X = {m: (np.vstack(r) if r else np.zeros((0, dims[m]))) for m, r in rows.items()}
     return {
         "X": X,

@@ -45,6 +45,7 @@ class Plan:
     modalities: list
     objects: list
     contexts: list  # context ids
+    left_out: tuple = ()  # configured contexts and modalities that the data do not hold
 
     def projections(self, tasks) -> list[tuple[str, str]]:
         """Unique (source, target) pairs over the requested tasks, available contexts only."""
@@ -92,7 +93,7 @@ def validate_config(config: dict, schema=SCHEMA) -> None:
 
 
 def _features_keys(path: str):
-    """Contexts, modalities and objects of a features pickle, validated whole (errors name it)."""
+    """Contexts, modalities, objects and data of a features pickle, validated whole (errors name it)."""
     from .io.store import load_discretized
 
     data = load_discretized(path)
@@ -101,7 +102,7 @@ def _features_keys(path: str):
         ctxs.add(layout.context_id(tool, behavior))
         mods.update(cd.X)
         objs.update(cd.object.tolist())
-    return ctxs, mods, objs
+    return ctxs, mods, objs, data
 
 
 def _raw_objects(root: str, tools) -> set:
@@ -162,9 +163,11 @@ def make_plan(config: dict) -> Plan:
             archive, raw_root = download, RAW_UNPACKED
 
     contexts = layout.contexts(tools, behaviors)
+    configured = contexts + modalities
     configured_objects = config["contexts"]["objects"]
+    data = None
     if source == "features":
-        have_ctx, have_mod, have_obj = _features_keys(pickle)
+        have_ctx, have_mod, have_obj, data = _features_keys(pickle)
         contexts = [c for c in contexts if c in have_ctx]
         modalities = [m for m in modalities if m in have_mod]
         if not contexts:
@@ -185,15 +188,42 @@ def make_plan(config: dict) -> Plan:
     tools = [t for t in tools if any(layout.split_context(c)[0] == t for c in contexts)]
     behaviors = [b for b in behaviors if any(layout.split_context(c)[1] == b for c in contexts)]
 
-    n_shared = config["protocol"]["shared_objects"]
-    if n_shared >= len(objects):
-        where = "contexts.objects" if source == "simulated" or configured_objects else f"in {ds['path']}"
-        raise ConfigError(
-            f"protocol.shared_objects = {n_shared} must be smaller than the {len(objects)} objects "
-            f"used ({where})"
-        )
-    return Plan(source, data_format, raw_root, archive, pickle, download, tools, behaviors,
-                modalities, objects, contexts)
+    left_out = tuple(x for x in configured if x not in contexts + modalities)
+    plan = Plan(source, data_format, raw_root, archive, pickle, download, tools, behaviors,
+                modalities, objects, contexts, left_out)
+    _validate(plan, config, data)
+    return plan
+
+
+def _validate(plan: Plan, config: dict, data) -> None:
+    """Refuse, before any job, what the protocol cannot run on (:mod:`tooltransfer.validate`)."""
+    from . import validate
+
+    where = "contexts.objects" if plan.source == "simulated" or config["contexts"]["objects"] else \
+        f"in {config['dataset']['path']}"
+    validate.check_novel_objects(len(plan.objects), config["protocol"]["shared_objects"], where)
+    validate.check_kema(config)
+    projections = plan.projections(config["tasks"])
+    if data is not None:
+        validate.check_data(data, plan.contexts, plan.objects, plan.modalities, projections,
+                            config["protocol"]["folds"], plan.pickle)
+        return
+    if plan.data_format != "raw":
+        return  # a features download: checked when it is imported
+    dims = validate.recipe_dims(config, plan.contexts)
+    validate.check_modalities({c: validate.ContextShape({}, {m: dims[c][m] for m in plan.modalities})
+                               for c in plan.contexts}, "features.overrides")
+    if plan.source == "raw" and plan.archive is None:
+        check_raw_data(plan, config, plan.raw_root)
+
+
+def check_raw_data(plan: Plan, config: dict, root: str) -> None:
+    """The grid checks of a raw dataset at ``root`` (a user's folder, or an archive once unpacked)."""
+    from . import validate
+
+    shapes = validate.raw_shapes(root, plan.contexts, plan.modalities, config)
+    validate.check_grid(shapes, objects=plan.objects, projections=plan.projections(config["tasks"]),
+                        folds=config["protocol"]["folds"], where=f"dataset.path: {root}")
 
 
 def _raw_has_context(root: str, tool: str, behavior: str) -> bool:

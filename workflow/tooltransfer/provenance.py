@@ -36,11 +36,14 @@ def make_provenance(
     dataset_source: str,
     repeats: int | None = None,
     seed: int | None = None,
+    left_out=(),
 ) -> dict:
     """The provenance dict of a run.
 
     ``repeats`` and ``seed`` default to ``config["repeats"]`` / ``config["seed"]``, else
     ``config["protocol"]["repeats"]`` / ``config["protocol"]["seed"]`` (None if absent).
+    ``left_out`` names the configured contexts and modalities that the data do not hold; when
+    there are any, they are the dict's ``left_out`` entry (after :data:`KEYS`).
     """
     if dataset_source not in DATASET_SOURCES:
         raise ValueError(
@@ -50,7 +53,7 @@ def make_provenance(
         raise TypeError(f"config: expected a dict, got {type(config).__name__}")
     repeats = _lookup(config, "repeats") if repeats is None else repeats
     seed = _lookup(config, "seed") if seed is None else seed
-    return {
+    prov = {
         "dataset_source": dataset_source,
         "config_name": str(config_name),
         "config_sha256": config_sha256(config),
@@ -58,6 +61,9 @@ def make_provenance(
         "seed": None if seed is None else int(seed),
         "simulated": dataset_source == "simulated",
     }
+    if left_out:
+        prov["left_out"] = list(left_out)
+    return prov
 
 
 def describe(prov: dict) -> str:
@@ -76,6 +82,8 @@ def describe(prov: dict) -> str:
         parts.append(f"{repeats} repeat{'s' if repeats != 1 else ''}")
     if prov.get("seed") is not None:
         parts.append(f"seed {prov['seed']}")
+    if prov.get("left_out"):
+        parts.append(f"not in the data: {', '.join(prov['left_out'])}")
     return " · ".join(parts)
 
 

@@ -96,25 +96,35 @@ def unpack_archive(archive, dest, log):
 
 
 # ---------------------------------------------------------------- features
-def featurize_context(root, tool, behavior, objects, modalities, recipe, output, log):
-    """Discretized features of one context from its raw recordings."""
+def featurize_context(root, tool, behavior, objects, modalities, recipe, output, log, min_seconds=0.0):
+    """Discretized features of one context from its raw recordings (none shorter than ``min_seconds``).
+
+    Features with nothing to learn (a constant modality, one recording twice) are refused.
+    """
     from .features import featurize_trials
     from .io.raw import scan_context
     from .io.store import save_context
+    from .validate import check_features
 
     t0 = time.perf_counter()
     trials = scan_context(root, tool, behavior, objects)
-    feats = featurize_trials(trials, modalities, recipe)
+    feats = featurize_trials(trials, modalities, recipe, min_seconds)
+    check_features(feats["X"], feats["object"], feats["trial"], f"{Path(root) / f'ur5_{tool}'}/…/{behavior}")
     save_context(output, feats["X"], feats["object"], feats["trial"])
     dims = {m: x.shape[1] for m, x in feats["X"].items()}
     log.info(f"{tool} {behavior}: {len(trials)} trials -> {dims} in {time.perf_counter() - t0:.1f} s")
 
 
-def import_features(pickle_path, contexts, objects, modalities, outputs, log):
-    """Per-context feature files from a released (or compatible) discretized pickle."""
-    from .io.store import discretized_to_contexts, read_discretized, save_context
+def import_features(pickle_path, contexts, objects, modalities, folds, outputs, log):
+    """Per-context feature files from a released (or compatible) discretized pickle.
 
-    data = discretized_to_contexts(read_discretized(pickle_path))
+    The data are checked as planning checks a local pickle (a downloaded one is first seen here).
+    """
+    from .io.store import load_discretized, save_context
+    from .validate import check_data
+
+    data = load_discretized(pickle_path)
+    check_data(data, contexts, objects, modalities, [], folds, str(pickle_path))
     for context, out in zip(contexts, outputs):
         cd = data[layout.split_context(context)]
         keep = np.isin(cd.object, objects)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import io
 import os
 import re
+import stat
 import struct
 from dataclasses import dataclass
 from datetime import datetime
@@ -48,6 +49,8 @@ WRENCH_HEADER = (
 )
 EFFORT_COLUMNS = tuple(range(21, 27))
 FORCE_COLUMNS = (3, 4, 5)
+#: the ``header/stamp`` (receive time) column of each file
+JOINT_STATES_STAMP, WRENCH_STAMP = 8, 2
 
 AUDIO_FILE = Path("audio", "audio.wav")
 JOINT_STATES_FILE = Path("joint_states", "joint_states.csv")
@@ -249,12 +252,14 @@ def check_csv_header(path, header, tail_bytes: int = 8192) -> None:
         raise RawFormatError(f"{path}: {where}: expected {len(header)} fields, got {len(_split_fields(last))}")
 
 
-def read_csv_columns(path, header, columns) -> np.ndarray:
+def read_csv_columns(path, header, columns, stamp_column: int | None = None) -> np.ndarray:
     """The numeric ``columns`` of a recorder CSV with ``header``, non-finite rows dropped.
 
     Raises :class:`RawFormatError` for a wrong header, a line with the wrong number of
     fields (a truncated last line included, named by its line number), non-numeric
-    values, or no row left with finite values.
+    values, or no row left with finite values; with ``stamp_column``, also for a timestamp
+    earlier than the one before it (rows out of order). Equal timestamps are accepted: the
+    recorder prints them with 6 significant digits, so consecutive rows often share one.
     """
     import pandas as pd
 
@@ -284,33 +289,46 @@ def read_csv_columns(path, header, columns) -> np.ndarray:
         raise RawFormatError(
             f"{path}: {what} {i + 2}: expected {ncols} fields, got {len(_split_fields(body[i]))}"
         )
+    wanted = sorted({*columns, *([] if stamp_column is None else [stamp_column])})
     try:
         frame = pd.read_csv(
             io.BytesIO(b"\n".join(body)),
             header=None,
             names=list(range(commas + 1)),
-            usecols=list(columns),
+            usecols=wanted,
             dtype=np.float64,
             engine="c",
             skip_blank_lines=False,
         )
     except (ValueError, pd.errors.ParserError) as err:
-        raise RawFormatError(f"{path}: non-numeric value in columns {list(columns)} ({_one_line(err)})") from None
-    values = frame.to_numpy(dtype=np.float64)
+        raise RawFormatError(f"{path}: non-numeric value in columns {wanted} ({_one_line(err)})") from None
+    if stamp_column is not None:
+        _check_stamp_order(path, frame[stamp_column].to_numpy(dtype=np.float64))
+    values = frame[list(columns)].to_numpy(dtype=np.float64)
     values = values[np.isfinite(values).all(axis=1)]
     if values.shape[0] == 0:
         raise RawFormatError(f"{path}: no valid row: all {len(body)} rows hold NaN/inf in columns {list(columns)}")
     return values
 
 
+def _check_stamp_order(path, stamps: np.ndarray) -> None:
+    """Refuse a timestamp earlier than the previous one (finite stamps only; ties are fine)."""
+    rows = np.flatnonzero(np.isfinite(stamps))
+    back = np.flatnonzero(np.diff(stamps[rows]) < 0)
+    if back.size:
+        prev, row = rows[back[0]], rows[back[0] + 1]
+        raise RawFormatError(f"{path}: line {row + 2}: timestamp {stamps[row]:.6f} is earlier than "
+                             f"{stamps[prev]:.6f} on line {prev + 2} (rows out of order)")
+
+
 def read_effort(path) -> np.ndarray:
     """Joint efforts (motor currents, A) of ``joint_states.csv``: (n, 6), NaN/inf rows dropped."""
-    return read_csv_columns(path, JOINT_STATES_HEADER, EFFORT_COLUMNS)
+    return read_csv_columns(path, JOINT_STATES_HEADER, EFFORT_COLUMNS, JOINT_STATES_STAMP)
 
 
 def read_force(path) -> np.ndarray:
     """Forces (N; x, y, z) of ``wrench.csv``: (n, 3), NaN/inf rows dropped."""
-    return read_csv_columns(path, WRENCH_HEADER, FORCE_COLUMNS)
+    return read_csv_columns(path, WRENCH_HEADER, FORCE_COLUMNS, WRENCH_STAMP)
 
 
 # -------------------------------------------------------------------------------------- layout
@@ -377,7 +395,8 @@ def _object_dirs(tool_dir: Path, objects) -> list[str]:
     return sorted(set(objects), key=layout.OBJECTS.index)
 
 
-def _fmt_trials(trials) -> str:
+def format_trials(trials) -> str:
+    """Trial numbers as text: ``"0-9"`` for a run of three or more, else ``"0, 2"``."""
     trials = sorted(trials)
     if trials and trials == list(range(trials[0], trials[-1] + 1)) and len(trials) > 2:
         return f"{trials[0]}-{trials[-1]}"
@@ -400,12 +419,12 @@ def _check_trial_sets(tool_dir: Path, per_object: dict[str, list[int]]) -> None:
         missing, extra = sorted(ref - trials), sorted(trials - ref)
         if missing:
             raise RawFormatError(
-                f"{tool_dir / obj}: trial {missing[0]} missing (found trials {_fmt_trials(trials)}; "
-                f"{ref_obj} has {_fmt_trials(ref)})"
+                f"{tool_dir / obj}: trial {missing[0]} missing (found trials {format_trials(trials)}; "
+                f"{ref_obj} has {format_trials(ref)})"
             )
         raise RawFormatError(
-            f"{tool_dir / obj}: trial {extra[0]} has no counterpart (found trials {_fmt_trials(trials)}; "
-            f"{ref_obj} has {_fmt_trials(ref)})"
+            f"{tool_dir / obj}: trial {extra[0]} has no counterpart (found trials {format_trials(trials)}; "
+            f"{ref_obj} has {format_trials(ref)})"
         )
 
 
@@ -418,13 +437,39 @@ def _missing_file_error(bdir: Path, f: Path) -> RawFormatError:
     return RawFormatError(f"{f}: missing file")
 
 
+def _check_distinct(f: Path, bdir: Path, seen: dict) -> None:
+    """``f`` is a regular file, and no other recording's file (a symlink or hard link to it)."""
+    try:
+        st = os.stat(f)
+    except (FileNotFoundError, NotADirectoryError):
+        raise _missing_file_error(bdir, f) from None
+    if not stat.S_ISREG(st.st_mode):
+        raise _missing_file_error(bdir, f)
+    first = seen.setdefault((st.st_dev, st.st_ino), f)
+    if first != f:
+        raise RawFormatError(f"{f}: the same file as {first} (a link): one recording would count as two trials")
+
+
+def tool_trials(root, tool: str, objects=None) -> dict[str, list[int]]:
+    """Each object's trial numbers under ``root/ur5_<tool>``, from folder names only (cheap).
+
+    Unknown object folders, malformed trial folder names and objects whose trials differ
+    raise :class:`RawFormatError`, as :func:`scan_context` does.
+    """
+    tool_dir = Path(root) / f"{TOOL_PREFIX}{tool}"
+    per_object = {obj: [t for t, _ in _trial_dirs(tool_dir / obj)] for obj in _object_dirs(tool_dir, objects)}
+    _check_trial_sets(tool_dir, per_object)
+    return per_object
+
+
 def scan_context(root, tool: str, behavior: str, objects=None, check_headers: bool = True,
                  expected_sr: int | None = 16000) -> list[TrialFiles]:
     """The recordings of one (tool, behavior) context under ``root``, sorted by (object, trial).
 
     ``objects`` restricts to those objects (each must be present); by default every object
     folder present. Unknown tool/object folders, objects whose trials differ, and missing
-    behavior folders, modality folders or files raise :class:`RawFormatError`; so do, with
+    behavior folders, modality folders or files raise :class:`RawFormatError`, and so does a
+    file that is another recording's (a trial folder linked to another trial); so do, with
     ``check_headers``, the faults visible without reading the recordings whole (a wav's
     header: unreadable, truncated, empty, not mono, not ``expected_sr``; a CSV's header and its
     last line cut short). The workflow scans while it plans, so these stop it before any job.
@@ -437,6 +482,7 @@ def scan_context(root, tool: str, behavior: str, objects=None, check_headers: bo
     tool_dir = root / f"{TOOL_PREFIX}{tool}"
     out: list[TrialFiles] = []
     per_object: dict[str, list[int]] = {}
+    seen: dict[tuple[int, int], Path] = {}  # (device, inode) -> the file first found there
     for obj in _object_dirs(tool_dir, objects):
         trials = _trial_dirs(tool_dir / obj)
         if not trials:
@@ -446,8 +492,7 @@ def scan_context(root, tool: str, behavior: str, objects=None, check_headers: bo
             bdir = tdir / behavior
             files = [bdir / AUDIO_FILE, bdir / JOINT_STATES_FILE, bdir / WRENCH_FILE]
             for f in files:
-                if not os.path.isfile(f):
-                    raise _missing_file_error(bdir, f)
+                _check_distinct(f, bdir, seen)
             if check_headers:
                 check_wav_header(files[0], expected_sr)
                 check_csv_header(files[1], JOINT_STATES_HEADER)

@@ -183,8 +183,10 @@ def _read_modality(objs, path: tuple) -> dict[str, np.ndarray]:
         X, Y = np.asarray(entry["X"]), np.asarray(entry["Y"])
         if X.ndim != 2:
             raise ValueError(f"{_key(p + ('X',))}: expected 2-D array, got shape {X.shape}")
-        if not np.issubdtype(X.dtype, np.number) or not np.isfinite(X).all():
-            raise ValueError(f"{_key(p + ('X',))}: expected finite numbers, got dtype {X.dtype}")
+        if not np.issubdtype(X.dtype, np.number) or np.issubdtype(X.dtype, np.complexfloating):
+            raise ValueError(f"{_key(p + ('X',))}: expected real numbers, got dtype {X.dtype}")
+        if not np.isfinite(X).all():
+            raise ValueError(f"{_key(p + ('X',))}: expected finite numbers, got {int((~np.isfinite(X)).sum())} NaN/inf")
         if dim is None:
             dim = (X.shape[1], obj)
         elif X.shape[1] != dim[0]:

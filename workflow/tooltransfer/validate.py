@@ -1,0 +1,198 @@
+"""Checks of the data a run will use, made before any job trains (docs/troubleshooting.md).
+
+Planning knows, per context, each object's trials and each modality's feature dimension
+(from a features pickle, a raw folder's listing, or the simulator's config and the features
+recipe); :func:`check_grid` refuses what the protocol cannot run on. :func:`check_features`
+refuses features with nothing to learn from (constant, or one recording twice); it runs on a
+features pickle while planning and on every featurize job's output. Each raises with one line
+naming the file or config key.
+"""
+
+from __future__ import annotations
+
+import inspect
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import layout
+from .plan import ConfigError
+
+#: fewest novel objects a projection can have: its transfer classifiers need two classes
+MIN_NOVEL_OBJECTS = 2
+
+
+@dataclass(frozen=True)
+class ContextShape:
+    """What planning knows of one context: each object's trials, each modality's dimension D."""
+
+    trials: dict  # object -> frozenset of trial numbers
+    dims: dict  # modality -> D
+
+
+def _first_other(shapes: dict, context: str, has) -> str:
+    return next((c for c in shapes if c != context and has(shapes[c])), "another context")
+
+
+def check_grid(shapes: dict, *, objects, projections, folds: int, where: str) -> None:
+    """Refuse a grid the protocol cannot run on; ``where`` names the data (a file or a key).
+
+    ``shapes`` maps each context used to its :class:`ContextShape`; ``objects`` are the
+    objects used, ``projections`` the (source, target) pairs to run and ``folds`` the trial
+    folds (``protocol.folds``).
+    """
+    for context, shape in shapes.items():
+        for obj in objects:
+            if obj not in shape.trials:
+                other = _first_other(shapes, context, lambda s: obj in s.trials)
+                raise ConfigError(f"{where}: {context} has no object {obj!r}, which {other} has; every context "
+                                  "needs the same objects (choose them with contexts.objects)")
+        counts = {o: shape.trials[o] for o in objects}
+        ref = objects[0]
+        for obj, trials in counts.items():
+            if trials != counts[ref]:
+                raise ConfigError(f"{where}: {context}: {obj!r} has {len(trials)} trials but {ref!r} has "
+                                  f"{len(counts[ref])}; every object of a context needs the same trials")
+    check_modalities(shapes, where)
+    _check_folds(shapes, objects, projections, folds, where)
+
+
+def check_modalities(shapes: dict, where: str) -> None:
+    """Every context holds the same modalities, each with one dimension D across contexts."""
+    seen: dict = {}  # modality -> (D, first context)
+    for context, shape in shapes.items():
+        for m, d in shape.dims.items():
+            if m not in seen:
+                seen[m] = (d, context)
+            elif d != seen[m][0]:
+                raise ConfigError(f"{where}: {m} features have D = {d} in {context} but D = {seen[m][0]} in "
+                                  f"{seen[m][1]}; a projection aligns one modality of two contexts, which needs "
+                                  "one D")
+    for context, shape in shapes.items():
+        for m in seen:
+            if m not in shape.dims:
+                raise ConfigError(f"{where}: {context} has no {m} features, which {seen[m][1]} has; Table I and "
+                                  "the transfers would mix contexts with different modalities (choose them with "
+                                  "contexts.modalities)")
+
+
+def _check_folds(shapes: dict, objects, projections, folds: int, where: str) -> None:
+    def trials(context):
+        return frozenset.intersection(*(shapes[context].trials[o] for o in objects))
+
+    for context in shapes:
+        if folds > len(trials(context)):
+            raise ConfigError(f"protocol.folds = {folds} exceeds the {len(trials(context))} trials of {context} "
+                              f"({where})")
+    for source, target in projections:
+        common = trials(source) & trials(target)
+        if folds > len(common):
+            raise ConfigError(f"protocol.folds = {folds} exceeds the {len(common)} trials that {source} and "
+                              f"{target} share ({where})")
+
+
+def check_novel_objects(n_objects: int, n_shared: int, where: str) -> None:
+    """``protocol.shared_objects`` must leave at least :data:`MIN_NOVEL_OBJECTS` novel objects."""
+    if n_objects - n_shared < MIN_NOVEL_OBJECTS:
+        raise ConfigError(
+            f"protocol.shared_objects = {n_shared} must leave at least {MIN_NOVEL_OBJECTS} of the {n_objects} "
+            f"objects used ({where}) novel: the transfer classifiers need {MIN_NOVEL_OBJECTS} classes"
+        )
+
+
+def check_kema(config: dict) -> None:
+    """``kema.k`` within what KEMA's kNN graph can have (it pads small domains to ``min_rows``)."""
+    if "kema" not in config["methods"]:
+        return
+    from .kema import kema
+
+    min_rows = inspect.signature(kema).parameters["min_rows"].default
+    k = config["kema"]["k"]
+    if k >= min_rows:
+        raise ConfigError(f"kema.k = {k} must be at most {min_rows - 1}: a domain smaller than {min_rows} rows "
+                          f"is padded to {min_rows}, as the authors' code does, and the kNN graph needs k + 1 rows")
+
+
+def check_features(X: dict, objects, trials, where: str) -> None:
+    """Refuse features with nothing to learn: a modality whose rows are all identical, or two
+    rows (object, trial) identical in every modality (one recording counted twice)."""
+    n = len(objects)
+    for m, x in X.items():
+        if n > 1 and (x == x[:1]).all():
+            raise ConfigError(f"{where}: {m} features of all {n} recordings are identical (constant: nothing "
+                              "to align or classify)")
+    if n < 2 or not X:
+        return
+    rows = np.ascontiguousarray(np.hstack([np.asarray(x, dtype=np.float64) for x in X.values()]))
+    _, first, counts = np.unique(rows, axis=0, return_index=True, return_counts=True)
+    if (counts > 1).any():
+        a = int(first[np.flatnonzero(counts > 1)[0]])
+        b = next(i for i in range(a + 1, n) if np.array_equal(rows[i], rows[a]))
+        raise ConfigError(f"{where}: {objects[a]} trial {int(trials[a])} and {objects[b]} trial {int(trials[b])} "
+                          "have identical features in every modality (one recording counted twice?)")
+
+
+# ---------------------------------------------------------------- what planning knows of each source
+def recipe_dims(config: dict, contexts) -> dict:
+    """Each context's feature dimensions under the features recipe (its overrides applied)."""
+    from .features import context_recipe, feature_dims
+
+    return {c: feature_dims(context_recipe(config["features"], c)) for c in contexts}
+
+
+def raw_shapes(root, contexts, modalities, config: dict) -> dict:
+    """:class:`ContextShape` of each context of a raw dataset at ``root`` (folder names only)."""
+    from .io.raw import RawFormatError, tool_trials
+
+    dims = recipe_dims(config, contexts)
+    try:
+        trials = {t: tool_trials(root, t) for t in dict.fromkeys(layout.split_context(c)[0] for c in contexts)}
+    except RawFormatError as err:
+        raise ConfigError(f"dataset.path: {err}") from None
+    return {c: ContextShape({o: frozenset(ts) for o, ts in trials[layout.split_context(c)[0]].items()},
+                            {m: dims[c][m] for m in modalities})
+            for c in contexts}
+
+
+def data_shapes(data: dict, contexts, modalities, where: str) -> dict:
+    """:class:`ContextShape` of each context of features data ``{(tool, behavior): ContextData}``."""
+    out = {}
+    for c in contexts:
+        if layout.split_context(c) not in data:
+            raise ConfigError(f"{where}: holds no {c} (dataset[{layout.split_context(c)[1]!r}]"
+                              f"[{layout.split_context(c)[0]!r}])")
+        cd = data[layout.split_context(c)]
+        trials = {o: frozenset(cd.trial[cd.object == o].tolist()) for o in dict.fromkeys(cd.object.tolist())}
+        out[c] = ContextShape(trials, {m: x.shape[1] for m, x in cd.X.items() if m in modalities})
+    return out
+
+
+def check_data(data: dict, contexts, objects, modalities, projections, folds: int, where: str) -> None:
+    """:func:`check_grid` and :func:`check_features` of features data (a pickle), named by ``where``."""
+    check_grid(data_shapes(data, contexts, modalities, where), objects=objects, projections=projections,
+               folds=folds, where=where)
+    for c in contexts:
+        tool, behavior = layout.split_context(c)
+        cd = data[(tool, behavior)]
+        keep = np.isin(cd.object, list(objects))
+        check_features({m: x[keep] for m, x in cd.X.items() if m in modalities}, cd.object[keep], cd.trial[keep],
+                       f"{where}: dataset[{behavior!r}][{tool!r}]")
+
+
+def min_recording_seconds(behavior: str, config: dict) -> float:
+    """Shortest recording of ``behavior`` accepted: ``dataset.min_length_fraction`` of its length.
+
+    The length is the behavior's as the real recordings last, scaled by
+    ``simulation.length_scale`` for simulated data.
+    """
+    from .simulate.behaviors import duration_s
+
+    scale = config["simulation"]["length_scale"] if config["dataset"]["source"] == "simulated" else 1.0
+    return config["dataset"]["min_length_fraction"] * duration_s(behavior, scale)
+
+
+def left_out_warning(plan, config: dict) -> str:
+    """One line telling that configured contexts or modalities are not in the data (left out)."""
+    where = config["dataset"]["path"] or config["dataset"]["url"] or config["dataset"]["source"]
+    return (f"tooltransfer: warning: {where} holds no {', '.join(plan.left_out)}: left out of this run "
+            "(configured in contexts.tools/behaviors/modalities; named in the tables' provenance)")
