@@ -7,11 +7,14 @@ the broken input and check what it shows. The messages are those of the README's
 Troubleshooting section.
 """
 
+import copy
 import hashlib
+import os
 import pickle
 import re
 import shutil
 import subprocess
+import tarfile
 import threading
 import zipfile
 from functools import partial
@@ -23,8 +26,8 @@ import pytest
 import soundfile as sf
 import yaml
 
-from conftest import ROOT, load_config, snakemake_command
-from tooltransfer import layout
+from conftest import ROOT, load_config, merge, snakemake_command
+from tooltransfer import layout, provenance, validate
 from tooltransfer.download import DownloadError, fetch
 from tooltransfer.io import raw, store
 from tooltransfer.io.raw import RawFormatError
@@ -68,12 +71,13 @@ def recording(root, obj="salt", trial=1, behavior=FAST) -> Path:
     return tdir / behavior
 
 
-def featurize(root, tmp_path, behavior=FAST):
+def featurize(root, tmp_path, behavior=FAST, min_seconds=0.0):
     """The workflow's featurize step on one context; returns its output path (written or not)."""
     out = tmp_path / "results" / "features" / TOOL / f"{behavior}.npz"
     out.parent.mkdir(parents=True, exist_ok=True)
     log = job_logger(tmp_path / "featurize.log")
-    featurize_context(root, TOOL, behavior, OBJECTS, list(layout.MODALITIES), RECIPE, out, log=log)
+    featurize_context(root, TOOL, behavior, OBJECTS, list(layout.MODALITIES), RECIPE, out, log=log,
+                      min_seconds=min_seconds)
     return out
 
 
@@ -89,9 +93,9 @@ def assert_nothing_written(tmp_path):
     assert written == [], written  # neither the output nor a temporary of it
 
 
-def fails_featurizing(root, tmp_path, pattern):
-    with pytest.raises(RawFormatError) as err:
-        featurize(root, tmp_path)
+def fails_featurizing(root, tmp_path, pattern, error=RawFormatError, **kwargs):
+    with pytest.raises(error) as err:
+        featurize(root, tmp_path, **kwargs)
     assert re.fullmatch(pattern, one_line(err)), one_line(err)
     assert_nothing_written(tmp_path)
     return one_line(err)
@@ -247,6 +251,131 @@ def test_missing_modality_folder(data, tmp_path, modality, file):
                                       rf"\({modality}/{re.escape(file)} expected\)")
 
 
+def test_trial_folder_linked_to_another_trial(data, tmp_path):
+    obj = data / f"ur5_{TOOL}" / "salt"
+    twin = recording(data, "salt", 2).parent
+    shutil.rmtree(twin)
+    os.symlink(recording(data, "salt", 1).parent.name, twin)  # trial-2_… -> trial-1_…
+    wav = raw.AUDIO_FILE
+    fails_featurizing(data, tmp_path, rf"{re.escape(str(obj / twin.name / FAST / wav))}: the same file as "
+                                      rf"{re.escape(str(recording(data, 'salt', 1) / wav))} \(a link\): one recording "
+                                      r"would count as two trials")
+
+
+def test_file_linked_to_another_objects_recording(data, tmp_path):
+    csv = recording(data, "water", 3) / raw.WRENCH_FILE
+    csv.unlink()
+    os.link(recording(data, "chickpea", 0) / raw.WRENCH_FILE, csv)  # a hard link: the same file
+    fails_featurizing(data, tmp_path, rf"{re.escape(str(csv))}: the same file as "
+                                      rf"{re.escape(str(recording(data, 'chickpea', 0) / raw.WRENCH_FILE))} .*")
+
+
+def test_recording_copied_into_another_trial(data, tmp_path):
+    """A copy (not a link) is found by its features: identical in every modality."""
+    twin = recording(data, "salt", 2)
+    shutil.rmtree(twin)
+    shutil.copytree(recording(data, "salt", 1), twin)
+    where = f"{data / f'ur5_{TOOL}'}/…/{FAST}"
+    fails_featurizing(data, tmp_path, rf"{re.escape(where)}: salt trial 1 and salt trial 2 have identical features "
+                                      r"in every modality \(one recording counted twice\?\)", error=ConfigError)
+
+
+def test_constant_sensor_in_every_recording(data, tmp_path):
+    for obj in OBJECTS:
+        for trial in range(TRIALS):
+            csv = recording(data, obj, trial) / raw.WRENCH_FILE
+            _replace_rows(csv, range(len(raw.read_force(csv))), FORCE_COLS, "1.5")
+    where = f"{data / f'ur5_{TOOL}'}/…/{FAST}"
+    fails_featurizing(data, tmp_path, rf"{re.escape(where)}: force features of all 20 recordings are identical "
+                                      r"\(constant: nothing to align or classify\)", error=ConfigError)
+
+
+@pytest.mark.filterwarnings("ignore:n_fft=1024 is too large")  # librosa, on the 1-sample wav stretched anyway
+@pytest.mark.parametrize("file, keep, what", [(raw.AUDIO_FILE, 1, "sample"), (raw.JOINT_STATES_FILE, 3, "rows")])
+def test_recording_far_shorter_than_its_behavior(data, tmp_path, file, keep, what):
+    path = recording(data) / file
+    if file == raw.AUDIO_FILE:
+        samples, sr = raw.read_wav(path)
+        raw.write_wav(path, samples[:keep], sr)
+        seconds = keep / sr
+    else:
+        lines = path.read_text().split("\n")
+        path.write_text("\n".join(lines[: 1 + keep]) + "\n")
+        seconds = keep / 125
+    # half the simulated length (4 % of a real stirring-fast recording's 20.5 s)
+    min_seconds = validate.min_recording_seconds(FAST, load_config(TINY))
+    assert min_seconds == pytest.approx(0.5 * 20.5 * 0.04)
+    fails_featurizing(data, tmp_path, rf"{re.escape(str(path))}: {keep} {what} \({seconds:.3g} s\), far shorter "
+                                      r"than its behavior: at least 0\.41 s expected \(dataset\.min_length_fraction\)",
+                      min_seconds=min_seconds)
+    # the recipe alone would have stretched it into full-looking features
+    cd = store.load_context(featurize(data, tmp_path / "no-minimum"))
+    assert np.isfinite(cd.X["audio"]).all() and cd.X["audio"].shape == (20, 100)
+
+
+def test_recording_lengths_expected_of_real_data(data, tmp_path):
+    real = load_config({"dataset": {"source": "raw", "path": str(data)}})
+    assert validate.min_recording_seconds(FAST, real) == pytest.approx(0.5 * 20.5)
+    assert validate.min_recording_seconds("5-whisk", real) == pytest.approx(0.5 * 90.5)
+    off = load_config(real, {"dataset": {"min_length_fraction": 0}})
+    assert validate.min_recording_seconds(FAST, off) == 0.0
+    featurize(data, tmp_path, min_seconds=validate.min_recording_seconds(FAST, load_config(TINY)))  # all pass
+
+
+def _set_stamp(csv, row, copy_from):
+    """Give data row ``row`` the timestamp of data row ``copy_from``."""
+    lines = csv.read_text().split("\n")
+    fields, source = lines[1 + row].split(","), lines[1 + copy_from].split(",")
+    fields[raw.JOINT_STATES_STAMP] = source[raw.JOINT_STATES_STAMP]
+    lines[1 + row] = ",".join(fields)
+    csv.write_text("\n".join(lines))
+
+
+def test_time_reversed_csv_rows(data, tmp_path):
+    csv = recording(data) / raw.JOINT_STATES_FILE
+    stamps = raw.read_csv_columns(csv, raw.JOINT_STATES_HEADER, [raw.JOINT_STATES_STAMP])[:, 0]
+    _set_stamp(csv, 10, 2)  # row 10 now says it was received before row 9
+    fails_featurizing(data, tmp_path, rf"{re.escape(str(csv))}: line 12: timestamp {stamps[2]:.6f} is earlier than "
+                                      rf"{stamps[9]:.6f} on line 11 \(rows out of order\)")
+
+
+def test_duplicated_csv_timestamps_are_accepted(data, tmp_path):
+    """The recorder prints stamps with 6 significant digits: equal stamps are normal."""
+    before = store.load_context(featurize(data, tmp_path / "before"))
+    csv = recording(data) / raw.JOINT_STATES_FILE
+    for row in range(1, 20):
+        _set_stamp(csv, row, 0)
+    after = store.load_context(featurize(data, tmp_path / "after"))
+    np.testing.assert_array_equal(after.X["effort"], before.X["effort"])  # the recipe bins rows, not times
+
+
+def _copy_tool_with_shifted_trials(data, tool, shift):
+    """A second tool: the first's recordings, trial N renamed trial N+shift."""
+    dest = data / f"ur5_{tool}"
+    shutil.copytree(data / f"ur5_{TOOL}", dest)
+    for obj_dir in dest.iterdir():
+        for tdir in sorted(obj_dir.iterdir(), key=lambda p: -raw.parse_trial_dir(p.name)):
+            n, stamp = tdir.name.split("_", 1)
+            tdir.rename(obj_dir / f"trial-{raw.parse_trial_dir(tdir.name) + shift}_{stamp}")
+
+
+def test_folds_exceed_the_trials_two_contexts_share(data):
+    _copy_tool_with_shifted_trials(data, "plastic-spoon", 2)  # trials 2-5, the other tool 0-3
+    config = load_config(TINY, {"dataset": {"source": "raw", "path": str(data)},
+                                "contexts": {"tools": [TOOL, "plastic-spoon"], "behaviors": [FAST]},
+                                "tasks": ["cross_tool"], "protocol": {"folds": 3}})
+    with pytest.raises(ConfigError) as err:
+        make_plan(config)
+    assert one_line(err) == (f"protocol.folds = 3 exceeds the 2 trials that {TOOL}_{FAST} and plastic-spoon_{FAST} "
+                             f"share (dataset.path: {data})")
+
+
+def test_folds_exceed_the_trials_of_a_raw_context(data):
+    with pytest.raises(ConfigError) as err:
+        make_plan(load_config(_raw_config(data), {"protocol": {"folds": 5}}))
+    assert one_line(err) == f"protocol.folds = 5 exceeds the 4 trials of {TOOL}_{SLOW} (dataset.path: {data})"
+
+
 def _raw_config(root, **contexts):
     return load_config(TINY, {"dataset": {"source": "raw", "path": str(root)},
                               "contexts": {"tools": [TOOL], "behaviors": [SLOW, FAST], **contexts}})
@@ -328,6 +457,84 @@ def test_features_pickle_with_inconsistent_shapes_or_labels(features_pickle, tmp
 def test_valid_features_pickle_plans(features_pickle):
     plan = make_plan(_features_config(features_pickle))
     assert plan.objects == OBJECTS and plan.modalities == list(layout.MODALITIES)
+
+
+def _drop(d, *keys):
+    node = d
+    for k in keys[:-1]:
+        node = node[k]
+    node.pop(keys[-1])
+
+
+def _constant(d, behavior, modality):
+    for entry in d[behavior][TOOL][modality].values():
+        entry["X"] = np.zeros_like(entry["X"])
+
+
+def _complex(d):
+    entry = d[FAST][TOOL]["audio"]["salt"]
+    entry["X"] = entry["X"] + 1j
+
+
+def _fewer_trials(d, obj, n):
+    for mod in d[FAST][TOOL].values():
+        mod[obj] = {"X": mod[obj]["X"][:n], "Y": mod[obj]["Y"][:n]}
+
+
+def _narrower(d, behavior, modality, width):
+    for entry in d[behavior][TOOL][modality].values():
+        entry["X"] = entry["X"][:, :width]
+
+
+@pytest.mark.parametrize("mutate, message", [
+    (lambda d: [_drop(d, FAST, TOOL, m, "salt") for m in layout.MODALITIES],
+     f"{TOOL}_{FAST} has no object 'salt', which {TOOL}_{SLOW} has; every context needs the same objects "
+     "(choose them with contexts.objects)"),
+    (lambda d: _fewer_trials(d, "salt", 3),
+     f"{TOOL}_{FAST}: 'salt' has 3 trials but 'chickpea' has 4; every object of a context needs the same trials"),
+    (lambda d: _drop(d, FAST, TOOL, "force"),
+     f"{TOOL}_{FAST} has no force features, which {TOOL}_{SLOW} has; Table I and the transfers would mix contexts "
+     "with different modalities (choose them with contexts.modalities)"),
+    (lambda d: _narrower(d, SLOW, "audio", 99),
+     f"audio features have D = 100 in {TOOL}_{FAST} but D = 99 in {TOOL}_{SLOW}; a projection aligns one modality of "
+     "two contexts, which needs one D"),
+    (lambda d: _constant(d, FAST, "force"),
+     f"dataset['{FAST}']['{TOOL}']: force features of all 20 recordings are identical (constant: nothing to align "
+     "or classify)"),
+    (lambda d: d[SLOW][TOOL]["effort"]["water"].update(X=d[SLOW][TOOL]["effort"]["salt"]["X"]) or
+     [d[SLOW][TOOL][m]["water"].update(X=d[SLOW][TOOL][m]["salt"]["X"]) for m in layout.MODALITIES],
+     f"dataset['{SLOW}']['{TOOL}']: salt trial 0 and water trial 0 have identical features in every modality "
+     "(one recording counted twice?)"),
+    (_complex, f"dataset['{FAST}']['{TOOL}']['audio']['salt']['X']: expected real numbers, got dtype complex128"),
+], ids=["object", "trials", "modality", "dimension", "constant", "duplicate", "complex"])
+def test_features_pickle_the_protocol_cannot_run_on(features_pickle, tmp_path, mutate, message):
+    path = _broken_pickle(features_pickle, tmp_path, mutate)
+    with pytest.raises(ValueError) as err:
+        make_plan(_features_config(path))  # refused while planning: before any training
+    assert one_line(err) == f"{path}: {message}"
+
+
+def test_folds_exceed_the_trials_of_a_features_file(features_pickle):
+    with pytest.raises(ConfigError) as err:
+        make_plan(_features_config(features_pickle, folds=5))
+    assert one_line(err) == f"protocol.folds = 5 exceeds the 4 trials of {TOOL}_{SLOW} ({features_pickle})"
+
+
+def test_configured_contexts_and_modalities_absent_from_the_data_are_named(features_pickle, tmp_path):
+    """Left out with a warning and in every table's provenance, never silently."""
+    path = _broken_pickle(features_pickle, tmp_path, lambda d: [d.pop(FAST)] + [
+        d[SLOW][TOOL].pop("force")])
+    config = _features_config(path)
+    plan = make_plan(config)
+    assert plan.contexts == [f"{TOOL}_{SLOW}"] and plan.modalities == ["audio", "effort"]
+    assert plan.left_out == (f"{TOOL}_{FAST}", "force")
+    assert validate.left_out_warning(plan, config) == (
+        f"tooltransfer: warning: {path} holds no {TOOL}_{FAST}, force: left out of this run (configured in "
+        "contexts.tools/behaviors/modalities; named in the tables' provenance)")
+    prov = provenance.make_provenance(config, "tiny", "features", left_out=plan.left_out)
+    assert prov["left_out"] == [f"{TOOL}_{FAST}", "force"]
+    assert provenance.describe(prov).endswith(f" · not in the data: {TOOL}_{FAST}, force")
+    assert "left_out" not in provenance.make_provenance(config, "tiny", "features")  # nothing left out
 
 
 class _Payload:
@@ -440,10 +647,32 @@ def test_more_shared_objects_than_a_features_file_holds(features_pickle, tmp_pat
                              "novel: the transfer classifiers need 2 classes")
 
 
+def test_kema_k_beyond_what_its_padding_allows():
+    with pytest.raises(ConfigError) as err:
+        make_plan(load_config(TINY, {"kema": {"k": 11}}))
+    assert one_line(err) == ("kema.k = 11 must be at most 10: a domain smaller than 11 rows is padded to 11, as the "
+                             "authors' code does, and the kNN graph needs k + 1 rows")
+    make_plan(load_config(TINY, {"kema": {"k": 11}, "methods": ["tl"]}))  # no KEMA: no limit
+    make_plan(load_config(TINY, {"kema": {"k": 10}}))
+
+
+def test_feature_overrides_that_change_one_contexts_dimension():
+    config = load_config(TINY, {"features": {"overrides": {f"{TOOL}_{FAST}": {"time_bins": 20}}}})
+    with pytest.raises(ConfigError) as err:
+        make_plan(config)
+    assert one_line(err) == (f"features.overrides: audio features have D = 200 in {TOOL}_{FAST} but D = 100 in "
+                             f"{TOOL}_{SLOW}; a projection aligns one modality of two contexts, which needs one D")
+
+
 # ------------------------------------------------------------- through the real workflow
 def snakemake(workdir, overlay, *args):
-    """Snakemake on the tiny config plus ``overlay`` in ``workdir``; (exit status, output)."""
+    """Snakemake on the tiny config plus ``overlay`` in ``workdir``; (exit status, output).
+
+    The simulated recordings last 4 % of the real ones: as raw data they are accepted here
+    (``dataset.min_length_fraction: 0``), else they would be refused as cut short.
+    """
     Path(workdir).mkdir(parents=True, exist_ok=True)
+    overlay = merge({"dataset": {"min_length_fraction": 0}}, copy.deepcopy(overlay))
     Path(workdir, "case.yaml").write_text(yaml.safe_dump(overlay))
     cmd = [*snakemake_command(workdir, ROOT / "config" / "tiny.yaml", Path(workdir, "case.yaml")),
            "--cores", "2", *args]

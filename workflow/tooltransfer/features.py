@@ -129,6 +129,7 @@ def _check_length(path, n: int, rate: float, what: str, min_seconds: float) -> N
     if n / rate < min_seconds:
         from tooltransfer.io.raw import RawFormatError
 
+        what = what.removesuffix("s") if n == 1 else what
         raise RawFormatError(f"{path}: {n} {what} ({n / rate:.3g} s), far shorter than its behavior: at least "
                              f"{min_seconds:.3g} s expected (dataset.min_length_fraction)")
 

@@ -126,7 +126,7 @@ def check_features(X: dict, objects, trials, where: str) -> None:
     rows = np.ascontiguousarray(np.hstack([np.asarray(x, dtype=np.float64) for x in X.values()]))
     _, first, counts = np.unique(rows, axis=0, return_index=True, return_counts=True)
     if (counts > 1).any():
-        a = int(first[np.flatnonzero(counts > 1)[0]])
+        a = int(first[counts > 1].min())  # the first row that has a twin
         b = next(i for i in range(a + 1, n) if np.array_equal(rows[i], rows[a]))
         raise ConfigError(f"{where}: {objects[a]} trial {int(trials[a])} and {objects[b]} trial {int(trials[b])} "
                           "have identical features in every modality (one recording counted twice?)")
