@@ -572,15 +572,25 @@ class _QuietHandler(SimpleHTTPRequestHandler):
         pass
 
 
+def make_archive(root, path):
+    """A .zip or .tar(.gz) of the raw dataset at ``root`` (its ur5_<tool> folders at the top)."""
+    members = sorted((root / f"ur5_{TOOL}").rglob("*"))
+    if path.name.endswith(".zip"):
+        with zipfile.ZipFile(path, "w") as zf:
+            for p in members:
+                zf.write(p, p.relative_to(root))
+    else:
+        with tarfile.open(path, "w:gz" if path.name.endswith(".gz") else "w") as tf:
+            tf.add(root / f"ur5_{TOOL}", arcname=f"ur5_{TOOL}")
+    return path
+
+
 @pytest.fixture
 def served(simulated, tmp_path):
     """An HTTP server on localhost serving a zip of the simulated dataset."""
     folder = tmp_path / "served"
     folder.mkdir()
-    archive = folder / "ur5-tools.zip"
-    with zipfile.ZipFile(archive, "w") as zf:
-        for p in sorted((simulated / f"ur5_{TOOL}").rglob("*")):
-            zf.write(p, p.relative_to(simulated))
+    archive = make_archive(simulated, folder / "ur5-tools.zip")
     httpd = ThreadingHTTPServer(("127.0.0.1", 0), partial(_QuietHandler, directory=str(folder)))
     thread = threading.Thread(target=httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
     thread.start()
@@ -766,3 +776,53 @@ def test_workflow_stops_on_a_download_with_a_different_checksum(served, tmp_path
     assert_stopped_cleanly(work, out, f"ERROR: {dest}: checksum mismatch for {url}: expected sha256 {WRONG_SHA}, "
                                       f"got {actual}")
     assert not (work / dest).exists() and not (work / "results").exists()
+
+
+# ------------------------------------------------- valid archives and downloads, through to Table I
+TABLE1 = "results/tables/table1_recognition.csv"
+ONE_CONTEXT = {"contexts": {"tools": [TOOL], "behaviors": [FAST]}}
+
+
+def assert_table1(work, source):
+    """Table I holds the context and the all-behaviors row, each an accuracy in 0-100 %."""
+    import pandas as pd
+
+    lines = (work / TABLE1).read_text().splitlines()
+    assert lines[0].startswith(f"# provenance: real data ({source}) · "), lines[0]
+    table = pd.read_csv(work / TABLE1, comment="#")
+    assert [tuple(r) for r in table[["tool", "behavior"]].itertuples(index=False)] == [(TOOL, FAST), (TOOL, "all")]
+    assert table["accuracy_percent"].between(0, 100).all()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["ur5-tools.zip", "ur5-tools.tar.gz"])
+def test_raw_archive_goes_through_to_table1(simulated, tmp_path, name):
+    archive = make_archive(simulated, tmp_path / name)
+    work = tmp_path / "work"
+    rc, out = snakemake(work, {**ONE_CONTEXT, "dataset": {"source": "raw", "path": str(archive)}}, TABLE1)
+    assert rc == 0, out[-4000:]
+    assert_table1(work, "raw")
+    assert (work / "resources" / "raw" / "unpacked" / f"ur5_{TOOL}").is_dir()
+
+
+@pytest.mark.slow
+def test_download_of_a_raw_archive_goes_through_to_table1(served, tmp_path):
+    url, sha = served
+    work = tmp_path / "work"
+    rc, out = snakemake(work, {**ONE_CONTEXT, "dataset": {"source": "download", "url": url, "sha256": sha,
+                                                           "format": "raw"}}, TABLE1)
+    assert rc == 0, out[-4000:]
+    assert_table1(work, "download")
+    assert hashlib.sha256((work / "resources" / "download" / "ur5-tools.zip").read_bytes()).hexdigest() == sha
+    assert "checksum verified" in (work / "logs" / "download" / "download.log").read_text()
+
+
+@pytest.mark.slow
+def test_workflow_warns_of_configured_contexts_the_data_lack(features_pickle, tmp_path):
+    path = _broken_pickle(features_pickle, tmp_path, lambda d: d.pop(FAST))
+    work = tmp_path / "work"
+    rc, out = snakemake(work, {**RAW_GRID, "dataset": {"source": "features", "path": str(path)}}, "-n", TABLE1)
+    assert rc == 0, out[-3000:]
+    line = (f"tooltransfer: warning: {path} holds no {TOOL}_{FAST}: left out of this run (configured in "
+            "contexts.tools/behaviors/modalities; named in the tables' provenance)")
+    assert line in out.splitlines(), out[-3000:]
