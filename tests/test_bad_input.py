@@ -741,7 +741,8 @@ def test_workflow_stops_on_a_missing_trial_before_any_job(data, tmp_path):
     rc, out = snakemake(work, {**RAW_GRID, "dataset": {"source": "raw", "path": str(data)}})
     assert rc != 0
     obj = data / f"ur5_{TOOL}" / "salt"
-    assert_stopped_cleanly(work, out, f"  RawFormatError: {obj}: trial 2 missing (found trials 0, 1, 3; "
+    # found while planning, from the folder names alone
+    assert_stopped_cleanly(work, out, f"dataset.path: {obj}: trial 2 missing (found trials 0, 1, 3; "
                                       "chickpea has 0-3)")
     assert not (work / "results").exists()
 
