@@ -827,3 +827,15 @@ def test_workflow_warns_of_configured_contexts_the_data_lack(features_pickle, tm
     line = (f"tooltransfer: warning: {path} holds no {TOOL}_{FAST}: left out of this run (configured in "
             "contexts.tools/behaviors/modalities; named in the tables' provenance)")
     assert line in out.splitlines(), out[-3000:]
+
+
+@pytest.mark.slow
+def test_unpacked_archive_is_checked_before_any_featurize_job(simulated, tmp_path):
+    archive = make_archive(simulated, tmp_path / "ur5-tools.tar")
+    work = tmp_path / "work"
+    rc, out = snakemake(work, {**ONE_CONTEXT, "dataset": {"source": "raw", "path": str(archive)},
+                               "protocol": {"folds": 5}}, TABLE1)
+    assert rc != 0
+    line = f"protocol.folds = 5 exceeds the 4 trials of {TOOL}_{FAST} (dataset.path: resources/raw/unpacked)"
+    assert f"  ConfigError: {line}" in out.splitlines(), out[-3000:]  # as Snakemake shows an input function's
+    assert not (work / "results").exists()  # no featurize job ran
