@@ -3,8 +3,9 @@
 Every case must give one line naming the file (or config key) and what is wrong, stop before
 any training, and leave no output (or half-written temporary) behind. The library-level cases
 call the very step or planning function the workflow runs; the ``slow`` ones run Snakemake on
-the broken input and check what it shows. The messages are those of the README's
-Troubleshooting section.
+the broken input and check what it shows. The messages are those of docs/troubleshooting.md,
+which also lists the inputs accepted on purpose (tested here too). The valid archives and
+downloads at the end go through to Table I.
 """
 
 import copy
@@ -368,6 +369,18 @@ def test_folds_exceed_the_trials_two_contexts_share(data):
         make_plan(config)
     assert one_line(err) == (f"protocol.folds = 3 exceeds the 2 trials that {TOOL}_{FAST} and plastic-spoon_{FAST} "
                              f"share (dataset.path: {data})")
+
+
+def test_a_tool_lacking_an_object_the_other_has(data):
+    _copy_tool_with_shifted_trials(data, "plastic-spoon", 0)
+    shutil.rmtree(data / "ur5_plastic-spoon" / "salt")
+    config = load_config(TINY, {"dataset": {"source": "raw", "path": str(data)},
+                                "contexts": {"tools": [TOOL, "plastic-spoon"], "behaviors": [FAST], "objects": None},
+                                "tasks": ["cross_tool"]})
+    with pytest.raises(ConfigError) as err:
+        make_plan(config)
+    assert one_line(err) == (f"dataset.path: {data}: plastic-spoon_{FAST} has no object 'salt', which {TOOL}_{FAST} "
+                             "has; every context needs the same objects (choose them with contexts.objects)")
 
 
 def test_folds_exceed_the_trials_of_a_raw_context(data):
