@@ -110,7 +110,10 @@ def _dtype(code: bytes, state_flags: int | None = None) -> bytes:
     (_array_state(_dtype(b"V8", state_flags=1), b"A" * 8), r"refused dtype \|V8 \(it holds Python objects\)"),
     # an array state declaring 2**40 float64 elements for 8 bytes of data
     (_array_state(_dtype(b"f8"), b"A" * 8, shape=1 << 40), r"refused numpy array of 8796093022208 bytes: .*"),
-], ids=["object-dtype", "object-flag", "shape"])
+    # a numpy scalar given a state afterwards (numpy never pickles one so)
+    (PROTO4 + _global("numpy.core.multiarray", "scalar") + _dtype(b"f8") + b"C\x08" + b"\0" * 8 + b"\x86" + REDUCE
+     + b"K\x01" + BUILD + STOP, r"refused setting the state of a numpy float64 scalar"),
+], ids=["object-dtype", "object-flag", "shape", "scalar-state"])
 def test_array_states_are_checked_before_numpy_sees_them(tmp_path, data, pattern):
     _refused(data, tmp_path, pattern)
 

@@ -199,8 +199,9 @@ def _validate(plan: Plan, config: dict, data) -> None:
     """Refuse, before any job, what the protocol cannot run on (:mod:`tooltransfer.validate`)."""
     from . import validate
 
+    ds = config["dataset"]
     where = "contexts.objects" if plan.source == "simulated" or config["contexts"]["objects"] else \
-        f"in {config['dataset']['path']}"
+        f"in {ds['path'] or ds['url']}"
     validate.check_novel_objects(len(plan.objects), config["protocol"]["shared_objects"], where)
     validate.check_kema(config)
     projections = plan.projections(config["tasks"])

@@ -33,7 +33,8 @@ ALLOCATION_FLOOR = 1 << 16
 
 
 class UnsafePickleError(pickle.UnpicklingError):
-    """A pickle references a global outside the allow-list."""
+    """A pickle asks for what is refused: a global outside the allow-list, an allocation beyond
+    its budget, an object dtype."""
 
 
 def _numpy_core(submodule: str, name: str):
@@ -188,6 +189,8 @@ class _SafeUnpickler(pickle._Unpickler):  # the pure-Python unpickler: see the m
 
     def _load_build(self):
         state, inst = self.stack[-1], self.stack[-2]
+        if isinstance(inst, np.generic):  # numpy pickles make scalars whole; no state to set
+            raise UnsafePickleError(f"refused setting the state of a numpy {type(inst).__name__} scalar")
         if isinstance(inst, np.ndarray):
             self._check_array_state(state)
         pickle._Unpickler.load_build(self)
