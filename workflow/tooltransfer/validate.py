@@ -51,8 +51,12 @@ def check_grid(shapes: dict, *, objects, projections, folds: int, where: str) ->
         ref = objects[0]
         for obj, trials in counts.items():
             if trials != counts[ref]:
-                raise ConfigError(f"{where}: {context}: {obj!r} has {len(trials)} trials but {ref!r} has "
-                                  f"{len(counts[ref])}; every object of a context needs the same trials")
+                from .io.raw import format_trials
+
+                mine, theirs = ((f"{len(trials)} trials", len(counts[ref])) if len(trials) != len(counts[ref])
+                                else (f"trials {format_trials(trials)}", format_trials(counts[ref])))
+                raise ConfigError(f"{where}: {context}: {obj!r} has {mine} but {ref!r} has {theirs}; every "
+                                  "object of a context needs the same trials")
     check_modalities(shapes, where)
     _check_folds(shapes, objects, projections, folds, where)
 
