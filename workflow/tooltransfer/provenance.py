@@ -39,11 +39,14 @@ def make_provenance(
     dataset_source: str,
     repeats: int | None = None,
     seed: int | None = None,
+    left_out=(),
 ) -> dict:
     """The provenance dict of a run.
 
     ``repeats`` and ``seed`` default to ``config["repeats"]`` / ``config["seed"]``, else
     ``config["protocol"]["repeats"]`` / ``config["protocol"]["seed"]`` (None if absent).
+    ``left_out`` names the configured contexts and modalities that the data do not hold; when
+    there are any, they are the dict's ``left_out`` entry (after :data:`KEYS`).
     """
     if dataset_source not in DATASET_SOURCES:
         raise ValueError(
@@ -54,7 +57,7 @@ def make_provenance(
     repeats = _lookup(config, "repeats") if repeats is None else repeats
     seed = _lookup(config, "seed") if seed is None else seed
     variant = _lookup(config, "variant")
-    return {
+    prov = {
         "dataset_source": dataset_source,
         "config_name": str(config_name),
         "config_sha256": config_sha256(config),
@@ -64,6 +67,9 @@ def make_provenance(
         "variant": None if variant is None else str(variant),
         "overrides": [] if variant is None else variants.overrides(config, str(variant)),
     }
+    if left_out:
+        prov["left_out"] = list(left_out)
+    return prov
 
 
 def describe(prov: dict) -> str:
@@ -86,6 +92,8 @@ def describe(prov: dict) -> str:
     if prov.get("variant"):
         changed = prov.get("overrides") or []
         parts.append(f"protocol {prov['variant']}" + (f" ({', '.join(changed)})" if changed else ""))
+    if prov.get("left_out"):
+        parts.append(f"not in the data: {', '.join(prov['left_out'])}")
     return " · ".join(parts)
 
 
