@@ -3,6 +3,7 @@
 from snakemake.utils import min_version
 
 from tooltransfer.io.locks import claim as claim_lock
+from tooltransfer.overrides import typed_config
 from tooltransfer.plan import validate_config
 
 min_version("9.0")
@@ -12,9 +13,12 @@ configfile: "config/config.yaml"
 
 
 # A run killed with SIGKILL leaves its lock behind: remove it if its owner is gone, so the
-# same command resumes without --unlock (tooltransfer/io/locks.py).
+# same command resumes without --unlock (workflow/tooltransfer/io/locks.py).
 claim_lock()
-# One line naming the config key and what is wrong (tooltransfer/plan.py).
+# Nested --config values arrive as strings ('protocol={repeats: 10}' gives "10"): type them
+# as the schema says (workflow/tooltransfer/overrides.py), then one line naming the config
+# key and what is wrong (workflow/tooltransfer/plan.py).
+config.update(typed_config(config))
 validate_config(config)
 
 

@@ -60,3 +60,62 @@ def test_default_plan_is_a_reduced_complete_grid():
     n = len(plan.contexts)
     assert n == len(plan.tools) * len(plan.behaviors)
     assert len(plan.projections(["all_pairs"])) == n * (n - 1)
+
+
+# ------------------------------------------------------------- typed command-line values
+def test_command_line_strings_take_the_schema_types():
+    from tooltransfer.overrides import typed_config
+
+    config = load_config({
+        "protocol": {"repeats": "3", "augment_ddof": "1"},
+        "tl": {"epochs": "5", "lr": "1e-4", "margin": "2", "redraw_each_epoch": "true", "hidden": ["32", "16"]},
+        "kema": {"align_signs": "False", "mu": "0.25"},
+        "contexts": {"objects": "null", "tools": ["metal-scissor"]},
+        "dataset": {"path": "null", "sha256": "0" * 64},
+        "features": {"overrides": {"metal-scissor_6-poke": {"time_bins": "20"}}},
+    })
+    typed = typed_config(config)
+    assert typed["protocol"]["repeats"] == 3 and type(typed["protocol"]["repeats"]) is int
+    assert typed["protocol"]["augment_ddof"] == 1  # an enum of numbers
+    assert typed["tl"]["epochs"] == 5 and typed["tl"]["lr"] == 1e-4 and typed["tl"]["margin"] == 2
+    assert typed["tl"]["redraw_each_epoch"] is True and typed["kema"]["align_signs"] is False
+    assert typed["tl"]["hidden"] == [32, 16] and typed["kema"]["mu"] == 0.25
+    assert typed["contexts"]["objects"] is None  # null is allowed there, a string is not
+    assert typed["dataset"]["path"] == "null"  # a string is allowed there: kept
+    assert typed["dataset"]["sha256"] == "0" * 64 and typed["contexts"]["tools"] == ["metal-scissor"]
+    assert typed["features"]["overrides"]["metal-scissor_6-poke"]["time_bins"] == 20
+    assert config["protocol"]["repeats"] == "3"  # the input is not changed
+    validate(typed, SCHEMA)
+
+
+@pytest.mark.parametrize("overlay, message", [
+    ({"protocol": {"repeats": "ten"}}, "config protocol.repeats: 'ten' is not of type 'integer'"),
+    ({"tl": {"epochs": "1.5"}}, "config tl.epochs: '1.5' is not of type 'integer'"),
+    ({"tl": {"per_context": "maybe"}}, "config tl.per_context: 'maybe' is not of type 'boolean'"),
+])
+def test_command_line_strings_that_do_not_parse_still_name_the_key(overlay, message):
+    from tooltransfer.overrides import typed_config
+    from tooltransfer.plan import validate_config
+
+    with pytest.raises(ConfigError) as err:
+        validate_config(typed_config(load_config(overlay)))
+    assert str(err.value) == message
+
+
+def _dry_run(tmp_path, *config_args):
+    import subprocess
+
+    from conftest import snakemake_command
+
+    cmd = [*snakemake_command(tmp_path), "-n", "--config", *config_args]
+    return subprocess.run(cmd, capture_output=True, text=True)
+
+
+def test_nested_config_overrides_on_the_command_line(tmp_path):
+    res = _dry_run(tmp_path, "protocol={repeats: 3}", "tl={epochs: 5}")
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    assert "transfer_projection" in res.stdout
+    # the typed value reaches the plan (and the rest of protocol is kept: merged, not replaced)
+    res = _dry_run(tmp_path, "protocol={folds: 20}")
+    assert res.returncode != 0
+    assert "protocol.folds = 20 exceeds simulation.trials = 10" in res.stdout + res.stderr

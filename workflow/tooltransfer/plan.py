@@ -67,6 +67,14 @@ def _key_path(path) -> str:
     return out
 
 
+def load_schema(path=SCHEMA) -> dict:
+    """The workflow's config JSON schema (``workflow/schemas/config.schema.yaml``)."""
+    import yaml
+
+    with open(path) as fh:
+        return yaml.safe_load(fh)
+
+
 def validate_config(config: dict, schema=SCHEMA) -> None:
     """Check ``config`` against the workflow's JSON schema; raise ConfigError with one line.
 
@@ -74,10 +82,8 @@ def validate_config(config: dict, schema=SCHEMA) -> None:
     less than the minimum of 1"`` (the most relevant error first; how many more there are).
     """
     import jsonschema
-    import yaml
 
-    with open(schema) as fh:
-        spec = yaml.safe_load(fh)
+    spec = load_schema(schema)
     cls = jsonschema.validators.validator_for(spec)
     errors = list(cls(spec).iter_errors(dict(config)))
     if not errors:
