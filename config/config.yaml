@@ -159,7 +159,8 @@ figures:
   illustrative_target: plastic-spoon_3-stirring-fast
   illustrative_modality: effort
   illustrative_objects: 6
-  # Features figure: one object in three contexts.
+  # Features figure: one object in three contexts (contexts the run lacks are left out; [] or
+  # none of the run's: no features figure).
   features_object: metal-nut-bolt
   features_contexts: [metal-scissor_3-stirring-fast, plastic-spoon_3-stirring-fast, metal-scissor_6-poke]
 

@@ -1,11 +1,25 @@
+"""Shared test helpers: Snakemake commands, configs, the one workflow run of the fast tests.
+
+``python -m pytest`` runs the fast tests (``-m "not slow"`` is in pyproject's addopts): unit
+tests plus one small workflow run (:func:`shared_run`, made once per session). ``python -m
+pytest -m slow`` runs the rest (faults, the report in Chromium, SLURM, the benchmark, other
+workflow runs); ``.ci/run`` runs both and installs their system packages first.
+"""
+
 import copy
+import os
+import pickle
+import subprocess
 import sys
+import types
 from pathlib import Path
 
 import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+#: the configs of the shared run: the tiny grid, one setting, one repeat
+SHARED_RUN_CONFIGS = (ROOT / "config" / "tiny.yaml", ROOT / "tests" / "small_run.yaml")
 
 
 def snakemake_command(workdir, *configfiles, root=ROOT) -> list[str]:
@@ -36,3 +50,73 @@ def merge(base, overlay):
 @pytest.fixture
 def config():
     return load_config()
+
+
+def run_snakemake(workdir, *args, configfiles=SHARED_RUN_CONFIGS, check=True):
+    """Snakemake in ``workdir`` (PYTHONHASHSEED fixed); fails the test with its output if ``check``."""
+    env = dict(os.environ, PYTHONHASHSEED="0")
+    res = subprocess.run([*snakemake_command(workdir, *configfiles), *args], capture_output=True, text=True, env=env)
+    if check and res.returncode != 0:
+        pytest.fail(f"snakemake {' '.join(args)} failed:\n{res.stdout[-3000:]}\n{res.stderr[-6000:]}")
+    return res
+
+
+def planned_jobs(res) -> dict[str, int]:
+    """Job counts per rule from a dry run's summary table."""
+    counts, on = {}, False
+    for line in res.stdout.splitlines():
+        parts = line.split()
+        if parts[:2] == ["job", "count"]:
+            on = True
+            continue
+        if on and len(parts) == 2 and parts[1].isdigit():
+            if parts[0] != "total":
+                counts[parts[0]] = int(parts[1])
+        elif on and parts and not set(parts[0]) <= {"-"}:
+            on = False
+    return counts
+
+
+@pytest.fixture(scope="session")
+def shared_run(tmp_path_factory):
+    """The fast tests' one workflow run (:data:`SHARED_RUN_CONFIGS`), finished; its working directory.
+
+    Tests may read it and dry-run it; a test that changes it puts it back as it was.
+    """
+    workdir = tmp_path_factory.mktemp("shared_run")
+    run_snakemake(workdir, "--cores", "2")
+    return workdir
+
+
+def skip_or_fail(reason: str):
+    """Skip with ``reason``, except in CI (``CI`` set), where a test that cannot run fails."""
+    if os.environ.get("CI"):
+        pytest.fail(f"{reason} (CI must run every test: .ci/run installs what the slow tests need)")
+    pytest.skip(reason)
+
+
+class _Numpy1Pickler(pickle._Pickler):
+    """Pickles numpy data as numpy 1.x wrote it: the globals named ``numpy.core.*``, not ``numpy._core.*``."""
+
+    def save_global(self, obj, name=None):
+        name = name or getattr(obj, "__qualname__", None) or obj.__name__
+        module = pickle.whichmodule(obj, name)
+        if not module.startswith("numpy._core"):
+            return super().save_global(obj, name)
+        module = "numpy.core" + module.removeprefix("numpy._core")
+        if self.proto >= 4:
+            self.save(module)
+            self.save(name)
+            self.write(pickle.STACK_GLOBAL)
+        else:
+            self.write(pickle.GLOBAL + f"{module}\n{name}\n".encode())
+        self.memoize(obj)
+
+    dispatch = {**pickle._Pickler.dispatch, types.FunctionType: save_global}
+
+
+def write_numpy1_pickle(obj, path, protocol=4) -> Path:
+    """Write ``obj`` to ``path`` as a numpy-1.x pickle (the released data files are such pickles)."""
+    with open(path, "wb") as fh:
+        _Numpy1Pickler(fh, protocol=protocol).dump(obj)
+    return Path(path)

@@ -22,8 +22,8 @@ def test_synthetic_projection_shapes():
 
 
 @pytest.mark.parametrize("update", [
-    "eager", pytest.param("compiled", marks=pytest.mark.skipif(
-        not cpp_compiler_available(), reason="no C++ compiler for torch.compile's CPU kernels"))])
+    "eager", pytest.param("compiled", marks=[pytest.mark.slow, pytest.mark.skipif(  # compiling takes ~20 s
+        not cpp_compiler_available(), reason="no C++ compiler for torch.compile's CPU kernels")])])
 def test_benchmark_runs_and_reports_json(update):
     """A smoke run at paper size (no timing is asserted: this is a benchmark)."""
     r = tl_throughput(n_encoders=2, d=20, n_source=60, n_target=40, timed_epochs=1,

@@ -1,10 +1,11 @@
 """The SLURM profile: its job bundling (dry runs) and a real run on a single-node SLURM.
 
-test_slurm_run_equals_local_run runs tests/slurm/run_slurm_check.sh: it installs SLURM and
-munge from Debian's packages where they are missing, starts munged, slurmctld and slurmd on
-localhost, runs a tiny config through `--workflow-profile profiles/slurm` and locally, and
-compares the tables. It needs root and apt-get; elsewhere it is skipped with that reason,
-and any other failure (no package index, a daemon that does not start, a hung run) fails.
+test_slurm_run_equals_local_run runs tests/slurm/run_slurm_check.sh: it starts munged,
+slurmctld and slurmd on localhost, runs a small config through `--workflow-profile
+profiles/slurm` and locally, and compares the tables. It needs root and SLURM installed
+(`.ci/run` installs it: apt-get install slurmctld slurmd slurm-client munge); elsewhere it
+is skipped with that reason (in CI it fails), and any other failure (a daemon that does not
+start, a hung run) fails. All tests here are slow: the dry runs plan the paper config.
 """
 
 import json
@@ -16,11 +17,13 @@ import sys
 
 import pytest
 
-from conftest import ROOT, snakemake_command
+from conftest import ROOT, skip_or_fail, snakemake_command
+
+pytestmark = pytest.mark.slow
 
 SCRIPT = ROOT / "tests" / "slurm" / "run_slurm_check.sh"
-# The config the real run uses (layered on config/tiny.yaml): see slurm_ci.yaml.
-CI_OVERLAY = ROOT / "tests" / "slurm" / "slurm_ci.yaml"
+# The config the real run uses (layered on config/tiny.yaml): see tests/small_run.yaml.
+CI_OVERLAY = ROOT / "tests" / "small_run.yaml"
 
 
 def require_plugin():
@@ -55,12 +58,11 @@ def test_profile_bundles_the_tiny_config(tmp_path):
 
 
 @pytest.mark.slurm
-@pytest.mark.slow
 def test_slurm_run_equals_local_run(tmp_path):
     if os.geteuid() != 0:
-        pytest.skip("needs root: installs SLURM with apt-get and runs slurmd as root")
-    if shutil.which("apt-get") is None and shutil.which("slurmctld", path="/usr/sbin:" + os.environ.get("PATH", "")) is None:
-        pytest.skip("SLURM is not installed and there is no apt-get to install it")
+        skip_or_fail("needs root: runs slurmctld and slurmd as root")
+    if shutil.which("slurmctld", path="/usr/sbin:" + os.environ.get("PATH", "")) is None:
+        skip_or_fail("SLURM is not installed: apt-get install slurmctld slurmd slurm-client munge")
     report = tmp_path / "report.json"
     # Each snakemake run of the script is bounded (TT_SLURM_TIMEOUT); on this test's own
     # timeout the script gets SIGTERM, and its trap stops the daemons it started.
@@ -81,7 +83,7 @@ def test_slurm_run_equals_local_run(tmp_path):
     res = subprocess.CompletedProcess(proc.args, proc.returncode, stdout, "")
     out = res.stdout + res.stderr
     if res.returncode == 77:
-        pytest.skip("the SLURM check cannot run here: " + out.strip().splitlines()[-1])
+        skip_or_fail("the SLURM check cannot run here: " + out.strip().splitlines()[-1])
     assert res.returncode == 0, f"SLURM check failed (exit {res.returncode}):\n{out[-6000:]}"
     result = json.loads(report.read_text())
     assert result["tables"] >= 5

@@ -1,7 +1,7 @@
-"""End-to-end runs of the real workflow (Snakemake) on a tiny simulated grid."""
+"""The real workflow (Snakemake) on a tiny simulated grid: the fast tests read the session's
+shared run (tests/conftest.py), the slow ones make runs of their own."""
 
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -10,90 +10,62 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import ROOT, snakemake_command
+from conftest import ROOT, SHARED_RUN_CONFIGS, planned_jobs, run_snakemake
 
 # The tiny smoke-test config shipped with the workflow (also used by the scripts).
 TINY = yaml.safe_load((ROOT / "config" / "tiny.yaml").read_text())
 
 
-def snakemake(workdir, *args, configfile="tiny.yaml", check=True):
-    cmd = [*snakemake_command(workdir, Path(workdir) / configfile), *args]
-    env = dict(os.environ, PYTHONHASHSEED="0")
-    res = subprocess.run(cmd, capture_output=True, text=True, env=env)
-    if check and res.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{res.stdout[-3000:]}\n{res.stderr[-6000:]}")
-    return res
+def write_config(workdir, config, name):
+    path = Path(workdir, name)
+    path.write_text(yaml.safe_dump(config))
+    return path
 
 
-def write_config(workdir, config, name="tiny.yaml"):
-    Path(workdir, name).write_text(yaml.safe_dump(config))
-
-
-def planned_jobs(res):
-    """Job counts per rule from a dry run's summary table."""
-    counts, on = {}, False
-    for line in res.stdout.splitlines():
-        parts = line.split()
-        if parts[:2] == ["job", "count"]:
-            on = True
-            continue
-        if on and len(parts) == 2 and parts[1].isdigit():
-            if parts[0] != "total":
-                counts[parts[0]] = int(parts[1])
-        elif on and parts and not set(parts[0]) <= {"-"}:
-            on = False
-    return counts
-
-
-@pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory):
-    workdir = tmp_path_factory.mktemp("tiny")
-    write_config(workdir, TINY)
-    snakemake(workdir, "--cores", "2")
-    return workdir
-
-
-@pytest.mark.slow
-def test_tiny_run_produces_every_output(tiny_run):
-    feats = sorted(tiny_run.glob("results/features/*/*.npz"))
+def test_shared_run_produces_every_output(shared_run):
+    feats = sorted(shared_run.glob("results/features/*/*.npz"))
     assert len(feats) == 4
-    res = sorted(tiny_run.glob("results/transfer/*/*__*.json"))
-    # all pairs of 4 contexts (12) in two settings
-    assert len(res) == 24
+    res = sorted(shared_run.glob("results/transfer/*/*__*.json"))
+    # all pairs of 4 contexts (12), setting aug only
+    assert len(res) == 12 and {p.parent.name for p in res} == {"aug"}
     data = json.loads(res[0].read_text())
     assert data["dataset_source"] == "simulated"
     conds = {(r["classifier"], r["condition"]) for r in data["records"]}
     assert conds == {(c, k) for c in ("mlp", "svm") for k in ("baseline1", "baseline2", "tl", "kema")}
     assert {r["modality"] for r in data["records"]} == {"audio", "effort", "force", "fused"}
-    assert len(data["splits"]) == 2 and all(len(s["novel"]) == 2 for s in data["splits"])
-    rec = json.loads((tiny_run / "results/recognition/metal-scissor/2-stirring-slow.json").read_text())
+    assert len(data["splits"]) == 1 and all(len(s["novel"]) == 2 for s in data["splits"])
+    rec = json.loads((shared_run / "results/recognition/metal-scissor/2-stirring-slow.json").read_text())
     assert 0.0 <= rec["accuracy"] <= 1.0
-    assert (tiny_run / "results/recognition/all_behaviors/plastic-spoon.json").exists()
+    assert (shared_run / "results/recognition/all_behaviors/plastic-spoon.json").exists()
+    tables = {p.name for p in shared_run.glob("results/tables/*")}
+    assert {f"{t}.{ext}" for t in ("table1_recognition", "table2_transfer", "table3_delta", "ablations")
+            for ext in ("csv", "md", "tex")} | {"delta_matrix.csv"} == tables
+    assert {p.name for p in shared_run.glob("results/figures/*.png")} == {
+        "fig2_illustrative.png", "fig3_context_map.png", "features.png"}
     # every job wrote its log
-    assert any(tiny_run.glob("logs/transfer_projection/aug/*.log"))
-    assert "TL epoch" in next(tiny_run.glob("logs/transfer_projection/aug/*.log")).read_text()
+    assert any(shared_run.glob("logs/transfer_projection/aug/*.log"))
+    assert "TL epoch" in next(shared_run.glob("logs/transfer_projection/aug/*.log")).read_text()
 
 
-@pytest.mark.slow
-def test_nothing_to_do_after_a_complete_run(tiny_run):
-    res = snakemake(tiny_run, "-n", "--cores", "2")
+def test_nothing_to_do_after_a_complete_run(shared_run):
+    res = run_snakemake(shared_run, "-n", "--cores", "2")
     assert planned_jobs(res) == {}, res.stdout[-2000:]
 
 
 @pytest.fixture(scope="module")
-def raw_run(tiny_run, tmp_path_factory):
-    """The tiny grid again, read as a user's raw dataset (the simulated folder) and featurized."""
+def raw_run(shared_run, tmp_path_factory):
+    """The shared run's simulated recordings read as a user's raw dataset, and featurized."""
     workdir = tmp_path_factory.mktemp("raw")
-    raw = dict(TINY, dataset={"source": "raw", "path": str(tiny_run / "resources/raw/simulated")})
-    write_config(workdir, raw)
-    snakemake(workdir, "--cores", "2", "features")
-    return workdir
+    raw = write_config(workdir, {"dataset": {"source": "raw", "path": str(shared_run / "resources/raw/simulated")}},
+                       "raw.yaml")
+    run_snakemake(workdir, "--cores", "2", "features", configfiles=(*SHARED_RUN_CONFIGS, raw))
+    return workdir, raw
 
 
 @pytest.mark.slow
-def test_raw_source_gives_the_simulated_runs_features(tiny_run, raw_run):
-    for a in sorted(tiny_run.glob("results/features/*/*.npz")):
-        b = raw_run / a.relative_to(tiny_run)
+def test_raw_source_gives_the_simulated_runs_features(shared_run, raw_run):
+    for a in sorted(shared_run.glob("results/features/*/*.npz")):
+        b = raw_run[0] / a.relative_to(shared_run)
         with np.load(a) as x, np.load(b) as y:
             assert x.files == y.files
             for k in x.files:
@@ -101,34 +73,44 @@ def test_raw_source_gives_the_simulated_runs_features(tiny_run, raw_run):
 
 
 @pytest.mark.slow
-def test_changing_one_contexts_raw_file_reruns_only_that_context(tiny_run, raw_run):
+def test_changing_one_contexts_raw_file_reruns_only_that_context(shared_run, raw_run):
     from tooltransfer.io.raw import read_wav, write_wav
 
-    wav = next(Path(tiny_run, "resources/raw/simulated/ur5_plastic-spoon/salt").glob(
+    workdir, raw = raw_run
+    configs = (*SHARED_RUN_CONFIGS, raw)
+    wav = next(Path(shared_run, "resources/raw/simulated/ur5_plastic-spoon/salt").glob(
         "trial-1_*/3-stirring-fast/audio/audio.wav"))
+    original = wav.read_bytes()
     samples, sr = read_wav(wav)
-    write_wav(wav, 0.5 * samples, sr)  # new content (Snakemake ignores a bare touch: same checksum)
-    assert planned_jobs(snakemake(raw_run, "-n", "features")) == {"featurize": 1, "features": 1}
-    jobs = planned_jobs(snakemake(raw_run, "-n", "transfer"))
-    # the projections involving plastic-spoon_3-stirring-fast: 3 as source + 3 as target, two settings
-    assert jobs == {"featurize": 1, "transfer_projection": 24, "transfer": 1}, jobs
+    try:
+        write_wav(wav, 0.5 * samples, sr)  # new content (Snakemake ignores a bare touch: same checksum)
+        assert planned_jobs(run_snakemake(workdir, "-n", "features", configfiles=configs)) == {
+            "featurize": 1, "features": 1}
+        jobs = planned_jobs(run_snakemake(workdir, "-n", "transfer", configfiles=configs))
+        # the projections involving plastic-spoon_3-stirring-fast: 3 as source + 3 as target (aug)
+        assert jobs == {"featurize": 1, "transfer_projection": 6, "transfer": 1}, jobs
+    finally:
+        wav.write_bytes(original)  # the shared run's recordings as they were
 
 
-@pytest.mark.slow
-def test_a_feature_override_reruns_only_that_context(tiny_run):
-    over = dict(TINY, features={"overrides": {"plastic-spoon_3-stirring-fast": {"time_bins": 5}}})
-    write_config(tiny_run, over, "override.yaml")
-    jobs = planned_jobs(snakemake(tiny_run, "-n", "features", configfile="override.yaml"))
+def test_a_feature_override_reruns_only_that_context(shared_run, tmp_path):
+    over = write_config(tmp_path, {"features": {"overrides": {"plastic-spoon_3-stirring-fast": {"time_bins": 5}}}},
+                        "override.yaml")
+    jobs = planned_jobs(run_snakemake(shared_run, "-n", "features", configfiles=(*SHARED_RUN_CONFIGS, over)))
     assert jobs == {"featurize": 1, "features": 1}, jobs
 
 
-@pytest.mark.slow
-def test_one_projection_can_be_rebuilt_alone(tiny_run):
-    out = tiny_run / "results/transfer/aug/metal-scissor_2-stirring-slow__plastic-spoon_2-stirring-slow.json"
+def test_one_projection_can_be_rebuilt_alone(shared_run):
+    out = shared_run / "results/transfer/aug/metal-scissor_2-stirring-slow__plastic-spoon_2-stirring-slow.json"
     before = out.read_bytes()
     out.unlink()
-    snakemake(tiny_run, "--cores", "1", str(out.relative_to(tiny_run)), "--allowed-rules", "transfer_projection")
-    assert out.read_bytes() == before  # deterministic: same config and seed, same bytes
+    try:
+        run_snakemake(shared_run, "--cores", "1", str(out.relative_to(shared_run)), "--allowed-rules",
+                      "transfer_projection")
+        assert out.read_bytes() == before  # deterministic: same config and seed, same bytes
+    finally:
+        if not out.exists():
+            out.write_bytes(before)
 
 
 def test_lint_is_clean_and_rules_are_snakefmt_formatted():
@@ -143,7 +125,7 @@ def test_paper_config_plans_the_full_protocol_quickly(tmp_path):
     import time
 
     t0 = time.perf_counter()
-    res = snakemake(tmp_path, "-n", configfile=str(ROOT / "config" / "paper.yaml"))
+    res = run_snakemake(tmp_path, "-n", configfiles=(ROOT / "config" / "paper.yaml",))
     elapsed = time.perf_counter() - t0
     jobs = planned_jobs(res)
     assert jobs["transfer_projection"] == 1740 and jobs["featurize"] == 30, jobs
@@ -168,10 +150,10 @@ def test_features_source_runs_exactly_what_the_file_holds(tmp_path):
     write_discretized(tmp_path / "dataset_discretized.bin", contexts)
     cfg = dict(TINY, dataset={"source": "features", "path": str(tmp_path / "dataset_discretized.bin")},
                contexts=dict(TINY["contexts"], behaviors=["2-stirring-slow", "3-stirring-fast"]))
-    write_config(tmp_path, cfg)
-    jobs = planned_jobs(snakemake(tmp_path, "-n", "transfer"))
+    configs = (write_config(tmp_path, cfg, "features.yaml"),)
+    jobs = planned_jobs(run_snakemake(tmp_path, "-n", "transfer", configfiles=configs))
     assert jobs == {"import_features": 1, "transfer_projection": 4, "transfer": 1}, jobs
-    snakemake(tmp_path, "--cores", "2", "transfer")
+    run_snakemake(tmp_path, "--cores", "2", "transfer", configfiles=configs)
     out = sorted(p.name for p in tmp_path.glob("results/transfer/aug/*.json"))
     assert out == ["metal-scissor_3-stirring-fast__plastic-spoon_3-stirring-fast.json",
                    "plastic-spoon_3-stirring-fast__metal-scissor_3-stirring-fast.json"]

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # A real single-node SLURM check of profiles/slurm.
 #
-# Installs SLURM and munge from Debian's packages (if missing), starts munged, slurmctld and
-# slurmd on localhost from a scratch directory, runs a tiny config through
+# Starts munged, slurmctld and slurmd (installed from the system's packages, e.g. Debian's;
+# .ci/run installs them) on localhost from a scratch directory, runs a tiny config through
 #   snakemake --workflow-profile profiles/slurm   (snakemake-executor-plugin-slurm)
 # runs the same config locally (--workflow-profile profiles/default), checks that every
 # results/tables/*.csv is byte-identical between the two, and stops exactly the daemons it
-# started (trap on exit). Needs root and apt-get (exit 77 = cannot run here, with the reason).
+# started (trap on exit). Needs root and SLURM installed (exit 77 = cannot run here, with the reason).
 #
 # Usage: tests/slurm/run_slurm_check.sh [OVERLAY.yaml ...]
 #   OVERLAY.yaml   configfiles layered on config/config.yaml (default: config/tiny.yaml)
@@ -42,27 +42,17 @@ cannot_run() { log "CANNOT RUN: $*"; exit 77; }
 fail() { log "FAIL: $*"; exit 1; }
 
 # --- preconditions ------------------------------------------------------------------------
-[ "$(id -u)" -eq 0 ] || cannot_run "needs root (installs packages, runs slurmd as root)"
+[ "$(id -u)" -eq 0 ] || cannot_run "needs root (runs slurmd as root)"
 "$PYTHON" -c "import snakemake_executor_plugin_slurm" 2>/dev/null \
     || fail "snakemake-executor-plugin-slurm is not installed for $PYTHON: pip install -e '.[test]'"
 
-need_install=0
-for b in slurmctld slurmd munged mungekey sbatch squeue sinfo scontrol scancel; do
-    command -v "$b" >/dev/null 2>&1 || [ -x "/usr/sbin/$b" ] || need_install=1
-done
-if [ "$need_install" -eq 1 ]; then
-    command -v apt-get >/dev/null 2>&1 || cannot_run "SLURM is not installed and there is no apt-get"
-    log "installing slurmctld slurmd slurm-client munge (apt-get)"
-    t0=$SECONDS
-    # Another process may hold the dpkg lock: wait for it rather than fail.
-    apt-get -o DPkg::Lock::Timeout=600 update -qq \
-        || fail "apt-get update failed (no package index reachable?)"
-    DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=600 install -y -qq \
-        --no-install-recommends slurmctld slurmd slurm-client munge >/dev/null \
-        || fail "apt-get install slurmctld slurmd slurm-client munge failed"
-    log "installed in $((SECONDS - t0)) s"
-fi
 export PATH="$PATH:/usr/sbin:/sbin"
+# SLURM and munge come from the system's packages; this script installs nothing (.ci/run does:
+# apt-get install slurmctld slurmd slurm-client munge).
+for b in slurmctld slurmd munged mungekey sbatch squeue sinfo scontrol scancel; do
+    command -v "$b" >/dev/null 2>&1 \
+        || cannot_run "$b not found: install SLURM first (apt-get install slurmctld slurmd slurm-client munge)"
+done
 id munge >/dev/null 2>&1 || fail "the munge package did not create the user munge"
 
 # --- scratch and teardown -----------------------------------------------------------------

@@ -183,7 +183,7 @@ properties:
       illustrative_modality: {$ref: "#/$defs/modality"}
       illustrative_objects: {type: integer, minimum: 1, maximum: 15}
       features_object: {$ref: "#/$defs/object"}
-      features_contexts: {type: array, minItems: 1, items: {$ref: "#/$defs/context"}}
+      features_contexts: {type: array, items: {$ref: "#/$defs/context"}}
   resources:
     type: object
     additionalProperties: false
