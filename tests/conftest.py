@@ -6,12 +6,16 @@ pytest -m slow`` runs the rest (faults, the report in Chromium, SLURM, the bench
 workflow runs); ``.ci/run`` runs both and installs their system packages first.
 """
 
+import contextlib
 import copy
 import os
 import pickle
 import subprocess
 import sys
+import threading
 import types
+from functools import partial
+from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 
 import pytest
@@ -120,3 +124,32 @@ def write_numpy1_pickle(obj, path, protocol=4) -> Path:
     with open(path, "wb") as fh:
         _Numpy1Pickler(fh, protocol=protocol).dump(obj)
     return Path(path)
+
+
+class _QuietHandler(SimpleHTTPRequestHandler):
+    def __init__(self, *args, hits, **kwargs):
+        self._hits = hits
+        super().__init__(*args, **kwargs)
+
+    def do_GET(self):
+        self._hits.append(self.path)
+        return super().do_GET()
+
+    def log_message(self, *args):
+        pass
+
+
+@contextlib.contextmanager
+def serve_folder(folder):
+    """An HTTP server on localhost serving ``folder``: yields its base URL and the paths requested."""
+    hits: list[str] = []
+    httpd = ThreadingHTTPServer(("127.0.0.1", 0), partial(_QuietHandler, hits=hits, directory=str(folder)))
+    httpd.timeout = 5
+    thread = threading.Thread(target=httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
+    thread.start()
+    try:
+        yield f"http://127.0.0.1:{httpd.server_address[1]}", hits
+    finally:
+        httpd.shutdown()
+        httpd.server_close()
+        thread.join(timeout=5)

@@ -12,10 +12,7 @@ import pickle
 import re
 import shutil
 import subprocess
-import threading
 import zipfile
-from functools import partial
-from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +20,7 @@ import pytest
 import soundfile as sf
 import yaml
 
-from conftest import ROOT, load_config, snakemake_command
+from conftest import ROOT, load_config, serve_folder, snakemake_command
 from tooltransfer import layout
 from tooltransfer.download import DownloadError, fetch
 from tooltransfer.io import raw, store
@@ -360,11 +357,6 @@ def test_pickle_that_runs_code_is_refused(features_pickle, tmp_path):
 
 
 # ------------------------------------------------------------------------------ download
-class _QuietHandler(SimpleHTTPRequestHandler):
-    def log_message(self, *args):
-        pass
-
-
 @pytest.fixture
 def served(simulated, tmp_path):
     """An HTTP server on localhost serving a zip of the simulated dataset."""
@@ -374,15 +366,8 @@ def served(simulated, tmp_path):
     with zipfile.ZipFile(archive, "w") as zf:
         for p in sorted((simulated / f"ur5_{TOOL}").rglob("*")):
             zf.write(p, p.relative_to(simulated))
-    httpd = ThreadingHTTPServer(("127.0.0.1", 0), partial(_QuietHandler, directory=str(folder)))
-    thread = threading.Thread(target=httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
-    thread.start()
-    try:
-        yield f"http://127.0.0.1:{httpd.server_address[1]}/ur5-tools.zip", hashlib.sha256(archive.read_bytes()).hexdigest()
-    finally:
-        httpd.shutdown()
-        httpd.server_close()
-        thread.join(timeout=5)
+    with serve_folder(folder) as (base, _):
+        yield f"{base}/ur5-tools.zip", hashlib.sha256(archive.read_bytes()).hexdigest()
 
 
 WRONG_SHA = "0" * 64

@@ -1,20 +1,13 @@
 import hashlib
 import socket
-import threading
-from functools import partial
-from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
 
 import pytest
 
+from conftest import serve_folder
 from tooltransfer.download import DownloadError, fetch, sha256sum
 
 CONTENT = b"dataset bytes\n" * 1000
 GOOD = hashlib.sha256(CONTENT).hexdigest()
-
-
-class _QuietHandler(SimpleHTTPRequestHandler):
-    def log_message(self, *args):
-        pass
 
 
 @pytest.fixture
@@ -22,25 +15,8 @@ def server(tmp_path):
     served = tmp_path / "served"
     served.mkdir()
     (served / "data.bin").write_bytes(CONTENT)
-    httpd = ThreadingHTTPServer(("127.0.0.1", 0), partial(_QuietHandler, directory=str(served)))
-    httpd.timeout = 5
-    thread = threading.Thread(target=httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
-    thread.start()
-    hits = []
-    original = _QuietHandler.do_GET
-
-    def counting(self):
-        hits.append(self.path)
-        return original(self)
-
-    _QuietHandler.do_GET = counting
-    try:
-        yield f"http://127.0.0.1:{httpd.server_address[1]}", hits
-    finally:
-        _QuietHandler.do_GET = original
-        httpd.shutdown()
-        httpd.server_close()
-        thread.join(timeout=5)
+    with serve_folder(served) as (base, hits):
+        yield base, hits
 
 
 def _closed_port() -> int:

@@ -9,26 +9,58 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import write_numpy1_pickle
 from tooltransfer.io.safe_pickle import UnsafePickleError, safe_load, safe_loads
+from tooltransfer.layout import BEHAVIORS, OBJECTS
 
-METADATA = Path("/work/shared/reference/dataset_metadata.bin")
+def _metadata_shape():
+    """A pickle of the released ``dataset_metadata.bin``'s shape: per behavior the object and
+    trial names (sets) and per modality the frame count, a shape tuple and min/max arrays."""
+    rng = np.random.default_rng(0)
+    return {
+        behavior: {
+            "objects": set(OBJECTS),
+            "trials": {f"trial-{i}" for i in range(10)},
+            "modalities": {
+                modality: {"avg_frames": 6283, "shape": (dim,), "min": -rng.random(dim),
+                           "max": 2.5 + rng.random(dim)}
+                for modality, dim in (("audio", 60), ("effort", 6), ("force", 3))
+            },
+        }
+        for behavior in BEHAVIORS
+    }
 
 
-@pytest.mark.skipif(not METADATA.exists(), reason="reference metadata pickle not present")
-def test_loads_the_released_numpy1_pickle():
-    raw = METADATA.read_bytes()
-    assert b"numpy.core.multiarray" in raw  # written by numpy 1.x
+def test_loads_numpy1_pickles_of_the_released_metadata_shape(tmp_path):
+    meta = _metadata_shape()
+    path = write_numpy1_pickle(meta, tmp_path / "dataset_metadata.bin")  # protocol 4, as released
+    raw = path.read_bytes()
+    assert b"numpy.core.multiarray" in raw and b"numpy._core" not in raw  # numpy 1.x names
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no DeprecationWarning from the numpy.core alias
-        meta = safe_load(METADATA)
-    assert sorted(meta) == ["1-look", "2-stirring-slow", "3-stirring-fast", "4-stirring-twist", "5-whisk", "6-poke"]
-    b = meta["2-stirring-slow"]
+        got = safe_load(path)
+    assert sorted(got) == sorted(BEHAVIORS)
+    b = got["2-stirring-slow"]
     assert isinstance(b["objects"], set) and len(b["objects"]) == 15
     assert b["trials"] == {f"trial-{i}" for i in range(10)}
     eff = b["modalities"]["effort"]
     assert eff["avg_frames"] == 6283 and eff["shape"] == (6,)
-    assert isinstance(eff["min"], np.ndarray) and eff["min"].shape == (6,)
-    assert eff["max"][0] == pytest.approx(2.5041)
+    assert isinstance(eff["min"], np.ndarray) and eff["min"].shape == (6,) and eff["max"].dtype == np.float64
+    np.testing.assert_array_equal(eff["max"], meta["2-stirring-slow"]["modalities"]["effort"]["max"])
+
+
+@pytest.mark.parametrize("protocol", [2, 3, 4, 5])
+def test_loads_numpy1_pickles_of_the_released_features_shape(tmp_path, protocol):
+    data = _released_shape()
+    path = write_numpy1_pickle(data, tmp_path / "d.bin", protocol=protocol)
+    assert b"numpy._core" not in path.read_bytes()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = safe_load(path)
+    eff = got["2-stirring-slow"]["metal-scissor"]["effort"]["salt"]["X"]
+    assert eff.dtype == np.float32
+    np.testing.assert_array_equal(eff, data["2-stirring-slow"]["metal-scissor"]["effort"]["salt"]["X"])
+    assert got["extras"][:6] == data["extras"][:6]
 
 
 def _released_shape():

@@ -1,0 +1,113 @@
+"""config/real_audio.yaml: the cross-tool protocol on the published per-trial audio embeddings.
+
+The file itself cannot be fetched from the test machines: the tests serve a file of its shape
+(a numpy-1.x pickle ``{'3-stirring-fast': {tool: {'audio': {object: {'X': (10, 744) float32,
+'Y': (10, 1) labels}}}}}``, made here) from a local HTTP server.
+"""
+
+import hashlib
+import json
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import ROOT, load_config, planned_jobs, run_snakemake, serve_folder, write_numpy1_pickle
+from tooltransfer import layout
+from tooltransfer.download import fetch
+from tooltransfer.io.store import load_discretized
+from tooltransfer.plan import make_plan, validate_config
+
+PRESET = ROOT / "config" / "real_audio.yaml"
+URL = ("https://github.com/ZhengyanHuan/Tool-Knowledge-Transfer/raw/acba392ced790f6eabd8257220119ed9f2ee4445/"
+       "data/audio_16kHz_token_down16_beh3.bin")
+SHA256 = "09bb4065a2035d19d9c3cbeddd8da9e98b756f779c766e0060aaccbf78d2b977"
+NAME = "audio_16kHz_token_down16_beh3.bin"
+BEHAVIOR, DIM = "3-stirring-fast", 744
+
+
+def embeddings(seed=0) -> dict:
+    """A file of the published shape: per tool a different view of per-object centres, noisy trials."""
+    rng = np.random.default_rng(seed)
+    centres = rng.normal(0, 1, (len(layout.OBJECTS), DIM))
+    out = {}
+    for tool in layout.TOOLS:
+        mix = rng.normal(0, 1, (DIM, DIM)) / np.sqrt(DIM)
+        out[tool] = {"audio": {
+            obj: {"X": (centres[i] @ mix + rng.normal(0, 0.3, (10, DIM))).astype(np.float32),
+                  "Y": np.full((10, 1), i, dtype=np.int64)}
+            for i, obj in enumerate(layout.OBJECTS)}}
+    return {BEHAVIOR: out}
+
+
+@pytest.fixture(scope="module")
+def served(tmp_path_factory):
+    """The file of the published shape on a local HTTP server: (its URL, its sha256)."""
+    folder = tmp_path_factory.mktemp("served")
+    path = write_numpy1_pickle(embeddings(), folder / NAME)
+    with serve_folder(folder) as (base, _):
+        yield f"{base}/{NAME}", hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def preset():
+    return yaml.safe_load(PRESET.read_text())
+
+
+def test_preset_fetches_the_published_file_and_plans_every_cross_tool_projection():
+    config = load_config(preset())
+    validate_config(config)
+    ds = config["dataset"]
+    assert (ds["source"], ds["format"], ds["url"], ds["sha256"]) == ("download", "features", URL, SHA256)
+    plan = make_plan(config)
+    assert plan.download == plan.pickle == f"resources/download/{NAME}"
+    assert plan.contexts == [layout.context_id(t, BEHAVIOR) for t in layout.TOOLS]
+    assert plan.modalities == ["audio"] and plan.objects == list(layout.OBJECTS)
+    assert len(plan.projections(config["tasks"])) == 6 * 5
+    assert config["protocol"]["repeats"] == 10 and config["tl"]["epochs"] == 500  # the paper's
+
+
+def test_preset_dry_run_downloads_imports_and_runs_60_projection_jobs(tmp_path):
+    jobs = planned_jobs(run_snakemake(tmp_path, "-n", configfiles=(PRESET,)))
+    assert jobs["download"] == 1 and jobs["import_features"] == 1, jobs
+    assert jobs["transfer_projection"] == 60 and jobs["recognize_context"] == 6, jobs  # 30 x aug, noaug
+    assert "features_figure" not in jobs and jobs["fig2_illustrative"] == 1, jobs
+
+
+def test_a_file_of_the_published_shape_downloads_and_loads(served, tmp_path):
+    url, sha = served
+    dest = fetch(url, sha, tmp_path / "resources" / "download" / NAME, timeout=5)
+    assert b"numpy.core.multiarray" in dest.read_bytes()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy 1.x names resolve without the deprecated alias
+        contexts = load_discretized(dest)
+    assert sorted(contexts) == sorted((t, BEHAVIOR) for t in layout.TOOLS)
+    data = contexts[("wooden-fork", BEHAVIOR)]
+    assert data.modalities == ("audio",) and data.X["audio"].shape == (15 * 10, DIM)
+    assert data.object.tolist() == [o for o in layout.OBJECTS for _ in range(10)]
+    assert data.trial.tolist() == list(range(10)) * 15
+    expected = embeddings()[BEHAVIOR]["wooden-fork"]["audio"]["salt"]["X"]
+    np.testing.assert_array_equal(data.X["audio"][data.object == "salt"], expected)
+
+
+@pytest.mark.slow
+def test_preset_runs_end_to_end_on_a_served_file(served, tmp_path):
+    """The preset as shipped but for the URL and checksum, with tiny training (one setting)."""
+    url, sha = served
+    overlay = Path(tmp_path, "served.yaml")
+    overlay.write_text(yaml.safe_dump({
+        "dataset": {"url": url, "sha256": sha},
+        "protocol": {"repeats": 1}, "settings": ["aug"],
+        "tl": {"hidden": [32, 16], "latent_dim": 8, "epochs": 2}, "mlp": {"epochs": 20},
+    }))
+    run_snakemake(tmp_path, "--cores", "2", configfiles=(PRESET, overlay))
+    results = sorted(tmp_path.glob("results/transfer/aug/*__*.json"))
+    assert len(results) == 30
+    data = json.loads(results[0].read_text())
+    assert data["modalities"] == ["audio"] and data["dataset_source"] == "download"
+    assert {r["modality"] for r in data["records"]} == {"audio", "fused"}
+    table2 = (tmp_path / "results/tables/table2_transfer.csv").read_text().splitlines()[0]
+    assert "real data (download)" in table2 and "config served" in table2
+    figures = {p.name for p in tmp_path.glob("results/figures/*.png")}
+    assert figures == {"fig2_illustrative.png", "fig3_context_map.png"}
