@@ -51,7 +51,7 @@ contexts:
   objects: null
 
 features:
-  # The paper's discretization recipe (raw_format.md). Audio is resampled to this rate.
+  # The paper's discretization recipe (docs/data.md). Audio is resampled to this rate.
   audio_sample_rate: 44100
   # Mel spectrogram FFT window, hop length and number of mel bands.
   n_fft: 1024

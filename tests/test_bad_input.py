@@ -36,7 +36,7 @@ OBJECTS = ["chickpea", "empty", "metal-nut-bolt", "salt", "water"]
 TRIALS = 4
 TINY = yaml.safe_load((ROOT / "config" / "tiny.yaml").read_text())
 RECIPE = {k: v for k, v in load_config()["features"].items() if k != "overrides"}
-# the paper's recipe reads these columns (raw_format.md)
+# the paper's recipe reads these columns (docs/data.md)
 EFFORT_COLS, FORCE_COLS = list(raw.EFFORT_COLUMNS), list(raw.FORCE_COLUMNS)
 
 

@@ -82,7 +82,7 @@ def test_rotated_domains_transfer_novel_classes_with_sign_alignment(capsys):
             f"\nnovel-class transfer (1-NN, nearest mean): faithful {faithful}, aligned {aligned}"
         )
     assert np.all(aligned > 0.8)
-    # the faithful variant (no sign alignment, kema.md step 8) transfers much worse here
+    # the faithful variant (no sign alignment, docs/kema.md, step 8) transfers much worse here
     assert np.all(faithful < aligned - 0.2)
 
 
@@ -386,7 +386,7 @@ def test_bad_input_raises_one_clear_error():
 
 # ----------------------------------------------------------------------------- reference
 def reference_kema(X1, Y1, X2, Y2, X2t, sigma_scale=15.0, k=10, mu=0.5, NF=100):
-    """kema.md step by step, the slow obvious way (labels already 1-based)."""
+    """docs/kema.md step by step, the slow obvious way (labels already 1-based)."""
 
     def dist(A, B):
         return np.array([[np.sqrt(np.sum((a - b) ** 2)) for b in B] for a in A])
@@ -460,7 +460,7 @@ def test_matches_step_by_step_reference_well_conditioned():
 
 
 def test_matches_step_by_step_reference_paper_kernel():
-    # the paper's 15 x mean distance: fragile, compare as kema.md's oracle tolerance says
+    # the paper's 15 x mean distance: fragile, compare as docs/kema.md's oracle tolerance says
     X1, y1, X2, y2, Xt = small_problem(8, n1=26, n2=18, d=3)
     lam, (R1, R2, Rt), _ = reference_kema(X1, y1 + 1, X2, y2 + 1, Xt)
     Z1, Z2, Zt, info = kema(X1, y1, X2, y2, Xt, return_info=True)

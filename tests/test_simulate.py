@@ -21,7 +21,7 @@ from tooltransfer.simulate import (
     write_tool,
 )
 
-# raw_format.md's recording lengths (s)
+# the recording lengths of docs/data.md (s)
 TABLE_LENGTHS = {"1-look": 1.25, "2-stirring-slow": 50.5, "3-stirring-fast": 20.5,
                  "4-stirring-twist": 75.5, "5-whisk": 90.5, "6-poke": 50.9}
 

@@ -1,4 +1,4 @@
-"""The paper's discretized features of audio, effort and force recordings (raw_format.md).
+"""The paper's discretized features of audio, effort and force recordings (docs/data.md).
 
 Every modality is cut into ``n_time_bins`` equal time bins (``frames // n_time_bins`` rows
 each, remainder dropped) and averaged; audio is first turned into a log-mel spectrogram and

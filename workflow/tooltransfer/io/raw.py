@@ -1,5 +1,5 @@
 """Read and write the raw UR5 tool dataset: folder layout, ``audio.wav``, ``joint_states.csv``
-and ``wrench.csv`` (see ``raw_format.md``).
+and ``wrench.csv`` (see ``docs/data.md``).
 
 Every reader validates what it reads and raises :class:`RawFormatError` with one line
 ``"<path>: <what is wrong>"``.

@@ -1,4 +1,4 @@
-"""The 6 recorded behaviors as waypoint motions of the tool tip (raw_format.md's table).
+"""The 6 recorded behaviors as waypoint motions of the tool tip (the table of docs/data.md).
 
 Every recording starts with a 0.5 s pause. A recording shortened by ``length_scale`` is a
 time-lapse of the full one: the same waypoints (5 stirring turns, 10 pokes, …) in less
