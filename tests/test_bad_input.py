@@ -3,8 +3,8 @@
 Every case must give one line naming the file (or config key) and what is wrong, stop before
 any training, and leave no output (or half-written temporary) behind. The library-level cases
 call the very step or planning function the workflow runs; the ``slow`` ones run Snakemake on
-the broken input and check what it shows. The messages are those of the README's
-Troubleshooting section.
+the broken input and check what it shows. The messages are those of the table in
+docs/troubleshooting.md.
 """
 
 import hashlib

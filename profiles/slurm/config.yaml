@@ -5,7 +5,7 @@
 # Every key is a long command-line flag without its dashes; flags given on the command line
 # win over the same key here (a whole mapping such as default-resources is replaced, not
 # merged). Adapt the partition names, the account and the GPU request to your cluster; see
-# "Running on a cluster" in README.md. Tested on a real single-node SLURM 22.05 by
+# docs/cluster.md. Tested on a real single-node SLURM 22.05 by
 # tests/slurm/run_slurm_check.sh.
 
 # Submit every job with sbatch through the plugin (the plugin's own flags start with slurm-).
@@ -33,7 +33,7 @@ slurm-status-attempts: 5
 # Status command: left to the plugin (sacct where accounting runs, else squeue). Set
 # `slurm-status-command: squeue` on a cluster without slurmdbd, where sacct fails and the
 # plugin would wait forever; squeue is reliable only while SLURM's MinJobAge is at least
-# 3 x slurm-init-seconds-before-status-checks (see README).
+# 3 x slurm-init-seconds-before-status-checks (see docs/cluster.md).
 # slurm-status-command: squeue
 # Job names are tooltransfer_<run id>: `squeue --me -n tooltransfer_<id>` shows one run.
 slurm-jobname-prefix: tooltransfer
@@ -87,7 +87,7 @@ set-resources:
 # The paper config plans 1,818 jobs; without groups that is 1,818 sbatch calls, each job
 # waiting in the queue and starting Snakemake (parsing the workflow, importing torch) for
 # itself. With these groups it is 71 submissions (6 data, 6 recognition, 58 transfer, 1
-# summary), the tiny config 6 instead of 42 (dry-run counts; timings in README).
+# summary), the tiny config 6 instead of 42 (dry-run counts; timings in docs/cluster.md).
 groups:
   # Per tool: its simulator job and the featurization of its behaviors (connected jobs).
   simulate_tool: data
