@@ -10,6 +10,7 @@ import contextlib
 import copy
 import os
 import pickle
+import signal
 import subprocess
 import sys
 import threading
@@ -81,14 +82,36 @@ def planned_jobs(res) -> dict[str, int]:
     return counts
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _shared_run_started(request, tmp_path_factory):
+    """Starts the shared run before the first test when any selected test needs it, so that
+    it runs beside the unit tests (both cores are rarely busy with them)."""
+    if not any("shared_run" in item.fixturenames for item in request.session.items):
+        yield None
+        return
+    workdir = tmp_path_factory.mktemp("shared_run")
+    log = workdir / "snakemake.log"
+    env = dict(os.environ, PYTHONHASHSEED="0")
+    with open(log, "w") as out:
+        proc = subprocess.Popen([*snakemake_command(workdir, *SHARED_RUN_CONFIGS), "--cores", "2"],
+                                stdout=out, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+    try:
+        yield workdir, proc, log
+    finally:
+        if proc.poll() is None:  # the session ended first (interrupted): stop the run and its jobs
+            os.killpg(proc.pid, signal.SIGTERM)
+            proc.wait()
+
+
 @pytest.fixture(scope="session")
-def shared_run(tmp_path_factory):
+def shared_run(_shared_run_started):
     """The fast tests' one workflow run (:data:`SHARED_RUN_CONFIGS`), finished; its working directory.
 
     Tests may read it and dry-run it; a test that changes it puts it back as it was.
     """
-    workdir = tmp_path_factory.mktemp("shared_run")
-    run_snakemake(workdir, "--cores", "2")
+    workdir, proc, log = _shared_run_started
+    if proc.wait() != 0:
+        pytest.fail(f"the shared run failed (exit {proc.returncode}):\n{log.read_text()[-6000:]}")
     return workdir
 
 
