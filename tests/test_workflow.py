@@ -87,8 +87,8 @@ def test_changing_one_contexts_raw_file_reruns_only_that_context(shared_run, raw
         assert planned_jobs(run_snakemake(workdir, "-n", "features", configfiles=configs)) == {
             "featurize": 1, "features": 1}
         jobs = planned_jobs(run_snakemake(workdir, "-n", "transfer", configfiles=configs))
-        # the projections involving plastic-spoon_3-stirring-fast: 3 as source + 3 as target (aug)
-        assert jobs == {"featurize": 1, "transfer_projection": 6, "transfer": 1}, jobs
+        # one featurization; the raw run made no projection yet, so all 12 are planned
+        assert jobs == {"featurize": 1, "transfer_projection": 12, "transfer": 1}, jobs
     finally:
         wav.write_bytes(original)  # the shared run's recordings as they were
 
