@@ -3,7 +3,7 @@
 # 30 contexts (6 tools x 5 interactive behaviors), 870 projections (cross-tool 150 and
 # cross-behavior 120 among them), 10 repeats, 500 encoder epochs, every method, classifier
 # and setting. With dataset.source simulated the results are still SIMULATED; point
-# dataset.* at the real data (README, "Using the real dataset") to reproduce the paper.
+# dataset.* at the real data (README, "Your own data"; docs/data.md) to reproduce the paper.
 
 simulation:
   # Real recording lengths (stirring-slow 50.5 s, whisk 90.5 s, …).

@@ -85,10 +85,13 @@ def planned_jobs(res) -> dict[str, int]:
 @pytest.fixture(scope="session", autouse=True)
 def _shared_run_started(request, tmp_path_factory):
     """Starts the shared run before the first test when any selected test needs it, so that
-    it runs beside the unit tests (both cores are rarely busy with them)."""
+    it runs beside the unit tests. Its jobs take one thread each; the tests then run on one
+    torch/BLAS thread too, so that no thread pool spins waiting for a core the run holds."""
     if not any("shared_run" in item.fixturenames for item in request.session.items):
         yield None
         return
+    from tooltransfer.steps import limited_threads
+
     workdir = tmp_path_factory.mktemp("shared_run")
     log = workdir / "snakemake.log"
     env = dict(os.environ, PYTHONHASHSEED="0")
@@ -96,7 +99,8 @@ def _shared_run_started(request, tmp_path_factory):
         proc = subprocess.Popen([*snakemake_command(workdir, *SHARED_RUN_CONFIGS), "--cores", "2"],
                                 stdout=out, stderr=subprocess.STDOUT, env=env, start_new_session=True)
     try:
-        yield workdir, proc, log
+        with limited_threads(1):
+            yield workdir, proc, log
     finally:
         if proc.poll() is None:  # the session ended first (interrupted): stop the run and its jobs
             os.killpg(proc.pid, signal.SIGTERM)
