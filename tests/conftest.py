@@ -85,26 +85,30 @@ def planned_jobs(res) -> dict[str, int]:
 @pytest.fixture(scope="session", autouse=True)
 def _shared_run_started(request, tmp_path_factory):
     """Starts the shared run before the first test when any selected test needs it, so that
-    it runs beside the unit tests. Its jobs take one thread each; the tests then run on one
-    torch/BLAS thread too, so that no thread pool spins waiting for a core the run holds."""
-    if not any("shared_run" in item.fixturenames for item in request.session.items):
-        yield None
-        return
+    it runs beside the unit tests.
+
+    The tests run on one torch/BLAS thread, as the workflow's jobs do: with two threads per
+    process, thread pools spinning for a core that another process holds made the protocol
+    tests several times slower.
+    """
     from tooltransfer.steps import limited_threads
 
-    workdir = tmp_path_factory.mktemp("shared_run")
-    log = workdir / "snakemake.log"
-    env = dict(os.environ, PYTHONHASHSEED="0")
-    with open(log, "w") as out:
-        proc = subprocess.Popen([*snakemake_command(workdir, *SHARED_RUN_CONFIGS), "--cores", "2"],
-                                stdout=out, stderr=subprocess.STDOUT, env=env, start_new_session=True)
-    try:
-        with limited_threads(1):
+    with limited_threads(1):
+        if not any("shared_run" in item.fixturenames for item in request.session.items):
+            yield None
+            return
+        workdir = tmp_path_factory.mktemp("shared_run")
+        log = workdir / "snakemake.log"
+        env = dict(os.environ, PYTHONHASHSEED="0")
+        with open(log, "w") as out:
+            proc = subprocess.Popen([*snakemake_command(workdir, *SHARED_RUN_CONFIGS), "--cores", "2"],
+                                    stdout=out, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+        try:
             yield workdir, proc, log
-    finally:
-        if proc.poll() is None:  # the session ended first (interrupted): stop the run and its jobs
-            os.killpg(proc.pid, signal.SIGTERM)
-            proc.wait()
+        finally:
+            if proc.poll() is None:  # the session ended first (interrupted): stop the run and its jobs
+                os.killpg(proc.pid, signal.SIGTERM)
+                proc.wait()
 
 
 @pytest.fixture(scope="session")
