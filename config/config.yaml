@@ -56,7 +56,7 @@ contexts:
   objects: null
 
 features:
-  # The paper's discretization recipe (raw_format.md). Audio is resampled to this rate.
+  # The paper's discretization recipe (docs/data.md). Audio is resampled to this rate.
   audio_sample_rate: 44100
   # Mel spectrogram FFT window, hop length and number of mel bands.
   n_fft: 1024
@@ -228,7 +228,8 @@ figures:
   illustrative_target: plastic-spoon_3-stirring-fast
   illustrative_modality: effort
   illustrative_objects: 6
-  # Features figure: one object in three contexts.
+  # Features figure: one object in three contexts (contexts the run lacks are left out; [] or
+  # none of the run's: no features figure).
   features_object: metal-nut-bolt
   features_contexts: [metal-scissor_3-stirring-fast, plastic-spoon_3-stirring-fast, metal-scissor_6-poke]
 

@@ -16,10 +16,7 @@ import re
 import shutil
 import subprocess
 import tarfile
-import threading
 import zipfile
-from functools import partial
-from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +24,7 @@ import pytest
 import soundfile as sf
 import yaml
 
-from conftest import ROOT, load_config, merge, snakemake_command
+from conftest import ROOT, load_config, merge, serve_folder, snakemake_command
 from tooltransfer import layout, provenance, validate
 from tooltransfer.download import DownloadError, fetch
 from tooltransfer.io import raw, store
@@ -43,7 +40,7 @@ OBJECTS = ["chickpea", "empty", "metal-nut-bolt", "salt", "water"]
 TRIALS = 4
 TINY = yaml.safe_load((ROOT / "config" / "tiny.yaml").read_text())
 RECIPE = {k: v for k, v in load_config()["features"].items() if k != "overrides"}
-# the paper's recipe reads these columns (raw_format.md)
+# the paper's recipe reads these columns (docs/data.md)
 EFFORT_COLS, FORCE_COLS = list(raw.EFFORT_COLUMNS), list(raw.FORCE_COLUMNS)
 
 
@@ -580,11 +577,6 @@ def test_pickle_that_runs_code_is_refused(features_pickle, tmp_path):
 
 
 # ------------------------------------------------------------------------------ download
-class _QuietHandler(SimpleHTTPRequestHandler):
-    def log_message(self, *args):
-        pass
-
-
 def make_archive(root, path):
     """A .zip or .tar(.gz) of the raw dataset at ``root`` (its ur5_<tool> folders at the top)."""
     members = sorted((root / f"ur5_{TOOL}").rglob("*"))
@@ -604,15 +596,8 @@ def served(simulated, tmp_path):
     folder = tmp_path / "served"
     folder.mkdir()
     archive = make_archive(simulated, folder / "ur5-tools.zip")
-    httpd = ThreadingHTTPServer(("127.0.0.1", 0), partial(_QuietHandler, directory=str(folder)))
-    thread = threading.Thread(target=httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
-    thread.start()
-    try:
-        yield f"http://127.0.0.1:{httpd.server_address[1]}/ur5-tools.zip", hashlib.sha256(archive.read_bytes()).hexdigest()
-    finally:
-        httpd.shutdown()
-        httpd.server_close()
-        thread.join(timeout=5)
+    with serve_folder(folder) as (base, _):
+        yield f"{base}/ur5-tools.zip", hashlib.sha256(archive.read_bytes()).hexdigest()
 
 
 WRONG_SHA = "0" * 64
