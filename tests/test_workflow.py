@@ -52,6 +52,14 @@ def test_nothing_to_do_after_a_complete_run(shared_run):
     assert planned_jobs(res) == {}, res.stdout[-2000:]
 
 
+def test_command_line_overrides_equal_to_the_config_change_nothing(shared_run):
+    """Typed as the config file's values: a job's params compare equal, so nothing reruns."""
+    res = run_snakemake(shared_run, "-n", "--config", "protocol={repeats: 1}", "tl={epochs: 3, lr: 1.0e-4}")
+    assert planned_jobs(res) == {}, res.stdout[-2000:]
+    res = run_snakemake(shared_run, "-n", "--config", "tl={epochs: 4}")
+    assert planned_jobs(res)["transfer_projection"] == 12, res.stdout[-2000:]
+
+
 @pytest.fixture(scope="module")
 def raw_run(shared_run, tmp_path_factory):
     """The shared run's simulated recordings read as a user's raw dataset, and featurized."""
