@@ -118,7 +118,7 @@ def test_projection_tl_job_is_the_protocols_training():
     params = ProtocolParams(repeats=3, tl=tl)
     names = dict(source="metal-scissor_2-stirring-slow", target="plastic-spoon_2-stirring-slow")
     job = projection_tl_job(src, tgt, modalities=["audio", "force"], params=params, **names)
-    assert len(job["seeds"]) == 6 and [x.shape for x in job["X_source"][:2]] == [(300, 3), (300, 2)]
+    assert len(job["seeds"]) == 6 and [x.shape for x in job["X_source"][:2]] == [(200, 3), (200, 2)]  # 150 real + 10 drawn per novel object
     assert all(len(y) == 200 and len(set(y)) == 10 for y in job["y_target"])  # 10 shared objects
     ref = illustrative_latents(src, tgt, modality="force", params=params, **names)
     one = {k: v[1:2] for k, v in job.items()}  # entry 1: repeat 0, force

@@ -70,8 +70,9 @@ def test_command_line_strings_take_the_schema_types():
 
     config = load_config({
         "protocol": {"repeats": "3", "augment_ddof": "1"},
-        "tl": {"epochs": "5", "lr": "1e-4", "margin": "2", "redraw_each_epoch": "true", "hidden": ["32", "16"]},
-        "kema": {"align_signs": "False", "mu": "0.25"},
+        "tl": {"epochs": "5", "lr": "1e-4", "margin": "2", "redraw_each_epoch": "true", "per_context": "False",
+               "hidden": ["32", "16"]},
+        "kema": {"mu": "0.25"},
         "contexts": {"objects": "null", "tools": ["metal-scissor"]},
         "dataset": {"path": "null", "sha256": "0" * 64},
         "features": {"overrides": {"metal-scissor_6-poke": {"time_bins": "20"}}},
@@ -80,7 +81,7 @@ def test_command_line_strings_take_the_schema_types():
     assert typed["protocol"]["repeats"] == 3 and type(typed["protocol"]["repeats"]) is int
     assert typed["protocol"]["augment_ddof"] == 1  # an enum of numbers
     assert typed["tl"]["epochs"] == 5 and typed["tl"]["lr"] == 1e-4 and typed["tl"]["margin"] == 2
-    assert typed["tl"]["redraw_each_epoch"] is True and typed["kema"]["align_signs"] is False
+    assert typed["tl"]["redraw_each_epoch"] is True and typed["tl"]["per_context"] is False
     assert typed["tl"]["hidden"] == [32, 16] and typed["kema"]["mu"] == 0.25
     assert typed["contexts"]["objects"] is None  # null is allowed there, a string is not
     assert typed["dataset"]["path"] == "null"  # a string is allowed there: kept

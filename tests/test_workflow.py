@@ -34,7 +34,7 @@ def test_shared_run_produces_every_output(shared_run):
     assert conds == {(c, k) for c in ("mlp", "svm") for k in ("baseline1", "baseline2", "tl", "kema", "kema_aligned")}
     # the tiny grid's 5 objects are not the released folds' 15: seeded splits, said in the log
     assert data["protocol"]["object_splits_used"] == "seeded"
-    log = (tiny_run / "logs/transfer_projection/aug" / f"{res[0].stem}.log").read_text()
+    log = (shared_run / "logs/transfer_projection/aug" / f"{res[0].stem}.log").read_text()
     assert "the released splits cannot apply" in log
     assert {r["modality"] for r in data["records"]} == {"audio", "effort", "force", "fused"}
     assert len(data["splits"]) == 1 and all(len(s["novel"]) == 2 for s in data["splits"])
@@ -106,7 +106,7 @@ def test_changing_one_contexts_raw_file_reruns_only_that_context(shared_run, raw
 
 
 def test_a_feature_override_reruns_only_that_context(shared_run, tmp_path):
-    over = write_config(tmp_path, {"features": {"overrides": {"plastic-spoon_3-stirring-fast": {"time_bins": 5}}}},
+    over = write_config(tmp_path, {"features": {"overrides": {"plastic-spoon_3-stirring-fast": {"hop_length": 256}}}},
                         "override.yaml")
     jobs = planned_jobs(run_snakemake(shared_run, "-n", "features", configfiles=(*SHARED_RUN_CONFIGS, over)))
     assert jobs == {"featurize": 1, "features": 1}, jobs

@@ -16,14 +16,14 @@ from itertools import product
 import numpy as np
 import torch
 
-from .augment import augment
-from .protocol import ProtocolParams, common_rows
-from .splits import projection_splits, stable_seed
+from .protocol import ProtocolParams, common_rows, repeat_sets
+from .splits import object_splits_used, projection_splits, stable_seed
 from .triplet import fit_triplet_encoders
 
 #: the paper's TL training: 870 projections x 2 settings x 10 repeats x 3 modalities encoders,
-#: 500 epochs of 10 (aug: 300 source rows) or 5 (noaug: 150) batches of 32
-PAPER_ENCODER_STEPS = 870 * 30 * 500 * (10 + 5)
+#: 500 epochs of 7 (aug: 150 real source rows + 10 drawn for each of the 5 novel objects = 200
+#: anchors) or 5 (noaug: 150) batches of 32
+PAPER_ENCODER_STEPS = 870 * 30 * 500 * (7 + 5)
 
 
 def projection_tl_job(source_data, target_data, *, source: str, target: str, modalities,
@@ -31,20 +31,17 @@ def projection_tl_job(source_data, target_data, *, source: str, target: str, mod
     """The TL training of one projection job, as the protocol sets it up (same rows, same
     augmentation and encoder seeds): ``fit_triplet_encoders``' first five arguments by name."""
     objects, trials = common_rows(source_data, target_data)
+    kind, _ = object_splits_used(params.object_splits, objects, params.shared_objects, params.repeats)
     splits = projection_splits(source, target, objects, trials, repeats=params.repeats,
-                               n_shared=params.shared_objects, n_folds=params.folds, seed=params.seed)
-    n_extra = params.augment_trials if setting == "aug" else 0
-    index = {o: i for i, o in enumerate(objects)}
+                               n_shared=params.shared_objects, n_folds=params.folds, seed=params.seed,
+                               object_splits=kind)
     job = {"X_source": [], "y_source": [], "X_target": [], "y_target": [], "seeds": []}
     for r, m in product(range(len(splits)), modalities):
-        for side, data, pick in (("source", source_data, objects), ("target", target_data, splits[r].shared)):
-            rows = np.isin(data.object, list(pick)) & np.isin(data.trial, trials)
-            y = np.array([index[o] for o in data.object[rows]])
-            rng = np.random.default_rng(stable_seed("augment", params.seed, source, target,
-                                                    f"align-{side}", r, m))
-            X, y = augment(data.X[m][rows], y, n_extra, rng, ddof=params.augment_ddof)
-            job[f"X_{side}"].append(X)
-            job[f"y_{side}"].append(y)
+        sets = repeat_sets(source_data, target_data, splits[r], m, objects=objects, trials=trials,
+                           setting=setting, source=source, target=target, params=params, repeat=r)
+        for side in ("source", "target"):
+            job[f"X_{side}"].append(sets[f"align_{side}"].X)
+            job[f"y_{side}"].append(sets[f"align_{side}"].y)
         job["seeds"].append(stable_seed("tl", params.seed, source, target, r, m))
     return job
 
