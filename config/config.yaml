@@ -66,8 +66,10 @@ features:
   time_bins: 10
   # Frequency bins of the audio histogram (n_mels / freq_bins consecutive bands each).
   freq_bins: 10
-  # Per-context overrides of the keys above, e.g. {metal-scissor_6-poke: {time_bins: 20}};
-  # only the contexts named here are refeaturized when an override changes.
+  # Per-context overrides of the keys above, e.g. {metal-scissor_6-poke: {hop_length: 256}};
+  # only the contexts named here are refeaturized when an override changes. An override that
+  # changes a modality's size (time_bins, freq_bins) is refused for two contexts a projection
+  # aligns (it needs one size), e.g. time_bins for one tool's poke in a cross_behavior run.
   overrides: {}
 
 protocol:

@@ -509,8 +509,8 @@ def _narrower(d, behavior, modality, width):
      f"{TOOL}_{FAST} has no force features, which {TOOL}_{SLOW} has; Table I and the transfers would mix contexts "
      "with different modalities (choose them with contexts.modalities)"),
     (lambda d: _narrower(d, SLOW, "audio", 99),
-     f"audio features have D = 100 in {TOOL}_{FAST} but D = 99 in {TOOL}_{SLOW}; a projection aligns one modality of "
-     "two contexts, which needs one D"),
+     f"audio features have D = 99 in {TOOL}_{SLOW} but D = 100 in {TOOL}_{FAST}, and the projection {TOOL}_{SLOW} -> "
+     f"{TOOL}_{FAST} aligns them: it needs one D"),
     (lambda d: _constant(d, FAST, "force"),
      f"dataset['{FAST}']['{TOOL}']: force features of all 20 recordings are identical (constant: nothing to align "
      "or classify)"),
@@ -684,7 +684,17 @@ def test_feature_overrides_that_change_one_contexts_dimension():
     with pytest.raises(ConfigError) as err:
         make_plan(config)
     assert one_line(err) == (f"features.overrides: audio features have D = 200 in {TOOL}_{FAST} but D = 100 in "
-                             f"{TOOL}_{SLOW}; a projection aligns one modality of two contexts, which needs one D")
+                             f"plastic-spoon_{FAST}, and the projection {TOOL}_{FAST} -> plastic-spoon_{FAST} aligns "
+                             "them: it needs one D")
+
+
+def test_feature_overrides_of_a_behavior_in_a_cross_tool_run():
+    """Contexts that no projection pairs may differ in D (each has its own Table I entry)."""
+    longer = {f"{tool}_{FAST}": {"time_bins": 20} for tool in TINY["contexts"]["tools"]}
+    plan = make_plan(load_config(TINY, {"features": {"overrides": longer}, "tasks": ["cross_tool"]}))
+    assert len(plan.contexts) == 4
+    with pytest.raises(ConfigError, match=r"and the projection .* aligns them: it needs one D"):
+        make_plan(load_config(TINY, {"features": {"overrides": longer}, "tasks": ["cross_behavior"]}))
 
 
 # ------------------------------------------------------------- through the real workflow

@@ -84,7 +84,9 @@ def test_nothing_to_do_after_a_complete_run(tiny_run):
 def raw_run(tiny_run, tmp_path_factory):
     """The tiny grid again, read as a user's raw dataset (the simulated folder) and featurized."""
     workdir = tmp_path_factory.mktemp("raw")
-    raw = dict(TINY, dataset={"source": "raw", "path": str(tiny_run / "resources/raw/simulated")})
+    # the simulated recordings last 4 % of real ones: accepted as raw data (no minimum length)
+    raw = dict(TINY, dataset={"source": "raw", "path": str(tiny_run / "resources/raw/simulated"),
+                              "min_length_fraction": 0})
     write_config(workdir, raw)
     snakemake(workdir, "--cores", "2", "features")
     return workdir
@@ -116,7 +118,8 @@ def test_changing_one_contexts_raw_file_reruns_only_that_context(tiny_run, raw_r
 
 @pytest.mark.slow
 def test_a_feature_override_reruns_only_that_context(tiny_run):
-    over = dict(TINY, features={"overrides": {"plastic-spoon_3-stirring-fast": {"time_bins": 5}}})
+    # (an override that kept D the same: one that changes it is refused for a context in a projection)
+    over = dict(TINY, features={"overrides": {"plastic-spoon_3-stirring-fast": {"hop_length": 256}}})
     write_config(tiny_run, over, "override.yaml")
     jobs = planned_jobs(snakemake(tiny_run, "-n", "features", configfile="override.yaml"))
     assert jobs == {"featurize": 1, "features": 1}, jobs

@@ -213,7 +213,7 @@ def _validate(plan: Plan, config: dict, data) -> None:
         return  # a features download: checked when it is imported
     dims = validate.recipe_dims(config, plan.contexts)
     validate.check_modalities({c: validate.ContextShape({}, {m: dims[c][m] for m in plan.modalities})
-                               for c in plan.contexts}, "features.overrides")
+                               for c in plan.contexts}, projections, "features.overrides")
     if plan.source == "raw" and plan.archive is None:
         check_raw_data(plan, config, plan.raw_root)
 

@@ -57,27 +57,28 @@ def check_grid(shapes: dict, *, objects, projections, folds: int, where: str) ->
                                 else (f"trials {format_trials(trials)}", format_trials(counts[ref])))
                 raise ConfigError(f"{where}: {context}: {obj!r} has {mine} but {ref!r} has {theirs}; every "
                                   "object of a context needs the same trials")
-    check_modalities(shapes, where)
+    check_modalities(shapes, projections, where)
     _check_folds(shapes, objects, projections, folds, where)
 
 
-def check_modalities(shapes: dict, where: str) -> None:
-    """Every context holds the same modalities, each with one dimension D across contexts."""
-    seen: dict = {}  # modality -> (D, first context)
+def check_modalities(shapes: dict, projections, where: str) -> None:
+    """Every context holds the same modalities; the two contexts of a projection, one D each."""
+    first: dict = {}  # modality -> the first context holding it
     for context, shape in shapes.items():
-        for m, d in shape.dims.items():
-            if m not in seen:
-                seen[m] = (d, context)
-            elif d != seen[m][0]:
-                raise ConfigError(f"{where}: {m} features have D = {d} in {context} but D = {seen[m][0]} in "
-                                  f"{seen[m][1]}; a projection aligns one modality of two contexts, which needs "
-                                  "one D")
+        for m in shape.dims:
+            first.setdefault(m, context)
     for context, shape in shapes.items():
-        for m in seen:
+        for m, holder in first.items():
             if m not in shape.dims:
-                raise ConfigError(f"{where}: {context} has no {m} features, which {seen[m][1]} has; Table I and "
+                raise ConfigError(f"{where}: {context} has no {m} features, which {holder} has; Table I and "
                                   "the transfers would mix contexts with different modalities (choose them with "
                                   "contexts.modalities)")
+    for source, target in projections:
+        for m, d in shapes[source].dims.items():
+            if shapes[target].dims[m] != d:
+                raise ConfigError(f"{where}: {m} features have D = {d} in {source} but D = "
+                                  f"{shapes[target].dims[m]} in {target}, and the projection {source} -> {target} "
+                                  "aligns them: it needs one D")
 
 
 def _check_folds(shapes: dict, objects, projections, folds: int, where: str) -> None:
