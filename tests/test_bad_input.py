@@ -356,7 +356,7 @@ def _copy_tool_with_shifted_trials(data, tool, shift):
     shutil.copytree(data / f"ur5_{TOOL}", dest)
     for obj_dir in dest.iterdir():
         for tdir in sorted(obj_dir.iterdir(), key=lambda p: -raw.parse_trial_dir(p.name)):
-            n, stamp = tdir.name.split("_", 1)
+            stamp = tdir.name.split("_", 1)[1]
             tdir.rename(obj_dir / f"trial-{raw.parse_trial_dir(tdir.name) + shift}_{stamp}")
 
 
@@ -499,25 +499,29 @@ def _narrower(d, behavior, modality, width):
         entry["X"] = entry["X"][:, :width]
 
 
+def _duplicate(d):
+    for m in layout.MODALITIES:
+        d[SLOW][TOOL][m]["water"]["X"] = d[SLOW][TOOL][m]["salt"]["X"]
+
+
 @pytest.mark.parametrize("mutate, message", [
     (lambda d: [_drop(d, FAST, TOOL, m, "salt") for m in layout.MODALITIES],
-     f"{TOOL}_{FAST} has no object 'salt', which {TOOL}_{SLOW} has; every context needs the same objects "
-     "(choose them with contexts.objects)"),
+     (f"{TOOL}_{FAST} has no object 'salt', which {TOOL}_{SLOW} has; every context needs the same objects "
+      "(choose them with contexts.objects)")),
     (lambda d: _fewer_trials(d, "salt", 3),
      f"{TOOL}_{FAST}: 'salt' has 3 trials but 'chickpea' has 4; every object of a context needs the same trials"),
     (lambda d: _drop(d, FAST, TOOL, "force"),
-     f"{TOOL}_{FAST} has no force features, which {TOOL}_{SLOW} has; Table I and the transfers would mix contexts "
-     "with different modalities (choose them with contexts.modalities)"),
+     (f"{TOOL}_{FAST} has no force features, which {TOOL}_{SLOW} has; Table I and the transfers would mix contexts "
+      "with different modalities (choose them with contexts.modalities)")),
     (lambda d: _narrower(d, SLOW, "audio", 99),
-     f"audio features have D = 99 in {TOOL}_{SLOW} but D = 100 in {TOOL}_{FAST}, and the projection {TOOL}_{SLOW} -> "
-     f"{TOOL}_{FAST} aligns them: it needs one D"),
+     (f"audio features have D = 99 in {TOOL}_{SLOW} but D = 100 in {TOOL}_{FAST}, and the projection {TOOL}_{SLOW} "
+      f"-> {TOOL}_{FAST} aligns them: it needs one D")),
     (lambda d: _constant(d, FAST, "force"),
-     f"dataset['{FAST}']['{TOOL}']: force features of all 20 recordings are identical (constant: nothing to align "
-     "or classify)"),
-    (lambda d: d[SLOW][TOOL]["effort"]["water"].update(X=d[SLOW][TOOL]["effort"]["salt"]["X"]) or
-     [d[SLOW][TOOL][m]["water"].update(X=d[SLOW][TOOL][m]["salt"]["X"]) for m in layout.MODALITIES],
-     f"dataset['{SLOW}']['{TOOL}']: salt trial 0 and water trial 0 have identical features in every modality "
-     "(one recording counted twice?)"),
+     (f"dataset['{FAST}']['{TOOL}']: force features of all 20 recordings are identical (constant: nothing to align "
+      "or classify)")),
+    (_duplicate,
+     (f"dataset['{SLOW}']['{TOOL}']: salt trial 0 and water trial 0 have identical features in every modality "
+      "(one recording counted twice?)")),
     (_complex, f"dataset['{FAST}']['{TOOL}']['audio']['salt']['X']: expected real numbers, got dtype complex128"),
 ], ids=["object", "trials", "modality", "dimension", "constant", "duplicate", "complex"])
 def test_features_pickle_the_protocol_cannot_run_on(features_pickle, tmp_path, mutate, message):

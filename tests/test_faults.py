@@ -240,7 +240,7 @@ def _race_snakemake(workdir, epochs, *args, background=False):
     if background:
         with open(workdir.parent / "background.out", "w") as out:
             return subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
-    res = subprocess.run(cmd, capture_output=True, text=True)
+    res = subprocess.run(cmd, capture_output=True, text=True, check=False)
     return res.returncode, res.stdout + res.stderr
 
 
@@ -343,7 +343,7 @@ def step(log):
 
 run_step({str(tmp_path / "job.log")!r}, step)
 """
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
     assert res.returncode == 1 and res.stderr == "ERROR: data/x.csv: no valid row\n"
     assert not marker.exists()  # the interpreter was not unwound
     text = (tmp_path / "job.log").read_text()
