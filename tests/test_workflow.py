@@ -68,8 +68,9 @@ def test_command_line_overrides_equal_to_the_config_change_nothing(shared_run):
 def raw_run(shared_run, tmp_path_factory):
     """The shared run's simulated recordings read as a user's raw dataset, and featurized."""
     workdir = tmp_path_factory.mktemp("raw")
-    raw = write_config(workdir, {"dataset": {"source": "raw", "path": str(shared_run / "resources/raw/simulated")}},
-                       "raw.yaml")
+    # the simulated recordings are far shorter than real ones: accepted as raw data (no minimum length)
+    raw = write_config(workdir, {"dataset": {"source": "raw", "path": str(shared_run / "resources/raw/simulated"),
+                                             "min_length_fraction": 0}}, "raw.yaml")
     run_snakemake(workdir, "--cores", "2", "features", configfiles=(*SHARED_RUN_CONFIGS, raw))
     return workdir, raw
 
@@ -105,6 +106,7 @@ def test_changing_one_contexts_raw_file_reruns_only_that_context(shared_run, raw
         wav.write_bytes(original)  # the shared run's recordings as they were
 
 
+# (an override that keeps D: one that changes it is refused for a context in a projection)
 def test_a_feature_override_reruns_only_that_context(shared_run, tmp_path):
     over = write_config(tmp_path, {"features": {"overrides": {"plastic-spoon_3-stirring-fast": {"hop_length": 256}}}},
                         "override.yaml")
