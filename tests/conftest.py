@@ -91,7 +91,7 @@ def _shared_run_started(request, tmp_path_factory):
     process, thread pools spinning for a core that another process holds made the protocol
     tests several times slower.
     """
-    from tooltransfer.steps import limited_threads
+    from tooltransfer.threads import limited_threads
 
     with limited_threads(1):
         if not any("shared_run" in item.fixturenames for item in request.session.items):

@@ -32,7 +32,7 @@ from tooltransfer.io.raw import RawFormatError
 from tooltransfer.io.safe_pickle import UnsafePickleError
 from tooltransfer.plan import ConfigError, make_plan, validate_config
 from tooltransfer.runlog import job_logger
-from tooltransfer.steps import featurize_context
+from tooltransfer.steps import featurize as featurize_step
 
 TOOL = "metal-scissor"
 SLOW, FAST = "2-stirring-slow", "3-stirring-fast"
@@ -74,8 +74,8 @@ def featurize(root, tmp_path, behavior=FAST, min_seconds=0.0):
     out = tmp_path / "results" / "features" / TOOL / f"{behavior}.npz"
     out.parent.mkdir(parents=True, exist_ok=True)
     log = job_logger(tmp_path / "featurize.log")
-    featurize_context(root, TOOL, behavior, OBJECTS, list(layout.MODALITIES), RECIPE, out, log=log,
-                      min_seconds=min_seconds)
+    featurize_step(raw=[], features=out, root=root, tool=TOOL, behavior=behavior, objects=OBJECTS,
+                   modalities=list(layout.MODALITIES), recipe=RECIPE, min_seconds=min_seconds, log=log)
     return out
 
 
@@ -422,8 +422,8 @@ def features_pickle(simulated, tmp_path_factory):
     contexts = {}
     for b in (SLOW, FAST):
         out = tmp / f"{b}.npz"
-        featurize_context(simulated, TOOL, b, OBJECTS, list(layout.MODALITIES), RECIPE, out,
-                          log=job_logger(tmp / "log"))
+        featurize_step(raw=[], features=out, root=simulated, tool=TOOL, behavior=b, objects=OBJECTS,
+                       modalities=list(layout.MODALITIES), recipe=RECIPE, log=job_logger(tmp / "log"))
         contexts[(TOOL, b)] = store.load_context(out)
     path = tmp / "dataset_discretized.bin"
     store.write_discretized(path, contexts)

@@ -313,14 +313,14 @@ def test_every_rule_that_runs_code_logs_under_logs():
 
 
 def test_a_failing_step_shows_one_line_and_logs_the_traceback(tmp_path, capfd):
-    from tooltransfer.runlog import run_step
+    from tooltransfer.runlog import run_logged
 
     def step(log):
         log.info("working")
         raise ValueError("data/x.csv: no valid row:\n  all 3 rows hold NaN")
 
     with pytest.raises(SystemExit) as err:
-        run_step(tmp_path / "job.log", step)
+        run_logged(tmp_path / "job.log", step)
     assert str(err.value) == "ERROR: data/x.csv: no valid row: all 3 rows hold NaN"
     assert capfd.readouterr().err == ""  # the traceback is not shown, only the exit line
     text = (tmp_path / "job.log").read_text()
@@ -333,7 +333,7 @@ def test_a_failing_script_job_exits_at_once_after_its_line(tmp_path):
     marker = tmp_path / "atexit-ran"
     code = f"""
 import atexit, __main__
-from tooltransfer.runlog import run_step
+from tooltransfer.runlog import run_logged
 __main__.snakemake = object()  # what Snakemake's script preamble defines
 atexit.register(lambda: open({str(marker)!r}, "w").close())
 
@@ -341,7 +341,7 @@ def step(log):
     log.info("working")
     raise ValueError("data/x.csv: no valid row")
 
-run_step({str(tmp_path / "job.log")!r}, step)
+run_logged({str(tmp_path / "job.log")!r}, step)
 """
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert res.returncode == 1 and res.stderr == "ERROR: data/x.csv: no valid row\n"

@@ -24,7 +24,7 @@ def assert_legible(fig, min_pt=7):
 
 
 def assert_saved(tmp_path, fig, name):
-    png, pdf = figures.save_figure(fig, tmp_path / name)
+    png, pdf = figures.save_figure(fig, tmp_path / f"{name}.png", tmp_path / f"{name}.pdf")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 1000
     assert pdf.read_bytes()[:4] == b"%PDF"
     assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(f".{name}")) == []

@@ -12,7 +12,7 @@ rule make_archive:
         ],
         data=archive_inputs,
     output:
-        f"results/archive-{PROVENANCE['config_sha256']}.tar.gz",
+        archive=f"results/archive-{PROVENANCE['config_sha256']}.tar.gz",
     log:
         "logs/make_archive/make_archive.log",
     conda:

@@ -3,7 +3,7 @@
 
 rule benchmark:
     output:
-        "results/benchmarks/tl_throughput.json",
+        result="results/benchmarks/tl_throughput.json",
     log:
         "logs/benchmark/tl_throughput.log",
     conda:
@@ -23,7 +23,7 @@ rule benchmark_early_exit:
         source=lambda wildcards: bench_context_features("source"),
         target=lambda wildcards: bench_context_features("target"),
     output:
-        "results/benchmarks/early_exit.json",
+        result="results/benchmarks/early_exit.json",
     log:
         "logs/benchmark/early_exit.log",
     conda:

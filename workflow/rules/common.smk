@@ -86,7 +86,7 @@ HAS_ILLUSTRATIVE = (
 def raw_context_files(wildcards):
     """The raw files of one context (for the simulator: the manifest of its tool)."""
     if PLAN.source == "simulated":
-        return rules.simulate_tool.output[0].format(tool=wildcards.tool)
+        return rules.simulate_tool.output.manifest.format(tool=wildcards.tool)
     return context_files(raw_root(), wildcards.tool, wildcards.behavior)
 
 
@@ -98,7 +98,7 @@ def raw_root():
     """
     if not PLAN.archive:
         return PLAN.raw_root
-    root = str(checkpoints.unpack_raw.get().output[0])
+    root = str(checkpoints.unpack_raw.get().output.raw)
     if root not in CHECKED_ROOTS:
         check_raw_data(PLAN, config, root)
         CHECKED_ROOTS.add(root)
@@ -111,7 +111,7 @@ CHECKED_ROOTS = set()
 def archive_inputs(wildcards):
     """The run's input data: simulator manifests, a user's raw files, archive or pickle."""
     if PLAN.source == "simulated":
-        return expand(rules.simulate_tool.output[0], tool=PLAN.tools)
+        return expand(rules.simulate_tool.output.manifest, tool=PLAN.tools)
     if PLAN.archive:
         return [PLAN.archive]
     if PLAN.pickle:

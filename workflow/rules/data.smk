@@ -10,7 +10,7 @@ if PLAN.source == "simulated":
     # Measured at real lengths (paper.yaml): 120 s, 605 MB peak RSS, 3.3 GB written per tool.
     rule simulate_tool:
         output:
-            f"{PLAN.raw_root}/ur5_{{tool}}.manifest.tsv",
+            manifest=f"{PLAN.raw_root}/ur5_{{tool}}.manifest.tsv",
         log:
             "logs/simulate_tool/{tool}.log",
         benchmark:
@@ -22,7 +22,7 @@ if PLAN.source == "simulated":
             mem_mb=2000,
             runtime=30,
         params:
-            root=lambda wildcards, output: str(Path(output[0]).parent),
+            root=lambda wildcards, output: str(Path(output.manifest).parent),
             behaviors=config["simulation"]["behaviors"],
             objects=PLAN.objects,
             trials=config["simulation"]["trials"],
@@ -36,7 +36,7 @@ if PLAN.download:
 
     rule download:
         output:
-            PLAN.download,
+            dataset=PLAN.download,
         log:
             "logs/download/download.log",
         conda:
@@ -56,9 +56,9 @@ if PLAN.archive:
 
     checkpoint unpack_raw:
         input:
-            PLAN.archive,
+            archive=PLAN.archive,
         output:
-            directory(PLAN.raw_root),
+            raw=directory(PLAN.raw_root),
         log:
             "logs/unpack_raw/unpack_raw.log",
         conda:

@@ -7,9 +7,9 @@ if PLAN.data_format == "raw":
     # Measured at real lengths: at most 45 s and 373 MB peak RSS (5-whisk, the longest).
     rule featurize:
         input:
-            raw_context_files,
+            raw=raw_context_files,
         output:
-            "results/features/{tool}/{behavior}.npz",
+            features="results/features/{tool}/{behavior}.npz",
         log:
             "logs/featurize/{tool}/{behavior}.log",
         benchmark:
@@ -35,9 +35,9 @@ else:
 
     rule import_features:
         input:
-            PLAN.pickle,
+            pickle=PLAN.pickle,
         output:
-            [features_path(c) for c in CONTEXTS],
+            features=[features_path(c) for c in CONTEXTS],
         log:
             "logs/import_features/import_features.log",
         conda:

@@ -3,7 +3,7 @@
 
 rule fig2_illustrative:
     input:
-        "results/transfer/aug/illustrative.npz",
+        illustrative="results/transfer/aug/illustrative.npz",
     output:
         png=report(
             "results/figures/fig2_illustrative.png",
@@ -21,7 +21,6 @@ rule fig2_illustrative:
         mem_mb=1000,
         runtime=10,
     params:
-        stem=lambda wildcards, output: output.png.removesuffix(".png"),
         n_objects=config["figures"]["illustrative_objects"],
         provenance=PROVENANCE,
     script:
@@ -30,7 +29,7 @@ rule fig2_illustrative:
 
 rule fig3_context_map:
     input:
-        rules.make_transfer_tables.output.delta,
+        delta=rules.make_transfer_tables.output.delta,
     output:
         png=report(
             "results/figures/fig3_context_map.png",
@@ -48,7 +47,6 @@ rule fig3_context_map:
         mem_mb=1000,
         runtime=10,
     params:
-        stem=lambda wildcards, output: output.png.removesuffix(".png"),
         contexts=CONTEXTS,
         provenance=PROVENANCE,
     script:
@@ -57,7 +55,7 @@ rule fig3_context_map:
 
 rule features_figure:
     input:
-        [features_path(c) for c in FEATURE_FIGURE_CONTEXTS],
+        features=[features_path(c) for c in FEATURE_FIGURE_CONTEXTS],
     output:
         png=report(
             "results/figures/features.png",
@@ -75,9 +73,8 @@ rule features_figure:
         mem_mb=1000,
         runtime=10,
     params:
-        stem=lambda wildcards, output: output.png.removesuffix(".png"),
         contexts=FEATURE_FIGURE_CONTEXTS,
-        object=config["figures"]["features_object"],
+        object_name=config["figures"]["features_object"],
         provenance=PROVENANCE,
     script:
         "../scripts/features_figure.py"

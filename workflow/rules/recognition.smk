@@ -4,7 +4,7 @@
 
 rule recognize_context:
     input:
-        "results/features/{tool}/{behavior}.npz",
+        features="results/features/{tool}/{behavior}.npz",
     output:
         json="results/recognition/{tool}/{behavior}.json",
         folds="results/recognition/{tool}/{behavior}.folds.npz",
@@ -23,20 +23,20 @@ rule recognize_context:
             k: config[k] for k in ("protocol", "mlp", "recognition", "tl")
         },
         modalities=MODALITIES,
-        source=PLAN.source,
+        dataset_source=PLAN.source,
     script:
         "../scripts/recognize_context.py"
 
 
 rule recognize_all_behaviors:
     input:
-        lambda wildcards: [
+        folds=lambda wildcards: [
             f"results/recognition/{wildcards.tool}/{b}.folds.npz"
             for b in PLAN.behaviors
             if layout.context_id(wildcards.tool, b) in CONTEXTS
         ],
     output:
-        "results/recognition/all_behaviors/{tool}.json",
+        json="results/recognition/all_behaviors/{tool}.json",
     log:
         "logs/recognize_all_behaviors/{tool}.log",
     conda:
@@ -47,7 +47,7 @@ rule recognize_all_behaviors:
         runtime=10,
     params:
         objects=PLAN.objects,
-        source=PLAN.source,
+        dataset_source=PLAN.source,
     script:
         "../scripts/recognize_all_behaviors.py"
 

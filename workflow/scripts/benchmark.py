@@ -1,7 +1,6 @@
 """Snakemake script of rule benchmark."""
 
-from tooltransfer.runlog import run_step
-from tooltransfer.steps import benchmark
+from tooltransfer import steps
+from tooltransfer.smk import run_step
 
-s = snakemake  # noqa: F821
-run_step(s.log[0], benchmark, s.params.n_encoders, s.threads, s.output[0])
+run_step(snakemake, steps.benchmark)  # noqa: F821

@@ -1,7 +1,6 @@
 """Snakemake script of rule download."""
 
-from tooltransfer.runlog import run_step
-from tooltransfer.steps import download_dataset
+from tooltransfer import steps
+from tooltransfer.smk import run_step
 
-run_step(snakemake.log[0], download_dataset, snakemake.params.url, snakemake.params.sha256,  # noqa: F821
-         snakemake.output[0])  # noqa: F821
+run_step(snakemake, steps.download)  # noqa: F821

@@ -1,8 +1,6 @@
 """Snakemake script of rule features_figure."""
 
-from tooltransfer.runlog import run_step
-from tooltransfer.steps import make_features_figure
+from tooltransfer import steps
+from tooltransfer.smk import run_step
 
-s = snakemake  # noqa: F821
-run_step(s.log[0], make_features_figure, list(s.input), s.params.contexts, s.params.object,
-         s.params.provenance, s.params.stem)
+run_step(snakemake, steps.features_figure)  # noqa: F821

@@ -1,7 +1,6 @@
 """Snakemake script of rule fig2_illustrative."""
 
-from tooltransfer.runlog import run_step
-from tooltransfer.steps import make_fig2
+from tooltransfer import steps
+from tooltransfer.smk import run_step
 
-s = snakemake  # noqa: F821
-run_step(s.log[0], make_fig2, s.input[0], s.params.provenance, s.params.stem, s.params.n_objects)
+run_step(snakemake, steps.fig2_illustrative)  # noqa: F821

@@ -1,8 +1,6 @@
 """Snakemake script of rule import_features."""
 
-from tooltransfer.runlog import run_step
-from tooltransfer.steps import import_features
+from tooltransfer import steps
+from tooltransfer.smk import run_step
 
-p = snakemake.params  # noqa: F821
-run_step(snakemake.log[0], import_features, snakemake.input[0], p.contexts, p.objects,  # noqa: F821
-         p.modalities, p.folds, list(snakemake.output))  # noqa: F821
+run_step(snakemake, steps.import_features)  # noqa: F821

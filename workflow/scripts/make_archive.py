@@ -1,8 +1,6 @@
 """Snakemake script of rule make_archive."""
 
-from tooltransfer.runlog import run_step
-from tooltransfer.steps import archive
+from tooltransfer import steps
+from tooltransfer.smk import run_step
 
-s = snakemake  # noqa: F821
-run_step(s.log[0], archive, list(s.input.results), list(s.input.data), s.params.config, s.params.provenance,
-         s.params.repo, s.output[0])
+run_step(snakemake, steps.make_archive)  # noqa: F821

@@ -1,8 +1,6 @@
 """Snakemake script of rule recognize_all_behaviors."""
 
-from tooltransfer.runlog import run_step
-from tooltransfer.steps import recognize_tool
+from tooltransfer import steps
+from tooltransfer.smk import run_step
 
-s = snakemake  # noqa: F821
-run_step(s.log[0], recognize_tool, list(s.input), s.wildcards.tool, s.params.objects, s.params.source,
-         s.output[0])
+run_step(snakemake, steps.recognize_all_behaviors)  # noqa: F821

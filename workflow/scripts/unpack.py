@@ -1,6 +1,6 @@
 """Snakemake script of checkpoint unpack_raw."""
 
-from tooltransfer.runlog import run_step
-from tooltransfer.steps import unpack_archive
+from tooltransfer import steps
+from tooltransfer.smk import run_step
 
-run_step(snakemake.log[0], unpack_archive, snakemake.input[0], snakemake.output[0])  # noqa: F821
+run_step(snakemake, steps.unpack_raw)  # noqa: F821

@@ -24,6 +24,7 @@ import torch
 
 from .device import cpu_has_bf16, select_device, select_precision
 from .stacked import StackedMLP, cpp_compiler_available, init_mlp, mlp_params, resolve_update
+from .threads import limited_threads
 from .triplet import fit_triplet_encoders, triplet_schedule
 
 HIDDEN = (1000, 500, 250)
@@ -296,19 +297,14 @@ def tl_throughput(n_encoders: int = 30, d: int = 100, n_source: int = 300, n_tar
 
     ``update`` is resolved for the benchmarked job (``n_encoders`` trained for ``epochs``), as
     the workflow resolves it per job, and used for every stacked training of the run.
-    ``threads`` sets torch's intra-op threads for the run (restored afterwards).
+    ``threads`` limits torch's intra-op and the BLAS threads for the run (restored afterwards).
     """
-    before = torch.get_num_threads()
-    if threads is not None:
-        torch.set_num_threads(threads)
-    try:
+    with limited_threads(threads):
         return _tl_throughput(n_encoders, d, n_source, n_target, epochs=epochs,
                               timed_epochs=timed_epochs, naive_encoders=naive_encoders,
                               accuracy_epochs=accuracy_epochs, accuracy_seeds=accuracy_seeds,
                               device=device, precision=precision, update=update, seed=seed,
                               profile=profile, stack_sizes=stack_sizes)
-    finally:
-        torch.set_num_threads(before)
 
 
 def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, naive_encoders,

@@ -155,7 +155,7 @@ def _features(results, context):
 
 def _run_one(job):
     from .protocol import ProtocolParams, run_projection
-    from .steps import limited_threads
+    from .threads import limited_threads
 
     results, config, source, target, setting, classifiers = job
     with limited_threads(1):
@@ -169,7 +169,7 @@ def _run_one(job):
 
 def _correlations_one(job):
     from .protocol import ProtocolParams
-    from .steps import limited_threads
+    from .threads import limited_threads
 
     results, config, source, target, setting = job
     with limited_threads(1):

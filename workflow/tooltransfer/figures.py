@@ -3,7 +3,7 @@
 Figures are built on :class:`matplotlib.figure.Figure` (no pyplot state), sized for a paper
 column (3.5 in; Fig. 2 spans both columns like the paper's ``figure*``), with fonts of at
 least 7 pt. Every figure takes a ``footer`` (the provenance line) drawn at its bottom.
-:func:`save_figure` writes ``<stem>.png`` (300 dpi) and ``<stem>.pdf`` atomically.
+:func:`save_figure` writes a PNG (300 dpi) and a PDF atomically.
 
 Decisions:
 
@@ -524,9 +524,9 @@ def features_figure(
 
 
 # ----------------------------------------------------------------------------- I/O
-def save_figure(fig: Figure, stem, dpi: int = DPI) -> tuple[Path, Path]:
-    """Atomically write ``<stem>.png`` (``dpi``) and ``<stem>.pdf``; returns both paths."""
-    paths = (Path(f"{stem}.png"), Path(f"{stem}.pdf"))
+def save_figure(fig: Figure, png, pdf, dpi: int = DPI) -> tuple[Path, Path]:
+    """Atomically write the figure to ``png`` (``dpi``) and ``pdf``; returns both paths."""
+    paths = (Path(png), Path(pdf))
     with _style():
         with atomic_path(paths[0]) as tmp:
             fig.savefig(tmp, format="png", dpi=dpi)

@@ -19,6 +19,7 @@ import torch
 from .augment import augment
 from .protocol import ProtocolParams, common_rows
 from .splits import projection_splits, stable_seed
+from .threads import limited_threads
 from .triplet import fit_triplet_encoders
 
 #: the paper's TL training: 870 projections x 2 settings x 10 repeats x 3 modalities encoders,
@@ -88,17 +89,13 @@ def _latents(enc, job) -> list[np.ndarray]:
 
 
 def _timed(job, threads, tl):
-    before = torch.get_num_threads()
-    torch.set_num_threads(threads)
-    try:
+    with limited_threads(threads):
         load = os.getloadavg()
         t0, c0 = time.perf_counter(), time.process_time()
         enc = fit_triplet_encoders(**job, **tl)
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         return enc, {"threads": threads, "wall_s": wall, "cpu_s": cpu,
                      "load_average_before_after": [load[0], os.getloadavg()[0]]}
-    finally:
-        torch.set_num_threads(before)
 
 
 def early_exit_benchmark(job: dict, threads=(2, 1), **tl) -> dict:

@@ -30,8 +30,10 @@ def job_logger(log_path, name: str = "tooltransfer") -> logging.Logger:
     return logger
 
 
-def run_step(log_path, step, *args, **kwargs):
+def run_logged(log_path, step, *args, **kwargs):
     """Run ``step(*args, log=logger, **kwargs)``; a failure becomes one clear line on stderr.
+
+    Scripts call their step through :func:`tooltransfer.smk.run_step`, which calls this.
 
     The job's log file gets that line and the traceback; stderr (what Snakemake shows) only
     ``ERROR: <message>``, one line naming the file and what is wrong. Snakemake then reports
@@ -54,6 +56,10 @@ def run_step(log_path, step, *args, **kwargs):
         raise SystemExit(f"ERROR: {line}") from None
 
 
+# The transfer and table scripts still call their steps positionally through this name.
+run_step = run_logged
+
+
 def _exit_now(line: str) -> None:
     """Print ``line`` to stderr and end the process with status 1 at once."""
     logging.shutdown()
@@ -63,6 +69,5 @@ def _exit_now(line: str) -> None:
 
 
 def one_line(err: BaseException) -> str:
-    """An exception as one line: its message (lines joined), else its type's name."""
-    text = " ".join(part.strip() for part in str(err).splitlines() if part.strip())
-    return text or type(err).__name__
+    """An exception as one line: its message (white space folded), else its type's name."""
+    return " ".join(str(err).split()) or type(err).__name__

@@ -6,7 +6,6 @@ also be run (and tested) without Snakemake.
 
 from __future__ import annotations
 
-import contextlib
 import shutil
 import tarfile
 import time
@@ -17,25 +16,11 @@ import numpy as np
 
 from . import layout
 from .io.results import read_npz, write_json, write_npz
-
-
-@contextlib.contextmanager
-def limited_threads(threads: int):
-    """Limit torch and BLAS/OpenMP threads of this process to ``threads``."""
-    import torch
-    from threadpoolctl import threadpool_limits
-
-    before = torch.get_num_threads()
-    torch.set_num_threads(threads)
-    try:
-        with threadpool_limits(limits=threads):
-            yield
-    finally:
-        torch.set_num_threads(before)
+from .threads import limited_threads
 
 
 # ---------------------------------------------------------------- data sources
-def simulate_tool(root, tool, behaviors, objects, trials, seed, length_scale, manifest, log):
+def simulate_tool(*, manifest, root, tool, behaviors, objects, trials, seed, length_scale, log):
     """Write the simulated raw recordings of one tool, then the manifest of the files written."""
     from .io.atomic import write_text
     from .simulate import write_tool
@@ -43,28 +28,30 @@ def simulate_tool(root, tool, behaviors, objects, trials, seed, length_scale, ma
     t0 = time.perf_counter()
     paths = write_tool(root, tool, behaviors, objects, range(trials), seed, length_scale)
     write_text(manifest, "path\tbytes\n" + "".join(f"{p}\t{Path(p).stat().st_size}\n" for p in paths))
-    log.info(f"simulated ur5_{tool}: {len(behaviors)} behaviors x {len(objects)} objects x "
-             f"{trials} trials in {time.perf_counter() - t0:.1f} s (length_scale {length_scale})")
+    log.info(
+        f"simulated ur5_{tool}: {len(behaviors)} behaviors x {len(objects)} objects x "
+        f"{trials} trials in {time.perf_counter() - t0:.1f} s (length_scale {length_scale})"
+    )
 
 
-def download_dataset(url, sha256, output, log):
-    """Fetch the dataset file, verified against its sha256."""
+def download(*, dataset, url, sha256, log):
+    """Fetch the dataset file to ``dataset``, verified against its sha256."""
     from .download import fetch
 
-    log.info(f"downloading {url} -> {output}")
-    fetch(url, sha256, Path(output))
+    log.info(f"downloading {url} -> {dataset}")
+    fetch(url, sha256, Path(dataset))
     log.info("checksum verified")
 
 
-def unpack_archive(archive, dest, log):
-    """Unpack a .zip/.tar(.gz) of the raw layout into ``dest`` (refusing unsafe member paths).
+def unpack_raw(*, archive, raw, log):
+    """Unpack a .zip/.tar(.gz) of the raw layout into the folder ``raw`` (refusing unsafe member paths).
 
     An archive whose top level is one folder holding the ``ur5_<tool>`` folders is unpacked so
-    that ``dest`` holds the ``ur5_<tool>`` folders directly.
+    that ``raw`` holds the ``ur5_<tool>`` folders directly.
     """
     from .io.locks import fenced
 
-    dest = Path(dest)
+    dest = Path(raw)
     tmp = dest.with_name(dest.name + ".partial")
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
@@ -96,8 +83,9 @@ def unpack_archive(archive, dest, log):
 
 
 # ---------------------------------------------------------------- features
-def featurize_context(root, tool, behavior, objects, modalities, recipe, output, log, min_seconds=0.0):
-    """Discretized features of one context from its raw recordings (none shorter than ``min_seconds``).
+def featurize(*, raw, features, root, tool, behavior, objects, modalities, recipe, min_seconds=0.0, log):
+    """Discretized features of one context from its raw recordings under ``root`` (none shorter than
+    ``min_seconds``), written to ``features``. ``raw``: the context's files as the DAG sees them.
 
     Features with nothing to learn (a constant modality, one recording twice) are refused.
     """
@@ -110,22 +98,23 @@ def featurize_context(root, tool, behavior, objects, modalities, recipe, output,
     trials = scan_context(root, tool, behavior, objects)
     feats = featurize_trials(trials, modalities, recipe, min_seconds)
     check_features(feats["X"], feats["object"], feats["trial"], f"{Path(root) / f'ur5_{tool}'}/…/{behavior}")
-    save_context(output, feats["X"], feats["object"], feats["trial"])
+    save_context(features, feats["X"], feats["object"], feats["trial"])
     dims = {m: x.shape[1] for m, x in feats["X"].items()}
     log.info(f"{tool} {behavior}: {len(trials)} trials -> {dims} in {time.perf_counter() - t0:.1f} s")
 
 
-def import_features(pickle_path, contexts, objects, modalities, folds, outputs, log):
-    """Per-context feature files from a released (or compatible) discretized pickle.
+def import_features(*, pickle, features, contexts, objects, modalities, folds, log):
+    """Per-context feature files (``features``, one per context) from a released (or compatible)
+    discretized pickle.
 
     The data are checked as planning checks a local pickle (a downloaded one is first seen here).
     """
     from .io.store import load_discretized, save_context
     from .validate import check_data
 
-    data = load_discretized(pickle_path)
-    check_data(data, contexts, objects, modalities, [], folds, str(pickle_path))
-    for context, out in zip(contexts, outputs):
+    data = load_discretized(pickle)
+    check_data(data, contexts, objects, modalities, [], folds, str(pickle))
+    for context, out in zip(contexts, features):
         cd = data[layout.split_context(context)]
         keep = np.isin(cd.object, objects)
         X = {m: cd.X[m][keep] for m in modalities if m in cd.X}
@@ -134,28 +123,43 @@ def import_features(pickle_path, contexts, objects, modalities, folds, outputs, 
 
 
 # ---------------------------------------------------------------- recognition (Table I)
-def recognize(features, context, config, modalities, source_kind, json_out, folds_out, threads, log):
+def recognize_context(*, features, json, folds, tool, behavior, config, modalities, dataset_source, threads, log):
     """Table I accuracy of one context; the folds' probabilities for the all-behaviors fusion."""
     from .io.store import load_context
-    from .protocol import ProtocolParams, recognize_context
+    from .protocol import ProtocolParams
+    from .protocol import recognize_context as recognize
 
     data = load_context(features)
     params = ProtocolParams.from_config(config)
     mods = [m for m in modalities if m in data.X]
+    context = layout.context_id(tool, behavior)
     t0 = time.perf_counter()
     with limited_threads(threads):
-        res = recognize_context(data, modalities=mods, params=params, context=context,
-                                augment_train=config["recognition"]["augment"],
-                                device=config["tl"]["device"])
-    tool, behavior = layout.split_context(context)
-    write_npz(folds_out, **_folds_arrays(res["folds"], mods))
-    write_json(json_out, {
-        "tool": tool, "behavior": behavior, "dataset_source": source_kind,
-        "modalities": mods, "objects": res["objects"],
-        "records": res["records"], "accuracy": res["accuracy"],
-    })
-    log.info(f"{context}: fused accuracy {100 * res['accuracy']:.2f} % over {params.folds} folds "
-             f"in {time.perf_counter() - t0:.1f} s")
+        res = recognize(
+            data,
+            modalities=mods,
+            params=params,
+            context=context,
+            augment_train=config["recognition"]["augment"],
+            device=config["tl"]["device"],
+        )
+    write_npz(folds, **_folds_arrays(res["folds"], mods))
+    write_json(
+        json,
+        {
+            "tool": tool,
+            "behavior": behavior,
+            "dataset_source": dataset_source,
+            "modalities": mods,
+            "objects": res["objects"],
+            "records": res["records"],
+            "accuracy": res["accuracy"],
+        },
+    )
+    log.info(
+        f"{context}: fused accuracy {100 * res['accuracy']:.2f} % over {params.folds} folds "
+        f"in {time.perf_counter() - t0:.1f} s"
+    )
 
 
 def _folds_arrays(folds, modalities):
@@ -183,14 +187,22 @@ def _folds_from_arrays(arrays):
     ]
 
 
-def recognize_tool(folds_paths, tool, objects, source_kind, output, log):
-    """All-behaviors fusion of one tool (Table I, bottom row)."""
+def recognize_all_behaviors(*, folds, json, tool, objects, dataset_source, log):
+    """All-behaviors fusion of one tool (Table I, bottom row) from its contexts' ``folds`` files."""
     from .protocol import fuse_contexts
 
-    per_context = [_folds_from_arrays(read_npz(p)) for p in folds_paths]
+    per_context = [_folds_from_arrays(read_npz(p)) for p in folds]
     res = fuse_contexts(per_context, list(objects))
-    write_json(output, {"tool": tool, "dataset_source": source_kind, "n_contexts": len(per_context),
-                        "records": res["records"], "accuracy": res["accuracy"]})
+    write_json(
+        json,
+        {
+            "tool": tool,
+            "dataset_source": dataset_source,
+            "n_contexts": len(per_context),
+            "records": res["records"],
+            "accuracy": res["accuracy"],
+        },
+    )
     log.info(f"{tool}: all-behaviors fused accuracy {100 * res['accuracy']:.2f} %")
 
 
@@ -247,14 +259,24 @@ def _write_tables(built: dict, outdir, line: str):
                            latex=Path(outdir) / f"{name}.tex", label=f"tab:{name}", provenance=line)
 
 
-def make_table1(recognition_paths, all_behavior_paths, provenance, outdir, log):
-    """Table I (recognition per context, and per tool over all behaviors)."""
+def make_table1(
+    *, recognition, all_behaviors, table1_recognition_csv, table1_recognition_md, table1_recognition_tex,
+    provenance, log
+):
+    """Table I (recognition per context, and per tool over all behaviors) as CSV, Markdown and LaTeX."""
     from . import tables
     from .provenance import describe
 
-    table = tables.table1(tables.read_recognition(recognition_paths), tables.read_recognition(all_behavior_paths))
-    _write_tables({"table1_recognition": table}, outdir, describe(provenance))
-    log.info(f"Table I from {len(recognition_paths)} contexts and {len(all_behavior_paths)} tools")
+    table = tables.table1(tables.read_recognition(recognition), tables.read_recognition(all_behaviors))
+    tables.write_table(
+        table,
+        csv=table1_recognition_csv,
+        markdown=table1_recognition_md,
+        latex=table1_recognition_tex,
+        label="tab:table1_recognition",
+        provenance=describe(provenance),
+    )
+    log.info(f"Table I from {len(recognition)} contexts and {len(all_behaviors)} tools")
 
 
 def make_transfer_tables(transfer_paths, contexts, provenance, outdir, log, std_ddof=1):
@@ -275,73 +297,81 @@ def make_transfer_tables(transfer_paths, contexts, provenance, outdir, log, std_
     log.info(f"tables from {len(transfer_paths)} projection files: {', '.join(built)} + delta_matrix ({line})")
 
 
-def make_fig2(illustrative_npz, provenance, stem, n_objects, log):
+def fig2_illustrative(*, illustrative, png, pdf, n_objects, provenance, log):
     """Fig. 2: original source, original target and shared latent features in 2-D."""
     from . import figures
     from .provenance import describe
 
-    d = figures.read_illustrative(illustrative_npz)
+    d = figures.read_illustrative(illustrative)
     fig = figures.fig2_illustrative(
-        d["source_X"], d["source_object"], d["target_X"], d["target_object"],
-        d["latent_source"], d["latent_target"], n_objects=n_objects,
-        titles=(f"(A) {figures.context_title(str(d['source']), sep=' ')}",
-                f"(B) {figures.context_title(str(d['target']), sep=' ')}",
-                f"(C) shared latent space ({d['modality']})"),
+        d["source_X"],
+        d["source_object"],
+        d["target_X"],
+        d["target_object"],
+        d["latent_source"],
+        d["latent_target"],
+        n_objects=n_objects,
+        titles=(
+            f"(A) {figures.context_title(str(d['source']), sep=' ')}",
+            f"(B) {figures.context_title(str(d['target']), sep=' ')}",
+            f"(C) shared latent space ({d['modality']})",
+        ),
         footer=describe(provenance),
     )
-    figures.save_figure(fig, stem)
-    log.info(f"Fig. 2 written to {stem}.png/.pdf")
+    figures.save_figure(fig, png, pdf)
+    log.info(f"Fig. 2 written to {png} and {pdf}")
 
 
-def make_fig3(delta_csv, contexts, provenance, stem, log):
-    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the matrix read back from its tidy CSV)."""
+def fig3_context_map(*, delta, png, pdf, contexts, provenance, log):
+    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the matrix read back from its tidy CSV ``delta``)."""
     from . import figures, tables
     from .provenance import describe
 
-    long = tables.read_csv(delta_csv)
+    long = tables.read_csv(delta)
     matrix = long.pivot(index="source", columns="target", values="delta_percent") / 100.0
     matrix = matrix.reindex(index=list(contexts), columns=list(contexts))
-    figures.save_figure(figures.fig3_context_map(matrix, footer=describe(provenance)), stem)
-    log.info(f"Fig. 3 written to {stem}.png/.pdf ({matrix.shape[0]} contexts)")
+    figures.save_figure(figures.fig3_context_map(matrix, footer=describe(provenance)), png, pdf)
+    log.info(f"Fig. 3 written to {png} and {pdf} ({matrix.shape[0]} contexts)")
 
 
-def make_features_figure(feature_paths, contexts, object_name, provenance, stem, log):
-    """Discretized audio/effort/force of one object in several contexts."""
+def features_figure(*, features, png, pdf, contexts, object_name, provenance, log):
+    """Discretized audio/effort/force of one object in several contexts (one ``features`` file each)."""
     from . import figures
     from .io.store import load_context
     from .provenance import describe
 
     panels = []
-    for letter, (ctx, path) in zip("ABCDEFGH", zip(contexts, feature_paths)):
+    for letter, (ctx, path) in zip("ABCDEFGH", zip(contexts, features)):
         c = load_context(path)
         panels.append((figures.context_title(ctx, letter), figures.select_example(c.X, c.object, c.trial, object_name)))
-    figures.save_figure(figures.features_figure(panels, footer=describe(provenance)), stem)
-    log.info(f"features figure of {object_name} in {', '.join(contexts)} written to {stem}.png/.pdf")
+    figures.save_figure(figures.features_figure(panels, footer=describe(provenance)), png, pdf)
+    log.info(f"features figure of {object_name} in {', '.join(contexts)} written to {png} and {pdf}")
 
 
 # ---------------------------------------------------------------- archive
-def archive(result_files, input_lists, config, provenance, repo, output, log):
-    """The reproducibility archive of a run (results, config, versions, checksums, code version).
+def make_archive(*, results, data, archive, config, provenance, repo, log):
+    """The reproducibility archive ``archive`` of a run (results, config, versions, checksums, code version).
 
-    ``input_lists`` are the run's raw-data manifests (simulated) or its input files themselves.
+    ``data`` are the run's raw-data manifests (simulated) or its input files themselves.
     """
     from .archive import write_archive
 
     inputs = []
-    for p in input_lists:
+    for p in data:
         if str(p).endswith(".manifest.tsv"):
             lines = Path(p).read_text().splitlines()[1:]
             inputs.extend(line.split("\t")[0] for line in lines)
         inputs.append(p)
-    prefix = Path(output).name.removesuffix(".tar.gz")
-    manifest = write_archive(output, result_files, inputs, config, provenance, repo, prefix)
-    log.info(f"archive {output}: {len(manifest['results'])} result files, {manifest['n_input_files']} "
+    prefix = Path(archive).name.removesuffix(".tar.gz")
+    manifest = write_archive(archive, results, inputs, config, provenance, repo, prefix)
+    log.info(f"archive {archive}: {len(manifest['results'])} result files, {manifest['n_input_files']} "
              f"input checksums, code {manifest['code']}")
 
 
 # ---------------------------------------------------------------- benchmark
-def benchmark_early_exit(source_features, target_features, bench, config, modalities, output, log):
-    """One paper-size projection job trained with tl.early_exit never and exact, as one JSON."""
+def benchmark_early_exit(*, source, target, result, bench, config, modalities, log):
+    """One paper-size projection job (features of the ``source`` and ``target`` contexts) trained
+    with tl.early_exit never and exact, as the JSON ``result``."""
     from .freeze import early_exit_benchmark, projection_tl_job
     from .io.store import load_context
     from .protocol import ProtocolParams
@@ -349,7 +379,7 @@ def benchmark_early_exit(source_features, target_features, bench, config, modali
     params = ProtocolParams.from_config({**config, "protocol": {**config["protocol"],
                                                                 "repeats": bench["repeats"]}})
     tl = {**params.tl, "epochs": bench["epochs"]}
-    src, tgt = load_context(source_features), load_context(target_features)
+    src, tgt = load_context(source), load_context(target)
     mods = [m for m in modalities if m in src.X and m in tgt.X]
     job = projection_tl_job(src, tgt, source=bench["source"], target=bench["target"],
                             modalities=mods, params=params, setting="aug")
@@ -363,12 +393,12 @@ def benchmark_early_exit(source_features, target_features, bench, config, modali
                  r["exact"]["wall_s"], r["full"]["cpu_s"], r["exact"]["cpu_s"], r["epochs_trained"],
                  r["epochs"], r["bitwise_equal"], r["full"]["load_average_before_after"][0],
                  r["exact"]["load_average_before_after"][0])
-    write_json(output, {"source": bench["source"], "target": bench["target"], "setting": "aug",
+    write_json(result, {"source": bench["source"], "target": bench["target"], "setting": "aug",
                         "tl": {k: (list(v) if isinstance(v, tuple) else v) for k, v in tl.items()},
                         **res})
 
 
-def benchmark(n_encoders, threads, output, log):
+def benchmark(*, result, n_encoders, threads, log):
     """TL throughput (naive loop vs stacked model) and KEMA time at paper size, as one JSON."""
     from .bench import tl_throughput
     from .kema import kema_timing
@@ -380,4 +410,4 @@ def benchmark(n_encoders, threads, output, log):
              tl["naive"]["s_per_encoder"], tl["stacked"]["s_per_encoder"], tl["dtype"], tl["ratio"])
     km = kema_timing(blas_threads=1)
     log.info("KEMA at paper size: %.3f s per call (median of %d)", km["median_s"], km["repeats"])
-    write_json(output, {"tl_throughput": tl, "kema": km})
+    write_json(result, {"tl_throughput": tl, "kema": km})

@@ -20,6 +20,7 @@ import numpy as np
 
 from tooltransfer import layout
 from tooltransfer.io.atomic import atomic_path
+from tooltransfer.runlog import one_line
 
 #: joint order of the ``name.*`` / ``position.*`` / ``velocity.*`` / ``effort.*`` columns
 JOINT_NAMES = (
@@ -110,7 +111,7 @@ def check_wav_header(path, expected_sr: int | None = 16000) -> None:
         info = sf.info(path)
         declared = _wav_declared_bytes(path)
     except (RuntimeError, OSError) as err:  # soundfile.LibsndfileError is a RuntimeError
-        raise RawFormatError(f"{path}: unreadable audio file ({_one_line(err)})") from None
+        raise RawFormatError(f"{path}: unreadable audio file ({one_line(err)})") from None
     if declared is not None and declared[0] > declared[1]:
         raise RawFormatError(
             f"{path}: truncated wav: header declares {declared[0]} data bytes, file holds {declared[1]}"
@@ -136,7 +137,7 @@ def read_wav(path, expected_sr: int | None = 16000) -> tuple[np.ndarray, int]:
     try:
         samples, sr = sf.read(path, dtype="float32", always_2d=False)
     except (RuntimeError, OSError) as err:
-        raise RawFormatError(f"{path}: unreadable audio file ({_one_line(err)})") from None
+        raise RawFormatError(f"{path}: unreadable audio file ({one_line(err)})") from None
     if samples.size == 0:
         raise RawFormatError(f"{path}: empty audio file (0 samples)")
     if not np.isfinite(samples).all():
@@ -236,7 +237,7 @@ def check_csv_header(path, header, tail_bytes: int = 8192) -> None:
             fh.seek(max(size - tail_bytes, 0))
             tail = fh.read()
     except OSError as err:
-        raise RawFormatError(f"{path}: unreadable file ({_one_line(err)})") from None
+        raise RawFormatError(f"{path}: unreadable file ({one_line(err)})") from None
     if not first.strip():
         raise RawFormatError(f"{path}: empty file")
     _check_header_line(path, first, header)
@@ -268,7 +269,7 @@ def read_csv_columns(path, header, columns, stamp_column: int | None = None) -> 
     try:
         data = path.read_bytes()
     except OSError as err:
-        raise RawFormatError(f"{path}: unreadable file ({_one_line(err)})") from None
+        raise RawFormatError(f"{path}: unreadable file ({one_line(err)})") from None
     if not data.strip():
         raise RawFormatError(f"{path}: empty file")
     lines = data.split(b"\n")
@@ -301,7 +302,7 @@ def read_csv_columns(path, header, columns, stamp_column: int | None = None) -> 
             skip_blank_lines=False,
         )
     except (ValueError, pd.errors.ParserError) as err:
-        raise RawFormatError(f"{path}: non-numeric value in columns {wanted} ({_one_line(err)})") from None
+        raise RawFormatError(f"{path}: non-numeric value in columns {wanted} ({one_line(err)})") from None
     if stamp_column is not None:
         _check_stamp_order(path, frame[stamp_column].to_numpy(dtype=np.float64))
     values = frame[list(columns)].to_numpy(dtype=np.float64)
