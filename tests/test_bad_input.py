@@ -25,7 +25,7 @@ import soundfile as sf
 import yaml
 
 from conftest import ROOT, load_config, merge, serve_folder, snakemake_command
-from tooltransfer import layout, provenance, validate
+from tooltransfer import vocabulary, provenance, validate
 from tooltransfer.download import DownloadError, fetch
 from tooltransfer.io import raw, store
 from tooltransfer.io.raw import RawFormatError
@@ -75,7 +75,7 @@ def featurize(root, tmp_path, behavior=FAST, min_seconds=0.0):
     out.parent.mkdir(parents=True, exist_ok=True)
     log = job_logger(tmp_path / "featurize.log")
     featurize_step(raw=[], features=out, root=root, tool=TOOL, behavior=behavior, objects=OBJECTS,
-                   modalities=list(layout.MODALITIES), recipe=RECIPE, min_seconds=min_seconds, log=log)
+                   modalities=list(vocabulary.MODALITIES), recipe=RECIPE, min_seconds=min_seconds, log=log)
     return out
 
 
@@ -396,7 +396,7 @@ def test_unknown_tool_folder_stops_the_plan(data):
     with pytest.raises(ConfigError) as err:
         make_plan(_raw_config(data))
     assert one_line(err) == (f"dataset.path: {data / 'ur5_metal-spork'}: unknown tool folder "
-                             f"(known: {', '.join(layout.TOOLS)})")
+                             f"(known: {', '.join(vocabulary.TOOLS)})")
 
 
 def test_unknown_object_folder(data, tmp_path):
@@ -404,7 +404,7 @@ def test_unknown_object_folder(data, tmp_path):
     with pytest.raises(ConfigError) as err:
         make_plan(_raw_config(data))
     assert one_line(err) == (f"dataset.path: {data / f'ur5_{TOOL}' / 'sand'}: unknown object folder "
-                             f"(known: {', '.join(layout.OBJECTS)})")
+                             f"(known: {', '.join(vocabulary.OBJECTS)})")
     fails_featurizing(data, tmp_path, rf"{re.escape(str(data / f'ur5_{TOOL}' / 'sand'))}: unknown object folder .*")
 
 
@@ -423,7 +423,7 @@ def features_pickle(simulated, tmp_path_factory):
     for b in (SLOW, FAST):
         out = tmp / f"{b}.npz"
         featurize_step(raw=[], features=out, root=simulated, tool=TOOL, behavior=b, objects=OBJECTS,
-                       modalities=list(layout.MODALITIES), recipe=RECIPE, log=job_logger(tmp / "log"))
+                       modalities=list(vocabulary.MODALITIES), recipe=RECIPE, log=job_logger(tmp / "log"))
         contexts[(TOOL, b)] = store.load_context(out)
     path = tmp / "dataset_discretized.bin"
     store.write_discretized(path, contexts)
@@ -455,7 +455,7 @@ def _broken_pickle(features_pickle, tmp_path, mutate):
     (lambda d: d[SLOW][TOOL]["effort"]["water"].__setitem__("Y", np.zeros((4, 1), dtype=np.int64)),
      f"dataset['{SLOW}']['{TOOL}']['effort']['water']['Y']: expected every label 12 (index of 'water'), got [0]"),
     (lambda d: d[SLOW].__setitem__("metal-spork", d[SLOW][TOOL]),
-     f"dataset['{SLOW}']['metal-spork']: unknown tool 'metal-spork'; expected one of {', '.join(layout.TOOLS)}"),
+     f"dataset['{SLOW}']['metal-spork']: unknown tool 'metal-spork'; expected one of {', '.join(vocabulary.TOOLS)}"),
 ])
 def test_features_pickle_with_inconsistent_shapes_or_labels(features_pickle, tmp_path, mutate, message):
     path = _broken_pickle(features_pickle, tmp_path, mutate)
@@ -466,7 +466,7 @@ def test_features_pickle_with_inconsistent_shapes_or_labels(features_pickle, tmp
 
 def test_valid_features_pickle_plans(features_pickle):
     plan = make_plan(_features_config(features_pickle))
-    assert plan.objects == OBJECTS and plan.modalities == list(layout.MODALITIES)
+    assert plan.objects == OBJECTS and plan.modalities == list(vocabulary.MODALITIES)
 
 
 def _drop(d, *keys):
@@ -497,7 +497,7 @@ def _narrower(d, behavior, modality, width):
 
 
 @pytest.mark.parametrize("mutate, message", [
-    (lambda d: [_drop(d, FAST, TOOL, m, "salt") for m in layout.MODALITIES],
+    (lambda d: [_drop(d, FAST, TOOL, m, "salt") for m in vocabulary.MODALITIES],
      f"{TOOL}_{FAST} has no object 'salt', which {TOOL}_{SLOW} has; every context needs the same objects "
      "(choose them with contexts.objects)"),
     (lambda d: _fewer_trials(d, "salt", 3),
@@ -512,7 +512,7 @@ def _narrower(d, behavior, modality, width):
      f"dataset['{FAST}']['{TOOL}']: force features of all 20 recordings are identical (constant: nothing to align "
      "or classify)"),
     (lambda d: d[SLOW][TOOL]["effort"]["water"].update(X=d[SLOW][TOOL]["effort"]["salt"]["X"]) or
-     [d[SLOW][TOOL][m]["water"].update(X=d[SLOW][TOOL][m]["salt"]["X"]) for m in layout.MODALITIES],
+     [d[SLOW][TOOL][m]["water"].update(X=d[SLOW][TOOL][m]["salt"]["X"]) for m in vocabulary.MODALITIES],
      f"dataset['{SLOW}']['{TOOL}']: salt trial 0 and water trial 0 have identical features in every modality "
      "(one recording counted twice?)"),
     (_complex, f"dataset['{FAST}']['{TOOL}']['audio']['salt']['X']: expected real numbers, got dtype complex128"),
@@ -622,7 +622,7 @@ def test_download_with_a_different_checksum(served, tmp_path):
     ({"methods": ["tl", "pca"]}, "config methods[1]: 'pca' is not one of ['tl', 'kema']"),
     ({"protocol": {"repeats": 0}}, "config protocol.repeats: 0 is less than the minimum of 1"),
     ({"contexts": {"tools": ["golden-spoon"]}},
-     f"config contexts.tools[0]: 'golden-spoon' is not one of {list(layout.TOOLS)}"),
+     f"config contexts.tools[0]: 'golden-spoon' is not one of {list(vocabulary.TOOLS)}"),
     ({"dataset": {"source": "features"}}, "config dataset.path: None is not of type 'string'"),
     ({"surprise": 1}, "config: Additional properties are not allowed ('surprise' was unexpected)"),
 ])

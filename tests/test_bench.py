@@ -95,7 +95,7 @@ def test_benchmark_summary_from_snakemake_files(tmp_path):
 
 def _contexts():
     from tooltransfer.io.store import ContextData
-    from tooltransfer.layout import OBJECTS
+    from tooltransfer.vocabulary import OBJECTS
 
     rng = np.random.default_rng(0)
     rows = [(o, t) for o in OBJECTS for t in range(10)]

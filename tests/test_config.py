@@ -1,19 +1,16 @@
 import pytest
 import yaml
-from snakemake.exceptions import WorkflowError
-from snakemake.utils import validate
 
 from conftest import ROOT, load_config
-from tooltransfer.plan import ConfigError, make_plan
+from tooltransfer.plan import ConfigError, make_plan, validate_config
 
-SCHEMA = str(ROOT / "workflow" / "schemas" / "config.schema.yaml")
 
 
 def test_default_and_paper_configs_are_valid():
-    validate(load_config(), SCHEMA)
+    validate_config(load_config())
     with open(ROOT / "config" / "paper.yaml") as f:
         paper = load_config(yaml.safe_load(f))
-    validate(paper, SCHEMA)
+    validate_config(paper)
     plan = make_plan(paper)
     assert len(plan.contexts) == 30
     assert len(plan.projections(["cross_tool"])) == 150
@@ -38,14 +35,14 @@ def test_default_and_paper_configs_are_valid():
     ],
 )
 def test_schema_rejects_bad_values_naming_the_key(overlay, key):
-    with pytest.raises(WorkflowError, match=key):
-        validate(load_config(overlay), SCHEMA)
+    with pytest.raises(ConfigError, match=key):
+        validate_config(load_config(overlay))
 
 
 def test_plan_rejects_more_shared_objects_than_exist():
     config = load_config({"contexts": {"objects": ["salt", "water", "wheat", "empty"]},
                           "protocol": {"shared_objects": 4}})
-    validate(config, SCHEMA)
+    validate_config(config)
     with pytest.raises(ConfigError, match="protocol.shared_objects = 4 must leave at least 2 of the 4 objects"):
         make_plan(config)
 
@@ -87,7 +84,7 @@ def test_command_line_strings_take_the_schema_types():
     assert typed["dataset"]["sha256"] == "0" * 64 and typed["contexts"]["tools"] == ["metal-scissor"]
     assert typed["features"]["overrides"]["metal-scissor_6-poke"]["time_bins"] == 20
     assert config["protocol"]["repeats"] == "3"  # the input is not changed
-    validate(typed, SCHEMA)
+    validate_config(typed)
 
 
 @pytest.mark.parametrize("overlay, message", [
@@ -121,3 +118,18 @@ def test_nested_config_overrides_on_the_command_line(tmp_path):
     res = _dry_run(tmp_path, "protocol={folds: 20}")
     assert res.returncode != 0
     assert "protocol.folds = 20 exceeds simulation.trials = 10" in res.stdout + res.stderr
+
+
+def test_the_schema_and_the_wildcards_take_the_dataset_names_from_the_vocabulary():
+    import re
+
+    from tooltransfer import vocabulary
+    from tooltransfer.plan import load_schema
+
+    defs = load_schema()["$defs"]
+    assert defs["tool"]["enum"] == list(vocabulary.TOOLS) and defs["object"]["enum"] == list(vocabulary.OBJECTS)
+    context = re.compile(defs["context"]["pattern"])
+    assert all(context.match(c) for c in vocabulary.contexts(vocabulary.TOOLS, vocabulary.BEHAVIORS))
+    assert not context.match("golden-spoon_2-stirring-slow") and not context.match("metal-whisk_7-shake")
+    common = (ROOT / "workflow" / "rules" / "common.smk").read_text()
+    assert "tool=vocabulary.one_of(vocabulary.TOOLS)" in common and "source=vocabulary.CONTEXT_PATTERN" in common

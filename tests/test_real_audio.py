@@ -15,7 +15,7 @@ import pytest
 import yaml
 
 from conftest import ROOT, load_config, planned_jobs, run_snakemake, serve_folder, write_numpy1_pickle
-from tooltransfer import layout
+from tooltransfer import vocabulary
 from tooltransfer.download import fetch
 from tooltransfer.io.store import load_discretized
 from tooltransfer.plan import make_plan, validate_config
@@ -31,14 +31,14 @@ BEHAVIOR, DIM = "3-stirring-fast", 744
 def embeddings(seed=0) -> dict:
     """A file of the published shape: per tool a different view of per-object centres, noisy trials."""
     rng = np.random.default_rng(seed)
-    centres = rng.normal(0, 1, (len(layout.OBJECTS), DIM))
+    centres = rng.normal(0, 1, (len(vocabulary.OBJECTS), DIM))
     out = {}
-    for tool in layout.TOOLS:
+    for tool in vocabulary.TOOLS:
         mix = rng.normal(0, 1, (DIM, DIM)) / np.sqrt(DIM)
         out[tool] = {"audio": {
             obj: {"X": (centres[i] @ mix + rng.normal(0, 0.3, (10, DIM))).astype(np.float32),
                   "Y": np.full((10, 1), i, dtype=np.int64)}
-            for i, obj in enumerate(layout.OBJECTS)}}
+            for i, obj in enumerate(vocabulary.OBJECTS)}}
     return {BEHAVIOR: out}
 
 
@@ -62,8 +62,8 @@ def test_preset_fetches_the_published_file_and_plans_every_cross_tool_projection
     assert (ds["source"], ds["format"], ds["url"], ds["sha256"]) == ("download", "features", URL, SHA256)
     plan = make_plan(config)
     assert plan.download == plan.pickle == f"resources/download/{NAME}"
-    assert plan.contexts == [layout.context_id(t, BEHAVIOR) for t in layout.TOOLS]
-    assert plan.modalities == ["audio"] and plan.objects == list(layout.OBJECTS)
+    assert plan.contexts == [vocabulary.context_id(t, BEHAVIOR) for t in vocabulary.TOOLS]
+    assert plan.modalities == ["audio"] and plan.objects == list(vocabulary.OBJECTS)
     assert len(plan.projections(config["tasks"])) == 6 * 5
     assert config["protocol"]["repeats"] == 10 and config["tl"]["epochs"] == 500  # the paper's
 
@@ -82,10 +82,10 @@ def test_a_file_of_the_published_shape_downloads_and_loads(served, tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # numpy 1.x names resolve without the deprecated alias
         contexts = load_discretized(dest)
-    assert sorted(contexts) == sorted((t, BEHAVIOR) for t in layout.TOOLS)
+    assert sorted(contexts) == sorted((t, BEHAVIOR) for t in vocabulary.TOOLS)
     data = contexts[("wooden-fork", BEHAVIOR)]
     assert data.modalities == ("audio",) and data.X["audio"].shape == (15 * 10, DIM)
-    assert data.object.tolist() == [o for o in layout.OBJECTS for _ in range(10)]
+    assert data.object.tolist() == [o for o in vocabulary.OBJECTS for _ in range(10)]
     assert data.trial.tolist() == list(range(10)) * 15
     expected = embeddings()[BEHAVIOR]["wooden-fork"]["audio"]["salt"]["X"]
     np.testing.assert_array_equal(data.X["audio"][data.object == "salt"], expected)

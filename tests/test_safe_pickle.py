@@ -11,7 +11,7 @@ import pytest
 
 from conftest import write_numpy1_pickle
 from tooltransfer.io.safe_pickle import UnsafePickleError, safe_load, safe_loads
-from tooltransfer.layout import BEHAVIORS, OBJECTS
+from tooltransfer.vocabulary import BEHAVIORS, OBJECTS
 
 def _metadata_shape():
     """A pickle of the released ``dataset_metadata.bin``'s shape: per behavior the object and

@@ -8,7 +8,7 @@ from datetime import datetime
 import numpy as np
 import pytest
 
-from tooltransfer import layout
+from tooltransfer import vocabulary
 from tooltransfer.io import raw
 from tooltransfer.simulate import (
     BEHAVIOR_SPECS,
@@ -124,30 +124,30 @@ def test_write_tool_layout_formats_and_trial_paths(tmp_path):
 def test_trial_paths_is_pure_and_fast(tmp_path):
     root = tmp_path / "never-created"
     t = time.perf_counter()
-    paths = [p for tool in layout.TOOLS
-             for p in trial_paths(root, tool, layout.BEHAVIORS, layout.OBJECTS, range(10), 0)]
+    paths = [p for tool in vocabulary.TOOLS
+             for p in trial_paths(root, tool, vocabulary.BEHAVIORS, vocabulary.OBJECTS, range(10), 0)]
     assert time.perf_counter() - t < 2.0
     assert len(paths) == len(set(paths)) == 6 * 6 * 15 * 10 * 3
     assert not root.exists()
 
 
 def test_trial_timestamps_plausible_and_deterministic():
-    for tool in layout.TOOLS:
-        stamps = [trial_timestamp(tool, o, t, 0) for o in layout.OBJECTS for t in range(10)]
+    for tool in vocabulary.TOOLS:
+        stamps = [trial_timestamp(tool, o, t, 0) for o in vocabulary.OBJECTS for t in range(10)]
         assert all(s.year == 2022 and s.month == 12 for s in stamps)
         assert len(set(stamps)) == len(stamps)
         assert (max(stamps) - min(stamps)).days <= 4  # one tool's trials span a few days
         # every object is explored once per round: trial t of every object before trial t+1
         for t in range(9):
-            assert max(trial_timestamp(tool, o, t, 0) for o in layout.OBJECTS) < \
-                min(trial_timestamp(tool, o, t + 1, 0) for o in layout.OBJECTS)
+            assert max(trial_timestamp(tool, o, t, 0) for o in vocabulary.OBJECTS) < \
+                min(trial_timestamp(tool, o, t + 1, 0) for o in vocabulary.OBJECTS)
     assert trial_timestamp("wooden-fork", "salt", 2, 5) == trial_timestamp("wooden-fork", "salt", 2, 5)
     assert isinstance(trial_timestamp("wooden-fork", "salt", 2, 5), datetime)
 
 
 # ------------------------------------------------------------------------------- durations
 # every behavior shortened, and the two short ones at full length
-@pytest.mark.parametrize("behavior, scale", [(b, 0.1) for b in layout.BEHAVIORS]
+@pytest.mark.parametrize("behavior, scale", [(b, 0.1) for b in vocabulary.BEHAVIORS]
                          + [("1-look", 1.0), ("3-stirring-fast", 1.0)])
 def test_durations_follow_the_table(behavior, scale):
     r = rec(behavior=behavior, length_scale=scale)
@@ -164,7 +164,7 @@ def test_durations_follow_the_table(behavior, scale):
 
 
 def test_shortest_recording_keeps_enough_frames():
-    for behavior in layout.BEHAVIORS:
+    for behavior in vocabulary.BEHAVIORS:
         r = rec(behavior=behavior, length_scale=1e-4)
         assert len(r["joint_states"]["stamps"]) >= 20 and len(r["wrench"]["stamps"]) >= 20
         assert len(r["audio"]) >= 0.3 * 16000
@@ -255,8 +255,8 @@ def test_tool_resonance_shifts_the_audio_spectrum():
 
 
 def test_properties_cover_every_name():
-    assert tuple(sorted(OBJECT_PROPS)) == layout.OBJECTS
-    assert tuple(sorted(TOOL_PROPS)) == layout.TOOLS
-    assert tuple(BEHAVIOR_SPECS) == layout.BEHAVIORS
+    assert tuple(sorted(OBJECT_PROPS)) == vocabulary.OBJECTS
+    assert tuple(sorted(TOOL_PROPS)) == vocabulary.TOOLS
+    assert tuple(BEHAVIOR_SPECS) == vocabulary.BEHAVIORS
     assert OBJECT_PROPS["empty"].kind == "none"
     assert OBJECT_PROPS["water"].is_liquid and OBJECT_PROPS["salt"].is_granular

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from tooltransfer.layout import OBJECTS
+from tooltransfer.vocabulary import OBJECTS
 from tooltransfer.splits import projection_splits, stable_seed, trial_folds
 
 
@@ -71,7 +71,7 @@ def test_released_repeat_r_is_fold_r_for_every_projection_with_the_seeded_trial_
     for r, (s, fold) in enumerate(zip(a, released_object_splits())):
         assert s.object_fold == r and s.as_dict()["object_fold"] == r
         assert set(s.shared) == set(fold[0]) and set(s.novel) == set(fold[1])
-        assert list(s.novel) == sorted(s.novel, key=OBJECTS.index)  # layout order, like seeded
+        assert list(s.novel) == sorted(s.novel, key=OBJECTS.index)  # vocabulary order, like seeded
         assert (s.shared, s.novel) == (b[r].shared, b[r].novel)  # the same for every projection
         assert s.test_trials == seeded[r].test_trials  # the trial fold does not depend on the kind
     assert all(s.object_fold is None for s in seeded)

@@ -4,7 +4,7 @@ import re
 import numpy as np
 import pytest
 
-from tooltransfer import layout
+from tooltransfer import vocabulary
 from tooltransfer.io import store
 from tooltransfer.io.safe_pickle import UnsafePickleError
 
@@ -81,7 +81,7 @@ def _released(n=10):
                 for o in ("water", "cane-sugar"):
                     ds.setdefault(b, {}).setdefault(t, {}).setdefault(m, {})[o] = {
                         "X": rng.normal(size=(n, d)),
-                        "Y": np.full((n, 1), layout.OBJECTS.index(o)),
+                        "Y": np.full((n, 1), vocabulary.OBJECTS.index(o)),
                     }
     return ds
 
@@ -135,7 +135,7 @@ def test_discretized_accepts_subsets_flat_labels_and_any_dim():
     ],
 )
 def test_discretized_validation_names_the_key_path(mutate, message):
-    ds = {B: {T: {m: {o: {"X": np.zeros((10, d)), "Y": np.full((10, 1), layout.OBJECTS.index(o))}
+    ds = {B: {T: {m: {o: {"X": np.zeros((10, d)), "Y": np.full((10, 1), vocabulary.OBJECTS.index(o))}
                       for o in ("salt", "water")}
                   for m, d in (("audio", 100), ("effort", 60))}}}
     mutate(ds)

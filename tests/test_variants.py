@@ -1,14 +1,12 @@
 """protocol.variant: one switch for every evaluation decision, individual keys overriding it."""
 
 import pytest
-from snakemake.exceptions import WorkflowError
-from snakemake.utils import validate
 
 from conftest import ROOT, load_config
 from tooltransfer import provenance, variants
+from tooltransfer.plan import ConfigError, validate_config
 from tooltransfer.protocol import ProtocolParams
 
-SCHEMA = str(ROOT / "workflow" / "schemas" / "config.schema.yaml")
 
 
 def test_the_default_config_leaves_every_decision_to_the_released_variant():
@@ -25,7 +23,7 @@ def test_the_default_config_leaves_every_decision_to_the_released_variant():
     assert resolved["mlp"]["standardize"] is False
     assert resolved["kema"]["sigma_mean"] == "pairs" and resolved["tables"]["std_ddof"] == 0
     assert config["kema"]["sigma_mean"] is None  # resolve copies, never edits its input
-    validate(resolved, SCHEMA)
+    validate_config(resolved)
     assert variants.overrides(resolved) == []
 
 
@@ -69,8 +67,8 @@ def test_protocol_params_follow_the_config():
     ({"tables": {"std_ddof": 2}}, "std_ddof"),
 ])
 def test_schema_rejects_bad_decisions_naming_the_key(overlay, key):
-    with pytest.raises(WorkflowError, match=key):
-        validate(load_config(overlay), SCHEMA)
+    with pytest.raises(ConfigError, match=key):
+        validate_config(load_config(overlay))
 
 
 def test_provenance_line_names_the_variant_and_its_overrides():

@@ -2,7 +2,7 @@
 import sys
 from pathlib import Path
 
-from tooltransfer import layout
+from tooltransfer import vocabulary
 from tooltransfer.features import context_recipe
 from tooltransfer.plan import check_raw_data, make_plan
 from tooltransfer.splits import object_splits_used
@@ -15,29 +15,30 @@ MODALITIES = PLAN.modalities
 PROJECTIONS = PLAN.projections(config["tasks"])
 
 
+# The dataset's names, from the one list the config schema also takes them from.
 wildcard_constraints:
-    tool="[a-z]+-[a-z]+",
-    behavior="[1-6]-[a-z-]+",
+    tool=vocabulary.one_of(vocabulary.TOOLS),
+    behavior=vocabulary.one_of(vocabulary.BEHAVIORS),
     setting="aug|noaug",
-    source="[a-z]+-[a-z]+_[1-6]-[a-z-]+",
-    target="[a-z]+-[a-z]+_[1-6]-[a-z-]+",
+    source=vocabulary.CONTEXT_PATTERN,
+    target=vocabulary.CONTEXT_PATTERN,
 
 
 def features_path(context):
-    tool, behavior = layout.split_context(context)
+    tool, behavior = vocabulary.split_context(context)
     return f"results/features/{tool}/{behavior}.npz"
 
 
 def feature_params(wildcards):
     """The recipe for one context: the defaults with that context's overrides."""
     return context_recipe(
-        config["features"], layout.context_id(wildcards.tool, wildcards.behavior)
+        config["features"], vocabulary.context_id(wildcards.tool, wildcards.behavior)
     )
 
 
 def transfer_outputs():
     return [
-        f"results/transfer/{setting}/{layout.projection_id(s, t)}.json"
+        f"results/transfer/{setting}/{vocabulary.projection_id(s, t)}.json"
         for setting in config["settings"]
         for s, t in PROJECTIONS
     ]
@@ -119,7 +120,7 @@ def archive_inputs(wildcards):
     return [
         f
         for c in CONTEXTS
-        for f in context_files(PLAN.raw_root, *layout.split_context(c))
+        for f in context_files(PLAN.raw_root, *vocabulary.split_context(c))
     ]
 
 

@@ -33,7 +33,7 @@ rule recognize_all_behaviors:
         folds=lambda wildcards: [
             f"results/recognition/{wildcards.tool}/{b}.folds.npz"
             for b in PLAN.behaviors
-            if layout.context_id(wildcards.tool, b) in CONTEXTS
+            if vocabulary.context_id(wildcards.tool, b) in CONTEXTS
         ],
     output:
         json="results/recognition/all_behaviors/{tool}.json",
@@ -53,7 +53,7 @@ rule recognize_all_behaviors:
 
 
 RECOGNITION_CONTEXTS = [
-    "results/recognition/{}/{}.json".format(*layout.split_context(c)) for c in CONTEXTS
+    "results/recognition/{}/{}.json".format(*vocabulary.split_context(c)) for c in CONTEXTS
 ]
 RECOGNITION_TOOLS = expand(
     "results/recognition/all_behaviors/{tool}.json", tool=PLAN.tools

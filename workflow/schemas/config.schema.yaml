@@ -4,19 +4,13 @@ type: object
 additionalProperties: false
 $defs:
   posint: {type: integer, minimum: 1}
-  context:
-    type: string
-    pattern: "^[a-z]+-[a-z]+_[1-6]-[a-z-]+$"
-  tool:
-    enum: [metal-scissor, metal-whisk, plastic-knife, plastic-spoon, wooden-chopstick, wooden-fork]
-  behavior:
-    enum: [1-look, 2-stirring-slow, 3-stirring-fast, 4-stirring-twist, 5-whisk, 6-poke]
-  object:
-    enum: [cane-sugar, chia-seed, chickpea, detergent, empty, glass-bead, kidney-bean,
-           metal-nut-bolt, plastic-bead, salt, split-green-pea, styrofoam-bead, water, wheat,
-           wooden-button]
-  modality:
-    enum: [audio, effort, force]
+  # tool, behavior, object, modality and context are filled in from the package's one list of
+  # the dataset's names (tooltransfer.vocabulary.SCHEMA_DEFS) when the workflow loads this file.
+  context: {type: string}
+  tool: {type: string}
+  behavior: {type: string}
+  object: {type: string}
+  modality: {type: string}
   feature_params:
     type: object
     additionalProperties: false

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from . import layout
+from . import vocabulary
 
 ROOT = Path(__file__).resolve().parents[2]
 BANDS = ((1, 5), (6, 20), (21, 60), (61, 100))
@@ -149,7 +149,7 @@ def _projections(config, tasks):
 def _features(results, context):
     from .io.store import load_context
 
-    tool, behavior = layout.split_context(context)
+    tool, behavior = vocabulary.split_context(context)
     return load_context(Path(results) / "features" / tool / f"{behavior}.npz")
 
 
@@ -160,7 +160,7 @@ def _run_one(job):
     results, config, source, target, setting, classifiers = job
     with limited_threads(1):
         src, tgt = _features(results, source), _features(results, target)
-        mods = [m for m in layout.MODALITIES if m in config["contexts"]["modalities"] and m in src.X]
+        mods = [m for m in vocabulary.MODALITIES if m in config["contexts"]["modalities"] and m in src.X]
         res = run_projection(src, tgt, source=source, target=target, setting=setting, modalities=mods,
                              methods=config["methods"], classifiers=classifiers,
                              params=ProtocolParams.from_config(config))
@@ -174,7 +174,7 @@ def _correlations_one(job):
     results, config, source, target, setting = job
     with limited_threads(1):
         src, tgt = _features(results, source), _features(results, target)
-        mods = [m for m in layout.MODALITIES if m in config["contexts"]["modalities"] and m in src.X]
+        mods = [m for m in vocabulary.MODALITIES if m in config["contexts"]["modalities"] and m in src.X]
         return kema_correlations(src, tgt, source=source, target=target, setting=setting, modalities=mods,
                                  params=ProtocolParams.from_config(config))
 

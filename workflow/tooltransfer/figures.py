@@ -32,7 +32,7 @@ from matplotlib.lines import Line2D
 from sklearn.decomposition import PCA
 
 from .io.atomic import atomic_path
-from .layout import (
+from .vocabulary import (
     BEHAVIORS,
     MODALITIES,
     OBJECTS,

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import layout
+from . import vocabulary
 
 
 class ConfigError(ValueError):
@@ -52,7 +52,7 @@ class Plan:
         ctx = set(self.contexts)
         out = {}
         for task in tasks:
-            for p in layout.projections(task, self.tools, self.behaviors):
+            for p in vocabulary.projections(task, self.tools, self.behaviors):
                 if p[0] in ctx and p[1] in ctx:
                     out[p] = None
         return list(out)
@@ -69,11 +69,14 @@ def _key_path(path) -> str:
 
 
 def load_schema(path=SCHEMA) -> dict:
-    """The workflow's config JSON schema (``workflow/schemas/config.schema.yaml``)."""
+    """The workflow's config JSON schema (``workflow/schemas/config.schema.yaml``), with the
+    dataset's names (tools, behaviors, objects, modalities, contexts) from :mod:`.vocabulary`."""
     import yaml
 
     with open(path) as fh:
-        return yaml.safe_load(fh)
+        spec = yaml.safe_load(fh)
+    spec["$defs"].update(vocabulary.SCHEMA_DEFS)
+    return spec
 
 
 def validate_config(config: dict, schema=SCHEMA) -> None:
@@ -105,7 +108,7 @@ def _features_keys(path: str):
     data = load_discretized(path)
     ctxs, mods, objs = set(), set(), set()
     for (tool, behavior), cd in data.items():
-        ctxs.add(layout.context_id(tool, behavior))
+        ctxs.add(vocabulary.context_id(tool, behavior))
         mods.update(cd.X)
         objs.update(cd.object.tolist())
     return ctxs, mods, objs, data
@@ -127,9 +130,9 @@ def make_plan(config: dict) -> Plan:
     source = ds["source"]
     tools = list(config["contexts"]["tools"])
     behaviors = list(config["contexts"]["behaviors"])
-    modalities = [m for m in layout.MODALITIES if m in config["contexts"]["modalities"]]
-    objects = list(config["contexts"]["objects"] or layout.OBJECTS)
-    objects = [o for o in layout.OBJECTS if o in objects]
+    modalities = [m for m in vocabulary.MODALITIES if m in config["contexts"]["modalities"]]
+    objects = list(config["contexts"]["objects"] or vocabulary.OBJECTS)
+    objects = [o for o in vocabulary.OBJECTS if o in objects]
     raw_root = archive = pickle = download = None
     data_format = "raw"
     if source == "simulated":
@@ -168,7 +171,7 @@ def make_plan(config: dict) -> Plan:
                 raise ConfigError(f"dataset.url: {ds['url']} does not name a .zip/.tar/.tar.gz archive")
             archive, raw_root = download, RAW_UNPACKED
 
-    contexts = layout.contexts(tools, behaviors)
+    contexts = vocabulary.contexts(tools, behaviors)
     configured = contexts + modalities
     configured_objects = config["contexts"]["objects"]
     data = None
@@ -186,13 +189,13 @@ def make_plan(config: dict) -> Plan:
             raise ConfigError(f"contexts.objects: {pickle} holds no {absent[0]!r}")
     elif source == "raw" and raw_root and archive is None:
         have_obj = _raw_objects(raw_root, tools)
-        contexts = [c for c in contexts if _raw_has_context(raw_root, *layout.split_context(c))]
+        contexts = [c for c in contexts if _raw_has_context(raw_root, *vocabulary.split_context(c))]
         if not contexts:
             raise ConfigError(f"dataset.path: {raw_root} holds no ur5_<tool>/… folders for the configured contexts")
         if not configured_objects:  # null: the objects the recordings hold
             objects = [o for o in objects if o in have_obj]
-    tools = [t for t in tools if any(layout.split_context(c)[0] == t for c in contexts)]
-    behaviors = [b for b in behaviors if any(layout.split_context(c)[1] == b for c in contexts)]
+    tools = [t for t in tools if any(vocabulary.split_context(c)[0] == t for c in contexts)]
+    behaviors = [b for b in behaviors if any(vocabulary.split_context(c)[1] == b for c in contexts)]
 
     left_out = tuple(x for x in configured if x not in contexts + modalities)
     plan = Plan(source, data_format, raw_root, archive, pickle, download, tools, behaviors,

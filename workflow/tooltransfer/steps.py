@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import layout
+from . import vocabulary
 from .io.results import read_npz, write_json, write_npz
 from .threads import limited_threads
 
@@ -115,7 +115,7 @@ def import_features(*, pickle, features, contexts, objects, modalities, folds, l
     data = load_discretized(pickle)
     check_data(data, contexts, objects, modalities, [], folds, str(pickle))
     for context, out in zip(contexts, features):
-        cd = data[layout.split_context(context)]
+        cd = data[vocabulary.split_context(context)]
         keep = np.isin(cd.object, objects)
         X = {m: cd.X[m][keep] for m in modalities if m in cd.X}
         save_context(out, X, cd.object[keep], cd.trial[keep])
@@ -132,7 +132,7 @@ def recognize_context(*, features, json, folds, tool, behavior, config, modaliti
     data = load_context(features)
     params = ProtocolParams.from_config(config)
     mods = [m for m in modalities if m in data.X]
-    context = layout.context_id(tool, behavior)
+    context = vocabulary.context_id(tool, behavior)
     t0 = time.perf_counter()
     with limited_threads(threads):
         res = recognize(

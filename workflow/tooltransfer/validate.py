@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import layout
+from . import vocabulary
 from .plan import ConfigError
 
 #: fewest novel objects a projection can have: its transfer classifiers need two classes
@@ -150,10 +150,10 @@ def raw_shapes(root, contexts, modalities, config: dict) -> dict:
 
     dims = recipe_dims(config, contexts)
     try:
-        trials = {t: tool_trials(root, t) for t in dict.fromkeys(layout.split_context(c)[0] for c in contexts)}
+        trials = {t: tool_trials(root, t) for t in dict.fromkeys(vocabulary.split_context(c)[0] for c in contexts)}
     except RawFormatError as err:
         raise ConfigError(f"dataset.path: {err}") from None
-    return {c: ContextShape({o: frozenset(ts) for o, ts in trials[layout.split_context(c)[0]].items()},
+    return {c: ContextShape({o: frozenset(ts) for o, ts in trials[vocabulary.split_context(c)[0]].items()},
                             {m: dims[c][m] for m in modalities})
             for c in contexts}
 
@@ -162,10 +162,10 @@ def data_shapes(data: dict, contexts, modalities, where: str) -> dict:
     """:class:`ContextShape` of each context of features data ``{(tool, behavior): ContextData}``."""
     out = {}
     for c in contexts:
-        if layout.split_context(c) not in data:
-            raise ConfigError(f"{where}: holds no {c} (dataset[{layout.split_context(c)[1]!r}]"
-                              f"[{layout.split_context(c)[0]!r}])")
-        cd = data[layout.split_context(c)]
+        if vocabulary.split_context(c) not in data:
+            raise ConfigError(f"{where}: holds no {c} (dataset[{vocabulary.split_context(c)[1]!r}]"
+                              f"[{vocabulary.split_context(c)[0]!r}])")
+        cd = data[vocabulary.split_context(c)]
         trials = {o: frozenset(cd.trial[cd.object == o].tolist()) for o in dict.fromkeys(cd.object.tolist())}
         out[c] = ContextShape(trials, {m: x.shape[1] for m, x in cd.X.items() if m in modalities})
     return out
@@ -176,7 +176,7 @@ def check_data(data: dict, contexts, objects, modalities, projections, folds: in
     check_grid(data_shapes(data, contexts, modalities, where), objects=objects, projections=projections,
                folds=folds, where=where)
     for c in contexts:
-        tool, behavior = layout.split_context(c)
+        tool, behavior = vocabulary.split_context(c)
         cd = data[(tool, behavior)]
         keep = np.isin(cd.object, list(objects))
         check_features({m: x[keep] for m, x in cd.X.items() if m in modalities}, cd.object[keep], cd.trial[keep],

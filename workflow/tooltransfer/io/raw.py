@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tooltransfer import layout
+from tooltransfer import vocabulary
 from tooltransfer.io.atomic import atomic_path
 from tooltransfer.runlog import one_line
 
@@ -383,17 +383,17 @@ def _trial_dirs(obj_dir: Path) -> list[tuple[int, Path]]:
 
 def _object_dirs(tool_dir: Path, objects) -> list[str]:
     present = {e.name for e in _subdirs(tool_dir)}
-    unknown = sorted(present - set(layout.OBJECTS))
+    unknown = sorted(present - set(vocabulary.OBJECTS))
     if unknown:
-        raise RawFormatError(f"{tool_dir / unknown[0]}: unknown object folder (known: {', '.join(layout.OBJECTS)})")
+        raise RawFormatError(f"{tool_dir / unknown[0]}: unknown object folder (known: {', '.join(vocabulary.OBJECTS)})")
     if objects is None:
-        return [o for o in layout.OBJECTS if o in present]
+        return [o for o in vocabulary.OBJECTS if o in present]
     for o in objects:
-        if o not in layout.OBJECTS:
+        if o not in vocabulary.OBJECTS:
             raise RawFormatError(f"{tool_dir / o}: unknown object {o!r}")
         if o not in present:
             raise RawFormatError(f"{tool_dir / o}: object folder not found")
-    return sorted(set(objects), key=layout.OBJECTS.index)
+    return sorted(set(objects), key=vocabulary.OBJECTS.index)
 
 
 def format_trials(trials) -> str:
@@ -476,9 +476,9 @@ def scan_context(root, tool: str, behavior: str, objects=None, check_headers: bo
     last line cut short). The workflow scans while it plans, so these stop it before any job.
     """
     root = Path(root)
-    if tool not in layout.TOOLS:
+    if tool not in vocabulary.TOOLS:
         raise RawFormatError(f"{root / (TOOL_PREFIX + tool)}: unknown tool {tool!r}")
-    if behavior not in layout.BEHAVIORS:
+    if behavior not in vocabulary.BEHAVIORS:
         raise RawFormatError(f"{root / (TOOL_PREFIX + tool)}: unknown behavior {behavior!r}")
     tool_dir = root / f"{TOOL_PREFIX}{tool}"
     out: list[TrialFiles] = []
@@ -525,8 +525,8 @@ def _tool_folders(root: Path) -> list[str]:
         if not e.name.startswith(TOOL_PREFIX):
             continue
         tool = e.name[len(TOOL_PREFIX):]
-        if tool not in layout.TOOLS:
-            raise RawFormatError(f"{root / e.name}: unknown tool folder (known: {', '.join(layout.TOOLS)})")
+        if tool not in vocabulary.TOOLS:
+            raise RawFormatError(f"{root / e.name}: unknown tool folder (known: {', '.join(vocabulary.TOOLS)})")
         tools.append(tool)
     return tools
 
@@ -542,16 +542,16 @@ def scan_raw(root) -> dict[tuple[str, str], list[TrialFiles]]:
     tools = _tool_folders(root)
     if not tools:
         raise RawFormatError(f"{root}: no ur5_<tool> folder found")
-    for tool in sorted(tools, key=layout.TOOLS.index):
+    for tool in sorted(tools, key=vocabulary.TOOLS.index):
         tool_dir = root / f"{TOOL_PREFIX}{tool}"
         behaviors: set[str] = set()
         for obj in _object_dirs(tool_dir, None):
             for _, tdir in _trial_dirs(tool_dir / obj):
                 for b in _subdirs(tdir):
-                    if b.name not in layout.BEHAVIORS:
+                    if b.name not in vocabulary.BEHAVIORS:
                         raise RawFormatError(f"{tdir / b.name}: unknown behavior folder")
                     behaviors.add(b.name)
-        for behavior in sorted(behaviors, key=layout.BEHAVIORS.index):
+        for behavior in sorted(behaviors, key=vocabulary.BEHAVIORS.index):
             found[(tool, behavior)] = scan_context(root, tool, behavior)
     return found
 

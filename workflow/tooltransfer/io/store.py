@@ -11,11 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from tooltransfer import layout
+from tooltransfer import vocabulary
 from tooltransfer.io.atomic import atomic_path
 from tooltransfer.io.safe_pickle import safe_load
 
-_OBJECT_INDEX = {o: i for i, o in enumerate(layout.OBJECTS)}
+_OBJECT_INDEX = {o: i for i, o in enumerate(vocabulary.OBJECTS)}
 
 
 @dataclass
@@ -39,7 +39,7 @@ class ContextData:
 
     @property
     def y(self) -> np.ndarray:
-        """Label of each row: the index of its object in ``layout.OBJECTS``."""
+        """Label of each row: the index of its object in ``vocabulary.OBJECTS``."""
         return np.array([_OBJECT_INDEX[o] for o in self.object], dtype=np.int64)
 
 
@@ -49,11 +49,11 @@ def _check_rows(where: str, X: dict, objects: np.ndarray, trials: np.ndarray) ->
     if not X:
         raise ValueError(f"{where}: no modality")
     for m, x in X.items():
-        if m not in layout.MODALITIES:
-            raise ValueError(f"{where}: unknown modality {m!r}; expected some of {layout.MODALITIES}")
+        if m not in vocabulary.MODALITIES:
+            raise ValueError(f"{where}: unknown modality {m!r}; expected some of {vocabulary.MODALITIES}")
         if x.ndim != 2 or x.shape[0] != objects.shape[0]:
             raise ValueError(f"{where}: X[{m!r}] must be 2-D with {objects.shape[0]} rows, got shape {x.shape}")
-    unknown = sorted(set(objects.tolist()) - set(layout.OBJECTS))
+    unknown = sorted(set(objects.tolist()) - set(vocabulary.OBJECTS))
     if unknown:
         raise ValueError(f"{where}: unknown object {unknown[0]!r}")
 
@@ -161,15 +161,15 @@ def discretized_to_contexts(dataset: dict) -> dict[tuple[str, str], ContextData]
     """
     out: dict[tuple[str, str], ContextData] = {}
     for behavior, tools in _as_dict(dataset, (), "behaviors").items():
-        _known(behavior, layout.BEHAVIORS, (behavior,), "behavior")
+        _known(behavior, vocabulary.BEHAVIORS, (behavior,), "behavior")
         for tool, mods in _as_dict(tools, (behavior,), "tools").items():
-            _known(tool, layout.TOOLS, (behavior, tool), "tool")
+            _known(tool, vocabulary.TOOLS, (behavior, tool), "tool")
             per_mod: dict[str, dict[str, np.ndarray]] = {}
             for modality, objs in _as_dict(mods, (behavior, tool), "modalities").items():
-                _known(modality, layout.MODALITIES, (behavior, tool, modality), "modality")
+                _known(modality, vocabulary.MODALITIES, (behavior, tool, modality), "modality")
                 per_mod[modality] = _read_modality(objs, (behavior, tool, modality))
             out[(tool, behavior)] = _assemble(per_mod, (behavior, tool))
-    return dict(sorted(out.items(), key=lambda kv: (layout.TOOLS.index(kv[0][0]), layout.BEHAVIORS.index(kv[0][1]))))
+    return dict(sorted(out.items(), key=lambda kv: (vocabulary.TOOLS.index(kv[0][0]), vocabulary.BEHAVIORS.index(kv[0][1]))))
 
 
 def _read_modality(objs, path: tuple) -> dict[str, np.ndarray]:
@@ -177,7 +177,7 @@ def _read_modality(objs, path: tuple) -> dict[str, np.ndarray]:
     dim = None
     for obj, entry in _as_dict(objs, path, "objects").items():
         p = path + (obj,)
-        _known(obj, layout.OBJECTS, p, "object")
+        _known(obj, vocabulary.OBJECTS, p, "object")
         if not isinstance(entry, dict) or "X" not in entry or "Y" not in entry:
             raise ValueError(f"{_key(p)}: expected a dict with 'X' and 'Y'")
         X, Y = np.asarray(entry["X"]), np.asarray(entry["Y"])
@@ -231,8 +231,8 @@ def write_discretized(path, contexts: dict) -> None:
     """
     dataset: dict = {}
     for (tool, behavior), data in contexts.items():
-        _known(tool, layout.TOOLS, (behavior, tool), "tool")
-        _known(behavior, layout.BEHAVIORS, (behavior,), "behavior")
+        _known(tool, vocabulary.TOOLS, (behavior, tool), "tool")
+        _known(behavior, vocabulary.BEHAVIORS, (behavior,), "behavior")
         mods = dataset.setdefault(behavior, {}).setdefault(tool, {})
         for m, x in data.X.items():
             objs = mods.setdefault(m, {})

@@ -17,19 +17,19 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 import pandas as pd
 
-from tooltransfer import layout
+from tooltransfer import vocabulary
 
 ALL_BEHAVIORS = "All behaviors"
 
 
 def context_data(tool: str, behavior: str, seed: int = 0, length_scale: float = 0.15,
-                 n_trials: int = 10, variability: float = 1.0, objects=layout.OBJECTS):
+                 n_trials: int = 10, variability: float = 1.0, objects=vocabulary.OBJECTS):
     """Features of one simulated context as a :class:`tooltransfer.io.store.ContextData`."""
     from tooltransfer import features
     from tooltransfer.io.store import ContextData
     from tooltransfer.simulate import simulate_recording
 
-    X = {m: [] for m in layout.MODALITIES}
+    X = {m: [] for m in vocabulary.MODALITIES}
     names, trials = [], []
     for obj in objects:
         for trial in range(n_trials):
@@ -56,7 +56,7 @@ def simulate_contexts(contexts, seed: int = 0, length_scale: float = 0.15, n_tri
         return dict(ex.map(_context_job, jobs))
 
 
-def table1_quick(tools=layout.TOOLS, behaviors=layout.INTERACTIVE_BEHAVIORS, seed: int = 0,
+def table1_quick(tools=vocabulary.TOOLS, behaviors=vocabulary.INTERACTIVE_BEHAVIORS, seed: int = 0,
                  length_scale: float = 0.15, n_trials: int = 10, variability: float = 1.0,
                  n_jobs: int = 2, per_modality: bool = False, data: dict | None = None,
                  device="cpu") -> pd.DataFrame:
@@ -75,16 +75,16 @@ def table1_quick(tools=layout.TOOLS, behaviors=layout.INTERACTIVE_BEHAVIORS, see
     for tool in tools:
         folds = []
         for b in behaviors:
-            r = recognize_context(data[(tool, b)], modalities=layout.MODALITIES, params=params,
-                                  context=layout.context_id(tool, b), device=device)
-            for m in (*layout.MODALITIES, "fused"):
+            r = recognize_context(data[(tool, b)], modalities=vocabulary.MODALITIES, params=params,
+                                  context=vocabulary.context_id(tool, b), device=device)
+            for m in (*vocabulary.MODALITIES, "fused"):
                 rows[(b, m, tool)] = 100 * float(np.mean([x["accuracy"] for x in r["records"] if x["modality"] == m]))
             folds.append(r["folds"])
         rows[(ALL_BEHAVIORS, "fused", tool)] = 100 * fuse_contexts(folds, r["objects"])["accuracy"]
     s = pd.Series(rows)
     s.index.names = ["behavior", "modality", "tool"]
     table = s.unstack("tool")[list(tools)]
-    order, mods = [*behaviors, ALL_BEHAVIORS], (*layout.MODALITIES, "fused")
+    order, mods = [*behaviors, ALL_BEHAVIORS], (*vocabulary.MODALITIES, "fused")
     table = table.reindex(sorted(table.index, key=lambda i: (order.index(i[0]), mods.index(i[1]))))
     return table if per_modality else table.xs("fused", level="modality")
 
@@ -109,10 +109,10 @@ def transfer_quick(data: dict, pairs, seed: int = 0, n_folds: int = 5, device="c
     rows = []
     for src, tgt in pairs:
         a, b = data[src], data[tgt]
-        ya = np.array([layout.OBJECTS.index(o) for o in a.object])
-        yb = np.array([layout.OBJECTS.index(o) for o in b.object])
+        ya = np.array([vocabulary.OBJECTS.index(o) for o in a.object])
+        yb = np.array([vocabulary.OBJECTS.index(o) for o in b.object])
         folds = trial_folds(a.trial, n_folds)
-        for m in layout.MODALITIES:
+        for m in vocabulary.MODALITIES:
             train_sets, tests, kinds = [], [], []
             for f, test_trials in enumerate(folds):
                 ta, tb = np.isin(a.trial, test_trials), np.isin(b.trial, test_trials)
@@ -130,16 +130,16 @@ def transfer_quick(data: dict, pairs, seed: int = 0, n_folds: int = 5, device="c
             acc = {k: [] for k in dict.fromkeys(kinds)}
             for k, p, (_, y) in zip(kinds, preds, tests):
                 acc[k].append(np.mean(p.predict() == y))
-            rows.append({"source": layout.context_id(*src), "target": layout.context_id(*tgt),
-                         "task": layout.projection_task(layout.context_id(*src), layout.context_id(*tgt)),
+            rows.append({"source": vocabulary.context_id(*src), "target": vocabulary.context_id(*tgt),
+                         "task": vocabulary.projection_task(vocabulary.context_id(*src), vocabulary.context_id(*tgt)),
                          "modality": m, **{k: 100 * float(np.mean(v)) for k, v in acc.items()}})
     return pd.DataFrame(rows)
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--tools", nargs="*", default=list(layout.TOOLS))
-    ap.add_argument("--behaviors", nargs="*", default=list(layout.INTERACTIVE_BEHAVIORS))
+    ap.add_argument("--tools", nargs="*", default=list(vocabulary.TOOLS))
+    ap.add_argument("--behaviors", nargs="*", default=list(vocabulary.INTERACTIVE_BEHAVIORS))
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--length-scale", type=float, default=0.15)
     ap.add_argument("--variability", type=float, default=1.0)
@@ -159,7 +159,7 @@ def main(argv=None) -> None:
         pairs = []
         for task in ("cross_tool", "cross_behavior"):
             cand = [(s, t) for s in keys for t in keys
-                    if s != t and layout.projection_task(layout.context_id(*s), layout.context_id(*t)) == task]
+                    if s != t and vocabulary.projection_task(vocabulary.context_id(*s), vocabulary.context_id(*t)) == task]
             pairs += [cand[i] for i in rng.permutation(len(cand))[: a.transfer]]
         tr = transfer_quick(data, pairs, a.seed)
         cols = ["within_target", "zero_shot", "zero_shot_own"]

@@ -3,7 +3,7 @@
 Every recording is drawn from its own generator,
 ``SeedSequence([seed, tool_idx, behavior_idx, obj_idx, trial])``, and the conditions shared by
 the behaviors of one trial from ``SeedSequence([seed, tool_idx, TRIAL_STREAM, obj_idx, trial])``
-(indices into :mod:`tooltransfer.layout`), so any recording can be regenerated alone.
+(indices into :mod:`tooltransfer.vocabulary`), so any recording can be regenerated alone.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tooltransfer import layout
+from tooltransfer import vocabulary
 from tooltransfer.simulate import signals
 from tooltransfer.simulate.behaviors import BEHAVIOR_SPECS, duration_s, trajectory
 from tooltransfer.simulate.objects import OBJECT_PROPS
@@ -26,8 +26,8 @@ TRIAL_STREAM = 100
 SCHEDULE_STREAM = 200
 #: local time of the lab (US Eastern in December)
 LAB_TZ = timezone(timedelta(hours=-5))
-#: first recording day of each tool, in layout.TOOLS order (December 2022)
-FIRST_DAY = {t: 1 + 5 * i for i, t in enumerate(layout.TOOLS)}
+#: first recording day of each tool, in vocabulary.TOOLS order (December 2022)
+FIRST_DAY = {t: 1 + 5 * i for i, t in enumerate(vocabulary.TOOLS)}
 ROUNDS_PER_DAY = 4
 #: minutes between objects of one round, and between rounds
 OBJECT_MINUTES = 6.5
@@ -64,7 +64,7 @@ def _round_schedule(tool_idx: int, trial: int, seed: int) -> tuple[float, tuple[
     """(round start offset in minutes, position of each object in the round, jitter s)."""
     rng = np.random.default_rng(np.random.SeedSequence([seed, tool_idx, SCHEDULE_STREAM, trial]))
     start = rng.uniform(-10.0, 10.0)
-    order = rng.permutation(len(layout.OBJECTS))
+    order = rng.permutation(len(vocabulary.OBJECTS))
     position = np.empty_like(order)
     position[order] = np.arange(order.size)
     jitter = rng.uniform(0.0, 40.0, order.size)
@@ -77,8 +77,8 @@ def trial_timestamp(tool: str, obj: str, trial: int, seed: int) -> datetime:
     A tool's trials are recorded in rounds (every object once per round, in a seeded order),
     :data:`ROUNDS_PER_DAY` rounds a day from 9:30, starting on the tool's day in Dec 2022.
     """
-    ti = _index("tool", layout.TOOLS, tool)
-    oi = _index("object", layout.OBJECTS, obj)
+    ti = _index("tool", vocabulary.TOOLS, tool)
+    oi = _index("object", vocabulary.OBJECTS, obj)
     trial, seed = _check_trial(trial), _check_seed(seed)
     start, position, jitter = _round_schedule(ti, trial, seed)
     day, slot = divmod(trial, ROUNDS_PER_DAY)
@@ -90,11 +90,11 @@ def trial_timestamp(tool: str, obj: str, trial: int, seed: int) -> datetime:
 def _behavior_offset_s(behavior: str, length_scale: float) -> float:
     """Seconds from the trial's start to the start of ``behavior`` (behaviors run in order)."""
     t = 3.0
-    for b in layout.BEHAVIORS:
+    for b in vocabulary.BEHAVIORS:
         if b == behavior:
             return t
         t += duration_s(b, length_scale) + BEHAVIOR_GAP_S
-    raise ValueError(f"unknown behavior {behavior!r}; expected one of {', '.join(layout.BEHAVIORS)}")
+    raise ValueError(f"unknown behavior {behavior!r}; expected one of {', '.join(vocabulary.BEHAVIORS)}")
 
 
 def simulate_recording(tool: str, behavior: str, obj: str, trial: int, seed: int,
@@ -106,9 +106,9 @@ def simulate_recording(tool: str, behavior: str, obj: str, trial: int, seed: int
     (m, 3)}}``. Stamps are epoch seconds. ``length_scale`` shortens the recording (a
     time-lapse with the same waypoints); ``variability`` scales trial-to-trial spread and noise.
     """
-    ti = _index("tool", layout.TOOLS, tool)
-    bi = _index("behavior", layout.BEHAVIORS, behavior)
-    oi = _index("object", layout.OBJECTS, obj)
+    ti = _index("tool", vocabulary.TOOLS, tool)
+    bi = _index("behavior", vocabulary.BEHAVIORS, behavior)
+    oi = _index("object", vocabulary.OBJECTS, obj)
     trial, seed = _check_trial(trial), _check_seed(seed)
     if not length_scale > 0:
         raise ValueError(f"length_scale must be > 0, got {length_scale!r}")
@@ -152,15 +152,15 @@ def _check_names(tool, behaviors, objects, trials):
     """The arguments as lists, each name validated."""
     if not isinstance(tool, str):
         raise ValueError(f"tool must be one tool name (str), got {tool!r}")
-    _index("tool", layout.TOOLS, tool)
+    _index("tool", vocabulary.TOOLS, tool)
     for what, x in (("behaviors", behaviors), ("objects", objects)):
         if isinstance(x, str):
             raise ValueError(f"{what} must be a list of names, not the single str {x!r}")
     behaviors, objects, trials = list(behaviors), list(objects), [_check_trial(t) for t in trials]
     for b in behaviors:
-        _index("behavior", layout.BEHAVIORS, b)
+        _index("behavior", vocabulary.BEHAVIORS, b)
     for o in objects:
-        _index("object", layout.OBJECTS, o)
+        _index("object", vocabulary.OBJECTS, o)
     return behaviors, objects, trials
 
 
