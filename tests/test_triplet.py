@@ -245,7 +245,7 @@ def test_bad_inputs_raise_one_clear_error():
     enc = triplet.fit_triplet_encoders([Xs], [ys], [Xt], [yt], [1], **kw)
     with pytest.raises(ValueError, match="features"):
         enc.transform(0, Xs[:, :2])
-    with pytest.raises(ValueError, match="context"):
+    with pytest.raises(ValueError, match="side"):
         enc.transform(0, Xs, "other")
     with pytest.raises(IndexError):
         enc.transform(1, Xs)

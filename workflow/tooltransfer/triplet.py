@@ -25,13 +25,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
+from .classify import standardizer
 from .device import select_device, select_precision
 from .stacked import (StackedMLP, cpp_compiler_available, init_mlp, mlp_apply, mlp_params,
                       resolve_update)
 
 STANDARDIZE = ("pooled", "per_context", "none")
 EARLY_EXIT = ("never", "exact")
-CONTEXTS = ("source", "target")
+#: the two sides of a projection, each with its own input layer and standardisation
+SIDES = ("source", "target")
 #: ``torch.nn.functional.pairwise_distance``'s default eps, added to the difference
 PAIRWISE_EPS = 1e-6
 
@@ -116,31 +118,25 @@ class TripletEncoders:
                 + f"; trained {self.epochs_run} of {self.epochs} epochs, {skipped} skipped for each "
                 f"encoder ({skipped * len(f)} encoder-epochs)")
 
-    def transform(self, e: int, X, context: str = "source") -> np.ndarray:
-        """Latent features (float64) of rows ``X`` of ``context`` ("source" | "target") under entry ``e``."""
+    def transform(self, e: int, X, side: str = "source") -> np.ndarray:
+        """Latent features (float64) of rows ``X`` of ``side`` ("source" | "target") under entry ``e``."""
         if not 0 <= e < len(self.layers):
             raise IndexError(f"e: entry {e} not in 0..{len(self.layers) - 1}")
-        if context not in CONTEXTS:
-            raise ValueError(f"context: {context!r} is neither 'source' nor 'target'")
-        mean, std = self.stats[e][context]
+        if side not in SIDES:
+            raise ValueError(f"side: {side!r} is neither 'source' nor 'target'")
+        mean, std = self.stats[e][side]
         X = np.asarray(X, dtype=np.float64)
         if X.ndim != 2 or X.shape[1] != len(mean):
             raise ValueError(f"X: expected (n, {len(mean)}) features for entry {e}, got shape {X.shape}")
-        return mlp_apply(self.layers[e][context], (X - mean) / std)
-
-
-def _stats(X: np.ndarray):
-    mean = X.mean(axis=0)
-    std = X.std(axis=0)
-    return mean, np.where(std > 0, std, 1.0)
+        return mlp_apply(self.layers[e][side], (X - mean) / std)
 
 
 def _standardization(Xs, Xt, how):
     if how == "pooled":
-        s = _stats(np.vstack([Xs, Xt]))
+        s = standardizer(np.vstack([Xs, Xt]))
         return {"source": s, "target": s}
     if how == "per_context":
-        return {"source": _stats(Xs), "target": _stats(Xt)}
+        return {"source": standardizer(Xs), "target": standardizer(Xt)}
     ident = (np.zeros(Xs.shape[1]), np.ones(Xs.shape[1]))
     return {"source": ident, "target": ident}
 
