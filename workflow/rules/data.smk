@@ -7,7 +7,7 @@ if PLAN.source == "simulated":
     # One job per tool writes every behavior, object and trial of that tool, as the real
     # recordings were made (all behaviors of a trial in one folder). Its output is a manifest
     # of the files written (listing ~2,700 files per tool as outputs would slow the DAG).
-    # Measured at real lengths (paper.yaml): 120 s, 605 MB peak RSS, 3.3 GB written per tool.
+    # Resources: docs/performance.md (Planning and paper scale).
     rule simulate_tool:
         output:
             manifest=f"{PLAN.raw_root}/ur5_{{tool}}.manifest.tsv",

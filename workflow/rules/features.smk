@@ -4,7 +4,7 @@
 
 if PLAN.data_format == "raw":
 
-    # Measured at real lengths: at most 45 s and 373 MB peak RSS (5-whisk, the longest).
+    # Resources: docs/performance.md (Planning and paper scale).
     rule featurize:
         input:
             raw=raw_context_files,

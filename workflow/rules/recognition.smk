@@ -1,5 +1,5 @@
 # Table I: 15-object recognition per context (5-fold CV over trials, MLP, fused modalities),
-# and per tool the fusion over all behaviors. Measured at paper scale: 10-20 s, 345 MB peak RSS.
+# and per tool the fusion over all behaviors. Resources: docs/performance.md.
 
 
 rule recognize_context:

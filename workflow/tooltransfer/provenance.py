@@ -116,12 +116,9 @@ def config_name_from_paths(configfiles) -> str:
 
 def read_provenance(path) -> dict:
     """The ``"provenance"`` entry of a result JSON file (transfer or recognition)."""
-    path = Path(path)
-    try:
-        with path.open() as fh:
-            data = json.load(fh)
-    except (OSError, json.JSONDecodeError) as err:
-        raise ValueError(f"{path}: cannot read JSON ({err})") from None
+    from .io.results import read_json
+
+    data = read_json(path)
     prov = data.get("provenance") if isinstance(data, dict) else None
     if not isinstance(prov, dict):
         raise ValueError(f"{path}: no 'provenance' object")

@@ -25,12 +25,14 @@ def write_json(path, obj) -> None:
 
 
 def read_json(path):
-    """Read a JSON file, naming it in the error if it is not valid JSON."""
+    """Read a JSON file; an unreadable file or invalid JSON is a ValueError naming the file."""
     try:
         with open(path) as f:
             return json.load(f)
+    except OSError as err:
+        raise ValueError(f"{path}: cannot read ({err.strerror or err})") from None
     except json.JSONDecodeError as err:
-        raise ValueError(f"{path}: not valid JSON ({err})") from None
+        raise ValueError(f"{path}: not valid JSON ({err.msg} at line {err.lineno})") from None
 
 
 def write_npz(path, **arrays) -> None:
