@@ -22,6 +22,7 @@ import time
 import numpy as np
 import torch
 
+from .classify import standardizer
 from .device import cpu_has_bf16, select_device, select_precision
 from .stacked import StackedMLP, cpp_compiler_available, init_mlp, mlp_params, resolve_update
 from .threads import limited_threads
@@ -76,8 +77,7 @@ def naive_triplet_encoder(Xs, ys, Xt, yt, seed, *, epochs, hidden=HIDDEN, latent
     is the last epoch's mean batch loss; ``epoch_end(epoch)`` is called after every epoch.
     """
     X = np.vstack([Xs, Xt])
-    mean, std = X.mean(0), X.std(0)
-    std = np.where(std > 0, std, 1.0)
+    mean, std = standardizer(X)
     dims = [X.shape[1], *hidden, latent_dim]
     mods = []
     for i, (w, b) in enumerate(init_mlp(torch.Generator().manual_seed(int(seed)), dims)):
