@@ -23,9 +23,9 @@ import numpy as np
 import pytest
 import soundfile as sf
 import yaml
-
 from conftest import ROOT, load_config, merge, serve_folder, snakemake_command
-from tooltransfer import vocabulary, provenance, validate
+
+from tooltransfer import provenance, validate, vocabulary
 from tooltransfer.download import DownloadError, fetch
 from tooltransfer.io import raw, store
 from tooltransfer.io.raw import RawFormatError

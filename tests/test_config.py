@@ -1,9 +1,8 @@
 import pytest
 import yaml
-
 from conftest import ROOT, load_config
-from tooltransfer.plan import ConfigError, make_plan, validate_config
 
+from tooltransfer.plan import ConfigError, make_plan, validate_config
 
 
 def test_default_and_paper_configs_are_valid():

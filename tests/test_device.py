@@ -1,8 +1,7 @@
 import pytest
 import torch
 
-from tooltransfer.device import (cpu_has_bf16, resolve_device, resolve_precision, select_device,
-                                 select_precision)
+from tooltransfer.device import cpu_has_bf16, resolve_device, resolve_precision, select_device, select_precision
 
 
 def test_resolve_device_auto_prefers_cuda():

@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-
 from test_protocol import FAST, context, turned
+
 from tooltransfer import diagnose
 from tooltransfer.protocol import ProtocolParams
 

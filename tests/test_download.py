@@ -2,8 +2,8 @@ import hashlib
 import socket
 
 import pytest
-
 from conftest import serve_folder
+
 from tooltransfer.download import DownloadError, fetch, sha256sum
 
 CONTENT = b"dataset bytes\n" * 1000

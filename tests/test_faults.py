@@ -18,8 +18,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-
 from conftest import ROOT, snakemake_command
+
 from tooltransfer.io import atomic, locks
 
 _spec = importlib.util.spec_from_file_location("kill_resume", ROOT / "tests" / "faults" / "kill_resume.py")

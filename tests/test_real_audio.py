@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-
 from conftest import ROOT, load_config, planned_jobs, run_snakemake, serve_folder, write_numpy1_pickle
+
 from tooltransfer import vocabulary
 from tooltransfer.download import fetch
 from tooltransfer.io.store import load_discretized

@@ -10,7 +10,6 @@ import subprocess
 import sys
 
 import pytest
-
 from conftest import ROOT, skip_or_fail
 
 sys.path.insert(0, str(ROOT / "tests" / "report"))

@@ -8,10 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import write_numpy1_pickle
+
 from tooltransfer.io.safe_pickle import UnsafePickleError, safe_load, safe_loads
 from tooltransfer.vocabulary import BEHAVIORS, OBJECTS
+
 
 def _metadata_shape():
     """A pickle of the released ``dataset_metadata.bin``'s shape: per behavior the object and

@@ -11,8 +11,8 @@ import tracemalloc
 
 import numpy as np
 import pytest
-
 from conftest import load_config
+
 from tooltransfer.io import safe_pickle
 from tooltransfer.io.safe_pickle import UnsafePickleError, safe_load, safe_loads
 from tooltransfer.plan import make_plan

@@ -16,7 +16,6 @@ import subprocess
 import sys
 
 import pytest
-
 from conftest import ROOT, skip_or_fail, snakemake_command
 
 pytestmark = pytest.mark.slow

@@ -1,8 +1,7 @@
-import numpy as np
 import pytest
 
-from tooltransfer.vocabulary import OBJECTS
 from tooltransfer.splits import projection_splits, stable_seed, trial_folds
+from tooltransfer.vocabulary import OBJECTS
 
 
 def test_trial_folds_are_contiguous_and_cover_every_trial_once():

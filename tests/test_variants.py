@@ -1,12 +1,11 @@
 """protocol.variant: one switch for every evaluation decision, individual keys overriding it."""
 
 import pytest
+from conftest import load_config
 
-from conftest import ROOT, load_config
 from tooltransfer import provenance, variants
 from tooltransfer.plan import ConfigError, validate_config
 from tooltransfer.protocol import ProtocolParams
-
 
 
 def test_the_default_config_leaves_every_decision_to_the_released_variant():

@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-
 from conftest import ROOT, SHARED_RUN_CONFIGS, planned_jobs, run_snakemake
 
 # The tiny smoke-test config shipped with the workflow (also used by the scripts).
@@ -34,7 +33,7 @@ def test_shared_run_produces_every_output(shared_run):
     assert conds == {(c, k) for c in ("mlp", "svm") for k in ("baseline1", "baseline2", "tl", "kema", "kema_aligned")}
     # the tiny grid's 5 objects are not the released folds' 15: seeded splits, said in the log
     assert data["protocol"]["object_splits_used"] == "seeded"
-    log = (tiny_run / "logs/transfer_projection/aug" / f"{res[0].stem}.log").read_text()
+    log = (shared_run / "logs/transfer_projection/aug" / f"{res[0].stem}.log").read_text()
     assert "the released splits cannot apply" in log
     assert {r["modality"] for r in data["records"]} == {"audio", "effort", "force", "fused"}
     assert len(data["splits"]) == 1 and all(len(s["novel"]) == 2 for s in data["splits"])

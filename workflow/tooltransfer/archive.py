@@ -9,7 +9,6 @@ import json
 import subprocess
 import tarfile
 import time
-from pathlib import Path
 
 from .io.atomic import atomic_path
 
@@ -65,13 +64,12 @@ def write_archive(output, result_files, input_files, config: dict, provenance: d
         "results": sorted(str(p) for p in result_files),
         "n_input_files": len(inputs),
     }
-    with atomic_path(output, suffix=".tmp") as tmp:
-        with tarfile.open(tmp, "w:gz") as tar:
-            for p in sorted(map(str, result_files)):
-                tar.add(p, arcname=f"{prefix}/{p}", recursive=False)
-            _add_bytes(tar, f"{prefix}/config.resolved.json", json.dumps(config, indent=1, sort_keys=True).encode(), now)
-            _add_bytes(tar, f"{prefix}/packages.txt", package_versions().encode(), now)
-            _add_bytes(tar, f"{prefix}/inputs.sha256",
-                       "".join(f"{h}  {p}\n" for p, h in sorted(inputs.items())).encode(), now)
-            _add_bytes(tar, f"{prefix}/MANIFEST.json", json.dumps(manifest, indent=1).encode(), now)
+    with atomic_path(output, suffix=".tmp") as tmp, tarfile.open(tmp, "w:gz") as tar:
+        for p in sorted(map(str, result_files)):
+            tar.add(p, arcname=f"{prefix}/{p}", recursive=False)
+        _add_bytes(tar, f"{prefix}/config.resolved.json", json.dumps(config, indent=1, sort_keys=True).encode(), now)
+        _add_bytes(tar, f"{prefix}/packages.txt", package_versions().encode(), now)
+        _add_bytes(tar, f"{prefix}/inputs.sha256",
+                   "".join(f"{h}  {p}\n" for p, h in sorted(inputs.items())).encode(), now)
+        _add_bytes(tar, f"{prefix}/MANIFEST.json", json.dumps(manifest, indent=1).encode(), now)
     return manifest

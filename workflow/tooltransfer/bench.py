@@ -267,16 +267,16 @@ def roofline(n_encoders: int, d: int, naive_step_ms: float, *, rows: int = 96,
 
     buf = torch.ones(4 * K * n_params, device=dev)
     bandwidth = 2 * buf.numel() * 4 / median_s(lambda: buf.mul_(1.0))  # read + write
-    del buf
+    buf = None  # freed before the matrix products
     mm_s = 0.0
     for i in range(len(dims) - 1):
         W = torch.randn(K, dims[i + 1], dims[i], device=dev).to(dtype)
         H = torch.randn(K, dims[i], rows, device=dev).to(dtype)
         G = torch.randn(K, dims[i + 1], rows, device=dev).to(dtype)
-        mm_s += median_s(lambda: torch.bmm(W, H))  # forward
-        mm_s += median_s(lambda: torch.bmm(G, H.transpose(1, 2)))  # weight gradient
+        mm_s += median_s(lambda W=W, H=H: torch.bmm(W, H))  # forward
+        mm_s += median_s(lambda G=G, H=H: torch.bmm(G, H.transpose(1, 2)))  # weight gradient
         if i > 0:
-            mm_s += median_s(lambda: torch.bmm(W.transpose(1, 2), G))  # input gradient
+            mm_s += median_s(lambda W=W, G=G: torch.bmm(W.transpose(1, 2), G))  # input gradient
     flops = step_flops(dims, rows)
     memory_ms = 1e3 * step_bytes(n_params, torch.finfo(dtype).bits // 8) / bandwidth
     compute_ms = 1e3 * mm_s / K
@@ -325,7 +325,7 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
     for k in range(naive_encoders):
         marks = []
         naive_triplet_encoder(Xs, ys, Xt, yt, seed + k, epochs=timed_epochs + 1,
-                              epoch_end=lambda e: marks.append(time.perf_counter()))
+                              epoch_end=lambda e, marks=marks: marks.append(time.perf_counter()))
         naive_epochs += list(np.diff(marks))
     naive_epoch_s = float(np.median(naive_epochs))
     naive_s = naive_epoch_s * epochs

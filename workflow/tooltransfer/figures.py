@@ -32,6 +32,7 @@ from matplotlib.lines import Line2D
 from sklearn.decomposition import PCA
 
 from .io.atomic import atomic_path
+from .tables import context_short_label
 from .vocabulary import (
     BEHAVIORS,
     MODALITIES,
@@ -41,7 +42,6 @@ from .vocabulary import (
     split_context,
     tool_label,
 )
-from .tables import context_short_label
 
 COLUMN_WIDTH = 3.5  # in
 TEXT_WIDTH = 7.16  # in
@@ -327,9 +327,9 @@ def _place_labels(
             for j in range(i + 1, n):
                 now = np.hypot(*(out[i] - points[i])) + np.hypot(*(out[j] - points[j]))
                 swapped = np.hypot(*(out[j] - points[i])) + np.hypot(*(out[i] - points[j]))
-                if swapped < now - 1e-9 and fits(i, out[j], (i, j)) and fits(j, out[i], (i, j)):
-                    if not (np.abs(out[i] - out[j]) < half_sizes[i] + half_sizes[j]).all():
-                        out[[i, j]] = out[[j, i]]
+                apart = not (np.abs(out[i] - out[j]) < half_sizes[i] + half_sizes[j]).all()
+                if swapped < now - 1e-9 and fits(i, out[j], (i, j)) and fits(j, out[i], (i, j)) and apart:
+                    out[[i, j]] = out[[j, i]]
     return out
 
 

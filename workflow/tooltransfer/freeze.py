@@ -14,7 +14,6 @@ import time
 from itertools import product
 
 import numpy as np
-import torch
 
 from .augment import augment
 from .protocol import ProtocolParams, common_rows

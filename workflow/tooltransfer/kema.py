@@ -133,9 +133,9 @@ def knn_graph(D, k: int = 10):
     # stable sort are the entries below the (k+1)-th smallest value plus, among the entries
     # equal to it, the first ones by index; rank 1 is the first index of the minimum.
     kth = np.partition(D, k, axis=1)[:, k : k + 1]
-    tie = D == kth
-    need = (k + 1) - np.count_nonzero(D < kth, axis=1)[:, None]
-    G = ((D < kth) | (tie & (np.cumsum(tie, axis=1) <= need))).astype(np.float64)
+    tie = kth == D
+    need = (k + 1) - np.count_nonzero(kth > D, axis=1)[:, None]
+    G = ((kth > D) | (tie & (np.cumsum(tie, axis=1) <= need))).astype(np.float64)
     rows = np.arange(n)
     first = np.argmin(D, axis=1)
     G[rows, first] = D[rows, first]

@@ -11,6 +11,7 @@ names the key, e.g. ``config protocol.repeats: 'ten' is not of type 'integer'``)
 
 from __future__ import annotations
 
+import contextlib
 import re
 
 _INT = re.compile(r"[-+]?[0-9]+")
@@ -50,10 +51,8 @@ def _parse(text: str, branches: list[dict]):
     candidates = []
     if _INT.fullmatch(text):
         candidates.append(int(text))
-    try:
+    with contextlib.suppress(ValueError):
         candidates.append(float(text))
-    except ValueError:
-        pass
     if text.lower() in _BOOL:
         candidates.append(_BOOL[text.lower()])
     if text.lower() in _NULL:

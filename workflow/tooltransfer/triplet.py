@@ -27,8 +27,7 @@ import torch
 
 from .classify import standardizer
 from .device import select_device, select_precision
-from .stacked import (StackedMLP, cpp_compiler_available, init_mlp, mlp_apply, mlp_params,
-                      resolve_update)
+from .stacked import StackedMLP, cpp_compiler_available, init_mlp, mlp_apply, mlp_params, resolve_update
 
 STANDARDIZE = ("pooled", "per_context", "none")
 EARLY_EXIT = ("never", "exact")

@@ -44,7 +44,7 @@ def check_grid(shapes: dict, *, objects, projections, folds: int, where: str) ->
     for context, shape in shapes.items():
         for obj in objects:
             if obj not in shape.trials:
-                other = _first_other(shapes, context, lambda s: obj in s.trials)
+                other = _first_other(shapes, context, lambda s, obj=obj: obj in s.trials)
                 raise ConfigError(f"{where}: {context} has no object {obj!r}, which {other} has; every context "
                                   "needs the same objects (choose them with contexts.objects)")
         counts = {o: shape.trials[o] for o in objects}

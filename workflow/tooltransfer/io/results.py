@@ -37,9 +37,8 @@ def read_json(path):
 
 def write_npz(path, **arrays) -> None:
     """Write arrays to an uncompressed .npz, atomically (no pickled objects)."""
-    with atomic_path(path) as tmp:
-        with open(tmp, "wb") as f:
-            np.savez(f, **arrays)
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        np.savez(f, **arrays)
 
 
 def read_npz(path) -> dict:

@@ -16,7 +16,6 @@ reads a byte and builds arrays from states it cannot be told to check.
 
 from __future__ import annotations
 
-import builtins
 import codecs
 import io
 import math

@@ -84,9 +84,8 @@ def save_context(path, X: dict, objects, trials) -> None:
     arrays = {f"X_{m}": x[order] for m, x in data.X.items()}
     arrays["object"] = data.object[order]
     arrays["trial"] = data.trial[order]
-    with atomic_path(path, suffix=".npz") as tmp:
-        with open(tmp, "wb") as fh:
-            np.savez(fh, **arrays)
+    with atomic_path(path, suffix=".npz") as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **arrays)
 
 
 def load_context(path) -> ContextData:
@@ -194,7 +193,7 @@ def _read_modality(objs, path: tuple) -> dict[str, np.ndarray]:
         if Y.shape not in ((X.shape[0],), (X.shape[0], 1)):
             raise ValueError(f"{_key(p + ('Y',))}: expected shape ({X.shape[0]}, 1) or ({X.shape[0]},), got {Y.shape}")
         label = _OBJECT_INDEX[obj]
-        if not np.issubdtype(Y.dtype, np.number) or not (Y == label).all():
+        if not np.issubdtype(Y.dtype, np.number) or not (label == Y).all():
             raise ValueError(f"{_key(p + ('Y',))}: expected every label {label} (index of {obj!r}), got {np.unique(Y).tolist()}")
         if X.shape[0] == 0:
             raise ValueError(f"{_key(p + ('X',))}: no trial rows")
@@ -243,6 +242,5 @@ def write_discretized(path, contexts: dict) -> None:
                     "X": np.ascontiguousarray(x[sel], dtype=np.float64),
                     "Y": np.full((sel.size, 1), _OBJECT_INDEX[obj], dtype=np.int64),
                 }
-    with atomic_path(path) as tmp:
-        with open(tmp, "wb") as fh:
-            pickle.dump(dataset, fh, protocol=4)
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        pickle.dump(dataset, fh, protocol=4)

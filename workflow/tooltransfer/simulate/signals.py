@@ -33,7 +33,7 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from dataclasses import dataclass, replace
-from functools import lru_cache
+from functools import cache, lru_cache
 
 import numpy as np
 from scipy import fft as sfft
@@ -405,7 +405,7 @@ _COARSE_F = np.fft.rfftfreq(16000, 1.0 / SAMPLE_RATE)
 _COARSE_F[0] = 1e-3
 
 
-@lru_cache(maxsize=None)
+@cache
 def _responses(tool: ToolProps, obj: ObjectProps, spec: BehaviorSpec, variant: int = 0) -> dict[str, np.ndarray]:
     """Complex responses (microphone included) of each event family on the coarse grid.
 
