@@ -39,8 +39,9 @@ def test_schema_rejects_bad_values_naming_the_key(overlay, key):
 
 
 def test_plan_rejects_more_shared_objects_than_exist():
-    config = load_config({"contexts": {"objects": ["salt", "water", "wheat", "empty"]},
-                          "protocol": {"shared_objects": 4}})
+    config = load_config(
+        {"contexts": {"objects": ["salt", "water", "wheat", "empty"]}, "protocol": {"shared_objects": 4}}
+    )
     validate_config(config)
     with pytest.raises(ConfigError, match="protocol.shared_objects = 4 must leave at least 2 of the 4 objects"):
         make_plan(config)
@@ -64,14 +65,16 @@ def test_default_plan_is_a_reduced_complete_grid():
 def test_command_line_strings_take_the_schema_types():
     from tooltransfer.overrides import typed_config
 
-    config = load_config({
-        "protocol": {"repeats": "3", "augment_ddof": "1"},
-        "tl": {"epochs": "5", "lr": "1e-4", "margin": "2", "redraw_each_epoch": "true", "hidden": ["32", "16"]},
-        "kema": {"align_signs": "False", "mu": "0.25"},
-        "contexts": {"objects": "null", "tools": ["metal-scissor"]},
-        "dataset": {"path": "null", "sha256": "0" * 64},
-        "features": {"overrides": {"metal-scissor_6-poke": {"time_bins": "20"}}},
-    })
+    config = load_config(
+        {
+            "protocol": {"repeats": "3", "augment_ddof": "1"},
+            "tl": {"epochs": "5", "lr": "1e-4", "margin": "2", "redraw_each_epoch": "true", "hidden": ["32", "16"]},
+            "kema": {"align_signs": "False", "mu": "0.25"},
+            "contexts": {"objects": "null", "tools": ["metal-scissor"]},
+            "dataset": {"path": "null", "sha256": "0" * 64},
+            "features": {"overrides": {"metal-scissor_6-poke": {"time_bins": "20"}}},
+        }
+    )
     typed = typed_config(config)
     assert typed["protocol"]["repeats"] == 3 and type(typed["protocol"]["repeats"]) is int
     assert typed["protocol"]["augment_ddof"] == 1  # an enum of numbers
@@ -86,11 +89,14 @@ def test_command_line_strings_take_the_schema_types():
     validate_config(typed)
 
 
-@pytest.mark.parametrize("overlay, message", [
-    ({"protocol": {"repeats": "ten"}}, "config protocol.repeats: 'ten' is not of type 'integer'"),
-    ({"tl": {"epochs": "1.5"}}, "config tl.epochs: '1.5' is not of type 'integer'"),
-    ({"tl": {"per_context": "maybe"}}, "config tl.per_context: 'maybe' is not of type 'boolean'"),
-])
+@pytest.mark.parametrize(
+    "overlay, message",
+    [
+        ({"protocol": {"repeats": "ten"}}, "config protocol.repeats: 'ten' is not of type 'integer'"),
+        ({"tl": {"epochs": "1.5"}}, "config tl.epochs: '1.5' is not of type 'integer'"),
+        ({"tl": {"per_context": "maybe"}}, "config tl.per_context: 'maybe' is not of type 'boolean'"),
+    ],
+)
 def test_command_line_strings_that_do_not_parse_still_name_the_key(overlay, message):
     from tooltransfer.overrides import typed_config
     from tooltransfer.plan import validate_config

@@ -67,7 +67,7 @@ def assert_no_overlaps(fig):
     boxes = [(t.get_text(), t.get_window_extent(r)) for t in texts if t.get_visible() and t.get_text()]
     boxes += [(f"legend {leg.get_title().get_text()}", leg.get_window_extent(r)) for leg in fig.legends]
     for i, (a, ba) in enumerate(boxes):
-        for b, bb in boxes[i + 1:]:
+        for b, bb in boxes[i + 1 :]:
             w = min(ba.x1, bb.x1) - max(ba.x0, bb.x0)
             h = min(ba.y1, bb.y1) - max(ba.y0, bb.y0)
             assert not (w > 0.5 and h > 0.5), f"{a!r} overlaps {b!r}"
@@ -83,8 +83,7 @@ def test_fig2_long_titles_wrap_and_nothing_overlaps():
     rng = np.random.default_rng(2)
     sX, y = clustered(rng, 6, 4, 10)
     lat, _ = clustered(rng, 6, 4, 8)
-    titles = ("(A) Plastic-Spoon Stirring-Slow", "(B) Plastic-Spoon Stirring-Fast",
-              "(C) shared latent space (effort)")
+    titles = ("(A) Plastic-Spoon Stirring-Slow", "(B) Plastic-Spoon Stirring-Fast", "(C) shared latent space (effort)")
     fig = figures.fig2_illustrative(sX, y, sX, y, lat, lat, titles=titles, footer=FOOTER)
     assert_no_overlaps(fig)
     shown = [ax._left_title.get_text() for ax in fig.axes]

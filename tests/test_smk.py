@@ -58,8 +58,9 @@ run_step(snakemake, step)  # noqa: F821
 
 
 def snakemake(tmp_path, *targets):
-    return subprocess.run([sys.executable, "-m", "snakemake", "--cores", "1", *targets],
-                          cwd=tmp_path, capture_output=True, text=True)
+    return subprocess.run(
+        [sys.executable, "-m", "snakemake", "--cores", "1", *targets], cwd=tmp_path, capture_output=True, text=True
+    )
 
 
 @pytest.fixture
@@ -75,8 +76,15 @@ def test_the_rule_names_arrive_as_keywords(workdir):
     res = snakemake(workdir)
     assert res.returncode == 0, res.stderr
     got = json.loads((workdir / "out/x.json").read_text())
-    assert got == {"one": "a.txt", "many": ["b.txt", "c.txt"], "result": "out/x.json", "k": 3,
-                   "table": {"m": [1, 2]}, "name": "x", "threads": 1}
+    assert got == {
+        "one": "a.txt",
+        "many": ["b.txt", "c.txt"],
+        "result": "out/x.json",
+        "k": 3,
+        "table": {"m": [1, 2]},
+        "name": "x",
+        "threads": 1,
+    }
     assert "INFO step ran" in (workdir / "logs/x.log").read_text()
 
 

@@ -92,8 +92,9 @@ def test_released_splits_fall_back_to_seeded_where_they_cannot_apply():
         kind, line = object_splits_used("released", objects, n_shared, repeats)
         assert kind == "seeded" and line.startswith("protocol.object_splits:") and why in line
     with pytest.raises(ValueError, match="cannot apply"):
-        projection_splits("a_1-x", "b_1-x", OBJECTS[:5], range(4), repeats=2, n_shared=3, n_folds=2, seed=0,
-                          object_splits="released")
+        projection_splits(
+            "a_1-x", "b_1-x", OBJECTS[:5], range(4), repeats=2, n_shared=3, n_folds=2, seed=0, object_splits="released"
+        )
 
 
 def test_a_bad_splits_file_is_refused_naming_it(tmp_path):

@@ -441,8 +441,9 @@ def _render_caption(name, config, source, tmp_path):
     import os
 
     jinja2 = pytest.importorskip("jinja2")
-    from conftest import load_config
     from docutils.core import publish_parts
+
+    from conftest import load_config
 
     cfg = load_config(config, {"dataset": {"source": source}})
     prov = provenance.make_provenance(cfg, "tiny", source)

@@ -29,7 +29,10 @@ def test_the_default_config_leaves_every_decision_to_the_released_variant():
 def test_equalized_selects_the_earlier_protocol_and_a_set_key_overrides_it():
     eq = variants.resolve(load_config({"protocol": {"variant": "equalized"}}))
     assert (eq["protocol"]["object_splits"], eq["protocol"]["augment_source"], eq["protocol"]["transfer_rows"]) == (
-        "seeded", "all", "train_trials")
+        "seeded",
+        "all",
+        "train_trials",
+    )
     assert eq["protocol"]["augment_baselines"] and eq["protocol"]["augment_transfer"]
     assert eq["mlp"]["standardize"] and eq["svm"]["standardize"] and eq["svm"]["train_accuracy"] == "predict"
     assert eq["kema"]["sigma_mean"] == "matrix" and eq["tables"]["std_ddof"] == 1
@@ -45,26 +48,36 @@ def test_equalized_selects_the_earlier_protocol_and_a_set_key_overrides_it():
 def test_protocol_params_follow_the_config():
     released = ProtocolParams.from_config(load_config())
     assert released == ProtocolParams.for_variant(
-        "released", repeats=2, tl=released.tl, kema=released.kema, mlp=released.mlp, svm=released.svm)
+        "released", repeats=2, tl=released.tl, kema=released.kema, mlp=released.mlp, svm=released.svm
+    )
     assert released.kema_variants == ("faithful", "aligned")
     assert "variants" not in released.kema and "sigma_mean" not in released.kema  # not kema() arguments
     assert "mlp_standardize" not in released.mlp and "svm_train_accuracy" not in released.svm
-    eq = ProtocolParams.from_config(load_config({"protocol": {"variant": "equalized"}, "kema": {"variants": ["aligned"]}}))
+    eq = ProtocolParams.from_config(
+        load_config({"protocol": {"variant": "equalized"}, "kema": {"variants": ["aligned"]}})
+    )
     assert (eq.object_splits, eq.transfer_rows, eq.kema_sigma_mean, eq.svm_standardize) == (
-        "seeded", "train_trials", "matrix", True)
+        "seeded",
+        "train_trials",
+        "matrix",
+        True,
+    )
     assert eq.kema_variants == ("aligned",)
     assert ProtocolParams() == ProtocolParams.for_variant("released")  # the defaults are released's
 
 
-@pytest.mark.parametrize("overlay, key", [
-    ({"protocol": {"variant": "harness"}}, "variant"),
-    ({"protocol": {"transfer_rows": "everything"}}, "transfer_rows"),
-    ({"protocol": {"object_splits": "fixed"}}, "object_splits"),
-    ({"kema": {"variants": ["faithful", "flipped"]}}, "variants"),
-    ({"kema": {"variants": []}}, "variants"),
-    ({"svm": {"train_accuracy": "decision"}}, "train_accuracy"),
-    ({"tables": {"std_ddof": 2}}, "std_ddof"),
-])
+@pytest.mark.parametrize(
+    "overlay, key",
+    [
+        ({"protocol": {"variant": "harness"}}, "variant"),
+        ({"protocol": {"transfer_rows": "everything"}}, "transfer_rows"),
+        ({"protocol": {"object_splits": "fixed"}}, "object_splits"),
+        ({"kema": {"variants": ["faithful", "flipped"]}}, "variants"),
+        ({"kema": {"variants": []}}, "variants"),
+        ({"svm": {"train_accuracy": "decision"}}, "train_accuracy"),
+        ({"tables": {"std_ddof": 2}}, "std_ddof"),
+    ],
+)
 def test_schema_rejects_bad_decisions_naming_the_key(overlay, key):
     with pytest.raises(ConfigError, match=key):
         validate_config(load_config(overlay))

@@ -69,7 +69,8 @@ def write_archive(output, result_files, input_files, config: dict, provenance: d
             tar.add(p, arcname=f"{prefix}/{p}", recursive=False)
         _add_bytes(tar, f"{prefix}/config.resolved.json", json.dumps(config, indent=1, sort_keys=True).encode(), now)
         _add_bytes(tar, f"{prefix}/packages.txt", package_versions().encode(), now)
-        _add_bytes(tar, f"{prefix}/inputs.sha256",
-                   "".join(f"{h}  {p}\n" for p, h in sorted(inputs.items())).encode(), now)
+        _add_bytes(
+            tar, f"{prefix}/inputs.sha256", "".join(f"{h}  {p}\n" for p, h in sorted(inputs.items())).encode(), now
+        )
         _add_bytes(tar, f"{prefix}/MANIFEST.json", json.dumps(manifest, indent=1).encode(), now)
     return manifest

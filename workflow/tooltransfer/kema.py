@@ -313,9 +313,7 @@ def kema(
         raise ValueError(f"k: expected a positive integer, got {k!r}")
     k = int(k)
     if min_rows < k + 1:
-        raise ValueError(
-            f"min_rows: must exceed k={k} (the kNN graph needs k+1 rows), got {min_rows}"
-        )
+        raise ValueError(f"min_rows: must exceed k={k} (the kNN graph needs k+1 rows), got {min_rows}")
     if not 0.0 <= mu <= 1.0:
         raise ValueError(f"mu: expected a value in [0, 1], got {mu!r}")
     if int(n_components) != n_components or n_components < 1:

@@ -13,8 +13,7 @@ from pathlib import PurePath
 from . import variants
 
 DATASET_SOURCES = ("simulated", "raw", "features", "download")
-KEYS = ("dataset_source", "config_name", "config_sha256", "repeats", "seed", "simulated", "variant",
-        "overrides")
+KEYS = ("dataset_source", "config_name", "config_sha256", "repeats", "seed", "simulated", "variant", "overrides")
 
 
 def config_sha256(config: dict) -> str:
@@ -49,9 +48,7 @@ def make_provenance(
     there are any, they are the dict's ``left_out`` entry (after :data:`KEYS`).
     """
     if dataset_source not in DATASET_SOURCES:
-        raise ValueError(
-            f"dataset_source: {dataset_source!r} is not one of {', '.join(DATASET_SOURCES)}"
-        )
+        raise ValueError(f"dataset_source: {dataset_source!r} is not one of {', '.join(DATASET_SOURCES)}")
     if not isinstance(config, dict):
         raise TypeError(f"config: expected a dict, got {type(config).__name__}")
     repeats = _lookup(config, "repeats") if repeats is None else repeats

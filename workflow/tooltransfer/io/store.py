@@ -117,7 +117,9 @@ def read_discretized(path) -> dict:
     """The released ``dataset_discretized.bin`` (or any pickle of its shape), unpickled safely."""
     data = safe_load(path)
     if not isinstance(data, dict):
-        raise ValueError(f"{path}: expected a dict dataset[behavior][tool][modality][object], got {type(data).__name__}")
+        raise ValueError(
+            f"{path}: expected a dict dataset[behavior][tool][modality][object], got {type(data).__name__}"
+        )
     return data
 
 
@@ -168,7 +170,9 @@ def discretized_to_contexts(dataset: dict) -> dict[tuple[str, str], ContextData]
                 _known(modality, vocabulary.MODALITIES, (behavior, tool, modality), "modality")
                 per_mod[modality] = _read_modality(objs, (behavior, tool, modality))
             out[(tool, behavior)] = _assemble(per_mod, (behavior, tool))
-    return dict(sorted(out.items(), key=lambda kv: (vocabulary.TOOLS.index(kv[0][0]), vocabulary.BEHAVIORS.index(kv[0][1]))))
+    return dict(
+        sorted(out.items(), key=lambda kv: (vocabulary.TOOLS.index(kv[0][0]), vocabulary.BEHAVIORS.index(kv[0][1])))
+    )
 
 
 def _read_modality(objs, path: tuple) -> dict[str, np.ndarray]:
@@ -194,7 +198,9 @@ def _read_modality(objs, path: tuple) -> dict[str, np.ndarray]:
             raise ValueError(f"{_key(p + ('Y',))}: expected shape ({X.shape[0]}, 1) or ({X.shape[0]},), got {Y.shape}")
         label = _OBJECT_INDEX[obj]
         if not np.issubdtype(Y.dtype, np.number) or not (label == Y).all():
-            raise ValueError(f"{_key(p + ('Y',))}: expected every label {label} (index of {obj!r}), got {np.unique(Y).tolist()}")
+            raise ValueError(
+                f"{_key(p + ('Y',))}: expected every label {label} (index of {obj!r}), got {np.unique(Y).tolist()}"
+            )
         if X.shape[0] == 0:
             raise ValueError(f"{_key(p + ('X',))}: no trial rows")
         rows[obj] = X.astype(np.float64)
