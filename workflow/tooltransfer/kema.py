@@ -53,6 +53,8 @@ import numpy as np
 import scipy.linalg
 from scipy.spatial.distance import cdist, pdist, squareform
 
+from .threads import limited_blas_threads
+
 __all__ = ["kema", "kema_timing", "matlab_rank", "sign_alignment", "class_mean_correlations"]
 
 
@@ -331,7 +333,8 @@ def kema(
     c1, c2 = Y[: X1.shape[0]], Y[X1.shape[0] :]
 
     gen = _as_rng(0 if rng is None else rng)
-    if blas_threads is None:
+    limit = contextlib.nullcontext() if blas_threads is None else limited_blas_threads(blas_threads)
+    with limit:
         return _kema(
             X1,
             c1,
@@ -349,41 +352,6 @@ def kema(
             gen,
             return_info,
         )
-    with _blas_limit(blas_threads):
-        return _kema(
-            X1,
-            c1,
-            X2,
-            c2,
-            Xt,
-            classes,
-            sigma_scale,
-            k,
-            mu,
-            int(n_components),
-            align_signs,
-            sigma_mean,
-            min_rows,
-            gen,
-            return_info,
-        )
-
-
-_CONTROLLER = []
-
-
-def _blas_limit(n):
-    """Context limiting the BLAS thread pool to n threads (no-op without threadpoolctl)."""
-    if not _CONTROLLER:
-        try:
-            from threadpoolctl import ThreadpoolController
-        except ImportError:  # pragma: no cover - threadpoolctl comes with scikit-learn
-            _CONTROLLER.append(None)
-        else:
-            _CONTROLLER.append(ThreadpoolController())
-    if _CONTROLLER[0] is None:  # pragma: no cover
-        return contextlib.nullcontext()
-    return _CONTROLLER[0].limit(limits=int(n), user_api="blas")
 
 
 def _kema(

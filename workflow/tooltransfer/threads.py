@@ -1,8 +1,9 @@
-"""The one thread limiter: torch's intra-op threads and the BLAS/OpenMP pools of this process."""
+"""The thread limiters: torch's intra-op threads with the BLAS/OpenMP pools, or the BLAS pools alone."""
 
 from __future__ import annotations
 
 import contextlib
+import functools
 
 
 @contextlib.contextmanager
@@ -21,3 +22,16 @@ def limited_threads(threads: int | None):
             yield
     finally:
         torch.set_num_threads(before)
+
+
+@functools.cache
+def _blas_controller():
+    """One threadpoolctl controller for the process (creating one scans the loaded libraries)."""
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()
+
+
+def limited_blas_threads(threads: int):
+    """Limit only the BLAS pools to ``threads`` (torch untouched); cheap enough to enter per call."""
+    return _blas_controller().limit(limits=int(threads), user_api="blas")
