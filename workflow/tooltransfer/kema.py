@@ -1,7 +1,7 @@
 """Kernel Manifold Alignment (KEMA, Tuia & Camps-Valls 2016), the paper's baseline.
 
-A float64 numpy/scipy port of the algorithm the authors ran (``shared/reference/kema.md``),
-quirks included. Rows are samples. The decisions kema.md leaves open:
+A float64 numpy/scipy port of the algorithm the authors ran (``docs/kema.md``),
+quirks included. Rows are samples. The decisions the original leaves open:
 
 * **Kernel width.** ``sigma_i = sigma_scale * mean distance`` of domain ``i``, computed on
   the rows that enter KEMA (after any small-domain duplication). ``sigma_mean="pairs"`` (the
@@ -39,7 +39,7 @@ quirks included. Rows are samples. The decisions kema.md leaves open:
   uncentred ``sum_c m1_c m2_c`` when only one class is shared); if ``s < 0`` the column j of
   ``Z2`` and ``Z2_test`` is negated. Domain 1 is never flipped.
 * **Labels** are any integers; the sorted distinct ids of y1 and y2 become classes 1, 2, ...
-  (all rows are labelled; the class graphs treat 0 as unlabelled, as in kema.md).
+  (all rows are labelled; the class graphs treat 0 as unlabelled, as in the original).
 * **Execution.** ``rng=None`` means seed 0 (deterministic); BLAS runs single-threaded
   during the call by default (``blas_threads``), which is faster at these sizes.
 """
@@ -123,7 +123,8 @@ def rbf_kernel(sqdist, sigma: float):
 
 
 def knn_graph(D, k: int = 10):
-    """kNN graph of a symmetric distance matrix by kema.md's column-sort rule, then max(G, G.T).
+    """kNN graph of a symmetric distance matrix by the original's column-sort rule (docs/kema.md,
+    step 2), then max(G, G.T).
 
     For each column j (stable sort of D[:, j]): ranks 2..k+1 get 1, ranks k+2.. get 0, rank 1
     keeps its own distance.
@@ -244,7 +245,7 @@ def _pad(X, y, min_rows, rng):
 
 # ----------------------------------------------------------------------------- KEMA
 def _solve_pencil(KAK, B, rank_kak):
-    """Reduced generalized eigenproblem ``KAK u = lambda B u`` (kema.md steps 5-6).
+    """Reduced generalized eigenproblem ``KAK u = lambda B u`` (docs/kema.md, steps 5-6).
 
     Returns the kept eigenvalues (ascending, ``min(rank KAK, rank B)`` of largest magnitude),
     their eigenvectors U in the full space (columns, ``u' Br u = 1``), ``rank B`` and whether
