@@ -53,7 +53,8 @@ rule recognize_all_behaviors:
 
 
 RECOGNITION_CONTEXTS = [
-    "results/recognition/{}/{}.json".format(*vocabulary.split_context(c)) for c in CONTEXTS
+    "results/recognition/{}/{}.json".format(*vocabulary.split_context(c))
+    for c in CONTEXTS
 ]
 RECOGNITION_TOOLS = expand(
     "results/recognition/all_behaviors/{tool}.json", tool=PLAN.tools
