@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-
 from conftest import ROOT, SHARED_RUN_CONFIGS, planned_jobs, run_snakemake
 
 # The tiny smoke-test config shipped with the workflow (also used by the scripts).

@@ -2,7 +2,7 @@
 import sys
 from pathlib import Path
 
-from tooltransfer import layout
+from tooltransfer import vocabulary
 from tooltransfer.features import context_recipe
 from tooltransfer.plan import check_raw_data, make_plan
 from tooltransfer.splits import object_splits_used
@@ -15,29 +15,30 @@ MODALITIES = PLAN.modalities
 PROJECTIONS = PLAN.projections(config["tasks"])
 
 
+# The dataset's names, from the one list the config schema also takes them from.
 wildcard_constraints:
-    tool="[a-z]+-[a-z]+",
-    behavior="[1-6]-[a-z-]+",
+    tool=vocabulary.one_of(vocabulary.TOOLS),
+    behavior=vocabulary.one_of(vocabulary.BEHAVIORS),
     setting="aug|noaug",
-    source="[a-z]+-[a-z]+_[1-6]-[a-z-]+",
-    target="[a-z]+-[a-z]+_[1-6]-[a-z-]+",
+    source=vocabulary.CONTEXT_PATTERN,
+    target=vocabulary.CONTEXT_PATTERN,
 
 
 def features_path(context):
-    tool, behavior = layout.split_context(context)
+    tool, behavior = vocabulary.split_context(context)
     return f"results/features/{tool}/{behavior}.npz"
 
 
 def feature_params(wildcards):
     """The recipe for one context: the defaults with that context's overrides."""
     return context_recipe(
-        config["features"], layout.context_id(wildcards.tool, wildcards.behavior)
+        config["features"], vocabulary.context_id(wildcards.tool, wildcards.behavior)
     )
 
 
 def transfer_outputs():
     return [
-        f"results/transfer/{setting}/{layout.projection_id(s, t)}.json"
+        f"results/transfer/{setting}/{vocabulary.projection_id(s, t)}.json"
         for setting in config["settings"]
         for s, t in PROJECTIONS
     ]
@@ -86,7 +87,7 @@ HAS_ILLUSTRATIVE = (
 def raw_context_files(wildcards):
     """The raw files of one context (for the simulator: the manifest of its tool)."""
     if PLAN.source == "simulated":
-        return rules.simulate_tool.output[0].format(tool=wildcards.tool)
+        return rules.simulate_tool.output.manifest.format(tool=wildcards.tool)
     return context_files(raw_root(), wildcards.tool, wildcards.behavior)
 
 
@@ -98,7 +99,7 @@ def raw_root():
     """
     if not PLAN.archive:
         return PLAN.raw_root
-    root = str(checkpoints.unpack_raw.get().output[0])
+    root = str(checkpoints.unpack_raw.get().output.raw)
     if root not in CHECKED_ROOTS:
         check_raw_data(PLAN, config, root)
         CHECKED_ROOTS.add(root)
@@ -111,7 +112,7 @@ CHECKED_ROOTS = set()
 def archive_inputs(wildcards):
     """The run's input data: simulator manifests, a user's raw files, archive or pickle."""
     if PLAN.source == "simulated":
-        return expand(rules.simulate_tool.output[0], tool=PLAN.tools)
+        return expand(rules.simulate_tool.output.manifest, tool=PLAN.tools)
     if PLAN.archive:
         return [PLAN.archive]
     if PLAN.pickle:
@@ -119,7 +120,7 @@ def archive_inputs(wildcards):
     return [
         f
         for c in CONTEXTS
-        for f in context_files(PLAN.raw_root, *layout.split_context(c))
+        for f in context_files(PLAN.raw_root, *vocabulary.split_context(c))
     ]
 
 

@@ -22,8 +22,10 @@ import time
 import numpy as np
 import torch
 
+from .classify import standardizer
 from .device import cpu_has_bf16, select_device, select_precision
 from .stacked import StackedMLP, cpp_compiler_available, init_mlp, mlp_params, resolve_update
+from .threads import limited_threads
 from .triplet import fit_triplet_encoders, triplet_schedule
 
 HIDDEN = (1000, 500, 250)
@@ -75,8 +77,7 @@ def naive_triplet_encoder(Xs, ys, Xt, yt, seed, *, epochs, hidden=HIDDEN, latent
     is the last epoch's mean batch loss; ``epoch_end(epoch)`` is called after every epoch.
     """
     X = np.vstack([Xs, Xt])
-    mean, std = X.mean(0), X.std(0)
-    std = np.where(std > 0, std, 1.0)
+    mean, std = standardizer(X)
     dims = [X.shape[1], *hidden, latent_dim]
     mods = []
     for i, (w, b) in enumerate(init_mlp(torch.Generator().manual_seed(int(seed)), dims)):
@@ -266,16 +267,16 @@ def roofline(n_encoders: int, d: int, naive_step_ms: float, *, rows: int = 96,
 
     buf = torch.ones(4 * K * n_params, device=dev)
     bandwidth = 2 * buf.numel() * 4 / median_s(lambda: buf.mul_(1.0))  # read + write
-    del buf
+    buf = None  # freed before the matrix products
     mm_s = 0.0
     for i in range(len(dims) - 1):
         W = torch.randn(K, dims[i + 1], dims[i], device=dev).to(dtype)
         H = torch.randn(K, dims[i], rows, device=dev).to(dtype)
         G = torch.randn(K, dims[i + 1], rows, device=dev).to(dtype)
-        mm_s += median_s(lambda: torch.bmm(W, H))  # forward
-        mm_s += median_s(lambda: torch.bmm(G, H.transpose(1, 2)))  # weight gradient
+        mm_s += median_s(lambda W=W, H=H: torch.bmm(W, H))  # forward
+        mm_s += median_s(lambda G=G, H=H: torch.bmm(G, H.transpose(1, 2)))  # weight gradient
         if i > 0:
-            mm_s += median_s(lambda: torch.bmm(W.transpose(1, 2), G))  # input gradient
+            mm_s += median_s(lambda W=W, G=G: torch.bmm(W.transpose(1, 2), G))  # input gradient
     flops = step_flops(dims, rows)
     memory_ms = 1e3 * step_bytes(n_params, torch.finfo(dtype).bits // 8) / bandwidth
     compute_ms = 1e3 * mm_s / K
@@ -296,19 +297,14 @@ def tl_throughput(n_encoders: int = 30, d: int = 100, n_source: int = 300, n_tar
 
     ``update`` is resolved for the benchmarked job (``n_encoders`` trained for ``epochs``), as
     the workflow resolves it per job, and used for every stacked training of the run.
-    ``threads`` sets torch's intra-op threads for the run (restored afterwards).
+    ``threads`` limits torch's intra-op and the BLAS threads for the run (restored afterwards).
     """
-    before = torch.get_num_threads()
-    if threads is not None:
-        torch.set_num_threads(threads)
-    try:
+    with limited_threads(threads):
         return _tl_throughput(n_encoders, d, n_source, n_target, epochs=epochs,
                               timed_epochs=timed_epochs, naive_encoders=naive_encoders,
                               accuracy_epochs=accuracy_epochs, accuracy_seeds=accuracy_seeds,
                               device=device, precision=precision, update=update, seed=seed,
                               profile=profile, stack_sizes=stack_sizes)
-    finally:
-        torch.set_num_threads(before)
 
 
 def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, naive_encoders,
@@ -329,7 +325,7 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
     for k in range(naive_encoders):
         marks = []
         naive_triplet_encoder(Xs, ys, Xt, yt, seed + k, epochs=timed_epochs + 1,
-                              epoch_end=lambda e: marks.append(time.perf_counter()))
+                              epoch_end=lambda e, marks=marks: marks.append(time.perf_counter()))
         naive_epochs += list(np.diff(marks))
     naive_epoch_s = float(np.median(naive_epochs))
     naive_s = naive_epoch_s * epochs

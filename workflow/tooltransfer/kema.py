@@ -1,7 +1,7 @@
 """Kernel Manifold Alignment (KEMA, Tuia & Camps-Valls 2016), the paper's baseline.
 
-A float64 numpy/scipy port of the algorithm the authors ran (docs/kema.md),
-quirks included. Rows are samples. The decisions docs/kema.md records:
+A float64 numpy/scipy port of the algorithm the authors ran (``docs/kema.md``),
+quirks included. Rows are samples. The decisions the original leaves open:
 
 * **Kernel width.** ``sigma_i = sigma_scale * mean distance`` of domain ``i``, computed on
   the rows that enter KEMA (after any small-domain duplication). ``sigma_mean="pairs"`` (the
@@ -39,7 +39,7 @@ quirks included. Rows are samples. The decisions docs/kema.md records:
   uncentred ``sum_c m1_c m2_c`` when only one class is shared); if ``s < 0`` the column j of
   ``Z2`` and ``Z2_test`` is negated. Domain 1 is never flipped.
 * **Labels** are any integers; the sorted distinct ids of y1 and y2 become classes 1, 2, ...
-  (all rows are labelled; the class graphs treat 0 as unlabelled, as in docs/kema.md).
+  (all rows are labelled; the class graphs treat 0 as unlabelled, as in the original).
 * **Execution.** ``rng=None`` means seed 0 (deterministic); BLAS runs single-threaded
   during the call by default (``blas_threads``), which is faster at these sizes.
 """
@@ -52,6 +52,8 @@ import time
 import numpy as np
 import scipy.linalg
 from scipy.spatial.distance import cdist, pdist, squareform
+
+from .threads import limited_blas_threads
 
 __all__ = ["kema", "kema_timing", "matlab_rank", "sign_alignment", "class_mean_correlations"]
 
@@ -121,7 +123,8 @@ def rbf_kernel(sqdist, sigma: float):
 
 
 def knn_graph(D, k: int = 10):
-    """kNN graph of a symmetric distance matrix by the column-sort rule of docs/kema.md, then max(G, G.T).
+    """kNN graph of a symmetric distance matrix by the original's column-sort rule (docs/kema.md,
+    step 2), then max(G, G.T).
 
     For each column j (stable sort of D[:, j]): ranks 2..k+1 get 1, ranks k+2.. get 0, rank 1
     keeps its own distance.
@@ -133,9 +136,9 @@ def knn_graph(D, k: int = 10):
     # stable sort are the entries below the (k+1)-th smallest value plus, among the entries
     # equal to it, the first ones by index; rank 1 is the first index of the minimum.
     kth = np.partition(D, k, axis=1)[:, k : k + 1]
-    tie = D == kth
-    need = (k + 1) - np.count_nonzero(D < kth, axis=1)[:, None]
-    G = ((D < kth) | (tie & (np.cumsum(tie, axis=1) <= need))).astype(np.float64)
+    tie = kth == D
+    need = (k + 1) - np.count_nonzero(kth > D, axis=1)[:, None]
+    G = ((kth > D) | (tie & (np.cumsum(tie, axis=1) <= need))).astype(np.float64)
     rows = np.arange(n)
     first = np.argmin(D, axis=1)
     G[rows, first] = D[rows, first]
@@ -313,9 +316,7 @@ def kema(
         raise ValueError(f"k: expected a positive integer, got {k!r}")
     k = int(k)
     if min_rows < k + 1:
-        raise ValueError(
-            f"min_rows: must exceed k={k} (the kNN graph needs k+1 rows), got {min_rows}"
-        )
+        raise ValueError(f"min_rows: must exceed k={k} (the kNN graph needs k+1 rows), got {min_rows}")
     if not 0.0 <= mu <= 1.0:
         raise ValueError(f"mu: expected a value in [0, 1], got {mu!r}")
     if int(n_components) != n_components or n_components < 1:
@@ -333,7 +334,8 @@ def kema(
     c1, c2 = Y[: X1.shape[0]], Y[X1.shape[0] :]
 
     gen = _as_rng(0 if rng is None else rng)
-    if blas_threads is None:
+    limit = contextlib.nullcontext() if blas_threads is None else limited_blas_threads(blas_threads)
+    with limit:
         return _kema(
             X1,
             c1,
@@ -351,41 +353,6 @@ def kema(
             gen,
             return_info,
         )
-    with _blas_limit(blas_threads):
-        return _kema(
-            X1,
-            c1,
-            X2,
-            c2,
-            Xt,
-            classes,
-            sigma_scale,
-            k,
-            mu,
-            int(n_components),
-            align_signs,
-            sigma_mean,
-            min_rows,
-            gen,
-            return_info,
-        )
-
-
-_CONTROLLER = []
-
-
-def _blas_limit(n):
-    """Context limiting the BLAS thread pool to n threads (no-op without threadpoolctl)."""
-    if not _CONTROLLER:
-        try:
-            from threadpoolctl import ThreadpoolController
-        except ImportError:  # pragma: no cover - threadpoolctl comes with scikit-learn
-            _CONTROLLER.append(None)
-        else:
-            _CONTROLLER.append(ThreadpoolController())
-    if _CONTROLLER[0] is None:  # pragma: no cover
-        return contextlib.nullcontext()
-    return _CONTROLLER[0].limit(limits=int(n), user_api="blas")
 
 
 def _kema(

@@ -8,13 +8,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-from pathlib import Path, PurePath
+from pathlib import PurePath
 
 from . import variants
 
 DATASET_SOURCES = ("simulated", "raw", "features", "download")
-KEYS = ("dataset_source", "config_name", "config_sha256", "repeats", "seed", "simulated", "variant",
-        "overrides")
+KEYS = ("dataset_source", "config_name", "config_sha256", "repeats", "seed", "simulated", "variant", "overrides")
 
 
 def config_sha256(config: dict) -> str:
@@ -49,9 +48,7 @@ def make_provenance(
     there are any, they are the dict's ``left_out`` entry (after :data:`KEYS`).
     """
     if dataset_source not in DATASET_SOURCES:
-        raise ValueError(
-            f"dataset_source: {dataset_source!r} is not one of {', '.join(DATASET_SOURCES)}"
-        )
+        raise ValueError(f"dataset_source: {dataset_source!r} is not one of {', '.join(DATASET_SOURCES)}")
     if not isinstance(config, dict):
         raise TypeError(f"config: expected a dict, got {type(config).__name__}")
     repeats = _lookup(config, "repeats") if repeats is None else repeats
@@ -116,12 +113,9 @@ def config_name_from_paths(configfiles) -> str:
 
 def read_provenance(path) -> dict:
     """The ``"provenance"`` entry of a result JSON file (transfer or recognition)."""
-    path = Path(path)
-    try:
-        with path.open() as fh:
-            data = json.load(fh)
-    except (OSError, json.JSONDecodeError) as err:
-        raise ValueError(f"{path}: cannot read JSON ({err})") from None
+    from .io.results import read_json
+
+    data = read_json(path)
     prov = data.get("provenance") if isinstance(data, dict) else None
     if not isinstance(prov, dict):
         raise ValueError(f"{path}: no 'provenance' object")

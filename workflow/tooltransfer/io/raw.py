@@ -18,8 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from tooltransfer import layout
+from tooltransfer import vocabulary
 from tooltransfer.io.atomic import atomic_path
+from tooltransfer.runlog import one_line
 
 #: joint order of the ``name.*`` / ``position.*`` / ``velocity.*`` / ``effort.*`` columns
 JOINT_NAMES = (
@@ -110,7 +111,7 @@ def check_wav_header(path, expected_sr: int | None = 16000) -> None:
         info = sf.info(path)
         declared = _wav_declared_bytes(path)
     except (RuntimeError, OSError) as err:  # soundfile.LibsndfileError is a RuntimeError
-        raise RawFormatError(f"{path}: unreadable audio file ({_one_line(err)})") from None
+        raise RawFormatError(f"{path}: unreadable audio file ({one_line(err)})") from None
     if declared is not None and declared[0] > declared[1]:
         raise RawFormatError(
             f"{path}: truncated wav: header declares {declared[0]} data bytes, file holds {declared[1]}"
@@ -136,7 +137,7 @@ def read_wav(path, expected_sr: int | None = 16000) -> tuple[np.ndarray, int]:
     try:
         samples, sr = sf.read(path, dtype="float32", always_2d=False)
     except (RuntimeError, OSError) as err:
-        raise RawFormatError(f"{path}: unreadable audio file ({_one_line(err)})") from None
+        raise RawFormatError(f"{path}: unreadable audio file ({one_line(err)})") from None
     if samples.size == 0:
         raise RawFormatError(f"{path}: empty audio file (0 samples)")
     if not np.isfinite(samples).all():
@@ -236,7 +237,7 @@ def check_csv_header(path, header, tail_bytes: int = 8192) -> None:
             fh.seek(max(size - tail_bytes, 0))
             tail = fh.read()
     except OSError as err:
-        raise RawFormatError(f"{path}: unreadable file ({_one_line(err)})") from None
+        raise RawFormatError(f"{path}: unreadable file ({one_line(err)})") from None
     if not first.strip():
         raise RawFormatError(f"{path}: empty file")
     _check_header_line(path, first, header)
@@ -268,7 +269,7 @@ def read_csv_columns(path, header, columns, stamp_column: int | None = None) -> 
     try:
         data = path.read_bytes()
     except OSError as err:
-        raise RawFormatError(f"{path}: unreadable file ({_one_line(err)})") from None
+        raise RawFormatError(f"{path}: unreadable file ({one_line(err)})") from None
     if not data.strip():
         raise RawFormatError(f"{path}: empty file")
     lines = data.split(b"\n")
@@ -301,7 +302,7 @@ def read_csv_columns(path, header, columns, stamp_column: int | None = None) -> 
             skip_blank_lines=False,
         )
     except (ValueError, pd.errors.ParserError) as err:
-        raise RawFormatError(f"{path}: non-numeric value in columns {wanted} ({_one_line(err)})") from None
+        raise RawFormatError(f"{path}: non-numeric value in columns {wanted} ({one_line(err)})") from None
     if stamp_column is not None:
         _check_stamp_order(path, frame[stamp_column].to_numpy(dtype=np.float64))
     values = frame[list(columns)].to_numpy(dtype=np.float64)
@@ -382,17 +383,17 @@ def _trial_dirs(obj_dir: Path) -> list[tuple[int, Path]]:
 
 def _object_dirs(tool_dir: Path, objects) -> list[str]:
     present = {e.name for e in _subdirs(tool_dir)}
-    unknown = sorted(present - set(layout.OBJECTS))
+    unknown = sorted(present - set(vocabulary.OBJECTS))
     if unknown:
-        raise RawFormatError(f"{tool_dir / unknown[0]}: unknown object folder (known: {', '.join(layout.OBJECTS)})")
+        raise RawFormatError(f"{tool_dir / unknown[0]}: unknown object folder (known: {', '.join(vocabulary.OBJECTS)})")
     if objects is None:
-        return [o for o in layout.OBJECTS if o in present]
+        return [o for o in vocabulary.OBJECTS if o in present]
     for o in objects:
-        if o not in layout.OBJECTS:
+        if o not in vocabulary.OBJECTS:
             raise RawFormatError(f"{tool_dir / o}: unknown object {o!r}")
         if o not in present:
             raise RawFormatError(f"{tool_dir / o}: object folder not found")
-    return sorted(set(objects), key=layout.OBJECTS.index)
+    return sorted(set(objects), key=vocabulary.OBJECTS.index)
 
 
 def format_trials(trials) -> str:
@@ -475,9 +476,9 @@ def scan_context(root, tool: str, behavior: str, objects=None, check_headers: bo
     last line cut short). The workflow scans while it plans, so these stop it before any job.
     """
     root = Path(root)
-    if tool not in layout.TOOLS:
+    if tool not in vocabulary.TOOLS:
         raise RawFormatError(f"{root / (TOOL_PREFIX + tool)}: unknown tool {tool!r}")
-    if behavior not in layout.BEHAVIORS:
+    if behavior not in vocabulary.BEHAVIORS:
         raise RawFormatError(f"{root / (TOOL_PREFIX + tool)}: unknown behavior {behavior!r}")
     tool_dir = root / f"{TOOL_PREFIX}{tool}"
     out: list[TrialFiles] = []
@@ -524,8 +525,8 @@ def _tool_folders(root: Path) -> list[str]:
         if not e.name.startswith(TOOL_PREFIX):
             continue
         tool = e.name[len(TOOL_PREFIX):]
-        if tool not in layout.TOOLS:
-            raise RawFormatError(f"{root / e.name}: unknown tool folder (known: {', '.join(layout.TOOLS)})")
+        if tool not in vocabulary.TOOLS:
+            raise RawFormatError(f"{root / e.name}: unknown tool folder (known: {', '.join(vocabulary.TOOLS)})")
         tools.append(tool)
     return tools
 
@@ -541,16 +542,16 @@ def scan_raw(root) -> dict[tuple[str, str], list[TrialFiles]]:
     tools = _tool_folders(root)
     if not tools:
         raise RawFormatError(f"{root}: no ur5_<tool> folder found")
-    for tool in sorted(tools, key=layout.TOOLS.index):
+    for tool in sorted(tools, key=vocabulary.TOOLS.index):
         tool_dir = root / f"{TOOL_PREFIX}{tool}"
         behaviors: set[str] = set()
         for obj in _object_dirs(tool_dir, None):
             for _, tdir in _trial_dirs(tool_dir / obj):
                 for b in _subdirs(tdir):
-                    if b.name not in layout.BEHAVIORS:
+                    if b.name not in vocabulary.BEHAVIORS:
                         raise RawFormatError(f"{tdir / b.name}: unknown behavior folder")
                     behaviors.add(b.name)
-        for behavior in sorted(behaviors, key=layout.BEHAVIORS.index):
+        for behavior in sorted(behaviors, key=vocabulary.BEHAVIORS.index):
             found[(tool, behavior)] = scan_context(root, tool, behavior)
     return found
 

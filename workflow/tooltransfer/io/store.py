@@ -11,11 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from tooltransfer import layout
+from tooltransfer import vocabulary
 from tooltransfer.io.atomic import atomic_path
 from tooltransfer.io.safe_pickle import safe_load
 
-_OBJECT_INDEX = {o: i for i, o in enumerate(layout.OBJECTS)}
+_OBJECT_INDEX = {o: i for i, o in enumerate(vocabulary.OBJECTS)}
 
 
 @dataclass
@@ -39,7 +39,7 @@ class ContextData:
 
     @property
     def y(self) -> np.ndarray:
-        """Label of each row: the index of its object in ``layout.OBJECTS``."""
+        """Label of each row: the index of its object in ``vocabulary.OBJECTS``."""
         return np.array([_OBJECT_INDEX[o] for o in self.object], dtype=np.int64)
 
 
@@ -49,11 +49,11 @@ def _check_rows(where: str, X: dict, objects: np.ndarray, trials: np.ndarray) ->
     if not X:
         raise ValueError(f"{where}: no modality")
     for m, x in X.items():
-        if m not in layout.MODALITIES:
-            raise ValueError(f"{where}: unknown modality {m!r}; expected some of {layout.MODALITIES}")
+        if m not in vocabulary.MODALITIES:
+            raise ValueError(f"{where}: unknown modality {m!r}; expected some of {vocabulary.MODALITIES}")
         if x.ndim != 2 or x.shape[0] != objects.shape[0]:
             raise ValueError(f"{where}: X[{m!r}] must be 2-D with {objects.shape[0]} rows, got shape {x.shape}")
-    unknown = sorted(set(objects.tolist()) - set(layout.OBJECTS))
+    unknown = sorted(set(objects.tolist()) - set(vocabulary.OBJECTS))
     if unknown:
         raise ValueError(f"{where}: unknown object {unknown[0]!r}")
 
@@ -84,9 +84,8 @@ def save_context(path, X: dict, objects, trials) -> None:
     arrays = {f"X_{m}": x[order] for m, x in data.X.items()}
     arrays["object"] = data.object[order]
     arrays["trial"] = data.trial[order]
-    with atomic_path(path, suffix=".npz") as tmp:
-        with open(tmp, "wb") as fh:
-            np.savez(fh, **arrays)
+    with atomic_path(path, suffix=".npz") as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **arrays)
 
 
 def load_context(path) -> ContextData:
@@ -118,7 +117,9 @@ def read_discretized(path) -> dict:
     """The released ``dataset_discretized.bin`` (or any pickle of its shape), unpickled safely."""
     data = safe_load(path)
     if not isinstance(data, dict):
-        raise ValueError(f"{path}: expected a dict dataset[behavior][tool][modality][object], got {type(data).__name__}")
+        raise ValueError(
+            f"{path}: expected a dict dataset[behavior][tool][modality][object], got {type(data).__name__}"
+        )
     return data
 
 
@@ -161,15 +162,17 @@ def discretized_to_contexts(dataset: dict) -> dict[tuple[str, str], ContextData]
     """
     out: dict[tuple[str, str], ContextData] = {}
     for behavior, tools in _as_dict(dataset, (), "behaviors").items():
-        _known(behavior, layout.BEHAVIORS, (behavior,), "behavior")
+        _known(behavior, vocabulary.BEHAVIORS, (behavior,), "behavior")
         for tool, mods in _as_dict(tools, (behavior,), "tools").items():
-            _known(tool, layout.TOOLS, (behavior, tool), "tool")
+            _known(tool, vocabulary.TOOLS, (behavior, tool), "tool")
             per_mod: dict[str, dict[str, np.ndarray]] = {}
             for modality, objs in _as_dict(mods, (behavior, tool), "modalities").items():
-                _known(modality, layout.MODALITIES, (behavior, tool, modality), "modality")
+                _known(modality, vocabulary.MODALITIES, (behavior, tool, modality), "modality")
                 per_mod[modality] = _read_modality(objs, (behavior, tool, modality))
             out[(tool, behavior)] = _assemble(per_mod, (behavior, tool))
-    return dict(sorted(out.items(), key=lambda kv: (layout.TOOLS.index(kv[0][0]), layout.BEHAVIORS.index(kv[0][1]))))
+    return dict(
+        sorted(out.items(), key=lambda kv: (vocabulary.TOOLS.index(kv[0][0]), vocabulary.BEHAVIORS.index(kv[0][1])))
+    )
 
 
 def _read_modality(objs, path: tuple) -> dict[str, np.ndarray]:
@@ -177,7 +180,7 @@ def _read_modality(objs, path: tuple) -> dict[str, np.ndarray]:
     dim = None
     for obj, entry in _as_dict(objs, path, "objects").items():
         p = path + (obj,)
-        _known(obj, layout.OBJECTS, p, "object")
+        _known(obj, vocabulary.OBJECTS, p, "object")
         if not isinstance(entry, dict) or "X" not in entry or "Y" not in entry:
             raise ValueError(f"{_key(p)}: expected a dict with 'X' and 'Y'")
         X, Y = np.asarray(entry["X"]), np.asarray(entry["Y"])
@@ -194,8 +197,10 @@ def _read_modality(objs, path: tuple) -> dict[str, np.ndarray]:
         if Y.shape not in ((X.shape[0],), (X.shape[0], 1)):
             raise ValueError(f"{_key(p + ('Y',))}: expected shape ({X.shape[0]}, 1) or ({X.shape[0]},), got {Y.shape}")
         label = _OBJECT_INDEX[obj]
-        if not np.issubdtype(Y.dtype, np.number) or not (Y == label).all():
-            raise ValueError(f"{_key(p + ('Y',))}: expected every label {label} (index of {obj!r}), got {np.unique(Y).tolist()}")
+        if not np.issubdtype(Y.dtype, np.number) or not (label == Y).all():
+            raise ValueError(
+                f"{_key(p + ('Y',))}: expected every label {label} (index of {obj!r}), got {np.unique(Y).tolist()}"
+            )
         if X.shape[0] == 0:
             raise ValueError(f"{_key(p + ('X',))}: no trial rows")
         rows[obj] = X.astype(np.float64)
@@ -231,8 +236,8 @@ def write_discretized(path, contexts: dict) -> None:
     """
     dataset: dict = {}
     for (tool, behavior), data in contexts.items():
-        _known(tool, layout.TOOLS, (behavior, tool), "tool")
-        _known(behavior, layout.BEHAVIORS, (behavior,), "behavior")
+        _known(tool, vocabulary.TOOLS, (behavior, tool), "tool")
+        _known(behavior, vocabulary.BEHAVIORS, (behavior,), "behavior")
         mods = dataset.setdefault(behavior, {}).setdefault(tool, {})
         for m, x in data.X.items():
             objs = mods.setdefault(m, {})
@@ -243,6 +248,5 @@ def write_discretized(path, contexts: dict) -> None:
                     "X": np.ascontiguousarray(x[sel], dtype=np.float64),
                     "Y": np.full((sel.size, 1), _OBJECT_INDEX[obj], dtype=np.int64),
                 }
-    with atomic_path(path) as tmp:
-        with open(tmp, "wb") as fh:
-            pickle.dump(dataset, fh, protocol=4)
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        pickle.dump(dataset, fh, protocol=4)
