@@ -198,4 +198,5 @@ bench:
     # The paper's 10 repeats and 500 epochs.
     repeats: 10
     epochs: 500
-    threads: [2, 1]
+    # Thread counts, one-thread jobs (the workflow's layout, resources.threads) first.
+    threads: [1, 2]

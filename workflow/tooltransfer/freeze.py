@@ -101,19 +101,26 @@ def _timed(job, threads, tl):
         torch.set_num_threads(before)
 
 
-def early_exit_benchmark(job: dict, threads=(2, 1), **tl) -> dict:
+def early_exit_benchmark(job: dict, threads=(1, 2), log=None, **tl) -> dict:
     """``job`` trained with ``early_exit`` never and exact at each thread count in ``threads``:
     wall and CPU time (all threads of the process), epochs trained, whether the exported weights
     and the latent features of every alignment row are bitwise equal, the load average before
     and after each timing, and the paper's TL training (:data:`PAPER_ENCODER_STEPS`) in
     CPU-hours at the measured CPU time per encoder-step, in full and as if every job stopped
-    after the same share of its epochs."""
+    after the same share of its epochs. ``log(message)`` gets a line after each training.
+    """
+    log = log or (lambda message: None)
     epochs = tl["epochs"]
     steps = epochs * -(-len(job["y_source"][0]) // tl["batch_size"]) * len(job["seeds"])
     runs = []
     for n in threads:
         full, t_full = _timed(job, n, {**tl, "early_exit": "never"})
+        log(f"{n} threads, early exit never: {t_full['wall_s']:.1f} s wall, {t_full['cpu_s']:.1f} s CPU, "
+            f"load {t_full['load_average_before_after'][0]:.2f} -> {t_full['load_average_before_after'][1]:.2f}")
         fast, t_fast = _timed(job, n, {**tl, "early_exit": "exact"})
+        log(f"{n} threads, early exit exact: {t_fast['wall_s']:.1f} s wall, {t_fast['cpu_s']:.1f} s CPU, "
+            f"load {t_fast['load_average_before_after'][0]:.2f} -> {t_fast['load_average_before_after'][1]:.2f}; "
+            + fast.early_exit_summary())
         weights_equal = all(np.array_equal(a, b) for e in range(len(full)) for c in ("source", "target")
                             for la, lb in zip(full.layers[e][c], fast.layers[e][c]) for a, b in zip(la, lb))
         latents_equal = all(np.array_equal(a, b) for a, b in zip(_latents(full, job), _latents(fast, job)))

@@ -336,7 +336,7 @@ def benchmark_early_exit(source_features, target_features, bench, config, modali
     log.info("%s -> %s [aug]: %d encoders, %d epochs, trained with the early exit never and exact "
              "at %s threads", bench["source"], bench["target"], len(job["seeds"]), tl["epochs"],
              "/".join(map(str, bench["threads"])))
-    res = early_exit_benchmark(job, threads=bench["threads"], **tl)
+    res = early_exit_benchmark(job, threads=bench["threads"], log=log.info, **tl)
     for r in res["runs"]:
         log.info("%d threads: %.1f s -> %.1f s wall (%.1f -> %.1f CPU-s), %d of %d epochs trained, "
                  "bitwise equal %s, load %.2f/%.2f", r["threads"], r["full"]["wall_s"],
