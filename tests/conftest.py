@@ -29,9 +29,18 @@ SHARED_RUN_CONFIGS = (ROOT / "config" / "tiny.yaml", ROOT / "tests" / "small_run
 
 def snakemake_command(workdir, *configfiles, root=ROOT) -> list[str]:
     """Snakemake on this workflow in ``workdir``: config/config.yaml with ``configfiles`` layered on."""
-    return [sys.executable, "-m", "snakemake", "--snakefile", str(Path(root) / "Snakefile"),
-            "--directory", str(workdir), "--configfile", str(Path(root) / "config" / "config.yaml"),
-            *map(str, configfiles)]
+    return [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "--snakefile",
+        str(Path(root) / "Snakefile"),
+        "--directory",
+        str(workdir),
+        "--configfile",
+        str(Path(root) / "config" / "config.yaml"),
+        *map(str, configfiles),
+    ]
 
 
 def load_config(*overlays):
@@ -101,8 +110,13 @@ def _shared_run_started(request, tmp_path_factory):
         log = workdir / "snakemake.log"
         env = dict(os.environ, PYTHONHASHSEED="0")
         with open(log, "w") as out:
-            proc = subprocess.Popen([*snakemake_command(workdir, *SHARED_RUN_CONFIGS), "--cores", "2"],
-                                    stdout=out, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+            proc = subprocess.Popen(
+                [*snakemake_command(workdir, *SHARED_RUN_CONFIGS), "--cores", "2"],
+                stdout=out,
+                stderr=subprocess.STDOUT,
+                env=env,
+                start_new_session=True,
+            )
         try:
             yield workdir, proc, log
         finally:

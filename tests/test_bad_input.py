@@ -74,8 +74,18 @@ def featurize(root, tmp_path, behavior=FAST, min_seconds=0.0):
     out = tmp_path / "results" / "features" / TOOL / f"{behavior}.npz"
     out.parent.mkdir(parents=True, exist_ok=True)
     log = job_logger(tmp_path / "featurize.log")
-    featurize_step(raw=[], features=out, root=root, tool=TOOL, behavior=behavior, objects=OBJECTS,
-                   modalities=list(vocabulary.MODALITIES), recipe=RECIPE, min_seconds=min_seconds, log=log)
+    featurize_step(
+        raw=[],
+        features=out,
+        root=root,
+        tool=TOOL,
+        behavior=behavior,
+        objects=OBJECTS,
+        modalities=list(vocabulary.MODALITIES),
+        recipe=RECIPE,
+        min_seconds=min_seconds,
+        log=log,
+    )
     return out
 
 
@@ -121,8 +131,9 @@ def test_empty_wav(data, tmp_path, kind):
 def test_truncated_wav(data, tmp_path):
     wav = recording(data) / raw.AUDIO_FILE
     wav.write_bytes(wav.read_bytes()[:2000])
-    fails_featurizing(data, tmp_path,
-                      rf"{re.escape(str(wav))}: truncated wav: header declares \d+ data bytes, file holds 1956")
+    fails_featurizing(
+        data, tmp_path, rf"{re.escape(str(wav))}: truncated wav: header declares \d+ data bytes, file holds 1956"
+    )
 
 
 def test_corrupt_wav(data, tmp_path):
@@ -172,8 +183,12 @@ def test_csv_with_a_wrong_header(data, tmp_path):
     lines = csv.read_text().split("\n")
     lines[0] = lines[0].replace("/wrench/wrench/force/x", "/wrench/force/x")
     csv.write_text("\n".join(lines))
-    fails_featurizing(data, tmp_path, rf"{re.escape(str(csv))}: header column 3 is '/wrench/force/x', "
-                                      r"expected '/wrench/wrench/force/x'")
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(csv))}: header column 3 is '/wrench/force/x', "
+        r"expected '/wrench/wrench/force/x'",
+    )
 
 
 def test_csv_with_a_wrong_column_count(data, tmp_path):
@@ -181,9 +196,13 @@ def test_csv_with_a_wrong_column_count(data, tmp_path):
     lines = csv.read_text().split("\n")
     lines[0] = lines[0].replace("/joint_states/effort.5,", "")  # a 26-column export
     csv.write_text("\n".join(lines))
-    fails_featurizing(data, tmp_path, rf"{re.escape(str(csv))}: expected 27 columns "
-                                      r"\(/joint_states/header/frame_id \.\.\. /joint_states/effort\.5\) "
-                                      r"in the header, got 26")
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(csv))}: expected 27 columns "
+        r"\(/joint_states/header/frame_id \.\.\. /joint_states/effort\.5\) "
+        r"in the header, got 26",
+    )
 
 
 def test_csv_line_with_an_extra_field(data, tmp_path):
@@ -222,16 +241,24 @@ def test_all_nan_csv_is_an_error(data, tmp_path):
     csv = recording(data) / raw.WRENCH_FILE
     n = len(raw.read_force(csv))
     _replace_rows(csv, range(n), [FORCE_COLS[2]], "nan")
-    fails_featurizing(data, tmp_path, rf"{re.escape(str(csv))}: no valid row: all {n} rows hold NaN/inf "
-                                      r"in columns \[3, 4, 5\]")
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(csv))}: no valid row: all {n} rows hold NaN/inf "
+        r"in columns \[3, 4, 5\]",
+    )
 
 
 # -------------------------------------------------------------------------------- layout
 def test_missing_trial_folder(data, tmp_path):
     shutil.rmtree(recording(data, "salt", 2).parent)
     obj = data / f"ur5_{TOOL}" / "salt"
-    fails_featurizing(data, tmp_path, rf"{re.escape(str(obj))}: trial 2 missing "
-                                      r"\(found trials 0, 1, 3; chickpea has 0-3\)")
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(obj))}: trial 2 missing "
+        r"\(found trials 0, 1, 3; chickpea has 0-3\)",
+    )
 
 
 def test_missing_behavior_folder(data, tmp_path):
@@ -240,13 +267,18 @@ def test_missing_behavior_folder(data, tmp_path):
     fails_featurizing(data, tmp_path, rf"{re.escape(str(bdir))}: behavior folder not found")
 
 
-@pytest.mark.parametrize("modality, file", [("audio", "audio.wav"), ("joint_states", "joint_states.csv"),
-                                            ("wrench", "wrench.csv")])
+@pytest.mark.parametrize(
+    "modality, file", [("audio", "audio.wav"), ("joint_states", "joint_states.csv"), ("wrench", "wrench.csv")]
+)
 def test_missing_modality_folder(data, tmp_path, modality, file):
     mdir = recording(data) / modality
     shutil.rmtree(mdir)
-    fails_featurizing(data, tmp_path, rf"{re.escape(str(mdir))}: modality folder not found "
-                                      rf"\({modality}/{re.escape(file)} expected\)")
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(mdir))}: modality folder not found "
+        rf"\({modality}/{re.escape(file)} expected\)",
+    )
 
 
 def test_trial_folder_linked_to_another_trial(data, tmp_path):
@@ -255,17 +287,25 @@ def test_trial_folder_linked_to_another_trial(data, tmp_path):
     shutil.rmtree(twin)
     os.symlink(recording(data, "salt", 1).parent.name, twin)  # trial-2_… -> trial-1_…
     wav = raw.AUDIO_FILE
-    fails_featurizing(data, tmp_path, rf"{re.escape(str(obj / twin.name / FAST / wav))}: the same file as "
-                                      rf"{re.escape(str(recording(data, 'salt', 1) / wav))} \(a link\): one recording "
-                                      r"would count as two trials")
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(obj / twin.name / FAST / wav))}: the same file as "
+        rf"{re.escape(str(recording(data, 'salt', 1) / wav))} \(a link\): one recording "
+        r"would count as two trials",
+    )
 
 
 def test_file_linked_to_another_objects_recording(data, tmp_path):
     csv = recording(data, "water", 3) / raw.WRENCH_FILE
     csv.unlink()
     os.link(recording(data, "chickpea", 0) / raw.WRENCH_FILE, csv)  # a hard link: the same file
-    fails_featurizing(data, tmp_path, rf"{re.escape(str(csv))}: the same file as "
-                                      rf"{re.escape(str(recording(data, 'chickpea', 0) / raw.WRENCH_FILE))} .*")
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(csv))}: the same file as "
+        rf"{re.escape(str(recording(data, 'chickpea', 0) / raw.WRENCH_FILE))} .*",
+    )
 
 
 def test_recording_copied_into_another_trial(data, tmp_path):
@@ -274,8 +314,13 @@ def test_recording_copied_into_another_trial(data, tmp_path):
     shutil.rmtree(twin)
     shutil.copytree(recording(data, "salt", 1), twin)
     where = f"{data / f'ur5_{TOOL}'}/…/{FAST}"
-    fails_featurizing(data, tmp_path, rf"{re.escape(where)}: salt trial 1 and salt trial 2 have identical features "
-                                      r"in every modality \(one recording counted twice\?\)", error=ConfigError)
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(where)}: salt trial 1 and salt trial 2 have identical features "
+        r"in every modality \(one recording counted twice\?\)",
+        error=ConfigError,
+    )
 
 
 def test_constant_sensor_in_every_recording(data, tmp_path):
@@ -284,8 +329,13 @@ def test_constant_sensor_in_every_recording(data, tmp_path):
             csv = recording(data, obj, trial) / raw.WRENCH_FILE
             _replace_rows(csv, range(len(raw.read_force(csv))), FORCE_COLS, "1.5")
     where = f"{data / f'ur5_{TOOL}'}/…/{FAST}"
-    fails_featurizing(data, tmp_path, rf"{re.escape(where)}: force features of all 20 recordings are identical "
-                                      r"\(constant: nothing to align or classify\)", error=ConfigError)
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(where)}: force features of all 20 recordings are identical "
+        r"\(constant: nothing to align or classify\)",
+        error=ConfigError,
+    )
 
 
 @pytest.mark.filterwarnings("ignore:n_fft=1024 is too large")  # librosa, on the 1-sample wav stretched anyway
@@ -303,9 +353,13 @@ def test_recording_far_shorter_than_its_behavior(data, tmp_path, file, keep, wha
     # half the simulated length (4 % of a real stirring-fast recording's 20.5 s)
     min_seconds = validate.min_recording_seconds(FAST, load_config(TINY))
     assert min_seconds == pytest.approx(0.5 * 20.5 * 0.04)
-    fails_featurizing(data, tmp_path, rf"{re.escape(str(path))}: {keep} {what} \({seconds:.3g} s\), far shorter "
-                                      r"than its behavior: at least 0\.41 s expected \(dataset\.min_length_fraction\)",
-                      min_seconds=min_seconds)
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(path))}: {keep} {what} \({seconds:.3g} s\), far shorter "
+        r"than its behavior: at least 0\.41 s expected \(dataset\.min_length_fraction\)",
+        min_seconds=min_seconds,
+    )
     # the recipe alone would have stretched it into full-looking features
     cd = store.load_context(featurize(data, tmp_path / "no-minimum"))
     assert np.isfinite(cd.X["audio"]).all() and cd.X["audio"].shape == (20, 100)
@@ -333,8 +387,12 @@ def test_time_reversed_csv_rows(data, tmp_path):
     csv = recording(data) / raw.JOINT_STATES_FILE
     stamps = raw.read_csv_columns(csv, raw.JOINT_STATES_HEADER, [raw.JOINT_STATES_STAMP])[:, 0]
     _set_stamp(csv, 10, 2)  # row 10 now says it was received before row 9
-    fails_featurizing(data, tmp_path, rf"{re.escape(str(csv))}: line 12: timestamp {stamps[2]:.6f} is earlier than "
-                                      rf"{stamps[9]:.6f} on line 11 \(rows out of order\)")
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(csv))}: line 12: timestamp {stamps[2]:.6f} is earlier than "
+        rf"{stamps[9]:.6f} on line 11 \(rows out of order\)",
+    )
 
 
 def test_duplicated_csv_timestamps_are_accepted(data, tmp_path):
@@ -359,25 +417,40 @@ def _copy_tool_with_shifted_trials(data, tool, shift):
 
 def test_folds_exceed_the_trials_two_contexts_share(data):
     _copy_tool_with_shifted_trials(data, "plastic-spoon", 2)  # trials 2-5, the other tool 0-3
-    config = load_config(TINY, {"dataset": {"source": "raw", "path": str(data)},
-                                "contexts": {"tools": [TOOL, "plastic-spoon"], "behaviors": [FAST]},
-                                "tasks": ["cross_tool"], "protocol": {"folds": 3}})
+    config = load_config(
+        TINY,
+        {
+            "dataset": {"source": "raw", "path": str(data)},
+            "contexts": {"tools": [TOOL, "plastic-spoon"], "behaviors": [FAST]},
+            "tasks": ["cross_tool"],
+            "protocol": {"folds": 3},
+        },
+    )
     with pytest.raises(ConfigError) as err:
         make_plan(config)
-    assert one_line(err) == (f"protocol.folds = 3 exceeds the 2 trials that {TOOL}_{FAST} and plastic-spoon_{FAST} "
-                             f"share (dataset.path: {data})")
+    assert one_line(err) == (
+        f"protocol.folds = 3 exceeds the 2 trials that {TOOL}_{FAST} and plastic-spoon_{FAST} "
+        f"share (dataset.path: {data})"
+    )
 
 
 def test_a_tool_lacking_an_object_the_other_has(data):
     _copy_tool_with_shifted_trials(data, "plastic-spoon", 0)
     shutil.rmtree(data / "ur5_plastic-spoon" / "salt")
-    config = load_config(TINY, {"dataset": {"source": "raw", "path": str(data)},
-                                "contexts": {"tools": [TOOL, "plastic-spoon"], "behaviors": [FAST], "objects": None},
-                                "tasks": ["cross_tool"]})
+    config = load_config(
+        TINY,
+        {
+            "dataset": {"source": "raw", "path": str(data)},
+            "contexts": {"tools": [TOOL, "plastic-spoon"], "behaviors": [FAST], "objects": None},
+            "tasks": ["cross_tool"],
+        },
+    )
     with pytest.raises(ConfigError) as err:
         make_plan(config)
-    assert one_line(err) == (f"dataset.path: {data}: plastic-spoon_{FAST} has no object 'salt', which {TOOL}_{FAST} "
-                             "has; every context needs the same objects (choose them with contexts.objects)")
+    assert one_line(err) == (
+        f"dataset.path: {data}: plastic-spoon_{FAST} has no object 'salt', which {TOOL}_{FAST} "
+        "has; every context needs the same objects (choose them with contexts.objects)"
+    )
 
 
 def test_folds_exceed_the_trials_of_a_raw_context(data):
@@ -387,30 +460,40 @@ def test_folds_exceed_the_trials_of_a_raw_context(data):
 
 
 def _raw_config(root, **contexts):
-    return load_config(TINY, {"dataset": {"source": "raw", "path": str(root)},
-                              "contexts": {"tools": [TOOL], "behaviors": [SLOW, FAST], **contexts}})
+    return load_config(
+        TINY,
+        {
+            "dataset": {"source": "raw", "path": str(root)},
+            "contexts": {"tools": [TOOL], "behaviors": [SLOW, FAST], **contexts},
+        },
+    )
 
 
 def test_unknown_tool_folder_stops_the_plan(data):
     (data / "ur5_metal-spork").mkdir()
     with pytest.raises(ConfigError) as err:
         make_plan(_raw_config(data))
-    assert one_line(err) == (f"dataset.path: {data / 'ur5_metal-spork'}: unknown tool folder "
-                             f"(known: {', '.join(vocabulary.TOOLS)})")
+    assert one_line(err) == (
+        f"dataset.path: {data / 'ur5_metal-spork'}: unknown tool folder (known: {', '.join(vocabulary.TOOLS)})"
+    )
 
 
 def test_unknown_object_folder(data, tmp_path):
     shutil.copytree(data / f"ur5_{TOOL}" / "salt", data / f"ur5_{TOOL}" / "sand")
     with pytest.raises(ConfigError) as err:
         make_plan(_raw_config(data))
-    assert one_line(err) == (f"dataset.path: {data / f'ur5_{TOOL}' / 'sand'}: unknown object folder "
-                             f"(known: {', '.join(vocabulary.OBJECTS)})")
+    assert one_line(err) == (
+        f"dataset.path: {data / f'ur5_{TOOL}' / 'sand'}: unknown object folder (known: {', '.join(vocabulary.OBJECTS)})"
+    )
     fails_featurizing(data, tmp_path, rf"{re.escape(str(data / f'ur5_{TOOL}' / 'sand'))}: unknown object folder .*")
 
 
 def test_raw_objects_default_to_those_recorded(data):
-    plan = make_plan(load_config(TINY, {"dataset": {"source": "raw", "path": str(data)},
-                                        "contexts": {"tools": [TOOL], "objects": None}}))
+    plan = make_plan(
+        load_config(
+            TINY, {"dataset": {"source": "raw", "path": str(data)}, "contexts": {"tools": [TOOL], "objects": None}}
+        )
+    )
     assert plan.objects == OBJECTS and len(plan.contexts) == 2
 
 
@@ -422,8 +505,17 @@ def features_pickle(simulated, tmp_path_factory):
     contexts = {}
     for b in (SLOW, FAST):
         out = tmp / f"{b}.npz"
-        featurize_step(raw=[], features=out, root=simulated, tool=TOOL, behavior=b, objects=OBJECTS,
-                       modalities=list(vocabulary.MODALITIES), recipe=RECIPE, log=job_logger(tmp / "log"))
+        featurize_step(
+            raw=[],
+            features=out,
+            root=simulated,
+            tool=TOOL,
+            behavior=b,
+            objects=OBJECTS,
+            modalities=list(vocabulary.MODALITIES),
+            recipe=RECIPE,
+            log=job_logger(tmp / "log"),
+        )
         contexts[(TOOL, b)] = store.load_context(out)
     path = tmp / "dataset_discretized.bin"
     store.write_discretized(path, contexts)
@@ -431,9 +523,14 @@ def features_pickle(simulated, tmp_path_factory):
 
 
 def _features_config(path, **protocol):
-    return load_config(TINY, {"dataset": {"source": "features", "path": str(path)},
-                              "contexts": {"tools": [TOOL], "behaviors": [SLOW, FAST]},
-                              "protocol": protocol})
+    return load_config(
+        TINY,
+        {
+            "dataset": {"source": "features", "path": str(path)},
+            "contexts": {"tools": [TOOL], "behaviors": [SLOW, FAST]},
+            "protocol": protocol,
+        },
+    )
 
 
 def _broken_pickle(features_pickle, tmp_path, mutate):
@@ -444,19 +541,33 @@ def _broken_pickle(features_pickle, tmp_path, mutate):
     return path
 
 
-@pytest.mark.parametrize("mutate, message", [
-    (lambda d: d[FAST][TOOL]["audio"]["water"].__setitem__("X", d[FAST][TOOL]["audio"]["water"]["X"][:, :99]),
-     f"dataset['{FAST}']['{TOOL}']['audio']['water']['X']: 99 columns, but 'chickpea' has 100"),
-    (lambda d: d[FAST][TOOL]["force"]["salt"].__setitem__("X", d[FAST][TOOL]["force"]["salt"]["X"][:3]),
-     f"dataset['{FAST}']['{TOOL}']['force']['salt']['Y']: expected shape (3, 1) or (3,), got (4, 1)"),
-    (lambda d: d[FAST][TOOL]["effort"]["salt"].update(
-        X=d[FAST][TOOL]["effort"]["salt"]["X"][:3], Y=d[FAST][TOOL]["effort"]["salt"]["Y"][:3]),
-     f"dataset['{FAST}']['{TOOL}']['effort']['salt']['X']: 3 trials, but 'audio' has 4"),
-    (lambda d: d[SLOW][TOOL]["effort"]["water"].__setitem__("Y", np.zeros((4, 1), dtype=np.int64)),
-     f"dataset['{SLOW}']['{TOOL}']['effort']['water']['Y']: expected every label 12 (index of 'water'), got [0]"),
-    (lambda d: d[SLOW].__setitem__("metal-spork", d[SLOW][TOOL]),
-     f"dataset['{SLOW}']['metal-spork']: unknown tool 'metal-spork'; expected one of {', '.join(vocabulary.TOOLS)}"),
-])
+@pytest.mark.parametrize(
+    "mutate, message",
+    [
+        (
+            lambda d: d[FAST][TOOL]["audio"]["water"].__setitem__("X", d[FAST][TOOL]["audio"]["water"]["X"][:, :99]),
+            f"dataset['{FAST}']['{TOOL}']['audio']['water']['X']: 99 columns, but 'chickpea' has 100",
+        ),
+        (
+            lambda d: d[FAST][TOOL]["force"]["salt"].__setitem__("X", d[FAST][TOOL]["force"]["salt"]["X"][:3]),
+            f"dataset['{FAST}']['{TOOL}']['force']['salt']['Y']: expected shape (3, 1) or (3,), got (4, 1)",
+        ),
+        (
+            lambda d: d[FAST][TOOL]["effort"]["salt"].update(
+                X=d[FAST][TOOL]["effort"]["salt"]["X"][:3], Y=d[FAST][TOOL]["effort"]["salt"]["Y"][:3]
+            ),
+            f"dataset['{FAST}']['{TOOL}']['effort']['salt']['X']: 3 trials, but 'audio' has 4",
+        ),
+        (
+            lambda d: d[SLOW][TOOL]["effort"]["water"].__setitem__("Y", np.zeros((4, 1), dtype=np.int64)),
+            f"dataset['{SLOW}']['{TOOL}']['effort']['water']['Y']: expected every label 12 (index of 'water'), got [0]",
+        ),
+        (
+            lambda d: d[SLOW].__setitem__("metal-spork", d[SLOW][TOOL]),
+            f"dataset['{SLOW}']['metal-spork']: unknown tool 'metal-spork'; expected one of {', '.join(vocabulary.TOOLS)}",
+        ),
+    ],
+)
 def test_features_pickle_with_inconsistent_shapes_or_labels(features_pickle, tmp_path, mutate, message):
     path = _broken_pickle(features_pickle, tmp_path, mutate)
     with pytest.raises(ValueError) as err:
@@ -501,26 +612,52 @@ def _duplicate(d):
         d[SLOW][TOOL][m]["water"]["X"] = d[SLOW][TOOL][m]["salt"]["X"]
 
 
-@pytest.mark.parametrize("mutate, message", [
-    (lambda d: [_drop(d, FAST, TOOL, m, "salt") for m in vocabulary.MODALITIES],
-     (f"{TOOL}_{FAST} has no object 'salt', which {TOOL}_{SLOW} has; every context needs the same objects "
-      "(choose them with contexts.objects)")),
-    (lambda d: _fewer_trials(d, "salt", 3),
-     f"{TOOL}_{FAST}: 'salt' has 3 trials but 'chickpea' has 4; every object of a context needs the same trials"),
-    (lambda d: _drop(d, FAST, TOOL, "force"),
-     (f"{TOOL}_{FAST} has no force features, which {TOOL}_{SLOW} has; Table I and the transfers would mix contexts "
-      "with different modalities (choose them with contexts.modalities)")),
-    (lambda d: _narrower(d, SLOW, "audio", 99),
-     (f"audio features have D = 99 in {TOOL}_{SLOW} but D = 100 in {TOOL}_{FAST}, and the projection {TOOL}_{SLOW} "
-      f"-> {TOOL}_{FAST} aligns them: it needs one D")),
-    (lambda d: _constant(d, FAST, "force"),
-     (f"dataset['{FAST}']['{TOOL}']: force features of all 20 recordings are identical (constant: nothing to align "
-      "or classify)")),
-    (_duplicate,
-     (f"dataset['{SLOW}']['{TOOL}']: salt trial 0 and water trial 0 have identical features in every modality "
-      "(one recording counted twice?)")),
-    (_complex, f"dataset['{FAST}']['{TOOL}']['audio']['salt']['X']: expected real numbers, got dtype complex128"),
-], ids=["object", "trials", "modality", "dimension", "constant", "duplicate", "complex"])
+@pytest.mark.parametrize(
+    "mutate, message",
+    [
+        (
+            lambda d: [_drop(d, FAST, TOOL, m, "salt") for m in vocabulary.MODALITIES],
+            (
+                f"{TOOL}_{FAST} has no object 'salt', which {TOOL}_{SLOW} has; every context needs the same objects "
+                "(choose them with contexts.objects)"
+            ),
+        ),
+        (
+            lambda d: _fewer_trials(d, "salt", 3),
+            f"{TOOL}_{FAST}: 'salt' has 3 trials but 'chickpea' has 4; every object of a context needs the same trials",
+        ),
+        (
+            lambda d: _drop(d, FAST, TOOL, "force"),
+            (
+                f"{TOOL}_{FAST} has no force features, which {TOOL}_{SLOW} has; Table I and the transfers would mix contexts "
+                "with different modalities (choose them with contexts.modalities)"
+            ),
+        ),
+        (
+            lambda d: _narrower(d, SLOW, "audio", 99),
+            (
+                f"audio features have D = 99 in {TOOL}_{SLOW} but D = 100 in {TOOL}_{FAST}, and the projection {TOOL}_{SLOW} "
+                f"-> {TOOL}_{FAST} aligns them: it needs one D"
+            ),
+        ),
+        (
+            lambda d: _constant(d, FAST, "force"),
+            (
+                f"dataset['{FAST}']['{TOOL}']: force features of all 20 recordings are identical (constant: nothing to align "
+                "or classify)"
+            ),
+        ),
+        (
+            _duplicate,
+            (
+                f"dataset['{SLOW}']['{TOOL}']: salt trial 0 and water trial 0 have identical features in every modality "
+                "(one recording counted twice?)"
+            ),
+        ),
+        (_complex, f"dataset['{FAST}']['{TOOL}']['audio']['salt']['X']: expected real numbers, got dtype complex128"),
+    ],
+    ids=["object", "trials", "modality", "dimension", "constant", "duplicate", "complex"],
+)
 def test_features_pickle_the_protocol_cannot_run_on(features_pickle, tmp_path, mutate, message):
     path = _broken_pickle(features_pickle, tmp_path, mutate)
     with pytest.raises(ValueError) as err:
@@ -536,15 +673,15 @@ def test_folds_exceed_the_trials_of_a_features_file(features_pickle):
 
 def test_configured_contexts_and_modalities_absent_from_the_data_are_named(features_pickle, tmp_path):
     """Left out with a warning and in every table's provenance, never silently."""
-    path = _broken_pickle(features_pickle, tmp_path, lambda d: [d.pop(FAST)] + [
-        d[SLOW][TOOL].pop("force")])
+    path = _broken_pickle(features_pickle, tmp_path, lambda d: [d.pop(FAST)] + [d[SLOW][TOOL].pop("force")])
     config = _features_config(path)
     plan = make_plan(config)
     assert plan.contexts == [f"{TOOL}_{SLOW}"] and plan.modalities == ["audio", "effort"]
     assert plan.left_out == (f"{TOOL}_{FAST}", "force")
     assert validate.left_out_warning(plan, config) == (
         f"tooltransfer: warning: {path} holds no {TOOL}_{FAST}, force: left out of this run (configured in "
-        "contexts.tools/behaviors/modalities; named in the tables' provenance)")
+        "contexts.tools/behaviors/modalities; named in the tables' provenance)"
+    )
     prov = provenance.make_provenance(config, "tiny", "features", left_out=plan.left_out)
     assert prov["left_out"] == [f"{TOOL}_{FAST}", "force"]
     assert provenance.describe(prov).endswith(f" · not in the data: {TOOL}_{FAST}, force")
@@ -564,8 +701,11 @@ def _evil_pickle(features_pickle, tmp_path):
     import os
 
     marker = tmp_path / "pwned"
-    path = _broken_pickle(features_pickle, tmp_path, lambda d: d[FAST][TOOL]["audio"]["salt"].__setitem__(
-        "Y", _Payload(os.system, f"touch {marker}")))
+    path = _broken_pickle(
+        features_pickle,
+        tmp_path,
+        lambda d: d[FAST][TOOL]["audio"]["salt"].__setitem__("Y", _Payload(os.system, f"touch {marker}")),
+    )
     return path, marker
 
 
@@ -573,8 +713,11 @@ def test_pickle_that_runs_code_is_refused(features_pickle, tmp_path):
     path, marker = _evil_pickle(features_pickle, tmp_path)
     with pytest.raises(UnsafePickleError) as err:
         make_plan(_features_config(path))
-    assert re.fullmatch(rf"{re.escape(str(path))}: refused global (os|posix)\.system \(only numpy arrays, "
-                        r"dtypes, scalars and builtin containers may be unpickled\)", one_line(err))
+    assert re.fullmatch(
+        rf"{re.escape(str(path))}: refused global (os|posix)\.system \(only numpy arrays, "
+        r"dtypes, scalars and builtin containers may be unpickled\)",
+        one_line(err),
+    )
     assert not marker.exists()
     pickle.loads(path.read_bytes())  # sanity: a plain unpickler would have run it
     assert marker.exists()
@@ -618,18 +761,25 @@ def test_download_with_a_different_checksum(served, tmp_path):
 
 
 # -------------------------------------------------------------------------------- config
-@pytest.mark.parametrize("overlay, message", [
-    ({"protocol": {"repeats": "ten"}}, "config protocol.repeats: 'ten' is not of type 'integer'"),
-    ({"tl": {"epochs": 1.5}}, "config tl.epochs: 1.5 is not of type 'integer'"),
-    ({"tasks": ["cross_tool", "cross_everything"]},
-     "config tasks[1]: 'cross_everything' is not one of ['cross_tool', 'cross_behavior', 'all_pairs']"),
-    ({"methods": ["tl", "pca"]}, "config methods[1]: 'pca' is not one of ['tl', 'kema']"),
-    ({"protocol": {"repeats": 0}}, "config protocol.repeats: 0 is less than the minimum of 1"),
-    ({"contexts": {"tools": ["golden-spoon"]}},
-     f"config contexts.tools[0]: 'golden-spoon' is not one of {list(vocabulary.TOOLS)}"),
-    ({"dataset": {"source": "features"}}, "config dataset.path: None is not of type 'string'"),
-    ({"surprise": 1}, "config: Additional properties are not allowed ('surprise' was unexpected)"),
-])
+@pytest.mark.parametrize(
+    "overlay, message",
+    [
+        ({"protocol": {"repeats": "ten"}}, "config protocol.repeats: 'ten' is not of type 'integer'"),
+        ({"tl": {"epochs": 1.5}}, "config tl.epochs: 1.5 is not of type 'integer'"),
+        (
+            {"tasks": ["cross_tool", "cross_everything"]},
+            "config tasks[1]: 'cross_everything' is not one of ['cross_tool', 'cross_behavior', 'all_pairs']",
+        ),
+        ({"methods": ["tl", "pca"]}, "config methods[1]: 'pca' is not one of ['tl', 'kema']"),
+        ({"protocol": {"repeats": 0}}, "config protocol.repeats: 0 is less than the minimum of 1"),
+        (
+            {"contexts": {"tools": ["golden-spoon"]}},
+            f"config contexts.tools[0]: 'golden-spoon' is not one of {list(vocabulary.TOOLS)}",
+        ),
+        ({"dataset": {"source": "features"}}, "config dataset.path: None is not of type 'string'"),
+        ({"surprise": 1}, "config: Additional properties are not allowed ('surprise' was unexpected)"),
+    ],
+)
 def test_invalid_config_values_name_the_key(overlay, message):
     with pytest.raises(ConfigError) as err:
         validate_config(load_config(TINY, overlay))
@@ -642,28 +792,43 @@ def test_more_shared_objects_than_leave_two_novel(shared):
     validate_config(config)  # the schema cannot know: the plan does
     with pytest.raises(ConfigError) as err:
         make_plan(config)
-    assert one_line(err) == (f"protocol.shared_objects = {shared} must leave at least 2 of the 5 objects used "
-                             "(contexts.objects) novel: the transfer classifiers need 2 classes")
+    assert one_line(err) == (
+        f"protocol.shared_objects = {shared} must leave at least 2 of the 5 objects used "
+        "(contexts.objects) novel: the transfer classifiers need 2 classes"
+    )
     make_plan(load_config(TINY, {"protocol": {"shared_objects": 3}}))  # 2 novel: fine
 
 
 def test_more_shared_objects_than_a_features_file_holds(features_pickle, tmp_path):
     keep = OBJECTS[:3]
-    path = _broken_pickle(features_pickle, tmp_path, lambda d: [
-        mods[m].pop(o) for tools in d.values() for mods in tools.values() for m in mods for o in OBJECTS
-        if o not in keep])
+    path = _broken_pickle(
+        features_pickle,
+        tmp_path,
+        lambda d: [
+            mods[m].pop(o)
+            for tools in d.values()
+            for mods in tools.values()
+            for m in mods
+            for o in OBJECTS
+            if o not in keep
+        ],
+    )
     config = load_config(_features_config(path, shared_objects=3), {"contexts": {"objects": None}})
     with pytest.raises(ConfigError) as err:
         make_plan(config)
-    assert one_line(err) == (f"protocol.shared_objects = 3 must leave at least 2 of the 3 objects used (in {path}) "
-                             "novel: the transfer classifiers need 2 classes")
+    assert one_line(err) == (
+        f"protocol.shared_objects = 3 must leave at least 2 of the 3 objects used (in {path}) "
+        "novel: the transfer classifiers need 2 classes"
+    )
 
 
 def test_kema_k_beyond_what_its_padding_allows():
     with pytest.raises(ConfigError) as err:
         make_plan(load_config(TINY, {"kema": {"k": 11}}))
-    assert one_line(err) == ("kema.k = 11 must be at most 10: a domain smaller than 11 rows is padded to 11, as the "
-                             "authors' code does, and the kNN graph needs k + 1 rows")
+    assert one_line(err) == (
+        "kema.k = 11 must be at most 10: a domain smaller than 11 rows is padded to 11, as the "
+        "authors' code does, and the kNN graph needs k + 1 rows"
+    )
     make_plan(load_config(TINY, {"kema": {"k": 11}, "methods": ["tl"]}))  # no KEMA: no limit
     make_plan(load_config(TINY, {"kema": {"k": 10}}))
 
@@ -672,9 +837,11 @@ def test_feature_overrides_that_change_one_contexts_dimension():
     config = load_config(TINY, {"features": {"overrides": {f"{TOOL}_{FAST}": {"time_bins": 20}}}})
     with pytest.raises(ConfigError) as err:
         make_plan(config)
-    assert one_line(err) == (f"features.overrides: audio features have D = 200 in {TOOL}_{FAST} but D = 100 in "
-                             f"plastic-spoon_{FAST}, and the projection {TOOL}_{FAST} -> plastic-spoon_{FAST} aligns "
-                             "them: it needs one D")
+    assert one_line(err) == (
+        f"features.overrides: audio features have D = 200 in {TOOL}_{FAST} but D = 100 in "
+        f"plastic-spoon_{FAST}, and the projection {TOOL}_{FAST} -> plastic-spoon_{FAST} aligns "
+        "them: it needs one D"
+    )
 
 
 def test_feature_overrides_of_a_behavior_in_a_cross_tool_run():
@@ -696,8 +863,12 @@ def snakemake(workdir, overlay, *args):
     Path(workdir).mkdir(parents=True, exist_ok=True)
     overlay = merge({"dataset": {"min_length_fraction": 0}}, copy.deepcopy(overlay))
     Path(workdir, "case.yaml").write_text(yaml.safe_dump(overlay))
-    cmd = [*snakemake_command(workdir, ROOT / "config" / "tiny.yaml", Path(workdir, "case.yaml")),
-           "--cores", "2", *args]
+    cmd = [
+        *snakemake_command(workdir, ROOT / "config" / "tiny.yaml", Path(workdir, "case.yaml")),
+        "--cores",
+        "2",
+        *args,
+    ]
     res = subprocess.run(cmd, capture_output=True, text=True)
     return res.returncode, res.stdout + res.stderr
 
@@ -710,8 +881,7 @@ def assert_stopped_cleanly(workdir, out, line):
     assert hidden == [], hidden
 
 
-RAW_GRID = {"contexts": {"tools": [TOOL], "behaviors": [SLOW, FAST]}, "tasks": ["cross_behavior"],
-            "settings": ["aug"]}
+RAW_GRID = {"contexts": {"tools": [TOOL], "behaviors": [SLOW, FAST]}, "tasks": ["cross_behavior"], "settings": ["aug"]}
 
 
 @pytest.mark.slow
@@ -722,8 +892,9 @@ def test_workflow_stops_on_a_truncated_wav_before_any_job(data, tmp_path):
     rc, out = snakemake(work, {**RAW_GRID, "dataset": {"source": "raw", "path": str(data)}})
     assert rc != 0
     # found while Snakemake plans (headers are checked when the recordings are listed)
-    assert_stopped_cleanly(work, out, f"  RawFormatError: {wav}: truncated wav: header declares 26368 data bytes, "
-                                      "file holds 1956")
+    assert_stopped_cleanly(
+        work, out, f"  RawFormatError: {wav}: truncated wav: header declares 26368 data bytes, file holds 1956"
+    )
     assert not (work / "results").exists()
 
 
@@ -754,8 +925,7 @@ def test_workflow_stops_on_a_missing_trial_before_any_job(data, tmp_path):
     assert rc != 0
     obj = data / f"ur5_{TOOL}" / "salt"
     # found while planning, from the folder names alone
-    assert_stopped_cleanly(work, out, f"dataset.path: {obj}: trial 2 missing (found trials 0, 1, 3; "
-                                      "chickpea has 0-3)")
+    assert_stopped_cleanly(work, out, f"dataset.path: {obj}: trial 2 missing (found trials 0, 1, 3; chickpea has 0-3)")
     assert not (work / "results").exists()
 
 
@@ -782,12 +952,14 @@ def test_workflow_stops_on_an_invalid_config_value(tmp_path):
 def test_workflow_stops_on_a_download_with_a_different_checksum(served, tmp_path):
     url, actual = served
     work = tmp_path / "work"
-    rc, out = snakemake(work, {**RAW_GRID, "dataset": {"source": "download", "url": url, "sha256": WRONG_SHA,
-                                                       "format": "raw"}})
+    rc, out = snakemake(
+        work, {**RAW_GRID, "dataset": {"source": "download", "url": url, "sha256": WRONG_SHA, "format": "raw"}}
+    )
     assert rc != 0
     dest = Path("resources/download/ur5-tools.zip")
-    assert_stopped_cleanly(work, out, f"ERROR: {dest}: checksum mismatch for {url}: expected sha256 {WRONG_SHA}, "
-                                      f"got {actual}")
+    assert_stopped_cleanly(
+        work, out, f"ERROR: {dest}: checksum mismatch for {url}: expected sha256 {WRONG_SHA}, got {actual}"
+    )
     assert not (work / dest).exists() and not (work / "results").exists()
 
 
@@ -822,8 +994,9 @@ def test_raw_archive_goes_through_to_table1(simulated, tmp_path, name):
 def test_download_of_a_raw_archive_goes_through_to_table1(served, tmp_path):
     url, sha = served
     work = tmp_path / "work"
-    rc, out = snakemake(work, {**ONE_CONTEXT, "dataset": {"source": "download", "url": url, "sha256": sha,
-                                                           "format": "raw"}}, TABLE1)
+    rc, out = snakemake(
+        work, {**ONE_CONTEXT, "dataset": {"source": "download", "url": url, "sha256": sha, "format": "raw"}}, TABLE1
+    )
     assert rc == 0, out[-4000:]
     assert_table1(work, "download")
     assert hashlib.sha256((work / "resources" / "download" / "ur5-tools.zip").read_bytes()).hexdigest() == sha
@@ -836,8 +1009,10 @@ def test_workflow_warns_of_configured_contexts_the_data_lack(features_pickle, tm
     work = tmp_path / "work"
     rc, out = snakemake(work, {**RAW_GRID, "dataset": {"source": "features", "path": str(path)}}, "-n", TABLE1)
     assert rc == 0, out[-3000:]
-    line = (f"tooltransfer: warning: {path} holds no {TOOL}_{FAST}: left out of this run (configured in "
-            "contexts.tools/behaviors/modalities; named in the tables' provenance)")
+    line = (
+        f"tooltransfer: warning: {path} holds no {TOOL}_{FAST}: left out of this run (configured in "
+        "contexts.tools/behaviors/modalities; named in the tables' provenance)"
+    )
     assert line in out.splitlines(), out[-3000:]
 
 
@@ -845,8 +1020,9 @@ def test_workflow_warns_of_configured_contexts_the_data_lack(features_pickle, tm
 def test_unpacked_archive_is_checked_before_any_featurize_job(simulated, tmp_path):
     archive = make_archive(simulated, tmp_path / "ur5-tools.tar")
     work = tmp_path / "work"
-    rc, out = snakemake(work, {**ONE_CONTEXT, "dataset": {"source": "raw", "path": str(archive)},
-                               "protocol": {"folds": 5}}, TABLE1)
+    rc, out = snakemake(
+        work, {**ONE_CONTEXT, "dataset": {"source": "raw", "path": str(archive)}, "protocol": {"folds": 5}}, TABLE1
+    )
     assert rc != 0
     line = f"protocol.folds = 5 exceeds the 4 trials of {TOOL}_{FAST} (dataset.path: resources/raw/unpacked)"
     assert f"  ConfigError: {line}" in out.splitlines(), out[-3000:]  # as Snakemake shows an input function's

@@ -21,14 +21,37 @@ def test_synthetic_projection_shapes():
     assert set(yt) == set(range(15)) - set(yn)
 
 
-@pytest.mark.parametrize("update", [
-    "eager", pytest.param("compiled", marks=[pytest.mark.slow, pytest.mark.skipif(  # compiling takes ~20 s
-        not cpp_compiler_available(), reason="no C++ compiler for torch.compile's CPU kernels")])])
+@pytest.mark.parametrize(
+    "update",
+    [
+        "eager",
+        pytest.param(
+            "compiled",
+            marks=[
+                pytest.mark.slow,
+                pytest.mark.skipif(  # compiling takes ~20 s
+                    not cpp_compiler_available(), reason="no C++ compiler for torch.compile's CPU kernels"
+                ),
+            ],
+        ),
+    ],
+)
 def test_benchmark_runs_and_reports_json(update):
     """A smoke run at paper size (no timing is asserted: this is a benchmark)."""
-    r = tl_throughput(n_encoders=2, d=20, n_source=60, n_target=40, timed_epochs=1,
-                      naive_encoders=1, accuracy_epochs=1, accuracy_seeds=1, threads=1,
-                      stack_sizes=(1, 2), precision="bf16", update=update)
+    r = tl_throughput(
+        n_encoders=2,
+        d=20,
+        n_source=60,
+        n_target=40,
+        timed_epochs=1,
+        naive_encoders=1,
+        accuracy_epochs=1,
+        accuracy_seeds=1,
+        threads=1,
+        stack_sizes=(1, 2),
+        precision="bf16",
+        update=update,
+    )
     json.dumps(r)
     assert r["stacked"]["update"] == update and r["optimizer_floor"]["update"] == update
     assert r["naive"]["s_per_encoder"] > 0 and r["stacked"]["s_per_encoder"] > 0
@@ -55,10 +78,16 @@ def test_step_flops_and_bytes_known_answer():
 
 
 def _result(source, accs, condition="tl"):
-    return {"source": source, "target": "t", "setting": "aug",
-            "records": [{"repeat": i, "classifier": "mlp", "condition": condition, "modality": "fused",
-                         "accuracy": a} for i, a in enumerate(accs)]
-            + [{"repeat": 0, "classifier": "svm", "condition": condition, "modality": "fused", "accuracy": 0.0}]}
+    return {
+        "source": source,
+        "target": "t",
+        "setting": "aug",
+        "records": [
+            {"repeat": i, "classifier": "mlp", "condition": condition, "modality": "fused", "accuracy": a}
+            for i, a in enumerate(accs)
+        ]
+        + [{"repeat": 0, "classifier": "svm", "condition": condition, "modality": "fused", "accuracy": 0.0}],
+    }
 
 
 def test_precision_agreement_known_answer():
@@ -79,8 +108,11 @@ def test_benchmark_summary_from_snakemake_files(tmp_path):
     from tooltransfer.bench import read_benchmark_dir, summarize_benchmarks
 
     header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
-    for rel, sec, rss in [("featurize/a/x.tsv", 2.0, 100.0), ("featurize/a/y.tsv", 4.0, 300.0),
-                          ("transfer_projection/aug/p.tsv", 30.0, 900.0)]:
+    for rel, sec, rss in [
+        ("featurize/a/x.tsv", 2.0, 100.0),
+        ("featurize/a/y.tsv", 4.0, 300.0),
+        ("transfer_projection/aug/p.tsv", 30.0, 900.0),
+    ]:
         f = tmp_path / rel
         f.parent.mkdir(parents=True, exist_ok=True)
         f.write_text(header + f"{sec}\t0:00:0{int(sec) % 10}\t{rss}\t1\t1\t1\t0\t0\t50\t1\n")
@@ -93,6 +125,7 @@ def test_benchmark_summary_from_snakemake_files(tmp_path):
 
 # ------------------------------------------------------------------ the exact early exit's measurement
 
+
 def _contexts():
     from tooltransfer.io.store import ContextData
     from tooltransfer.vocabulary import OBJECTS
@@ -100,9 +133,14 @@ def _contexts():
     rng = np.random.default_rng(0)
     rows = [(o, t) for o in OBJECTS for t in range(10)]
     base = rng.normal(size=(len(OBJECTS), 3))[[OBJECTS.index(o) for o, _ in rows]]
-    make = lambda shift: ContextData(  # noqa: E731
-        {"audio": base + shift + rng.normal(0, 0.1, base.shape), "force": base[:, :2] * 2 - shift},
-        [o for o, _ in rows], [t for _, t in rows])
+
+    def make(shift):
+        return ContextData(
+            {"audio": base + shift + rng.normal(0, 0.1, base.shape), "force": base[:, :2] * 2 - shift},
+            [o for o, _ in rows],
+            [t for _, t in rows],
+        )
+
     return make(0.0), make(3.0)
 
 
@@ -118,7 +156,10 @@ def test_projection_tl_job_is_the_protocols_training():
     params = ProtocolParams(repeats=3, tl=tl)
     names = dict(source="metal-scissor_2-stirring-slow", target="plastic-spoon_2-stirring-slow")
     job = projection_tl_job(src, tgt, modalities=["audio", "force"], params=params, **names)
-    assert len(job["seeds"]) == 6 and [x.shape for x in job["X_source"][:2]] == [(200, 3), (200, 2)]  # 150 real + 10 drawn per novel object
+    assert len(job["seeds"]) == 6 and [x.shape for x in job["X_source"][:2]] == [
+        (200, 3),
+        (200, 2),
+    ]  # 150 real + 10 drawn per novel object
     assert all(len(y) == 200 and len(set(y)) == 10 for y in job["y_target"])  # 10 shared objects
     ref = illustrative_latents(src, tgt, modality="force", params=params, **names)
     one = {k: v[1:2] for k, v in job.items()}  # entry 1: repeat 0, force
@@ -134,8 +175,7 @@ def test_freeze_epochs_known_answer():
     # encoder 1: quiet and fixed at epoch 2, a hinge >= 0 at epoch 3, again quiet 4-5 -> after 5;
     # encoder 2: never quiet
     active = np.array([[0.5, 0.5, 0.1], [0.0, 0.0, 0.1], [0.0, 0.1, 0.1], [0.0, 0.0, 0.1], [0.0, 0.0, 0.1]])
-    drift = np.array([[np.inf] * 3, [9.0, 0.1, np.inf], [0.4, np.inf, np.inf], [0.1, 0.2, np.inf],
-                      [0.0, 0.1, np.inf]])
+    drift = np.array([[np.inf] * 3, [9.0, 0.1, np.inf], [0.4, np.inf, np.inf], [0.1, 0.2, np.inf], [0.0, 0.1, np.inf]])
     assert freeze_epochs(active, drift).tolist() == [4, 5, 0]
 
 
@@ -145,9 +185,13 @@ def test_freeze_profile_and_early_exit_benchmark_report_json():
 
     rng = np.random.default_rng(0)
     ys, yt = np.repeat(np.arange(5), 6), np.repeat(np.arange(3), 6)
-    job = {"X_source": [rng.normal(size=(30, D)) for D in (9, 5)], "y_source": [ys, ys],
-           "X_target": [rng.normal(size=(18, D)) + 1 for D in (9, 5)], "y_target": [yt, yt],
-           "seeds": [1, 2]}
+    job = {
+        "X_source": [rng.normal(size=(30, D)) for D in (9, 5)],
+        "y_source": [ys, ys],
+        "X_target": [rng.normal(size=(18, D)) + 1 for D in (9, 5)],
+        "y_target": [yt, yt],
+        "seeds": [1, 2],
+    }
     tl = dict(hidden=(16,), latent_dim=4, epochs=300, batch_size=8, lr=1e-2, precision="bf16")
     prof = freeze_profile(job, **tl)
     json.dumps(prof)

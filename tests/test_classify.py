@@ -44,8 +44,10 @@ def test_test_rows_use_the_training_statistics(kind):
     # so standardising it with its own statistics would move it to the middle
     rng = np.random.default_rng(1)
     y = np.repeat([0, 1], 30)
-    X = np.column_stack([np.where(y == 0, -3.0, 3.0) + rng.normal(scale=0.3, size=60),
-                         rng.normal(size=60)]) * 50.0 + 1000.0
+    X = (
+        np.column_stack([np.where(y == 0, -3.0, 3.0) + rng.normal(scale=0.3, size=60), rng.normal(size=60)]) * 50.0
+        + 1000.0
+    )
     test = X[y == 0][:10]
     kw = dict(mlp_epochs=200)
     (p,) = classify.fit_predict(kind, [(X, y)], [test], [0], **kw)
@@ -58,8 +60,7 @@ def test_test_rows_use_the_training_statistics(kind):
 def naive_mlp(X, y, n_classes, seed, *, hidden, lr, epochs, batch):
     """The textbook loop: nn.Sequential + CrossEntropyLoss + torch.optim.Adam, fp32."""
     (w1, b1), (w2, b2) = init_mlp(torch.Generator().manual_seed(seed), [X.shape[1], hidden, n_classes])
-    net = torch.nn.Sequential(torch.nn.Linear(X.shape[1], hidden), torch.nn.ReLU(),
-                              torch.nn.Linear(hidden, n_classes))
+    net = torch.nn.Sequential(torch.nn.Linear(X.shape[1], hidden), torch.nn.ReLU(), torch.nn.Linear(hidden, n_classes))
     with torch.no_grad():
         for lin, (w, b) in zip((net[0], net[2]), ((w1, b1), (w2, b2))):
             lin.weight.copy_(w)
@@ -71,7 +72,7 @@ def naive_mlp(X, y, n_classes, seed, *, hidden, lr, epochs, batch):
     for _ in range(epochs):
         order = torch.from_numpy(rng.permutation(len(X)))
         for s in range(0, len(X), batch):
-            i = order[s:s + batch]
+            i = order[s : s + batch]
             opt.zero_grad()
             torch.nn.functional.cross_entropy(net(Xt[i]), yt[i]).backward()
             opt.step()
@@ -83,8 +84,9 @@ def test_mlp_equals_the_naive_pytorch_loop():
     X, y, _ = gaussian_classes(rng, 3, 5, 15, spread=1.0)
     Xtest = rng.normal(size=(7, 5))
     kw = dict(hidden=8, lr=1e-2, epochs=5, batch=16)
-    (p,) = classify.fit_predict("mlp", [(X, y)], [Xtest], [9], standardize=False, mlp_hidden=8,
-                                mlp_lr=1e-2, mlp_epochs=5, mlp_batch_size=16)
+    (p,) = classify.fit_predict(
+        "mlp", [(X, y)], [Xtest], [9], standardize=False, mlp_hidden=8, mlp_lr=1e-2, mlp_epochs=5, mlp_batch_size=16
+    )
     net = naive_mlp(X, y, 3, 9, **kw)
     expected = torch.softmax(net(torch.tensor(Xtest, dtype=torch.float32)), dim=1).detach().numpy()
     np.testing.assert_allclose(p.proba, expected, atol=1e-5)

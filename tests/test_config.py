@@ -65,15 +65,23 @@ def test_default_plan_is_a_reduced_complete_grid():
 def test_command_line_strings_take_the_schema_types():
     from tooltransfer.overrides import typed_config
 
-    config = load_config({
-        "protocol": {"repeats": "3", "augment_ddof": "1"},
-        "tl": {"epochs": "5", "lr": "1e-4", "margin": "2", "redraw_each_epoch": "true", "per_context": "False",
-               "hidden": ["32", "16"]},
-        "kema": {"mu": "0.25"},
-        "contexts": {"objects": "null", "tools": ["metal-scissor"]},
-        "dataset": {"path": "null", "sha256": "0" * 64},
-        "features": {"overrides": {"metal-scissor_6-poke": {"time_bins": "20"}}},
-    })
+    config = load_config(
+        {
+            "protocol": {"repeats": "3", "augment_ddof": "1"},
+            "tl": {
+                "epochs": "5",
+                "lr": "1e-4",
+                "margin": "2",
+                "redraw_each_epoch": "true",
+                "per_context": "False",
+                "hidden": ["32", "16"],
+            },
+            "kema": {"mu": "0.25"},
+            "contexts": {"objects": "null", "tools": ["metal-scissor"]},
+            "dataset": {"path": "null", "sha256": "0" * 64},
+            "features": {"overrides": {"metal-scissor_6-poke": {"time_bins": "20"}}},
+        }
+    )
     typed = typed_config(config)
     assert typed["protocol"]["repeats"] == 3 and type(typed["protocol"]["repeats"]) is int
     assert typed["protocol"]["augment_ddof"] == 1  # an enum of numbers

@@ -9,8 +9,10 @@ from tooltransfer.protocol import ProtocolParams
 
 
 def test_paired_summary_and_fused_means():
-    rec = [{"repeat": r, "classifier": "mlp", "condition": c, "modality": m, "accuracy": a}
-           for r, (c, m, a) in enumerate([("tl", "fused", 0.5), ("tl", "fused", 1.0), ("tl", "audio", 0.0)])]
+    rec = [
+        {"repeat": r, "classifier": "mlp", "condition": c, "modality": m, "accuracy": a}
+        for r, (c, m, a) in enumerate([("tl", "fused", 0.5), ("tl", "fused", 1.0), ("tl", "audio", 0.0)])
+    ]
     assert diagnose.fused_means({"records": rec}) == {("mlp", "tl"): 0.75}
     base = [{("mlp", "tl"): 0.5}, {("mlp", "tl"): 0.25}, {("mlp", "tl"): 0.75}]
     other = [{("mlp", "tl"): 0.75}, {("mlp", "tl"): 0.25}, {("mlp", "tl"): 1.0}]
@@ -23,15 +25,23 @@ def test_paired_summary_and_fused_means():
 def test_band_summary():
     C = np.array([[1.0, -1.0, 0.5, np.nan], [0.0, -0.5, np.nan, np.nan]])
     out = diagnose.band_summary(C, bands=((1, 2), (3, 4), (5, 9)))
-    assert out == [{"dimensions": "1-2", "n": 4, "mean": -0.125, "negative_share": 0.5},
-                   {"dimensions": "3-4", "n": 1, "mean": 0.5, "negative_share": 0.0}]
+    assert out == [
+        {"dimensions": "1-2", "n": 4, "mean": -0.125, "negative_share": 0.5},
+        {"dimensions": "3-4", "n": 1, "mean": 0.5, "negative_share": 0.0},
+    ]
 
 
 def test_kema_correlations_of_a_rotated_target():
     params = ProtocolParams(repeats=2, **FAST)
-    out = diagnose.kema_correlations(context(1), context(2, turned), source="metal-scissor_2-stirring-slow",
-                                     target="plastic-spoon_2-stirring-slow", setting="aug",
-                                     modalities=["audio", "force"], params=params)
+    out = diagnose.kema_correlations(
+        context(1),
+        context(2, turned),
+        source="metal-scissor_2-stirring-slow",
+        target="plastic-spoon_2-stirring-slow",
+        setting="aug",
+        modalities=["audio", "force"],
+        params=params,
+    )
     assert set(out) == {"shared", "novel", "novel_aligned"}
     for C in out.values():
         assert C.shape == (2 * 2, 100)

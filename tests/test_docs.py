@@ -19,8 +19,14 @@ import pytest
 from conftest import ROOT
 
 #: the documentation the README points to, each in its own words
-DOCS = ("docs/protocol.md", "docs/kema.md", "docs/data.md", "docs/performance.md", "docs/cluster.md",
-        "docs/troubleshooting.md")
+DOCS = (
+    "docs/protocol.md",
+    "docs/kema.md",
+    "docs/data.md",
+    "docs/performance.md",
+    "docs/cluster.md",
+    "docs/troubleshooting.md",
+)
 TEXT_SUFFIXES = {".py", ".smk", ".md", ".yaml", ".yml", ".toml", ".sh", ".rst", ".txt", ".cfg"}
 TEXT_NAMES = {"Snakefile", "run"}
 FOLDERS = ("workflow", "tests", "config", "docs", "profiles", "envs", ".ci")
@@ -35,15 +41,20 @@ OUTPUTS = ("results/", "resources/", "logs/", "benchmarks/", ".snakemake/")
 
 def tracked_text_files() -> list[Path]:
     """The repository's text files (``git ls-files`` plus untracked, not ignored)."""
-    res = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
-                         capture_output=True, text=True, check=True)
+    res = subprocess.run(
+        ["git", "ls-files", "--cached", "--others", "--exclude-standard"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     files = [ROOT / line for line in res.stdout.splitlines()]
     here = Path(__file__).resolve()
     return [f for f in files if f.is_file() and (f.suffix in TEXT_SUFFIXES or f.name in TEXT_NAMES) and f != here]
 
 
 def _quoted(line: str, m: re.Match) -> bool:
-    before, after = line[m.start() - 1:m.start()], line[m.end():m.end() + 1]
+    before, after = line[m.start() - 1 : m.start()], line[m.end() : m.end() + 1]
     return before in ("'", '"') and after == before
 
 
@@ -62,7 +73,7 @@ def citations(path: Path, text: str):
                 found.setdefault(m.group(1), [path.parent / m.group(1), ROOT / m.group(1)])
         for m in _REPO_PATH.finditer(line):
             cited = m.group(1).rstrip(".,:;")
-            rest = line[m.end():m.end() + 1]
+            rest = line[m.end() : m.end() + 1]
             if _PLACEHOLDER.search(cited) or _PLACEHOLDER.match(rest) or cited.endswith("/."):
                 continue
             base = ROOT / "workflow" if cited.startswith("tooltransfer/") else ROOT
@@ -89,14 +100,17 @@ def test_every_cited_repository_file_exists():
     assert not broken, "cited files that are not in the repository:\n" + "\n".join(broken)
 
 
-@pytest.mark.parametrize("text, cited", [
-    ("see [the protocol](docs/protocol.md#folds)", ["docs/protocol.md"]),
-    ("decided in the config (protocol.md)", ["protocol.md"]),
-    ("rule files under workflow/rules/transfer.smk, and workflow/rules/*.smk", ["workflow/rules/transfer.smk"]),
-    ("results/tables/ablations.md and https://example.org/docs/x.md", []),
-    ('write_table(md=tmp_path / "t3.md")', []),
-    ("the package (tooltransfer/io/locks.py).", ["tooltransfer/io/locks.py"]),
-])
+@pytest.mark.parametrize(
+    "text, cited",
+    [
+        ("see [the protocol](docs/protocol.md#folds)", ["docs/protocol.md"]),
+        ("decided in the config (protocol.md)", ["protocol.md"]),
+        ("rule files under workflow/rules/transfer.smk, and workflow/rules/*.smk", ["workflow/rules/transfer.smk"]),
+        ("results/tables/ablations.md and https://example.org/docs/x.md", []),
+        ('write_table(md=tmp_path / "t3.md")', []),
+        ("the package (tooltransfer/io/locks.py).", ["tooltransfer/io/locks.py"]),
+    ],
+)
 def test_citations_are_found(text, cited):
     assert [c for _, c, _ in citations(ROOT / "docs" / "x.md", text)] == cited
 

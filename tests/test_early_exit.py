@@ -11,24 +11,25 @@ from tooltransfer.stacked import StackedMLP, adam_drift_ulps, adam_update, compi
 
 # ------------------------------------------------------------------ the bound
 
+
 def test_drift_ulps_known_answers():
     f32 = lambda *x: torch.tensor(x, dtype=torch.float32)  # noqa: E731
     # p = 1.5: spacing 2**-23; p = 1.0: the spacing below (toward zero) is 2**-24
     p, m, v = f32(1.5, 1.0, -1.0), f32(1e-6, 1e-6, -1e-6), f32(1e-8, 1e-8, 1e-8)
     r = adam_drift_ulps(p, m, v, step=9, remaining=0, lr=1e-3, betas=(0.9, 0.999), eps=1e-8)
-    bound = 2 * 1e-3 / (1 - 0.9 ** 10) * float(m[0]) / (float(v[0]) ** 0.5 + 1e-8)
-    np.testing.assert_allclose(r.numpy(), [bound * 2 ** 23, bound * 2 ** 24, bound * 2 ** 24], rtol=1e-12)
+    bound = 2 * 1e-3 / (1 - 0.9**10) * float(m[0]) / (float(v[0]) ** 0.5 + 1e-8)
+    np.testing.assert_allclose(r.numpy(), [bound * 2**23, bound * 2**24, bound * 2**24], rtol=1e-12)
     # remaining steps: v may decay by beta2 per step, so the bound grows
     later = adam_drift_ulps(p, m, v, step=9, remaining=1000, lr=1e-3, betas=(0.9, 0.999), eps=1e-8)
     assert torch.all(later > r)
     # a zero moment never moves a parameter, even 0 itself; a zero with any moment is not fixed
-    z = adam_drift_ulps(f32(0.0, 0.0, 2.0), f32(0.0, 1e-40, 0.0), f32(0.0, 0.0, 0.0), step=3,
-                        remaining=5, lr=1e-4)
+    z = adam_drift_ulps(f32(0.0, 0.0, 2.0), f32(0.0, 1e-40, 0.0), f32(0.0, 0.0, 0.0), step=3, remaining=5, lr=1e-4)
     assert z[0] == 0 and z[1] > 1e3 and z[2] == 0
 
 
-@pytest.mark.parametrize("kind", ["torch_fused", "torch_foreach", "eager",
-                                  pytest.param("compiled", marks=needs_compiler)])
+@pytest.mark.parametrize(
+    "kind", ["torch_fused", "torch_foreach", "eager", pytest.param("compiled", marks=needs_compiler)]
+)
 def test_drift_bound_below_half_proves_the_parameter_fixed(kind):
     """Known answer by brute force: Adam with zero gradients for the remaining steps leaves
     every parameter whose bound is < 0.5 bitwise unchanged (and others do move: the bound is not
@@ -40,8 +41,9 @@ def test_drift_bound_below_half_proves_the_parameter_fixed(kind):
     p[50:100] = 2.0 ** torch.randint(-10, 3, (50,), generator=gen).float()  # powers of two
     ref = p.clone()
     if kind.startswith("torch"):
-        opt = torch.optim.Adam([ref], lr=lr, betas=betas, eps=eps, fused=kind == "torch_fused",
-                               foreach=kind == "torch_foreach" or None)
+        opt = torch.optim.Adam(
+            [ref], lr=lr, betas=betas, eps=eps, fused=kind == "torch_fused", foreach=kind == "torch_foreach" or None
+        )
     m, v = torch.zeros(n), torch.zeros(n)
     pc = torch.empty(n, dtype=torch.bfloat16)
     update = compiled_adam_update() if kind == "compiled" else adam_update
@@ -54,8 +56,18 @@ def test_drift_bound_below_half_proves_the_parameter_fixed(kind):
             ref.grad = g.clone()
             opt.step()
         else:
-            update(ref, g.bfloat16() if kind == "compiled" else g, m, v, pc, torch.tensor(lr / (1 - betas[0] ** t)),
-                   torch.tensor((1 - betas[1] ** t) ** 0.5), beta1=betas[0], beta2=betas[1], eps=eps)
+            update(
+                ref,
+                g.bfloat16() if kind == "compiled" else g,
+                m,
+                v,
+                pc,
+                torch.tensor(lr / (1 - betas[0] ** t)),
+                torch.tensor((1 - betas[1] ** t) ** 0.5),
+                beta1=betas[0],
+                beta2=betas[1],
+                eps=eps,
+            )
 
     for _ in range(20):  # gradients over eight orders of magnitude, some exactly zero
         g = torch.randn(n, generator=gen) * 10.0 ** torch.empty(n).uniform_(-8, 0, generator=gen)
@@ -86,8 +98,18 @@ def test_a_zero_parameter_keeps_moving_where_others_are_fixed():
     assert r[0] > 0.5 > r[1]
     seen = []
     for t in range(1001, 1011):
-        adam_update(p, torch.zeros(2), m, v, pc, torch.tensor(1e-4 / (1 - 0.9 ** t)),
-                    torch.tensor((1 - 0.999 ** t) ** 0.5), beta1=0.9, beta2=0.999, eps=1e-8)
+        adam_update(
+            p,
+            torch.zeros(2),
+            m,
+            v,
+            pc,
+            torch.tensor(1e-4 / (1 - 0.9**t)),
+            torch.tensor((1 - 0.999**t) ** 0.5),
+            beta1=0.9,
+            beta2=0.999,
+            eps=1e-8,
+        )
         seen.append(p.tolist())
     assert len({a for a, _ in seen}) == 10 and seen[-1][0] < 0  # the zero moved at every step
     assert all(b == 1.0 for _, b in seen)
@@ -95,13 +117,15 @@ def test_a_zero_parameter_keeps_moving_where_others_are_fixed():
 
 # ------------------------------------------------------------------ the assumption on the kernels
 
+
 @pytest.mark.parametrize("dtype", [torch.float32, torch.bfloat16])
 def test_a_rows_latent_does_not_depend_on_its_batch(dtype):
     """What the exit relies on (and checks at run time): the stacked forward pass gives a row the
     same latent in any position of a batch and in the shorter last batch of an epoch."""
     gen = torch.Generator().manual_seed(1)
-    model = StackedMLP([init_mlp(gen, [9, 64, 32, 8]), init_mlp(gen, [5, 64, 32, 8])], lr=1e-3,
-                       device="cpu", dtype=dtype)
+    model = StackedMLP(
+        [init_mlp(gen, [9, 64, 32, 8]), init_mlp(gen, [5, 64, 32, 8])], lr=1e-3, device="cpu", dtype=dtype
+    )
     x = torch.randn(2, 96, 9, generator=gen).to(dtype)
     x[1, :, 5:] = 0
     z = model.forward(x)[0].clone()
@@ -111,6 +135,7 @@ def test_a_rows_latent_does_not_depend_on_its_batch(dtype):
 
 
 # ------------------------------------------------------------------ bitwise equal to full training
+
 
 def stack(seed=0):
     rng = np.random.default_rng(seed)
@@ -136,8 +161,9 @@ def assert_bitwise_equal(full, fast, args):
 
 
 @pytest.mark.parametrize("per_context", [False, True])
-@pytest.mark.parametrize("precision, update", [("fp32", "eager"), ("bf16", "eager"),
-                                               pytest.param("bf16", "compiled", marks=needs_compiler)])
+@pytest.mark.parametrize(
+    "precision, update", [("fp32", "eager"), ("bf16", "eager"), pytest.param("bf16", "compiled", marks=needs_compiler)]
+)
 def test_exit_is_bitwise_the_full_training(precision, update, per_context):
     """A stack whose entries freeze at different epochs stops early; every exported weight,
     latent feature and logged loss is bitwise that of the full 300-epoch training."""
@@ -157,8 +183,9 @@ def test_exit_is_bitwise_the_full_training(precision, update, per_context):
 def test_exit_never_triggers_while_a_hinge_is_non_negative():
     args, seeds = stack(1)
     seen = []
-    enc = triplet.fit_triplet_encoders(*args, seeds, early_exit="exact", **KW,
-                                       epoch_end=lambda epoch, s: seen.append((epoch, s)))
+    enc = triplet.fit_triplet_encoders(
+        *args, seeds, early_exit="exact", **KW, epoch_end=lambda epoch, s: seen.append((epoch, s))
+    )
     assert [e for e, _ in seen] == list(range(1, enc.epochs_run + 1))
     active = np.stack([s["active_fraction"] for _, s in seen])
     drift = np.stack([s["drift_ulps"] for _, s in seen])
@@ -167,11 +194,10 @@ def test_exit_never_triggers_while_a_hinge_is_non_negative():
     for e in range(len(seeds)):
         j = enc.frozen_after[e]  # frozen after epoch j: all hinges negative in epochs j - 1 and j
         assert frozen[j - 1, e] and not frozen[j - 2, e]
-        assert np.all(active[j - 2:, e] == 0) and drift[j - 2, e] < 0.5
+        assert np.all(active[j - 2 :, e] == 0) and drift[j - 2, e] < 0.5
         assert active[: j - 2, e].max() > 0 or drift[: j - 2, e].min() >= 0.5
     # a margin no encoder can meet: hinges stay >= 0, nothing ever freezes, every epoch runs
-    hard = triplet.fit_triplet_encoders(*args, seeds, early_exit="exact", **{**KW, "epochs": 40},
-                                        margin=1e3)
+    hard = triplet.fit_triplet_encoders(*args, seeds, early_exit="exact", **{**KW, "epochs": 40}, margin=1e3)
     assert np.all(hard.frozen_after == 0) and hard.epochs_run == 40
     assert np.all(hard.active_fraction == 1.0)
 

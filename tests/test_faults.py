@@ -97,8 +97,10 @@ def test_lock_of_a_killed_run_is_kept_while_its_jobs_run(tmp_path):
         assert locks.claim(tmp_path, say=said.append) == [] and locks.stale_locks(tmp_path) == []
         assert len(list(d.glob("*.lock"))) == 2
         assert len(said) == 1 and "\n" not in said[0]
-        assert said[0].startswith(f"tooltransfer: the lock of a killed Snakemake run (pid {dead}) in "
-                                  f"{tmp_path.resolve()} is kept: 1 of its processes still run (pid {job.pid} ")
+        assert said[0].startswith(
+            f"tooltransfer: the lock of a killed Snakemake run (pid {dead}) in "
+            f"{tmp_path.resolve()} is kept: 1 of its processes still run (pid {job.pid} "
+        )
         assert said[0].endswith(f"wait for them to end or stop them (kill {job.pid}), then run again")
     finally:
         job.kill()
@@ -113,7 +115,7 @@ def test_processes_of_a_run_are_found_by_their_environment():
     assert locks.run_processes(token) == []
     job = _process_of_run(token)
     try:
-        (pid, cmd), = locks.run_processes(token)
+        ((pid, cmd),) = locks.run_processes(token)
         assert pid == job.pid and "time.sleep(60)" in cmd
         assert locks.run_processes(token + "0") == []  # another run's token does not match
     finally:
@@ -143,9 +145,11 @@ def test_a_job_of_a_superseded_run_cannot_replace_a_later_runs_output(tmp_path, 
     target.write_text("later run\n")
     with pytest.raises(locks.SupersededRunError) as err:
         atomic.write_text(target, "old run again\n")
-    assert str(err.value) == (f"{target}: not replaced: this job belongs to the Snakemake run pid {os.getpid()}, "
-                              f"which has been superseded by the run pid {later.split(':')[1]} started since in "
-                              "this working directory")
+    assert str(err.value) == (
+        f"{target}: not replaced: this job belongs to the Snakemake run pid {os.getpid()}, "
+        f"which has been superseded by the run pid {later.split(':')[1]} started since in "
+        "this working directory"
+    )
     assert target.read_text() == "later run\n"
     assert sorted(p.name for p in target.parent.iterdir()) == ["projection.json"]  # no temporary left
     (tmp_path / locks.RUN_FILE).unlink()  # the token file is gone: refused too
@@ -215,8 +219,9 @@ def test_two_runs_from_scratch_give_byte_identical_tables(code, reference_run, t
 @pytest.mark.slow
 def test_killed_three_times_and_resumed_gives_the_same_tables(code, reference_run, tmp_path):
     lines = []
-    s = kill_resume.kill_resume(3, 1, tmp_path, repo=code, reference=reference_run, use_snapshot=False,
-                                max_delay=20.0, say=lines.append)
+    s = kill_resume.kill_resume(
+        3, 1, tmp_path, repo=code, reference=reference_run, use_snapshot=False, max_delay=20.0, say=lines.append
+    )
     kill_resume.print_summary(s, say=lines.append)
     print("\n".join(lines))
     assert s["kills"] == 3 and s["lock_refusals"] == 0 and s["finished"], lines
@@ -227,16 +232,25 @@ def test_killed_three_times_and_resumed_gives_the_same_tables(code, reference_ru
 
 
 # A projection whose job is caught running: one tool, one projection, TL and the MLP only.
-RACE_GRID = {"contexts": {"tools": ["metal-scissor"]}, "tasks": ["cross_behavior"], "settings": ["aug"],
-             "methods": ["tl"], "classifiers": ["mlp"]}
+RACE_GRID = {
+    "contexts": {"tools": ["metal-scissor"]},
+    "tasks": ["cross_behavior"],
+    "settings": ["aug"],
+    "methods": ["tl"],
+    "classifiers": ["mlp"],
+}
 RACE_TARGET = "results/transfer/aug/metal-scissor_2-stirring-slow__metal-scissor_3-stirring-fast.json"
 
 
 def _race_snakemake(workdir, epochs, *args, background=False):
     """Snakemake with ``tl.epochs = epochs``: (exit status, output), or the process if in the background."""
     (workdir / f"epochs{epochs}.yaml").write_text(yaml.safe_dump({**RACE_GRID, "tl": {"epochs": epochs}}))
-    cmd = [*snakemake_command(workdir, ROOT / "config" / "tiny.yaml", workdir / f"epochs{epochs}.yaml"),
-           "--cores", "1", *args]
+    cmd = [
+        *snakemake_command(workdir, ROOT / "config" / "tiny.yaml", workdir / f"epochs{epochs}.yaml"),
+        "--cores",
+        "1",
+        *args,
+    ]
     if background:
         with open(workdir.parent / "background.out", "w") as out:
             return subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
@@ -263,8 +277,14 @@ def test_a_job_left_running_by_a_killed_snakemake_cannot_replace_a_later_result(
     first = _race_snakemake(work, 3, RACE_TARGET, background=True)
     token = locks.run_token(first.pid)
     try:
-        jobs = _wait_for(lambda: [p for p, cmd in locks.run_processes(token) if "transfer_projection" in cmd]
-                         and locks.run_processes(token), 300, "the projection job")
+        jobs = _wait_for(
+            lambda: (
+                [p for p, cmd in locks.run_processes(token) if "transfer_projection" in cmd]
+                and locks.run_processes(token)
+            ),
+            300,
+            "the projection job",
+        )
         for pid, _ in jobs:  # hold the job (and its shell) still, so that the race is certain
             os.kill(pid, signal.SIGSTOP)
         os.kill(first.pid, signal.SIGKILL)  # Snakemake alone, not its process group
@@ -286,8 +306,10 @@ def test_a_job_left_running_by_a_killed_snakemake_cannot_replace_a_later_result(
     _wait_for(lambda: not locks.run_processes(token), 300, "the orphaned job to end")
     assert (work / RACE_TARGET).read_bytes() == result  # the old-config result did not replace it
     log = (work / "logs" / "transfer_projection" / "aug" / Path(RACE_TARGET).with_suffix(".log").name).read_text()
-    assert (f"{RACE_TARGET}: not replaced: this job belongs to the Snakemake run pid {first.pid}, which has been "
-            "superseded by the run pid ") in log
+    assert (
+        f"{RACE_TARGET}: not replaced: this job belongs to the Snakemake run pid {first.pid}, which has been "
+        "superseded by the run pid "
+    ) in log
     assert not [p for p in (work / "results").rglob(".*")]  # its temporary was removed
     rc, out = _race_snakemake(work, 4, RACE_TARGET, "-n")
     assert rc == 0 and "Nothing to be done" in out, out[-2000:]
@@ -301,7 +323,9 @@ def test_every_rule_that_runs_code_logs_under_logs():
     checked = 0
     for f in files:
         text = f.read_text()
-        for m in re.finditer(r"^\s*(?:rule|checkpoint) (\w+):\n(.*?)(?=^\s*(?:rule|checkpoint) \w+:|\Z)", text, re.S | re.M):
+        for m in re.finditer(
+            r"^\s*(?:rule|checkpoint) (\w+):\n(.*?)(?=^\s*(?:rule|checkpoint) \w+:|\Z)", text, re.S | re.M
+        ):
             name, body = m.groups()
             if not re.search(r"^\s+(script|shell|run|notebook|wrapper):", body, re.M):
                 continue  # a target: no code runs
@@ -355,5 +379,7 @@ def test_tl_progress_names_projection_epoch_loss_and_repeat():
 
     entries = [(r, m) for r in range(2) for m in ("audio", "effort")]
     line = _tl_progress("a_2-stirring-slow -> b_3-stirring-fast [aug]", 25, 500, [0.5, 0.3, 0.2, 0.2], entries)
-    assert line == ("a_2-stirring-slow -> b_3-stirring-fast [aug] TL epoch 25/500: mean loss 0.3000 "
-                    "(min 0.2000, max 0.5000); by repeat 1:0.4000 2:0.2000")
+    assert line == (
+        "a_2-stirring-slow -> b_3-stirring-fast [aug] TL epoch 25/500: mean loss 0.3000 "
+        "(min 0.2000, max 0.5000); by repeat 1:0.4000 2:0.2000"
+    )

@@ -40,13 +40,16 @@ def test_accuracy():
     assert accuracy(np.array(["a", "b"]), np.array(["a", "b"])) == 1.0
 
 
-@pytest.mark.parametrize("probas, weights", [
-    ([], []),
-    ([P1, P2], [1.0]),
-    ([P1, P2[:1]], [1.0, 1.0]),
-    ([P1], [-1.0]),
-    ([P1], [np.nan]),
-])
+@pytest.mark.parametrize(
+    "probas, weights",
+    [
+        ([], []),
+        ([P1, P2], [1.0]),
+        ([P1, P2[:1]], [1.0, 1.0]),
+        ([P1], [-1.0]),
+        ([P1], [np.nan]),
+    ],
+)
 def test_bad_input_raises(probas, weights):
     with pytest.raises(ValueError):
         fuse(probas, weights)

@@ -78,9 +78,7 @@ def test_rotated_domains_transfer_novel_classes_with_sign_alignment(capsys):
                 assert np.mean(nearest_mean(Z1[shared], y1[shared], Z2) == y2) > 0.9
     faithful, aligned = np.mean(acc[False], axis=0), np.mean(acc[True], axis=0)
     with capsys.disabled():
-        print(
-            f"\nnovel-class transfer (1-NN, nearest mean): faithful {faithful}, aligned {aligned}"
-        )
+        print(f"\nnovel-class transfer (1-NN, nearest mean): faithful {faithful}, aligned {aligned}")
     assert np.all(aligned > 0.8)
     # the faithful variant (no sign alignment, docs/kema.md, step 8) transfers much worse here
     assert np.all(faithful < aligned - 0.2)
@@ -331,9 +329,7 @@ def test_zscore_conventions_and_test_uses_target_statistics():
 
 
 def test_output_shapes_dims_ranks_eigenvalues_dtype():
-    X1, y1, X2, y2, Xt = (
-        a.astype(np.float32) if a.dtype.kind == "f" else a for a in small_problem(2)
-    )
+    X1, y1, X2, y2, Xt = (a.astype(np.float32) if a.dtype.kind == "f" else a for a in small_problem(2))
     Z1, Z2, Zt, info = kema(X1, y1, X2, y2, Xt, return_info=True)
     nV = info["n_components"]
     assert Z1.shape == (30, nV) and Z2.shape == (20, nV) and Zt.shape == (7, nV)
@@ -384,10 +380,7 @@ def test_small_domain_is_duplicated_and_outputs_keep_original_rows():
     for a, b in zip((Z1, Z2, Zt), again):
         np.testing.assert_array_equal(a, b)
     # different seeds draw different rows
-    pads = {
-        tuple(kema(X1, y1, X2s, y2s, Xt, rng=s, return_info=True)[3]["pad_index"][1])
-        for s in range(6)
-    }
+    pads = {tuple(kema(X1, y1, X2s, y2s, Xt, rng=s, return_info=True)[3]["pad_index"][1]) for s in range(6)}
     assert len(pads) > 1
     # default rng is deterministic too
     np.testing.assert_array_equal(kema(X1, y1, X2s, y2s, Xt)[1], kema(X1, y1, X2s, y2s, Xt)[1])
@@ -427,12 +420,13 @@ def reference_kema(X1, Y1, X2, Y2, X2t, sigma_scale=15.0, k=10, mu=0.5, NF=100):
         return int(np.sum(s > max(M.shape) * np.spacing(s.max())))
 
     D1, D2 = dist(X1, X1), dist(X2, X2)
+
     def pairs_mean(D):
         return np.mean([D[i, j] for i in range(len(D)) for j in range(i + 1, len(D))])
 
     s1, s2 = sigma_scale * pairs_mean(D1), sigma_scale * pairs_mean(D2)
     K1, K2 = np.exp(-(D1**2) / (2 * s1**2)), np.exp(-(D2**2) / (2 * s2**2))
-    KT = np.exp(-dist(X2, X2t) ** 2 / (2 * s2**2))
+    KT = np.exp(-(dist(X2, X2t) ** 2) / (2 * s2**2))
     K = scipy.linalg.block_diag(K1, K2)
     W = scipy.linalg.block_diag(literal_knn_graph(D1, k), literal_knn_graph(D2, k))
     Y = np.r_[Y1, Y2]

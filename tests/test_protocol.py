@@ -12,9 +12,12 @@ from tooltransfer.protocol import ProtocolParams, fuse_contexts, recognize_conte
 from tooltransfer.splits import Split, released_object_splits
 
 FAST = dict(
-    tl=dict(hidden=(64, 32), latent_dim=16, epochs=30, lr=1e-3, batch_size=32, device="cpu", precision="fp32",
-            log_every=10),
-    kema={}, mlp=dict(mlp_epochs=150, mlp_lr=1e-2), svm={},
+    tl=dict(
+        hidden=(64, 32), latent_dim=16, epochs=30, lr=1e-3, batch_size=32, device="cpu", precision="fp32", log_every=10
+    ),
+    kema={},
+    mlp=dict(mlp_epochs=150, mlp_lr=1e-2),
+    svm={},
 )
 GRID = np.array([(a, b) for a in np.arange(3) * 2.0 for b in np.arange(5) * 2.0])  # 15 objects, 2 properties
 TURN = np.array([[0.0, -1.0], [1.0, 0.0]])
@@ -29,8 +32,9 @@ def context(seed, transform=None, n_trials=10, noise=0.15):
     rows = [(o, t) for o in OBJECTS for t in range(n_trials)]
     base = GRID[[OBJECTS.index(o) for o, _ in rows]] + rng.normal(0, noise, (len(rows), 2))
     X = base if transform is None else transform(base)
-    return ContextData({"audio": X, "force": np.column_stack([X, X[:, 0] * X[:, 1] / 10])},
-                       [o for o, _ in rows], [t for _, t in rows])
+    return ContextData(
+        {"audio": X, "force": np.column_stack([X, X[:, 0] * X[:, 1] / 10])}, [o for o, _ in rows], [t for _, t in rows]
+    )
 
 
 def turned(X):
@@ -41,18 +45,37 @@ def turned(X):
 SOURCE, TARGET = "metal-scissor_2-stirring-slow", "plastic-spoon_2-stirring-slow"
 
 
-def project(src, tgt, params, setting="aug", modalities=("audio", "force"), methods=("tl", "kema"),
-            classifiers=("mlp", "svm"), log=None):
-    return run_projection(src, tgt, source=SOURCE, target=TARGET, setting=setting, modalities=list(modalities),
-                          methods=list(methods), classifiers=list(classifiers), params=params, log=log)
+def project(
+    src,
+    tgt,
+    params,
+    setting="aug",
+    modalities=("audio", "force"),
+    methods=("tl", "kema"),
+    classifiers=("mlp", "svm"),
+    log=None,
+):
+    return run_projection(
+        src,
+        tgt,
+        source=SOURCE,
+        target=TARGET,
+        setting=setting,
+        modalities=list(modalities),
+        methods=list(methods),
+        classifiers=list(classifiers),
+        params=params,
+        log=log,
+    )
 
 
 @pytest.fixture(scope="module")
 def results():
     """One projection per setting under the default (released) protocol, as its result file holds it."""
     src, tgt = context(1), context(2, turned)
-    return {s: json.loads(json.dumps(project(src, tgt, ProtocolParams(repeats=2, **FAST), s)))
-            for s in ("aug", "noaug")}
+    return {
+        s: json.loads(json.dumps(project(src, tgt, ProtocolParams(repeats=2, **FAST), s))) for s in ("aug", "noaug")
+    }
 
 
 @pytest.fixture(scope="module")
@@ -61,8 +84,13 @@ def result(results):
 
 
 def fused(result, classifier, condition):
-    return np.mean([r["accuracy"] for r in result["records"]
-                    if r["classifier"] == classifier and r["condition"] == condition and r["modality"] == "fused"])
+    return np.mean(
+        [
+            r["accuracy"]
+            for r in result["records"]
+            if r["classifier"] == classifier and r["condition"] == condition and r["modality"] == "fused"
+        ]
+    )
 
 
 def test_every_record_is_there_once(result):
@@ -107,8 +135,19 @@ def test_one_repeats_sets_rebuilt_from_the_result_file(results, setting):
         train_trials, test_trials = sp["train_trials"], set(sp["test_trials"])
         assert len(train_trials) == 8 and len(test_trials) == 2
 
-        rebuilt = repeat_sets(src, tgt, Split(**sp), "force", objects=res["objects"], trials=trials, setting=setting,
-                              source=SOURCE, target=TARGET, params=ProtocolParams(repeats=2, **FAST), repeat=r)
+        rebuilt = repeat_sets(
+            src,
+            tgt,
+            Split(**sp),
+            "force",
+            objects=res["objects"],
+            trials=trials,
+            setting=setting,
+            source=SOURCE,
+            target=TARGET,
+            params=ProtocolParams(repeats=2, **FAST),
+            repeat=r,
+        )
         for name, key in (("alignment_source", "align_source"), ("alignment_target", "align_target")):
             assert rows[name] == rebuilt[key].composition(res["objects"], drawn)
         for cond in ("baseline1", "baseline2"):
@@ -164,12 +203,24 @@ def test_released_splits_that_cannot_apply_fall_back_to_seeded_with_a_log_line()
         return ContextData({m: x[keep] for m, x in c.X.items()}, np.asarray(c.object)[keep], np.asarray(c.trial)[keep])
 
     lines = []
-    res = project(subset(context(1)), subset(context(2, turned)), ProtocolParams(repeats=2, shared_objects=3, **FAST),
-                  modalities=["audio"], methods=["kema"], classifiers=["svm"], log=lines.append)
+    res = project(
+        subset(context(1)),
+        subset(context(2, turned)),
+        ProtocolParams(repeats=2, shared_objects=3, **FAST),
+        modalities=["audio"],
+        methods=["kema"],
+        classifiers=["svm"],
+        log=lines.append,
+    )
     assert res["protocol"]["protocol.object_splits"] == "released" and res["protocol"]["object_splits_used"] == "seeded"
     assert all(s["object_fold"] is None and len(s["novel"]) == 2 for s in res["splits"])
-    assert sum("the released splits cannot apply (the run's 5 objects are not the 15" in x
-               and "seeded splits used" in x for x in lines) == 1
+    assert (
+        sum(
+            "the released splits cannot apply (the run's 5 objects are not the 15" in x and "seeded splits used" in x
+            for x in lines
+        )
+        == 1
+    )
 
 
 @pytest.mark.parametrize("variant", ["released", "equalized"])
@@ -177,7 +228,7 @@ def test_no_augmentation_or_classifier_ever_sees_a_target_test_trial_of_a_novel_
     # feature 0 encodes where a row comes from: 1e5 * context + 100 * trial + object
     def tagged(ctx, seed, transform=None):
         c = context(seed, transform)
-        code = (1e5 * ctx + 100 * c.trial + np.array([OBJECTS.index(o) for o in c.object]))
+        code = 1e5 * ctx + 100 * c.trial + np.array([OBJECTS.index(o) for o in c.object])
         c.X = {m: np.column_stack([code, x]) for m, x in c.X.items()}
         return c
 
@@ -190,22 +241,30 @@ def test_no_augmentation_or_classifier_ever_sees_a_target_test_trial_of_a_novel_
         return real(X, y, n_extra, rng, ddof=ddof, labels=labels)
 
     monkeypatch.setattr(protocol, "augment", spy)
-    res = run_projection(src, tgt, source="metal-scissor_2-stirring-slow", target="plastic-spoon_2-stirring-slow",
-                         setting="aug", modalities=["audio"], methods=["kema"], classifiers=["svm"],
-                         params=ProtocolParams.for_variant(variant, repeats=3, **FAST))
+    res = run_projection(
+        src,
+        tgt,
+        source="metal-scissor_2-stirring-slow",
+        target="plastic-spoon_2-stirring-slow",
+        setting="aug",
+        modalities=["audio"],
+        methods=["kema"],
+        classifiers=["svm"],
+        params=ProtocolParams.for_variant(variant, repeats=3, **FAST),
+    )
     # calls: two alignment sets per repeat, then three classifier sets (b1, b2, kema) per repeat
     # (under released the classifier sets pass through with nothing to draw)
     assert len(seen) == 3 * (2 + 3)
     for r, s in enumerate(res["splits"]):
         forbidden = {1e5 + 100 * t + OBJECTS.index(o) for o in s["novel"] for t in s["test_trials"]}
-        for codes in [seen[2 * r], seen[2 * r + 1], *seen[6 + 3 * r: 9 + 3 * r]]:
+        for codes in [seen[2 * r], seen[2 * r + 1], *seen[6 + 3 * r : 9 + 3 * r]]:
             assert not forbidden & set(codes.tolist())
         # the target's alignment data hold its shared objects only
         target_align = {c for c in seen[2 * r + 1].tolist() if c >= 1e5}
         assert {OBJECTS[int(c) % 100] for c in target_align} == set(s["shared"])
         # the classifiers' rows: 8 trials per novel object for the baselines; the transfer
         # classifier's 20 (every alignment row of the novel objects) or 8 (training trials)
-        assert [len(x) for x in seen[6 + 3 * r: 9 + 3 * r]] == [40, 40, 100 if variant == "released" else 40]
+        assert [len(x) for x in seen[6 + 3 * r : 9 + 3 * r]] == [40, 40, 100 if variant == "released" else 40]
 
 
 def test_recognition_and_all_behaviors_fusion():

@@ -232,8 +232,12 @@ def tree(tmp_path):
 def test_scan_context_sorted_by_object_index_then_trial(tree):
     files = raw.scan_context(tree, "metal-scissor", STIRRING)
     assert [(f.object, f.trial) for f in files] == [
-        ("cane-sugar", 0), ("cane-sugar", 1), ("cane-sugar", 10),
-        ("salt", 0), ("salt", 1), ("salt", 10),
+        ("cane-sugar", 0),
+        ("cane-sugar", 1),
+        ("cane-sugar", 10),
+        ("salt", 0),
+        ("salt", 1),
+        ("salt", 10),
     ]
     f = files[0]
     assert f.audio == tree / "ur5_metal-scissor/cane-sugar/trial-0_19-12-2022-19-50-00" / STIRRING / "audio/audio.wav"

@@ -21,8 +21,10 @@ from tooltransfer.io.store import load_discretized
 from tooltransfer.plan import make_plan, validate_config
 
 PRESET = ROOT / "config" / "real_audio.yaml"
-URL = ("https://github.com/ZhengyanHuan/Tool-Knowledge-Transfer/raw/acba392ced790f6eabd8257220119ed9f2ee4445/"
-       "data/audio_16kHz_token_down16_beh3.bin")
+URL = (
+    "https://github.com/ZhengyanHuan/Tool-Knowledge-Transfer/raw/acba392ced790f6eabd8257220119ed9f2ee4445/"
+    "data/audio_16kHz_token_down16_beh3.bin"
+)
 SHA256 = "09bb4065a2035d19d9c3cbeddd8da9e98b756f779c766e0060aaccbf78d2b977"
 NAME = "audio_16kHz_token_down16_beh3.bin"
 BEHAVIOR, DIM = "3-stirring-fast", 744
@@ -35,10 +37,15 @@ def embeddings(seed=0) -> dict:
     out = {}
     for tool in vocabulary.TOOLS:
         mix = rng.normal(0, 1, (DIM, DIM)) / np.sqrt(DIM)
-        out[tool] = {"audio": {
-            obj: {"X": (centres[i] @ mix + rng.normal(0, 0.3, (10, DIM))).astype(np.float32),
-                  "Y": np.full((10, 1), i, dtype=np.int64)}
-            for i, obj in enumerate(vocabulary.OBJECTS)}}
+        out[tool] = {
+            "audio": {
+                obj: {
+                    "X": (centres[i] @ mix + rng.normal(0, 0.3, (10, DIM))).astype(np.float32),
+                    "Y": np.full((10, 1), i, dtype=np.int64),
+                }
+                for i, obj in enumerate(vocabulary.OBJECTS)
+            }
+        }
     return {BEHAVIOR: out}
 
 
@@ -96,11 +103,17 @@ def test_preset_runs_end_to_end_on_a_served_file(served, tmp_path):
     """The preset as shipped but for the URL and checksum, with tiny training (one setting)."""
     url, sha = served
     overlay = Path(tmp_path, "served.yaml")
-    overlay.write_text(yaml.safe_dump({
-        "dataset": {"url": url, "sha256": sha},
-        "protocol": {"repeats": 1}, "settings": ["aug"],
-        "tl": {"hidden": [32, 16], "latent_dim": 8, "epochs": 2}, "mlp": {"epochs": 20},
-    }))
+    overlay.write_text(
+        yaml.safe_dump(
+            {
+                "dataset": {"url": url, "sha256": sha},
+                "protocol": {"repeats": 1},
+                "settings": ["aug"],
+                "tl": {"hidden": [32, 16], "latent_dim": 8, "epochs": 2},
+                "mlp": {"epochs": 20},
+            }
+        )
+    )
     run_snakemake(tmp_path, "--cores", "2", configfiles=(PRESET, overlay))
     results = sorted(tmp_path.glob("results/transfer/aug/*__*.json"))
     assert len(results) == 30

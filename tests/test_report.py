@@ -29,9 +29,19 @@ def chromium():
 def test_report_renders_every_table_and_figure_in_chromium(chromium, tmp_path):
     shots = tmp_path / "screenshots"
     res = subprocess.run(
-        [sys.executable, str(ROOT / "tests" / "report" / "check_report.py"), "--workdir", str(tmp_path / "run"),
-         "--out", str(shots), "--chromium", chromium],
-        capture_output=True, text=True, env=dict(os.environ, PYTHONHASHSEED="0"),
+        [
+            sys.executable,
+            str(ROOT / "tests" / "report" / "check_report.py"),
+            "--workdir",
+            str(tmp_path / "run"),
+            "--out",
+            str(shots),
+            "--chromium",
+            chromium,
+        ],
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, PYTHONHASHSEED="0"),
     )
     assert res.returncode == 0, f"{res.stdout[-3000:]}\n{res.stderr[-6000:]}"
     for view in check_report.VIEWS:

@@ -23,8 +23,7 @@ def _metadata_shape():
             "objects": set(OBJECTS),
             "trials": {f"trial-{i}" for i in range(10)},
             "modalities": {
-                modality: {"avg_frames": 6283, "shape": (dim,), "min": -rng.random(dim),
-                           "max": 2.5 + rng.random(dim)}
+                modality: {"avg_frames": 6283, "shape": (dim,), "min": -rng.random(dim), "max": 2.5 + rng.random(dim)}
                 for modality, dim in (("audio", 60), ("effort", 6), ("force", 3))
             },
         }
@@ -73,8 +72,17 @@ def _released_shape():
                 "effort": {"salt": {"X": rng.normal(size=(10, 60)).astype(np.float32), "Y": np.full((10, 1), 9)}},
             }
         },
-        "extras": [np.float32(1.5), np.int64(3), np.bool_(True), complex(1, 2), frozenset({1}), {2, 3},
-                   np.array(["a", "bc"]), np.arange(6).reshape(2, 3).T, slice(1, 2)],
+        "extras": [
+            np.float32(1.5),
+            np.int64(3),
+            np.bool_(True),
+            complex(1, 2),
+            frozenset({1}),
+            {2, 3},
+            np.array(["a", "bc"]),
+            np.arange(6).reshape(2, 3).T,
+            slice(1, 2),
+        ],
     }
 
 
@@ -118,8 +126,9 @@ def _payloads(marker: Path):
     }
 
 
-@pytest.mark.parametrize("kind", ["os.system", "subprocess.call", "builtins.eval", "builtins.exec",
-                                  "builtins.getattr", "builtins.open"])
+@pytest.mark.parametrize(
+    "kind", ["os.system", "subprocess.call", "builtins.eval", "builtins.exec", "builtins.getattr", "builtins.open"]
+)
 def test_refuses_code_execution_and_runs_nothing(tmp_path, kind):
     marker = tmp_path / "pwned"
     payload = _payloads(marker)[kind]

@@ -22,8 +22,7 @@ GiB = 1 << 30
 
 def _global(module: str, name: str) -> bytes:
     """STACK_GLOBAL of module.name (protocol 4)."""
-    return (b"\x8c" + bytes([len(module)]) + module.encode() + b"\x8c" + bytes([len(name)]) + name.encode()
-            + b"\x93")
+    return b"\x8c" + bytes([len(module)]) + module.encode() + b"\x8c" + bytes([len(name)]) + name.encode() + b"\x93"
 
 
 def _int(n: int) -> bytes:
@@ -62,36 +61,89 @@ def test_bytearray_of_a_size_from_the_file_is_refused(tmp_path):
 
 def test_a_length_of_2_64_minus_1_is_one_line_not_an_overflow(tmp_path):
     assert len(BINBYTES8_MAX) == 12
-    _refused(BINBYTES8_MAX, tmp_path, r"not a readable pickle of numpy data \(BINBYTES8 exceeds system's "
-                                      r"maximum size of \d+ bytes\)", error=pickle.UnpicklingError)
+    _refused(
+        BINBYTES8_MAX,
+        tmp_path,
+        r"not a readable pickle of numpy data \(BINBYTES8 exceeds system's "
+        r"maximum size of \d+ bytes\)",
+        error=pickle.UnpicklingError,
+    )
 
 
-@pytest.mark.parametrize("opcodes, pattern", [
-    # a list and a set of a 64 MiB bytearray: the bytearray is already past the budget
-    (_global("builtins", "list") + _global("builtins", "bytearray") + _int(64 << 20) + TUPLE1 + REDUCE + TUPLE1
-     + REDUCE, r"refused builtins\.bytearray of 67108864 bytes: .*"),
-    # a list of a small (allowed) bytearray: the list's own pointers are charged too
-    (_global("builtins", "list") + _global("builtins", "bytearray") + _int(16 << 10) + TUPLE1 + REDUCE + TUPLE1
-     + REDUCE, r"refused builtins\.list of 131072 bytes: .*"),
-    (_global("builtins", "set") + _global("builtins", "bytearray") + _int(8 << 10) + TUPLE1 + REDUCE + TUPLE1
-     + REDUCE, r"refused builtins\.set of 262144 bytes: .*"),
-    # numpy's array reconstruction with a shape of 2**32 int8 elements
-    (_global("numpy.core.multiarray", "_reconstruct") + _global("numpy", "ndarray") + _int(1 << 32) + TUPLE1
-     + b"C\x01b" + TUPLE3 + REDUCE, r"refused numpy array reconstruction of 4294967296 bytes: .*"),
-    # numpy.ndarray called directly (no numpy pickle does that)
-    (_global("numpy", "ndarray") + _int(1 << 30) + TUPLE1 + TUPLE1 + REDUCE,
-     r"refused numpy\.ndarray of 8589934592 bytes: .*"),
-    # a BYTEARRAY8 declaring a terabyte: refused before the bytearray is made
-    (b"\x96" + (1 << 40).to_bytes(8, "little"), r"refused BYTEARRAY8 of 1099511627776 bytes: the file holds only 12"),
-], ids=["list-of-bytearray", "list", "set", "reconstruct", "ndarray", "bytearray8"])
+@pytest.mark.parametrize(
+    "opcodes, pattern",
+    [
+        # a list and a set of a 64 MiB bytearray: the bytearray is already past the budget
+        (
+            _global("builtins", "list")
+            + _global("builtins", "bytearray")
+            + _int(64 << 20)
+            + TUPLE1
+            + REDUCE
+            + TUPLE1
+            + REDUCE,
+            r"refused builtins\.bytearray of 67108864 bytes: .*",
+        ),
+        # a list of a small (allowed) bytearray: the list's own pointers are charged too
+        (
+            _global("builtins", "list")
+            + _global("builtins", "bytearray")
+            + _int(16 << 10)
+            + TUPLE1
+            + REDUCE
+            + TUPLE1
+            + REDUCE,
+            r"refused builtins\.list of 131072 bytes: .*",
+        ),
+        (
+            _global("builtins", "set")
+            + _global("builtins", "bytearray")
+            + _int(8 << 10)
+            + TUPLE1
+            + REDUCE
+            + TUPLE1
+            + REDUCE,
+            r"refused builtins\.set of 262144 bytes: .*",
+        ),
+        # numpy's array reconstruction with a shape of 2**32 int8 elements
+        (
+            _global("numpy.core.multiarray", "_reconstruct")
+            + _global("numpy", "ndarray")
+            + _int(1 << 32)
+            + TUPLE1
+            + b"C\x01b"
+            + TUPLE3
+            + REDUCE,
+            r"refused numpy array reconstruction of 4294967296 bytes: .*",
+        ),
+        # numpy.ndarray called directly (no numpy pickle does that)
+        (
+            _global("numpy", "ndarray") + _int(1 << 30) + TUPLE1 + TUPLE1 + REDUCE,
+            r"refused numpy\.ndarray of 8589934592 bytes: .*",
+        ),
+        # a BYTEARRAY8 declaring a terabyte: refused before the bytearray is made
+        (
+            b"\x96" + (1 << 40).to_bytes(8, "little"),
+            r"refused BYTEARRAY8 of 1099511627776 bytes: the file holds only 12",
+        ),
+    ],
+    ids=["list-of-bytearray", "list", "set", "reconstruct", "ndarray", "bytearray8"],
+)
 def test_sizes_taken_from_the_file_are_charged_to_a_budget(tmp_path, opcodes, pattern):
     _refused(PROTO4 + opcodes + STOP, tmp_path, pattern)
 
 
 def _array_state(dtype_opcodes: bytes, data: bytes, shape: int = 1) -> bytes:
     """An empty reconstructed array, then BUILD with (1, (shape,), <dtype>, False, data)."""
-    empty = (_global("numpy.core.multiarray", "_reconstruct") + _global("numpy", "ndarray") + b"K\x00" + TUPLE1
-             + b"C\x01b" + TUPLE3 + REDUCE)
+    empty = (
+        _global("numpy.core.multiarray", "_reconstruct")
+        + _global("numpy", "ndarray")
+        + b"K\x00"
+        + TUPLE1
+        + b"C\x01b"
+        + TUPLE3
+        + REDUCE
+    )
     state = b"(K\x01" + _int(shape) + TUPLE1 + dtype_opcodes + b"\x89C" + bytes([len(data)]) + data + b"t"
     return PROTO4 + empty + state + BUILD + STOP
 
@@ -103,17 +155,32 @@ def _dtype(code: bytes, state_flags: int | None = None) -> bytes:
     return d
 
 
-@pytest.mark.parametrize("data, pattern", [
-    # an object array: its state's bytes would be read as PyObject pointers
-    (_array_state(_dtype(b"O8"), b"A" * 8), r"refused numpy\.dtype with dtype object \(it holds Python objects\)"),
-    # a void dtype whose state sets the "holds objects" flag: the same pointers, disguised
-    (_array_state(_dtype(b"V8", state_flags=1), b"A" * 8), r"refused dtype \|V8 \(it holds Python objects\)"),
-    # an array state declaring 2**40 float64 elements for 8 bytes of data
-    (_array_state(_dtype(b"f8"), b"A" * 8, shape=1 << 40), r"refused numpy array of 8796093022208 bytes: .*"),
-    # a numpy scalar given a state afterwards (numpy never pickles one so)
-    (PROTO4 + _global("numpy.core.multiarray", "scalar") + _dtype(b"f8") + b"C\x08" + b"\0" * 8 + b"\x86" + REDUCE
-     + b"K\x01" + BUILD + STOP, r"refused setting the state of a numpy float64 scalar"),
-], ids=["object-dtype", "object-flag", "shape", "scalar-state"])
+@pytest.mark.parametrize(
+    "data, pattern",
+    [
+        # an object array: its state's bytes would be read as PyObject pointers
+        (_array_state(_dtype(b"O8"), b"A" * 8), r"refused numpy\.dtype with dtype object \(it holds Python objects\)"),
+        # a void dtype whose state sets the "holds objects" flag: the same pointers, disguised
+        (_array_state(_dtype(b"V8", state_flags=1), b"A" * 8), r"refused dtype \|V8 \(it holds Python objects\)"),
+        # an array state declaring 2**40 float64 elements for 8 bytes of data
+        (_array_state(_dtype(b"f8"), b"A" * 8, shape=1 << 40), r"refused numpy array of 8796093022208 bytes: .*"),
+        # a numpy scalar given a state afterwards (numpy never pickles one so)
+        (
+            PROTO4
+            + _global("numpy.core.multiarray", "scalar")
+            + _dtype(b"f8")
+            + b"C\x08"
+            + b"\0" * 8
+            + b"\x86"
+            + REDUCE
+            + b"K\x01"
+            + BUILD
+            + STOP,
+            r"refused setting the state of a numpy float64 scalar",
+        ),
+    ],
+    ids=["object-dtype", "object-flag", "shape", "scalar-state"],
+)
 def test_array_states_are_checked_before_numpy_sees_them(tmp_path, data, pattern):
     _refused(data, tmp_path, pattern)
 
@@ -126,14 +193,19 @@ def test_a_valid_array_state_written_by_hand_loads():
 
 @pytest.mark.parametrize("protocol", [2, 3, 4, 5])
 def test_large_ordinary_pickles_stay_within_the_budget(protocol):
-    data = {"X": np.random.default_rng(0).normal(size=(2000, 300)), "b": bytearray(b"ab" * 1000),
-            "s": {1, 2, 3}, "f": frozenset({4}), "l": list(range(1000)), "t": tuple(range(10))}
+    data = {
+        "X": np.random.default_rng(0).normal(size=(2000, 300)),
+        "b": bytearray(b"ab" * 1000),
+        "s": {1, 2, 3},
+        "f": frozenset({4}),
+        "l": list(range(1000)),
+        "t": tuple(range(10)),
+    }
     raw = pickle.dumps(data, protocol=protocol)
     got = safe_loads(raw)
     np.testing.assert_array_equal(got["X"], data["X"])
     assert type(got["X"]) is np.ndarray and got["X"].flags.writeable
-    assert (got["b"], got["s"], got["f"], got["l"], got["t"]) == (data["b"], data["s"], data["f"], data["l"],
-                                                                   data["t"])
+    assert (got["b"], got["s"], got["f"], got["l"], got["t"]) == (data["b"], data["s"], data["f"], data["l"], data["t"])
 
 
 def test_the_workflow_plan_refuses_both_files_with_one_line(tmp_path):

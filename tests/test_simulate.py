@@ -22,45 +22,83 @@ from tooltransfer.simulate import (
 )
 
 # the recording lengths of docs/data.md (s)
-TABLE_LENGTHS = {"1-look": 1.25, "2-stirring-slow": 50.5, "3-stirring-fast": 20.5,
-                 "4-stirring-twist": 75.5, "5-whisk": 90.5, "6-poke": 50.9}
+TABLE_LENGTHS = {
+    "1-look": 1.25,
+    "2-stirring-slow": 50.5,
+    "3-stirring-fast": 20.5,
+    "4-stirring-twist": 75.5,
+    "5-whisk": 90.5,
+    "6-poke": 50.9,
+}
 
 # Plausible bounds per behavior: dataset_metadata.json's min/max over the real dataset,
 # widened by a margin (the simulator need not match the real extremes exactly).
 # (position min, position max) per joint, max |velocity| per joint, effort and force min/max.
 META = {
-    "2-stirring-slow": dict(pos=([2.16771, -0.91687, -0.88809, 3.56144, -4.25114, 3.9033],
-                                 [2.35933, -0.54456, -0.59393, 3.98707, -4.08695, 4.18943]),
-                            vel=[0.084, 0.086, 0.066, 0.072, 0.061, 0.078],
-                            eff=(-1.12, 3.59), force=(-85.2, 130.5)),
-    "3-stirring-fast": dict(pos=([2.16683, -0.91762, -0.88917, 3.56126, -4.25175, 3.90321],
-                                 [2.35985, -0.54423, -0.59383, 3.98724, -4.08698, 4.19025]),
-                            vel=[0.261, 0.259, 0.200, 0.082, 0.122, 0.210],
-                            eff=(-6.31, 6.97), force=(-257.7, 291.8)),
-    "4-stirring-twist": dict(pos=([2.18031, -0.90282, -0.8749, 3.56494, -4.24309, 3.16859],
-                                  [2.34618, -0.55397, -0.60584, 3.98492, -4.09271, 5.1129]),
-                             vel=[0.066, 0.065, 0.038, 0.064, 0.072, 1.533],
-                             eff=(-4.20, 4.27), force=(-117.5, 127.3)),
-    "5-whisk": dict(pos=([2.17869, -0.90506, -0.87777, 3.56447, -4.24518, 3.91459],
-                         [2.34731, -0.55307, -0.60457, 3.98535, -4.09227, 4.18019]),
-                    vel=[0.410, 0.399, 0.382, 0.133, 0.229, 0.392],
-                    eff=(-0.89, 3.75), force=(-78.7, 55.9)),
-    "6-poke": dict(pos=([2.16701, -0.91055, -0.88872, 3.30932, -4.25155, 3.86888],
-                        [2.35973, -0.38433, -0.56221, 3.98606, -4.07166, 4.19006]),
-                   vel=[0.136, 0.206, 0.126, 0.214, 0.072, 0.140],
-                   eff=(-1.22, 3.76), force=(-183.5, 134.3)),
+    "2-stirring-slow": dict(
+        pos=(
+            [2.16771, -0.91687, -0.88809, 3.56144, -4.25114, 3.9033],
+            [2.35933, -0.54456, -0.59393, 3.98707, -4.08695, 4.18943],
+        ),
+        vel=[0.084, 0.086, 0.066, 0.072, 0.061, 0.078],
+        eff=(-1.12, 3.59),
+        force=(-85.2, 130.5),
+    ),
+    "3-stirring-fast": dict(
+        pos=(
+            [2.16683, -0.91762, -0.88917, 3.56126, -4.25175, 3.90321],
+            [2.35985, -0.54423, -0.59383, 3.98724, -4.08698, 4.19025],
+        ),
+        vel=[0.261, 0.259, 0.200, 0.082, 0.122, 0.210],
+        eff=(-6.31, 6.97),
+        force=(-257.7, 291.8),
+    ),
+    "4-stirring-twist": dict(
+        pos=(
+            [2.18031, -0.90282, -0.8749, 3.56494, -4.24309, 3.16859],
+            [2.34618, -0.55397, -0.60584, 3.98492, -4.09271, 5.1129],
+        ),
+        vel=[0.066, 0.065, 0.038, 0.064, 0.072, 1.533],
+        eff=(-4.20, 4.27),
+        force=(-117.5, 127.3),
+    ),
+    "5-whisk": dict(
+        pos=(
+            [2.17869, -0.90506, -0.87777, 3.56447, -4.24518, 3.91459],
+            [2.34731, -0.55307, -0.60457, 3.98535, -4.09227, 4.18019],
+        ),
+        vel=[0.410, 0.399, 0.382, 0.133, 0.229, 0.392],
+        eff=(-0.89, 3.75),
+        force=(-78.7, 55.9),
+    ),
+    "6-poke": dict(
+        pos=(
+            [2.16701, -0.91055, -0.88872, 3.30932, -4.25155, 3.86888],
+            [2.35973, -0.38433, -0.56221, 3.98606, -4.07166, 4.19006],
+        ),
+        vel=[0.136, 0.206, 0.126, 0.214, 0.072, 0.140],
+        eff=(-1.22, 3.76),
+        force=(-183.5, 134.3),
+    ),
 }
 
 
-def rec(tool="plastic-spoon", behavior="3-stirring-fast", obj="cane-sugar", trial=0, seed=0,
-        length_scale=0.05):
+def rec(tool="plastic-spoon", behavior="3-stirring-fast", obj="cane-sugar", trial=0, seed=0, length_scale=0.05):
     return simulate_recording(tool, behavior, obj, trial, seed, length_scale)
 
 
 def _arrays(r):
     js, w = r["joint_states"], r["wrench"]
-    return [r["audio"], js["stamps"], js["position"], js["velocity"], js["effort"],
-            w["stamps"], w["force"], w["torque"]]
+    return [
+        r["audio"],
+        js["stamps"],
+        js["position"],
+        js["velocity"],
+        js["effort"],
+        w["stamps"],
+        w["force"],
+        w["torque"],
+    ]
 
 
 # ------------------------------------------------------------------------------ determinism
@@ -99,7 +137,14 @@ def test_bad_arguments_raise_one_clear_line():
 
 # ------------------------------------------------------------------------- layout, formats
 def test_write_tool_layout_formats_and_trial_paths(tmp_path):
-    tool, behaviors, objects, trials, seed, scale = "metal-whisk", ["1-look", "6-poke"], ["salt", "water"], [0, 3], 7, 0.02
+    tool, behaviors, objects, trials, seed, scale = (
+        "metal-whisk",
+        ["1-look", "6-poke"],
+        ["salt", "water"],
+        [0, 3],
+        7,
+        0.02,
+    )
     expected = trial_paths(tmp_path, tool, behaviors, objects, trials, seed)
     written = write_tool(tmp_path, tool, behaviors, objects, iter(trials), seed, length_scale=scale)
     assert written == expected
@@ -124,8 +169,11 @@ def test_write_tool_layout_formats_and_trial_paths(tmp_path):
 def test_trial_paths_is_pure_and_fast(tmp_path):
     root = tmp_path / "never-created"
     t = time.perf_counter()
-    paths = [p for tool in vocabulary.TOOLS
-             for p in trial_paths(root, tool, vocabulary.BEHAVIORS, vocabulary.OBJECTS, range(10), 0)]
+    paths = [
+        p
+        for tool in vocabulary.TOOLS
+        for p in trial_paths(root, tool, vocabulary.BEHAVIORS, vocabulary.OBJECTS, range(10), 0)
+    ]
     assert time.perf_counter() - t < 2.0
     assert len(paths) == len(set(paths)) == 6 * 6 * 15 * 10 * 3
     assert not root.exists()
@@ -139,16 +187,18 @@ def test_trial_timestamps_plausible_and_deterministic():
         assert (max(stamps) - min(stamps)).days <= 4  # one tool's trials span a few days
         # every object is explored once per round: trial t of every object before trial t+1
         for t in range(9):
-            assert max(trial_timestamp(tool, o, t, 0) for o in vocabulary.OBJECTS) < \
-                min(trial_timestamp(tool, o, t + 1, 0) for o in vocabulary.OBJECTS)
+            assert max(trial_timestamp(tool, o, t, 0) for o in vocabulary.OBJECTS) < min(
+                trial_timestamp(tool, o, t + 1, 0) for o in vocabulary.OBJECTS
+            )
     assert trial_timestamp("wooden-fork", "salt", 2, 5) == trial_timestamp("wooden-fork", "salt", 2, 5)
     assert isinstance(trial_timestamp("wooden-fork", "salt", 2, 5), datetime)
 
 
 # ------------------------------------------------------------------------------- durations
 # every behavior shortened, and the two short ones at full length
-@pytest.mark.parametrize("behavior, scale", [(b, 0.1) for b in vocabulary.BEHAVIORS]
-                         + [("1-look", 1.0), ("3-stirring-fast", 1.0)])
+@pytest.mark.parametrize(
+    "behavior, scale", [(b, 0.1) for b in vocabulary.BEHAVIORS] + [("1-look", 1.0), ("3-stirring-fast", 1.0)]
+)
 def test_durations_follow_the_table(behavior, scale):
     r = rec(behavior=behavior, length_scale=scale)
     expected = max(TABLE_LENGTHS[behavior] * scale, 0.32)
@@ -190,8 +240,9 @@ def _dominant_hz(x, rate):
     return np.fft.rfftfreq(len(x), 1 / rate)[np.argmax(spec)]
 
 
-@pytest.mark.parametrize("behavior, scale", [("2-stirring-slow", 0.15), ("3-stirring-fast", 0.15),
-                                             ("3-stirring-fast", 1.0)])
+@pytest.mark.parametrize(
+    "behavior, scale", [("2-stirring-slow", 0.15), ("3-stirring-fast", 0.15), ("3-stirring-fast", 1.0)]
+)
 def test_stirring_is_periodic_with_five_turns(behavior, scale):
     spec = BEHAVIOR_SPECS[behavior]
     motion_s = spec.motion_s * scale
@@ -246,11 +297,13 @@ def test_value_ranges_are_plausible():
 
 def test_tool_resonance_shifts_the_audio_spectrum():
     """A metal tool's high modes show in the spectrum; a plastic tool's do not."""
+
     def band_ratio(tool):
         x = np.concatenate([rec(tool, "3-stirring-fast", "glass-bead", t, length_scale=0.2)["audio"] for t in range(3)])
         p = np.abs(np.fft.rfft(x)) ** 2
         f = np.fft.rfftfreq(len(x), 1 / 16000)
         return p[(f > 4000) & (f < 4600)].sum() / p[(f > 1000) & (f < 3000)].sum()
+
     assert band_ratio("metal-scissor") > 2.0 * band_ratio("plastic-spoon")
 
 

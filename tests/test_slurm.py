@@ -34,12 +34,22 @@ def require_plugin():
 
 def dry_run(tmp_path, *configs, extra=()):
     require_plugin()
-    cmd = [*snakemake_command(tmp_path, *[ROOT / c for c in configs]), "-n",
-           "--workflow-profile", str(ROOT / "profiles" / "slurm"), *extra]
+    cmd = [
+        *snakemake_command(tmp_path, *[ROOT / c for c in configs]),
+        "-n",
+        "--workflow-profile",
+        str(ROOT / "profiles" / "slurm"),
+        *extra,
+    ]
     res = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
-    counted = subprocess.run([sys.executable, str(ROOT / "tests" / "slurm" / "count_jobs.py")],
-                             input=res.stdout + res.stderr, capture_output=True, text=True, check=True)
+    counted = subprocess.run(
+        [sys.executable, str(ROOT / "tests" / "slurm" / "count_jobs.py")],
+        input=res.stdout + res.stderr,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     jobs, submissions = map(int, counted.stdout.split())
     return jobs, submissions
 
@@ -66,9 +76,14 @@ def test_slurm_run_equals_local_run(tmp_path):
     # Each snakemake run of the script is bounded (TT_SLURM_TIMEOUT); on this test's own
     # timeout the script gets SIGTERM, and its trap stops the daemons it started.
     env = dict(os.environ, PYTHON=sys.executable, TT_SLURM_REPORT=str(report), TT_SLURM_TIMEOUT="600")
-    proc = subprocess.Popen(["bash", str(SCRIPT), str(ROOT / "config" / "tiny.yaml"), str(CI_OVERLAY)],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        ["bash", str(SCRIPT), str(ROOT / "config" / "tiny.yaml"), str(CI_OVERLAY)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env=env,
+        start_new_session=True,
+    )
     try:
         stdout, _ = proc.communicate(timeout=1500)
     except subprocess.TimeoutExpired:

@@ -111,33 +111,59 @@ def test_discretized_accepts_subsets_flat_labels_and_any_dim():
 @pytest.mark.parametrize(
     "mutate, message",
     [
-        (lambda d: d[B][T]["audio"]["salt"].__setitem__("X", np.zeros(10)),
-         "dataset['2-stirring-slow']['metal-scissor']['audio']['salt']['X']: expected 2-D array, got shape (10,)"),
-        (lambda d: d[B][T]["audio"]["salt"].__setitem__("Y", np.full((10, 1), 3)),
-         "dataset['2-stirring-slow']['metal-scissor']['audio']['salt']['Y']: expected every label 9"),
-        (lambda d: d[B][T]["audio"]["salt"].__setitem__("Y", np.full((9, 1), 9)),
-         "['salt']['Y']: expected shape (10, 1) or (10,), got (9, 1)"),
-        (lambda d: d[B][T]["audio"]["water"].__setitem__("X", np.zeros((10, 99))),
-         "['audio']['water']['X']: 99 columns, but 'salt' has 100"),
-        (lambda d: d[B][T]["effort"].__setitem__("salt", {"X": np.zeros((9, 60)), "Y": np.full((9, 1), 9)}),
-         "['effort']['salt']['X']: 9 trials, but 'audio' has 10"),
-        (lambda d: d[B][T]["effort"].pop("water"),
-         "dataset['2-stirring-slow']['metal-scissor']: modalities 'audio' and 'effort' hold different objects"),
-        (lambda d: d[B][T]["audio"].__setitem__("sand", d[B][T]["audio"]["salt"]),
-         "dataset['2-stirring-slow']['metal-scissor']['audio']['sand']: unknown object 'sand'"),
-        (lambda d: d[B][T].__setitem__("torque", d[B][T]["audio"]),
-         "dataset['2-stirring-slow']['metal-scissor']['torque']: unknown modality 'torque'"),
+        (
+            lambda d: d[B][T]["audio"]["salt"].__setitem__("X", np.zeros(10)),
+            "dataset['2-stirring-slow']['metal-scissor']['audio']['salt']['X']: expected 2-D array, got shape (10,)",
+        ),
+        (
+            lambda d: d[B][T]["audio"]["salt"].__setitem__("Y", np.full((10, 1), 3)),
+            "dataset['2-stirring-slow']['metal-scissor']['audio']['salt']['Y']: expected every label 9",
+        ),
+        (
+            lambda d: d[B][T]["audio"]["salt"].__setitem__("Y", np.full((9, 1), 9)),
+            "['salt']['Y']: expected shape (10, 1) or (10,), got (9, 1)",
+        ),
+        (
+            lambda d: d[B][T]["audio"]["water"].__setitem__("X", np.zeros((10, 99))),
+            "['audio']['water']['X']: 99 columns, but 'salt' has 100",
+        ),
+        (
+            lambda d: d[B][T]["effort"].__setitem__("salt", {"X": np.zeros((9, 60)), "Y": np.full((9, 1), 9)}),
+            "['effort']['salt']['X']: 9 trials, but 'audio' has 10",
+        ),
+        (
+            lambda d: d[B][T]["effort"].pop("water"),
+            "dataset['2-stirring-slow']['metal-scissor']: modalities 'audio' and 'effort' hold different objects",
+        ),
+        (
+            lambda d: d[B][T]["audio"].__setitem__("sand", d[B][T]["audio"]["salt"]),
+            "dataset['2-stirring-slow']['metal-scissor']['audio']['sand']: unknown object 'sand'",
+        ),
+        (
+            lambda d: d[B][T].__setitem__("torque", d[B][T]["audio"]),
+            "dataset['2-stirring-slow']['metal-scissor']['torque']: unknown modality 'torque'",
+        ),
         (lambda d: d[B].__setitem__("spork", d[B][T]), "dataset['2-stirring-slow']['spork']: unknown tool 'spork'"),
         (lambda d: d.__setitem__("7-shake", d[B]), "dataset['7-shake']: unknown behavior '7-shake'"),
-        (lambda d: d[B][T]["audio"].__setitem__("salt", np.zeros(3)),
-         "dataset['2-stirring-slow']['metal-scissor']['audio']['salt']: expected a dict with 'X' and 'Y'"),
+        (
+            lambda d: d[B][T]["audio"].__setitem__("salt", np.zeros(3)),
+            "dataset['2-stirring-slow']['metal-scissor']['audio']['salt']: expected a dict with 'X' and 'Y'",
+        ),
         (lambda d: d[B][T]["audio"]["salt"]["X"].__setitem__((0, 0), np.nan), "['X']: expected finite numbers"),
     ],
 )
 def test_discretized_validation_names_the_key_path(mutate, message):
-    ds = {B: {T: {m: {o: {"X": np.zeros((10, d)), "Y": np.full((10, 1), vocabulary.OBJECTS.index(o))}
-                      for o in ("salt", "water")}
-                  for m, d in (("audio", 100), ("effort", 60))}}}
+    ds = {
+        B: {
+            T: {
+                m: {
+                    o: {"X": np.zeros((10, d)), "Y": np.full((10, 1), vocabulary.OBJECTS.index(o))}
+                    for o in ("salt", "water")
+                }
+                for m, d in (("audio", 100), ("effort", 60))
+            }
+        }
+    }
     mutate(ds)
     with pytest.raises(ValueError) as err:
         store.discretized_to_contexts(ds)
@@ -165,6 +191,7 @@ def test_read_discretized_refuses_code(tmp_path):
     class Evil:
         def __reduce__(self):
             import os
+
             return os.system, ("true",)
 
     p = tmp_path / "d.bin"

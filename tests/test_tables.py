@@ -140,7 +140,9 @@ def test_projection_summary_means_and_deltas(summary):
 
 
 def test_projection_summary_rejects_duplicates(result_paths, tmp_path):
-    dup = write_results(tmp_path / "dup", [("aug", (MS_SS, MW_SS), result(MS_SS, MW_SS, "aug", PROJECTIONS[(MS_SS, MW_SS)]))])
+    dup = write_results(
+        tmp_path / "dup", [("aug", (MS_SS, MW_SS), result(MS_SS, MW_SS, "aug", PROJECTIONS[(MS_SS, MW_SS)]))]
+    )
     df = tables.load_transfer_records(result_paths + dup)
     with pytest.raises(ValueError, match="more than one fused accuracy"):
         tables.projection_summary(df)
@@ -196,8 +198,10 @@ def test_ablations_stacks_present_combinations(summary):
 
 def test_kema_aligned_is_a_method_of_the_ablations_not_of_table2(tmp_path):
     # the sign-aligned variant of KEMA as the workflow writes it: one more condition per projection
-    items = [("aug", key, result(*key, "aug", dict(PROJECTIONS[key], kema_aligned=aligned)))
-             for key, aligned in (((MS_SS, MW_SS), (.5, .25)), ((MW_SS, MS_SS), (.75, .75)))]
+    items = [
+        ("aug", key, result(*key, "aug", dict(PROJECTIONS[key], kema_aligned=aligned)))
+        for key, aligned in (((MS_SS, MW_SS), (0.5, 0.25)), ((MW_SS, MS_SS), (0.75, 0.75)))
+    ]
     summary = tables.projection_summary(tables.load_transfer_records(write_results(tmp_path, items)))
     r = row(summary, MS_SS, MW_SS)
     assert r.kema_aligned == 0.375 and r.delta_b1_kema_aligned == 0.25 and r.delta_b2_kema_aligned == -0.125
@@ -270,7 +274,11 @@ def test_table1_layout_order_and_values():
 
 # ----------------------------------------------------------------------------- rendering
 def _all_tables(summary):
-    rec = [{"tool": t, "behavior": b, "accuracy": 0.5} for t in ("metal-scissor", "metal-whisk") for b in ("2-stirring-slow", "6-poke")]
+    rec = [
+        {"tool": t, "behavior": b, "accuracy": 0.5}
+        for t in ("metal-scissor", "metal-whisk")
+        for b in ("2-stirring-slow", "6-poke")
+    ]
     return {
         "table1": tables.table1(rec, [{"tool": "metal-scissor", "accuracy": 0.75}]),
         "table2": tables.table2(summary),
@@ -342,7 +350,10 @@ def test_markdown_tables_have_consistent_columns(summary):
 def test_markdown_table3_side_by_side(summary):
     md = tables.to_markdown(tables.table3(summary))
     rows = [ln for ln in md.splitlines() if ln.startswith("|")]
-    assert rows[0] == "| Cross-Tool · Behaviors | Cross-Tool · Mean AΔ | Cross-Behavior · Tools | Cross-Behavior · Mean AΔ |"
+    assert (
+        rows[0]
+        == "| Cross-Tool · Behaviors | Cross-Tool · Mean AΔ | Cross-Behavior · Tools | Cross-Behavior · Mean AΔ |"
+    )
     assert rows[2] == "| Stirring-Slow | -12.5 ± 17.7% | Metal-Scissor | 0.0 ± 35.4% |"
     assert rows[3] == "| Poke | 37.5 ± –% | – | – |"
 
@@ -359,7 +370,9 @@ def test_csv_long_format_roundtrip(summary, tmp_path):
         assert pd.read_csv(path, comment="#").shape == expect.shape
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(f"{k}.csv" for k in _all_tables(summary))
     long = tables.to_long(tables.table2(summary))
-    hit = long[(long.method == "tl") & (long.task == "cross_tool") & (long.quantity == "transfer") & (long.statistic == "mean")]
+    hit = long[
+        (long.method == "tl") & (long.task == "cross_tool") & (long.quantity == "transfer") & (long.statistic == "mean")
+    ]
     assert hit.value.tolist() == [62.5] and hit.unit.tolist() == ["percent"]
     beats = long[(long.method == "tl") & (long.task == "cross_tool") & (long.quantity == "beats_b1")]
     assert beats.value.tolist() == [1.0]
@@ -370,7 +383,14 @@ def test_csv_long_format_roundtrip(summary, tmp_path):
 
 def test_write_table_all_forms(summary, tmp_path):
     t3 = tables.table3(summary)
-    tables.write_table(t3, csv=tmp_path / "t3.csv", markdown=tmp_path / "t3.md", latex=tmp_path / "t3.tex", label="tab:t3", provenance=PROV)
+    tables.write_table(
+        t3,
+        csv=tmp_path / "t3.csv",
+        markdown=tmp_path / "t3.md",
+        latex=tmp_path / "t3.tex",
+        label="tab:t3",
+        provenance=PROV,
+    )
     assert (tmp_path / "t3.md").read_text().startswith("Mean AΔ (baseline 1 − TL)")
     assert r"\label{tab:t3}" in (tmp_path / "t3.tex").read_text()
     assert len(tables.read_csv(tmp_path / "t3.csv")) == 3
@@ -441,9 +461,8 @@ def _render_caption(name, config, source, tmp_path):
     import os
 
     jinja2 = pytest.importorskip("jinja2")
-    from docutils.core import publish_parts
-
     from conftest import load_config
+    from docutils.core import publish_parts
 
     cfg = load_config(config, {"dataset": {"source": source}})
     prov = provenance.make_provenance(cfg, "tiny", source)
@@ -454,8 +473,12 @@ def _render_caption(name, config, source, tmp_path):
         (tables_dir / f"{t}.md").write_text(f"Caption of {t}.\n\n| a | b |\n|:---|---:|\n| x | 1.0 |\n")
         output[f"{t}_md"] = f"results/tables/{t}.md"
     contexts = [f"{t}_{b}" for t in cfg["contexts"]["tools"] for b in cfg["contexts"]["behaviors"]]
-    params = _Namespace(provenance=prov, contexts=contexts, n_objects=cfg["figures"]["illustrative_objects"],
-                        object=cfg["figures"]["features_object"])
+    params = _Namespace(
+        provenance=prov,
+        contexts=contexts,
+        n_objects=cfg["figures"]["illustrative_objects"],
+        object=cfg["figures"]["features_object"],
+    )
     snakemake = _Namespace(config=cfg, params=params, output=_Namespace(output))
     text = (ROOT / "workflow" / "report" / f"{name}.rst").read_text()
     rst = jinja2.Template(text, undefined=jinja2.StrictUndefined).render(snakemake=snakemake)
@@ -468,10 +491,15 @@ def _render_caption(name, config, source, tmp_path):
     return html, prov
 
 
-TINY_CONFIG = {"contexts": {"tools": ["metal-scissor", "plastic-spoon"], "behaviors": ["2-stirring-slow"],
-                            "objects": ["chickpea", "empty", "metal-nut-bolt", "salt", "water"]},
-               "protocol": {"repeats": 3, "folds": 2, "shared_objects": 3},
-               "figures": {"illustrative_objects": 4}}
+TINY_CONFIG = {
+    "contexts": {
+        "tools": ["metal-scissor", "plastic-spoon"],
+        "behaviors": ["2-stirring-slow"],
+        "objects": ["chickpea", "empty", "metal-nut-bolt", "salt", "water"],
+    },
+    "protocol": {"repeats": 3, "folds": 2, "shared_objects": 3},
+    "figures": {"illustrative_objects": 4},
+}
 
 
 @pytest.mark.parametrize("name", CAPTIONS)

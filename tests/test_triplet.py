@@ -23,6 +23,7 @@ def random_contexts(rng, D, n_per=6, n_src_cls=5, n_tgt_cls=3):
 
 # ------------------------------------------------------------------ triplets
 
+
 def test_draw_triplets_respects_labels_and_uses_both_contexts():
     ys = np.repeat(np.arange(4), 5)
     yt = np.repeat(np.arange(3), 5)
@@ -73,13 +74,14 @@ def test_schedule_draws_once_unless_redrawn():
     once = list(triplet.triplet_schedule(ys, yt, 3, 3))
     redraw = list(triplet.triplet_schedule(ys, yt, 3, 3, redraw_each_epoch=True))
     as_set = [set(map(tuple, e)) for e in once]
-    assert as_set[0] == as_set[1] == as_set[2]          # same triplets, new order
+    assert as_set[0] == as_set[1] == as_set[2]  # same triplets, new order
     assert not np.array_equal(once[0], once[1])
     assert set(map(tuple, redraw[1])) != as_set[1]
     assert all(sorted(e[:, 0]) == list(range(len(ys))) for e in once + redraw)
 
 
 # ------------------------------------------------------------------ training equals the naive model
+
 
 def naive_encoder(dims, seed, gen_layers):
     mods = []
@@ -114,7 +116,7 @@ def train_naive(Xs, ys, Xt, yt, seed, *, hidden, latent, epochs, batch, lr, per_
 
     for T in triplet.triplet_schedule(ys, yt, seed, epochs):
         for s in range(0, len(T), batch):
-            t = torch.from_numpy(T[s:s + batch])
+            t = torch.from_numpy(T[s : s + batch])
             opt.zero_grad()
             loss_fn(embed(t[:, 0]), embed(t[:, 1]), embed(t[:, 2])).backward()
             opt.step()
@@ -128,9 +130,20 @@ def test_fp32_training_equals_the_naive_pytorch_loop(per_context):
     kw = dict(hidden=(16, 12), latent=6, epochs=3, batch=8, lr=1e-3)
     enc_s, enc_t = train_naive(Xs, ys, Xt, yt, 11, per_context=per_context, **kw)
     enc = triplet.fit_triplet_encoders(
-        [Xs], [ys], [Xt], [yt], [11], hidden=kw["hidden"], latent_dim=kw["latent"],
-        epochs=kw["epochs"], batch_size=kw["batch"], lr=kw["lr"], per_context=per_context,
-        standardize="none", precision="fp32", device="cpu",
+        [Xs],
+        [ys],
+        [Xt],
+        [yt],
+        [11],
+        hidden=kw["hidden"],
+        latent_dim=kw["latent"],
+        epochs=kw["epochs"],
+        batch_size=kw["batch"],
+        lr=kw["lr"],
+        per_context=per_context,
+        standardize="none",
+        precision="fp32",
+        device="cpu",
     )
     for ctx, naive in (("source", enc_s), ("target", enc_t)):
         mine = enc.layers[0][ctx]
@@ -157,8 +170,7 @@ def test_stacked_equals_one_by_one_with_different_dims():
     for e, (d, s) in enumerate(zip(data, seeds)):
         alone = triplet.fit_triplet_encoders([d[0]], [d[1]], [d[2]], [d[3]], [s], **kw)
         for ctx, X in (("source", d[0]), ("target", d[2])):
-            np.testing.assert_allclose(stacked.transform(e, X, ctx), alone.transform(0, X, ctx),
-                                       rtol=1e-4, atol=1e-5)
+            np.testing.assert_allclose(stacked.transform(e, X, ctx), alone.transform(0, X, ctx), rtol=1e-4, atol=1e-5)
         np.testing.assert_allclose(stacked.final_loss[e], alone.final_loss[0], rtol=1e-4)
         # padding never leaks: the exported first layer has the entry's own width
         assert stacked.layers[e]["source"][0][0].shape == (d[0].shape[1], 32)
@@ -181,6 +193,7 @@ def test_seeded_rerun_is_bitwise_identical(precision):
 
 
 # ------------------------------------------------------------------ known answer: transfer works
+
 
 def rotated_contexts(seed):
     """A 5 x 5 grid of objects; the target is the source rotated by 90 degrees, scaled and moved."""
@@ -210,9 +223,19 @@ def test_latent_space_transfers_novel_objects(per_context):
     assert ncm_accuracy(Xs[nov], y[nov], Xt[nov], y[nov]) <= 0.5
     seen = []
     enc = triplet.fit_triplet_encoders(
-        [Xs], [y], [Xt[shared]], [y[shared]], [0], hidden=(64, 32), latent_dim=8, epochs=40,
-        lr=1e-3, per_context=per_context, standardize="per_context" if per_context else "pooled",
-        log_every=10, progress=lambda epoch, losses: seen.append((epoch, losses.copy())),
+        [Xs],
+        [y],
+        [Xt[shared]],
+        [y[shared]],
+        [0],
+        hidden=(64, 32),
+        latent_dim=8,
+        epochs=40,
+        lr=1e-3,
+        per_context=per_context,
+        standardize="per_context" if per_context else "pooled",
+        log_every=10,
+        progress=lambda epoch, losses: seen.append((epoch, losses.copy())),
     )
     assert [e for e, _ in seen] == [10, 20, 30, 40]
     assert seen[-1][1].shape == (1,) and seen[-1][1][0] < seen[0][1][0]
@@ -225,6 +248,7 @@ def test_latent_space_transfers_novel_objects(per_context):
 
 
 # ------------------------------------------------------------------ input checks and transform
+
 
 def test_bad_inputs_raise_one_clear_error():
     rng = np.random.default_rng(3)
@@ -273,12 +297,19 @@ def test_transform_standardises_with_the_training_statistics():
 
 # ------------------------------------------------------------------ the stacked model itself
 
-needs_compiler = pytest.mark.skipif(not cpp_compiler_available(),
-                                    reason="no C++ compiler for torch.compile's CPU kernels")
+needs_compiler = pytest.mark.skipif(
+    not cpp_compiler_available(), reason="no C++ compiler for torch.compile's CPU kernels"
+)
 
 
-@pytest.mark.parametrize("dtype, update", [(torch.float32, "eager"), (torch.bfloat16, "eager"),
-                                           pytest.param(torch.bfloat16, "compiled", marks=needs_compiler)])
+@pytest.mark.parametrize(
+    "dtype, update",
+    [
+        (torch.float32, "eager"),
+        (torch.bfloat16, "eager"),
+        pytest.param(torch.bfloat16, "compiled", marks=needs_compiler),
+    ],
+)
 def test_padding_stays_exactly_zero(dtype, update):
     from tooltransfer.stacked import StackedMLP
 
@@ -295,8 +326,8 @@ def test_padding_stays_exactly_zero(dtype, update):
             g[0, :, 3:] = 0.0  # entry 0 has 3 outputs: its padded outputs get no gradient
             model.backward(g, cache)
             model.step()
-    assert torch.all(model.W[0][1, :, 2:] == 0)      # entry 1: padded input columns
-    assert torch.all(model.W[1][0, 3:, :] == 0)      # entry 0: padded output rows
+    assert torch.all(model.W[0][1, :, 2:] == 0)  # entry 1: padded input columns
+    assert torch.all(model.W[1][0, 3:, :] == 0)  # entry 0: padded output rows
     assert torch.all(model.b[1][0, 3:] == 0)
     exported = model.export()
     assert exported[1][0][0].shape == (2, 8) and exported[0][1][0].shape == (8, 3)
@@ -346,8 +377,18 @@ def test_adam_update_is_torch_adam(compiled):
         g = (torch.randn(n, generator=gen) * scale).bfloat16()
         ref.grad = g.float()
         opt.step()
-        update(p, g, m, v, pc, torch.tensor(lr / (1 - betas[0] ** t)),
-               torch.tensor((1 - betas[1] ** t) ** 0.5), beta1=betas[0], beta2=betas[1], eps=1e-8)
+        update(
+            p,
+            g,
+            m,
+            v,
+            pc,
+            torch.tensor(lr / (1 - betas[0] ** t)),
+            torch.tensor((1 - betas[1] ** t) ** 0.5),
+            beta1=betas[0],
+            beta2=betas[1],
+            eps=1e-8,
+        )
         np.testing.assert_allclose(p.numpy(), ref.numpy(), rtol=0, atol=1e-6)
         # moments to float32 rounding of the largest gradient (the lerp is computed differently)
         np.testing.assert_allclose(m.numpy(), opt.state[ref]["exp_avg"].numpy(), rtol=1e-5, atol=1e-7)

@@ -41,10 +41,16 @@ def test_shared_run_produces_every_output(shared_run):
     assert 0.0 <= rec["accuracy"] <= 1.0
     assert (shared_run / "results/recognition/all_behaviors/plastic-spoon.json").exists()
     tables = {p.name for p in shared_run.glob("results/tables/*")}
-    assert {f"{t}.{ext}" for t in ("table1_recognition", "table2_transfer", "table3_delta", "ablations")
-            for ext in ("csv", "md", "tex")} | {"delta_matrix.csv"} == tables
+    assert {
+        f"{t}.{ext}"
+        for t in ("table1_recognition", "table2_transfer", "table3_delta", "ablations")
+        for ext in ("csv", "md", "tex")
+    } | {"delta_matrix.csv"} == tables
     assert {p.name for p in shared_run.glob("results/figures/*.png")} == {
-        "fig2_illustrative.png", "fig3_context_map.png", "features.png"}
+        "fig2_illustrative.png",
+        "fig3_context_map.png",
+        "features.png",
+    }
     # every job wrote its log
     assert any(shared_run.glob("logs/transfer_projection/aug/*.log"))
     assert "TL epoch" in next(shared_run.glob("logs/transfer_projection/aug/*.log")).read_text()
@@ -68,8 +74,11 @@ def raw_run(shared_run, tmp_path_factory):
     """The shared run's simulated recordings read as a user's raw dataset, and featurized."""
     workdir = tmp_path_factory.mktemp("raw")
     # the simulated recordings are far shorter than real ones: accepted as raw data (no minimum length)
-    raw = write_config(workdir, {"dataset": {"source": "raw", "path": str(shared_run / "resources/raw/simulated"),
-                                             "min_length_fraction": 0}}, "raw.yaml")
+    raw = write_config(
+        workdir,
+        {"dataset": {"source": "raw", "path": str(shared_run / "resources/raw/simulated"), "min_length_fraction": 0}},
+        "raw.yaml",
+    )
     run_snakemake(workdir, "--cores", "2", "features", configfiles=(*SHARED_RUN_CONFIGS, raw))
     return workdir, raw
 
@@ -90,14 +99,19 @@ def test_changing_one_contexts_raw_file_reruns_only_that_context(shared_run, raw
 
     workdir, raw = raw_run
     configs = (*SHARED_RUN_CONFIGS, raw)
-    wav = next(Path(shared_run, "resources/raw/simulated/ur5_plastic-spoon/salt").glob(
-        "trial-1_*/3-stirring-fast/audio/audio.wav"))
+    wav = next(
+        Path(shared_run, "resources/raw/simulated/ur5_plastic-spoon/salt").glob(
+            "trial-1_*/3-stirring-fast/audio/audio.wav"
+        )
+    )
     original = wav.read_bytes()
     samples, sr = read_wav(wav)
     try:
         write_wav(wav, 0.5 * samples, sr)  # new content (Snakemake ignores a bare touch: same checksum)
         assert planned_jobs(run_snakemake(workdir, "-n", "features", configfiles=configs)) == {
-            "featurize": 1, "features": 1}
+            "featurize": 1,
+            "features": 1,
+        }
         jobs = planned_jobs(run_snakemake(workdir, "-n", "transfer", configfiles=configs))
         # one featurization; the raw run made no projection yet, so all 12 are planned
         assert jobs == {"featurize": 1, "transfer_projection": 12, "transfer": 1}, jobs
@@ -107,8 +121,9 @@ def test_changing_one_contexts_raw_file_reruns_only_that_context(shared_run, raw
 
 # (an override that keeps D: one that changes it is refused for a context in a projection)
 def test_a_feature_override_reruns_only_that_context(shared_run, tmp_path):
-    over = write_config(tmp_path, {"features": {"overrides": {"plastic-spoon_3-stirring-fast": {"hop_length": 256}}}},
-                        "override.yaml")
+    over = write_config(
+        tmp_path, {"features": {"overrides": {"plastic-spoon_3-stirring-fast": {"hop_length": 256}}}}, "override.yaml"
+    )
     jobs = planned_jobs(run_snakemake(shared_run, "-n", "features", configfiles=(*SHARED_RUN_CONFIGS, over)))
     assert jobs == {"featurize": 1, "features": 1}, jobs
 
@@ -118,8 +133,9 @@ def test_one_projection_can_be_rebuilt_alone(shared_run):
     before = out.read_bytes()
     out.unlink()
     try:
-        run_snakemake(shared_run, "--cores", "1", str(out.relative_to(shared_run)), "--allowed-rules",
-                      "transfer_projection")
+        run_snakemake(
+            shared_run, "--cores", "1", str(out.relative_to(shared_run)), "--allowed-rules", "transfer_projection"
+        )
         assert out.read_bytes() == before  # deterministic: same config and seed, same bytes
     finally:
         if not out.exists():
@@ -157,19 +173,26 @@ def test_features_source_runs_exactly_what_the_file_holds(tmp_path):
     contexts = {
         (tool, "3-stirring-fast"): ContextData(
             {"audio": scale * centres[[objects.index(o) for o, _ in rows]] + rng.normal(0, 0.3, (len(rows), 744))},
-            [o for o, _ in rows], [t for _, t in rows])
+            [o for o, _ in rows],
+            [t for _, t in rows],
+        )
         for tool, scale in (("metal-scissor", 1.0), ("plastic-spoon", -2.0))
     }
     write_discretized(tmp_path / "dataset_discretized.bin", contexts)
-    cfg = dict(TINY, dataset={"source": "features", "path": str(tmp_path / "dataset_discretized.bin")},
-               contexts=dict(TINY["contexts"], behaviors=["2-stirring-slow", "3-stirring-fast"]))
+    cfg = dict(
+        TINY,
+        dataset={"source": "features", "path": str(tmp_path / "dataset_discretized.bin")},
+        contexts=dict(TINY["contexts"], behaviors=["2-stirring-slow", "3-stirring-fast"]),
+    )
     configs = (write_config(tmp_path, cfg, "features.yaml"),)
     jobs = planned_jobs(run_snakemake(tmp_path, "-n", "transfer", configfiles=configs))
     assert jobs == {"import_features": 1, "transfer_projection": 4, "transfer": 1}, jobs
     run_snakemake(tmp_path, "--cores", "2", "transfer", configfiles=configs)
     out = sorted(p.name for p in tmp_path.glob("results/transfer/aug/*.json"))
-    assert out == ["metal-scissor_3-stirring-fast__plastic-spoon_3-stirring-fast.json",
-                   "plastic-spoon_3-stirring-fast__metal-scissor_3-stirring-fast.json"]
+    assert out == [
+        "metal-scissor_3-stirring-fast__plastic-spoon_3-stirring-fast.json",
+        "plastic-spoon_3-stirring-fast__metal-scissor_3-stirring-fast.json",
+    ]
     data = json.loads((tmp_path / "results/transfer/aug" / out[0]).read_text())
     assert data["modalities"] == ["audio"] and data["dataset_source"] == "features"
     assert {r["modality"] for r in data["records"]} == {"audio", "fused"}

@@ -59,9 +59,21 @@ def snapshot(repo: Path, dest: Path) -> Path:
 
 def command(repo: Path, workdir: Path, *extra: str) -> list[str]:
     """The tiny run of ``repo`` in ``workdir``."""
-    return [sys.executable, "-m", "snakemake", "--snakefile", str(repo / "Snakefile"),
-            "--directory", str(workdir), "--configfile", str(repo / "config" / "config.yaml"),
-            str(repo / "config" / "tiny.yaml"), "--cores", "2", *extra]
+    return [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "--snakefile",
+        str(repo / "Snakefile"),
+        "--directory",
+        str(workdir),
+        "--configfile",
+        str(repo / "config" / "config.yaml"),
+        str(repo / "config" / "tiny.yaml"),
+        "--cores",
+        "2",
+        *extra,
+    ]
 
 
 def environment(repo: Path) -> dict:
@@ -81,8 +93,9 @@ def run(repo: Path, workdir: Path, *extra: str, logdir: Path, label: str, timeou
     """Run the tiny run to its end; its output goes to ``logdir/label.out``. Returns the exit status."""
     workdir.mkdir(parents=True, exist_ok=True)
     with open(_log_name(logdir, label), "w") as out:
-        return subprocess.run(command(repo, workdir, *extra), stdout=out, stderr=subprocess.STDOUT,
-                              env=environment(repo), timeout=timeout).returncode
+        return subprocess.run(
+            command(repo, workdir, *extra), stdout=out, stderr=subprocess.STDOUT, env=environment(repo), timeout=timeout
+        ).returncode
 
 
 def _group_alive(pgid: int) -> list[int]:
@@ -109,8 +122,13 @@ def run_and_kill(repo: Path, workdir: Path, delay: float, *, logdir: Path, label
     workdir.mkdir(parents=True, exist_ok=True)
     with open(_log_name(logdir, label), "w") as out:
         t0 = time.monotonic()
-        proc = subprocess.Popen(command(repo, workdir, "--rerun-incomplete"), stdout=out,
-                                stderr=subprocess.STDOUT, env=environment(repo), start_new_session=True)
+        proc = subprocess.Popen(
+            command(repo, workdir, "--rerun-incomplete"),
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            env=environment(repo),
+            start_new_session=True,
+        )
         try:
             rc = proc.wait(timeout=delay)
             return "finished", time.monotonic() - t0, rc
@@ -193,15 +211,23 @@ def leftover_temporaries(workdir: Path) -> list[str]:
 
 def _nothing_to_do(repo: Path, workdir: Path, logdir: Path) -> bool:
     with open(_log_name(logdir, "dry-run"), "w") as out:
-        res = subprocess.run(command(repo, workdir, "-n"), stdout=out, stderr=subprocess.STDOUT,
-                             env=environment(repo))
+        res = subprocess.run(command(repo, workdir, "-n"), stdout=out, stderr=subprocess.STDOUT, env=environment(repo))
     text = _log_name(logdir, "dry-run").read_text()
     return res.returncode == 0 and "Nothing to be done" in text
 
 
-def kill_resume(times: int, seed: int, workdir: Path, *, repo: Path = REPO, reference: Path | None = None,
-                use_snapshot: bool = True, min_delay: float = 2.0, max_delay: float | None = None,
-                say=print) -> dict:
+def kill_resume(
+    times: int,
+    seed: int,
+    workdir: Path,
+    *,
+    repo: Path = REPO,
+    reference: Path | None = None,
+    use_snapshot: bool = True,
+    min_delay: float = 2.0,
+    max_delay: float | None = None,
+    say=print,
+) -> dict:
     """The whole check; returns a summary dict (``ok`` True when every check passed)."""
     workdir = Path(workdir).resolve()
     workdir.mkdir(parents=True, exist_ok=True)
@@ -236,18 +262,29 @@ def kill_resume(times: int, seed: int, workdir: Path, *, repo: Path = REPO, refe
     while kills < times:
         delay = rng.uniform(min_delay, max_delay)
         outcome, elapsed, rc = run_and_kill(code, killed, delay, logdir=logdir, label=f"attempt-{len(attempts)}")
-        attempts.append({"delay_s": round(delay, 2), "outcome": outcome, "rc": rc,
-                         "interrupted": interrupted_jobs(_log_name(logdir, f"attempt-{len(attempts)}"))
-                         if outcome == "killed" else []})
-        refused = "LockException" in _log_name(logdir, f"attempt-{len(attempts) - 1}").read_text() or \
-            "cannot be locked" in _log_name(logdir, f"attempt-{len(attempts) - 1}").read_text()
+        attempts.append(
+            {
+                "delay_s": round(delay, 2),
+                "outcome": outcome,
+                "rc": rc,
+                "interrupted": interrupted_jobs(_log_name(logdir, f"attempt-{len(attempts)}"))
+                if outcome == "killed"
+                else [],
+            }
+        )
+        refused = (
+            "LockException" in _log_name(logdir, f"attempt-{len(attempts) - 1}").read_text()
+            or "cannot be locked" in _log_name(logdir, f"attempt-{len(attempts) - 1}").read_text()
+        )
         attempts[-1]["lock_refused"] = refused
         done = len(list((killed / "results" / "tables").glob("*.csv")))
         hit = attempts[-1]["interrupted"]
-        say(f"attempt {len(attempts):2d}: {outcome} after {elapsed:5.1f} s"
+        say(
+            f"attempt {len(attempts):2d}: {outcome} after {elapsed:5.1f} s"
             f"{' (refused: directory locked)' if refused else ''}"
             f"{'; jobs killed mid-run: ' + ', '.join(hit) if hit else ('; no job running' if outcome == 'killed' else '')}"
-            f"; {done} table CSVs so far")
+            f"; {done} table CSVs so far"
+        )
         if refused:
             break
         if outcome == "finished":
@@ -258,8 +295,14 @@ def kill_resume(times: int, seed: int, workdir: Path, *, repo: Path = REPO, refe
         say("final: resuming to the end")
         rc = run(code, killed, "--rerun-incomplete", logdir=logdir, label="final")
         finished = rc == 0
-        attempts.append({"delay_s": None, "outcome": "finished" if rc == 0 else "failed", "rc": rc,
-                         "lock_refused": "cannot be locked" in _log_name(logdir, "final").read_text()})
+        attempts.append(
+            {
+                "delay_s": None,
+                "outcome": "finished" if rc == 0 else "failed",
+                "rc": rc,
+                "lock_refused": "cannot be locked" in _log_name(logdir, "final").read_text(),
+            }
+        )
     summary["kills"] = kills
     summary["resumes"] = len(attempts) - 1
     summary["attempts"] = attempts
@@ -275,9 +318,14 @@ def kill_resume(times: int, seed: int, workdir: Path, *, repo: Path = REPO, refe
     summary["identical"] = bool(
         req and req["compared"] > 0 and not (req["missing"] or req["extra"] or req["different"])
     )
-    summary["ok"] = bool(finished and summary["identical"] and summary["nothing_left_to_do"]
-                         and not summary["leftover_temporaries"] and summary["lock_refusals"] == 0
-                         and kills == times)
+    summary["ok"] = bool(
+        finished
+        and summary["identical"]
+        and summary["nothing_left_to_do"]
+        and not summary["leftover_temporaries"]
+        and summary["lock_refusals"] == 0
+        and kills == times
+    )
     return summary
 
 
@@ -293,15 +341,21 @@ def print_summary(s: dict, say=print) -> None:
     c = s["comparison"]
     if c:
         r, o = c["required"], c["other"]
-        say(f"  tables/*.csv + transfer/**/*.json: {r['compared']} compared, {len(r['different'])} different, "
+        say(
+            f"  tables/*.csv + transfer/**/*.json: {r['compared']} compared, {len(r['different'])} different, "
             f"{len(r['missing'])} missing, {len(r['extra'])} extra -> "
-            f"{'byte-identical' if s['identical'] else 'NOT identical'}")
+            f"{'byte-identical' if s['identical'] else 'NOT identical'}"
+        )
         for k in r["different"] + r["missing"] + r["extra"]:
             say(f"    {k}")
-        say(f"  other results files: {o['compared']} compared, {len(o['different'])} different"
-            + (f" ({', '.join(o['different'][:5])}{' …' if len(o['different']) > 5 else ''})" if o["different"] else ""))
-    say(f"  temporaries of interrupted writes left: {len(s['leftover_temporaries'])}"
-        + (f" ({', '.join(s['leftover_temporaries'][:5])})" if s["leftover_temporaries"] else ""))
+        say(
+            f"  other results files: {o['compared']} compared, {len(o['different'])} different"
+            + (f" ({', '.join(o['different'][:5])}{' …' if len(o['different']) > 5 else ''})" if o["different"] else "")
+        )
+    say(
+        f"  temporaries of interrupted writes left: {len(s['leftover_temporaries'])}"
+        + (f" ({', '.join(s['leftover_temporaries'][:5])})" if s["leftover_temporaries"] else "")
+    )
     say(f"  RESULT: {'PASS' if s['ok'] else 'FAIL'}")
 
 
@@ -316,8 +370,16 @@ def main(argv=None) -> int:
     ap.add_argument("--min-delay", type=float, default=2.0, help="shortest delay before a kill, s")
     ap.add_argument("--max-delay", type=float, help="longest delay before a kill, s (default: from the reference)")
     args = ap.parse_args(argv)
-    s = kill_resume(args.times, args.seed, args.workdir, repo=args.repo, reference=args.reference,
-                    use_snapshot=not args.no_snapshot, min_delay=args.min_delay, max_delay=args.max_delay)
+    s = kill_resume(
+        args.times,
+        args.seed,
+        args.workdir,
+        repo=args.repo,
+        reference=args.reference,
+        use_snapshot=not args.no_snapshot,
+        min_delay=args.min_delay,
+        max_delay=args.max_delay,
+    )
     print_summary(s)
     return 0 if s["ok"] else 1
 

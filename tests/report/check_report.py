@@ -335,8 +335,10 @@ def check_tables(res: dict, results_dir: Path) -> list[str]:
         prov = provenance_of(results_dir / "tables" / f"{name}.csv")
         said = re.search(r"config \S+ \(\w+…\),", e["caption"])  # the caption's own sentence
         if not said or said.group(0)[:-1] != prov:
-            fails.append(f"table {name}.{fmt}: caption says {said and said.group(0)[:-1]!r}, "
-                         f"the table file {prov!r} (report built from another config than the tables?)")
+            fails.append(
+                f"table {name}.{fmt}: caption says {said and said.group(0)[:-1]!r}, "
+                f"the table file {prov!r} (report built from another config than the tables?)"
+            )
         md = results_dir / "tables" / f"{name}.md"
         if md.exists():  # the table itself is shown in its caption (Markdown, literal)
             head = md.read_text(encoding="utf-8").split("\n\n")[1].splitlines()[0]
@@ -398,8 +400,12 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--workdir", type=Path, help="run folder (default: a temporary one)")
     ap.add_argument("--out", type=Path, help="where the screenshots go (default: <workdir>/report-check)")
-    ap.add_argument("--config", type=Path, default=ROOT / "config" / "tiny.yaml",
-                    help="config overlay on config/config.yaml (default: config/tiny.yaml)")
+    ap.add_argument(
+        "--config",
+        type=Path,
+        default=ROOT / "config" / "tiny.yaml",
+        help="config overlay on config/config.yaml (default: config/tiny.yaml)",
+    )
     ap.add_argument("--report", type=Path, help="check this report.html instead of building one")
     ap.add_argument("--results", type=Path, help="the run's results/ folder (default: the report's folder)")
     ap.add_argument("--chromium", help="Chromium executable (default: $CHROMIUM or on PATH)")

@@ -32,8 +32,7 @@ HIDDEN = (1000, 500, 250)
 LATENT = 125
 
 
-def synthetic_projection(d: int, n_source: int, n_target: int, seed: int = 0, *,
-                         noise: float = 0.5, n_eval: int = 40):
+def synthetic_projection(d: int, n_source: int, n_target: int, seed: int = 0, *, noise: float = 0.5, n_eval: int = 40):
     """Two contexts seeing the same 15 objects through different sensors.
 
     The objects sit on a 5 x 3 grid of a 2-D property space; each context embeds it in ``d``
@@ -68,8 +67,21 @@ def ncm_transfer_accuracy(Zs, ys, Zn, yn) -> float:
     return float(np.mean(pred == yn))
 
 
-def naive_triplet_encoder(Xs, ys, Xt, yt, seed, *, epochs, hidden=HIDDEN, latent_dim=LATENT,
-                          margin=1.0, lr=1e-4, batch_size=32, epoch_end=None):
+def naive_triplet_encoder(
+    Xs,
+    ys,
+    Xt,
+    yt,
+    seed,
+    *,
+    epochs,
+    hidden=HIDDEN,
+    latent_dim=LATENT,
+    margin=1.0,
+    lr=1e-4,
+    batch_size=32,
+    epoch_end=None,
+):
     """The textbook loop, one encoder, fp32: ``nn.Sequential`` + ``torch.optim.Adam`` +
     ``nn.TripletMarginLoss``, with the project's initial weights, triplets and batch order.
 
@@ -94,7 +106,7 @@ def naive_triplet_encoder(Xs, ys, Xt, yt, seed, *, epochs, hidden=HIDDEN, latent
         T = torch.from_numpy(T)
         losses = []
         for s in range(0, len(T), batch_size):
-            t = T[s:s + batch_size]
+            t = T[s : s + batch_size]
             opt.zero_grad()
             loss = loss_fn(net(Xd[t[:, 0]]), net(Xd[t[:, 1]]), net(Xd[t[:, 2]]))
             loss.backward()
@@ -113,8 +125,13 @@ def naive_triplet_encoder(Xs, ys, Xt, yt, seed, *, epochs, hidden=HIDDEN, latent
 _CATEGORIES = {
     "matmul": ("aten::bmm", "aten::baddbmm", "aten::mm", "aten::addmm", "aten::matmul"),
     # the compiled update runs as one compiled graph (the Adam step and the weights' bf16 copy)
-    "optimizer": ("aten::_fused_adam_", "Optimizer.step#Adam.step", "aten::_foreach_",
-                  "## Call CompiledFxGraph", "Torch-Compiled Region"),
+    "optimizer": (
+        "aten::_fused_adam_",
+        "Optimizer.step#Adam.step",
+        "aten::_foreach_",
+        "## Call CompiledFxGraph",
+        "Torch-Compiled Region",
+    ),
     "casts_and_copies": ("aten::copy_", "aten::_to_copy", "aten::to"),
 }
 
@@ -130,8 +147,7 @@ def _profile_split(run) -> dict:
     split = dict.fromkeys(list(_CATEGORIES) + ["other_ops"], 0.0)
     for ev in prof.key_averages():
         sec = ev.self_cpu_time_total / 1e6
-        cat = next((c for c, names in _CATEGORIES.items()
-                    if any(ev.key.startswith(n) for n in names)), "other_ops")
+        cat = next((c for c, names in _CATEGORIES.items() if any(ev.key.startswith(n) for n in names)), "other_ops")
         split[cat] += sec
     split["python_and_dispatch"] = max(0.0, wall - sum(split.values()))
     total = sum(split.values())
@@ -148,17 +164,36 @@ def _timed_stacked(Xs, ys, Xt, yt, seeds, timed_epochs, *, device, precision, up
     k = len(seeds)
     marks = []
     t0 = time.perf_counter()
-    fit_triplet_encoders([Xs] * k, [ys] * k, [Xt] * k, [yt] * k, seeds, epochs=timed_epochs + 1,
-                         device=device, precision=precision, update=update, log_every=1,
-                         progress=lambda e, losses: marks.append(time.perf_counter()))
+    fit_triplet_encoders(
+        [Xs] * k,
+        [ys] * k,
+        [Xt] * k,
+        [yt] * k,
+        seeds,
+        epochs=timed_epochs + 1,
+        device=device,
+        precision=precision,
+        update=update,
+        log_every=1,
+        progress=lambda e, losses: marks.append(time.perf_counter()),
+    )
     t_end = time.perf_counter()
     epoch_s = float(np.median(np.diff(marks)))
     return epoch_s, (marks[0] - t0 - epoch_s) + (t_end - marks[-1])
 
 
-def stack_scaling(sizes=(1, 6, 30, 90), d: int = 100, n_source: int = 300, n_target: int = 200, *,
-                  timed_epochs: int = 2, device: str = "auto", precision: str = "auto",
-                  update: str = "eager", seed: int = 0) -> list[dict]:
+def stack_scaling(
+    sizes=(1, 6, 30, 90),
+    d: int = 100,
+    n_source: int = 300,
+    n_target: int = 200,
+    *,
+    timed_epochs: int = 2,
+    device: str = "auto",
+    precision: str = "auto",
+    update: str = "eager",
+    seed: int = 0,
+) -> list[dict]:
     """Training time per encoder-step of the stacked model for each stack size in ``sizes``.
 
     Says how many encoders a job must hold before the per-step fixed costs (kernel launches,
@@ -168,10 +203,18 @@ def stack_scaling(sizes=(1, 6, 30, 90), d: int = 100, n_source: int = 300, n_tar
     steps = -(-n_source // 32)
     out = []
     for k in sizes:
-        epoch_s, _ = _timed_stacked(Xs, ys, Xt, yt, [seed + i for i in range(k)], timed_epochs,
-                                    device=device, precision=precision, update=update)
-        out.append({"encoders": int(k), "epoch_s": epoch_s,
-                    "ms_per_encoder_step": 1e3 * epoch_s / steps / k})
+        epoch_s, _ = _timed_stacked(
+            Xs,
+            ys,
+            Xt,
+            yt,
+            [seed + i for i in range(k)],
+            timed_epochs,
+            device=device,
+            precision=precision,
+            update=update,
+        )
+        out.append({"encoders": int(k), "epoch_s": epoch_s, "ms_per_encoder_step": 1e3 * epoch_s / steps / k})
     return out
 
 
@@ -189,8 +232,16 @@ def median_seconds(fn, device: torch.device, repeats: int) -> float:
     return float(np.median(times))
 
 
-def optimizer_floor(n_encoders: int, d: int, *, device: str = "auto", precision: str = "auto",
-                    update: str = "eager", repeats: int = 20, seed: int = 0) -> dict:
+def optimizer_floor(
+    n_encoders: int,
+    d: int,
+    *,
+    device: str = "auto",
+    precision: str = "auto",
+    update: str = "eager",
+    repeats: int = 20,
+    seed: int = 0,
+) -> dict:
     """Per encoder and step: the time of the stacked model's optimizer step and weight casts alone.
 
     These stream every parameter through memory once per step (the eager fused Adam reads
@@ -218,11 +269,14 @@ def optimizer_floor(n_encoders: int, d: int, *, device: str = "auto", precision:
     else:  # the weights' cast before the forward pass and the gradients' after the backward
         G32, Gc = model.G[: model._n_w], model._Gc
         cast_ms = median_ms(model.compute_weights) + median_ms(lambda: G32.copy_(Gc))
-    return {"update": update, "n_params_per_encoder": n_params // n_encoders,
-            "adam_ms_per_encoder_step": adam_ms / n_encoders,
-            "cast_ms_per_encoder_step": cast_ms / n_encoders,
-            "adam_bytes_per_param": ADAM_BYTES_PER_PARAM,
-            "adam_effective_GBps": ADAM_BYTES_PER_PARAM * n_params / (adam_ms * 1e-3) / 1e9}
+    return {
+        "update": update,
+        "n_params_per_encoder": n_params // n_encoders,
+        "adam_ms_per_encoder_step": adam_ms / n_encoders,
+        "cast_ms_per_encoder_step": cast_ms / n_encoders,
+        "adam_bytes_per_param": ADAM_BYTES_PER_PARAM,
+        "adam_effective_GBps": ADAM_BYTES_PER_PARAM * n_params / (adam_ms * 1e-3) / 1e9,
+    }
 
 
 #: bytes Adam moves per float32 parameter and step: reads p, g, m, v; writes p, m, v (fp32 g);
@@ -244,8 +298,16 @@ def step_bytes(n_params: int, compute_bytes: int) -> int:
     return n_params * (ADAM_BYTES_PER_PARAM + 3 * compute_bytes)
 
 
-def roofline(n_encoders: int, d: int, naive_step_ms: float, *, rows: int = 96,
-             device: str = "auto", precision: str = "auto", repeats: int = 10) -> dict:
+def roofline(
+    n_encoders: int,
+    d: int,
+    naive_step_ms: float,
+    *,
+    rows: int = 96,
+    device: str = "auto",
+    precision: str = "auto",
+    repeats: int = 10,
+) -> dict:
     """The fastest any stacked step of these encoders could be here, from two measurements.
 
     Memory: :func:`step_bytes` at the streaming bandwidth of an in-place pass over a buffer as
@@ -280,19 +342,37 @@ def roofline(n_encoders: int, d: int, naive_step_ms: float, *, rows: int = 96,
     flops = step_flops(dims, rows)
     memory_ms = 1e3 * step_bytes(n_params, torch.finfo(dtype).bits // 8) / bandwidth
     compute_ms = 1e3 * mm_s / K
-    return {"bandwidth_GBps": bandwidth / 1e9, "matmul_TFLOPS": K * flops / mm_s / 1e12,
-            "bytes_per_encoder_step": step_bytes(n_params, torch.finfo(dtype).bits // 8),
-            "flops_per_encoder_step": flops,
-            "memory_ms_per_encoder_step": memory_ms, "compute_ms_per_encoder_step": compute_ms,
-            "max_ratio_no_overlap": naive_step_ms / (memory_ms + compute_ms),
-            "max_ratio_perfect_overlap": naive_step_ms / max(memory_ms, compute_ms)}
+    return {
+        "bandwidth_GBps": bandwidth / 1e9,
+        "matmul_TFLOPS": K * flops / mm_s / 1e12,
+        "bytes_per_encoder_step": step_bytes(n_params, torch.finfo(dtype).bits // 8),
+        "flops_per_encoder_step": flops,
+        "memory_ms_per_encoder_step": memory_ms,
+        "compute_ms_per_encoder_step": compute_ms,
+        "max_ratio_no_overlap": naive_step_ms / (memory_ms + compute_ms),
+        "max_ratio_perfect_overlap": naive_step_ms / max(memory_ms, compute_ms),
+    }
 
 
-def tl_throughput(n_encoders: int = 30, d: int = 100, n_source: int = 300, n_target: int = 200, *,
-                  epochs: int = 500, timed_epochs: int = 3, naive_encoders: int = 2,
-                  accuracy_epochs: int = 30, accuracy_seeds: int = 5, device: str = "auto",
-                  precision: str = "auto", update: str = "auto", threads: int | None = None,
-                  seed: int = 0, profile: bool = True, stack_sizes=(1, 6, 30, 90)) -> dict:
+def tl_throughput(
+    n_encoders: int = 30,
+    d: int = 100,
+    n_source: int = 300,
+    n_target: int = 200,
+    *,
+    epochs: int = 500,
+    timed_epochs: int = 3,
+    naive_encoders: int = 2,
+    accuracy_epochs: int = 30,
+    accuracy_seeds: int = 5,
+    device: str = "auto",
+    precision: str = "auto",
+    update: str = "auto",
+    threads: int | None = None,
+    seed: int = 0,
+    profile: bool = True,
+    stack_sizes=(1, 6, 30, 90),
+) -> dict:
     """Encoders per minute, naive loop vs stacked model, with accuracy and profile evidence.
 
     ``update`` is resolved for the benchmarked job (``n_encoders`` trained for ``epochs``), as
@@ -300,16 +380,43 @@ def tl_throughput(n_encoders: int = 30, d: int = 100, n_source: int = 300, n_tar
     ``threads`` limits torch's intra-op and the BLAS threads for the run (restored afterwards).
     """
     with limited_threads(threads):
-        return _tl_throughput(n_encoders, d, n_source, n_target, epochs=epochs,
-                              timed_epochs=timed_epochs, naive_encoders=naive_encoders,
-                              accuracy_epochs=accuracy_epochs, accuracy_seeds=accuracy_seeds,
-                              device=device, precision=precision, update=update, seed=seed,
-                              profile=profile, stack_sizes=stack_sizes)
+        return _tl_throughput(
+            n_encoders,
+            d,
+            n_source,
+            n_target,
+            epochs=epochs,
+            timed_epochs=timed_epochs,
+            naive_encoders=naive_encoders,
+            accuracy_epochs=accuracy_epochs,
+            accuracy_seeds=accuracy_seeds,
+            device=device,
+            precision=precision,
+            update=update,
+            seed=seed,
+            profile=profile,
+            stack_sizes=stack_sizes,
+        )
 
 
-def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, naive_encoders,
-                   accuracy_epochs, accuracy_seeds, device, precision, update, seed, profile,
-                   stack_sizes) -> dict:
+def _tl_throughput(
+    n_encoders,
+    d,
+    n_source,
+    n_target,
+    *,
+    epochs,
+    timed_epochs,
+    naive_encoders,
+    accuracy_epochs,
+    accuracy_seeds,
+    device,
+    precision,
+    update,
+    seed,
+    profile,
+    stack_sizes,
+) -> dict:
     dev = select_device(device)
     dtype = select_precision(precision, dev)
     load_before = os.getloadavg()
@@ -324,16 +431,24 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
     naive_epochs = []
     for k in range(naive_encoders):
         marks = []
-        naive_triplet_encoder(Xs, ys, Xt, yt, seed + k, epochs=timed_epochs + 1,
-                              epoch_end=lambda e, marks=marks: marks.append(time.perf_counter()))
+        naive_triplet_encoder(
+            Xs,
+            ys,
+            Xt,
+            yt,
+            seed + k,
+            epochs=timed_epochs + 1,
+            epoch_end=lambda e, marks=marks: marks.append(time.perf_counter()),
+        )
         naive_epochs += list(np.diff(marks))
     naive_epoch_s = float(np.median(naive_epochs))
     naive_s = naive_epoch_s * epochs
 
     # ---- stacked: all encoders in one call; per-epoch time from the progress callback
     seeds = [seed + k for k in range(n_encoders)]
-    stacked_epoch_s, one_off_s = _timed_stacked(Xs, ys, Xt, yt, seeds, timed_epochs, device=device,
-                                                precision=precision, update=update)
+    stacked_epoch_s, one_off_s = _timed_stacked(
+        Xs, ys, Xt, yt, seeds, timed_epochs, device=device, precision=precision, update=update
+    )
     stacked_total_s = max(one_off_s, 0.0) + stacked_epoch_s * epochs
     stacked_s = stacked_total_s / n_encoders
 
@@ -344,16 +459,23 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
         _, embed, loss = naive_triplet_encoder(Xs, ys, Xt, yt, s, epochs=accuracy_epochs)
         naive_acc.append(ncm_transfer_accuracy(embed(Xs), ys, embed(Xn), yn))
         naive_loss.append(loss)
-    acc_enc = fit_triplet_encoders([Xs] * len(acc_seeds), [ys] * len(acc_seeds),
-                                   [Xt] * len(acc_seeds), [yt] * len(acc_seeds), acc_seeds,
-                                   epochs=accuracy_epochs, device=device, precision=precision,
-                                   update=update)
-    stacked_acc = [ncm_transfer_accuracy(acc_enc.transform(i, Xs, "source"), ys,
-                                         acc_enc.transform(i, Xn, "target"), yn)
-                   for i in range(len(acc_seeds))]
+    acc_enc = fit_triplet_encoders(
+        [Xs] * len(acc_seeds),
+        [ys] * len(acc_seeds),
+        [Xt] * len(acc_seeds),
+        [yt] * len(acc_seeds),
+        acc_seeds,
+        epochs=accuracy_epochs,
+        device=device,
+        precision=precision,
+        update=update,
+    )
+    stacked_acc = [
+        ncm_transfer_accuracy(acc_enc.transform(i, Xs, "source"), ys, acc_enc.transform(i, Xn, "target"), yn)
+        for i in range(len(acc_seeds))
+    ]
     untrained = fit_triplet_encoders([Xs], [ys], [Xt], [yt], [seed], epochs=1, lr=0.0)
-    chance_acc = ncm_transfer_accuracy(untrained.transform(0, Xs), ys,
-                                       untrained.transform(0, Xn, "target"), yn)
+    chance_acc = ncm_transfer_accuracy(untrained.transform(0, Xs), ys, untrained.transform(0, Xn, "target"), yn)
 
     result = {
         "device": str(dev),
@@ -362,48 +484,79 @@ def _tl_throughput(n_encoders, d, n_source, n_target, *, epochs, timed_epochs, n
         "torch": torch.__version__,
         "torch_threads": torch.get_num_threads(),
         "load_average_before_after": [load_before[0], os.getloadavg()[0]],
-        "shape": {"d": d, "hidden": list(HIDDEN), "latent": LATENT, "n_source": n_source,
-                  "n_target": n_target, "batch_size": 32, "steps_per_epoch": steps_per_epoch,
-                  "epochs": epochs},
+        "shape": {
+            "d": d,
+            "hidden": list(HIDDEN),
+            "latent": LATENT,
+            "n_source": n_source,
+            "n_target": n_target,
+            "batch_size": 32,
+            "steps_per_epoch": steps_per_epoch,
+            "epochs": epochs,
+        },
         "n_encoders": n_encoders,
         "timed_epochs": timed_epochs,
-        "naive": {"encoders_timed": naive_encoders, "epoch_s": naive_epoch_s,
-                  "step_ms": 1e3 * naive_epoch_s / steps_per_epoch,
-                  "s_per_encoder": naive_s, "encoders_per_minute": 60.0 / naive_s},
-        "stacked": {"epoch_s": stacked_epoch_s, "one_off_s": one_off_s,
-                    "step_ms_per_encoder": 1e3 * stacked_epoch_s / steps_per_epoch / n_encoders,
-                    "s_per_encoder": stacked_s, "encoders_per_minute": 60.0 / stacked_s,
-                    "dtype": acc_enc.dtype, "update": update},
+        "naive": {
+            "encoders_timed": naive_encoders,
+            "epoch_s": naive_epoch_s,
+            "step_ms": 1e3 * naive_epoch_s / steps_per_epoch,
+            "s_per_encoder": naive_s,
+            "encoders_per_minute": 60.0 / naive_s,
+        },
+        "stacked": {
+            "epoch_s": stacked_epoch_s,
+            "one_off_s": one_off_s,
+            "step_ms_per_encoder": 1e3 * stacked_epoch_s / steps_per_epoch / n_encoders,
+            "s_per_encoder": stacked_s,
+            "encoders_per_minute": 60.0 / stacked_s,
+            "dtype": acc_enc.dtype,
+            "update": update,
+        },
         "ratio": naive_s / stacked_s,
-        "accuracy": {"epochs": accuracy_epochs, "seeds": acc_seeds,
-                     "metric": "nearest-class-mean transfer accuracy on the novel objects",
-                     "naive_fp32": naive_acc, "stacked": stacked_acc,
-                     "naive_mean": float(np.mean(naive_acc)),
-                     "stacked_mean": float(np.mean(stacked_acc)),
-                     "naive_final_loss": naive_loss,
-                     "stacked_final_loss": [float(v) for v in acc_enc.final_loss],
-                     "untrained_encoder": chance_acc},
+        "accuracy": {
+            "epochs": accuracy_epochs,
+            "seeds": acc_seeds,
+            "metric": "nearest-class-mean transfer accuracy on the novel objects",
+            "naive_fp32": naive_acc,
+            "stacked": stacked_acc,
+            "naive_mean": float(np.mean(naive_acc)),
+            "stacked_mean": float(np.mean(stacked_acc)),
+            "naive_final_loss": naive_loss,
+            "stacked_final_loss": [float(v) for v in acc_enc.final_loss],
+            "untrained_encoder": chance_acc,
+        },
     }
-    floor = optimizer_floor(n_encoders, d, device=device, precision=precision, update=update,
-                            seed=seed)
+    floor = optimizer_floor(n_encoders, d, device=device, precision=precision, update=update, seed=seed)
     naive_step_ms = result["naive"]["step_ms"]
     floor_ms = floor["adam_ms_per_encoder_step"] + floor["cast_ms_per_encoder_step"]
     floor["max_ratio_with_free_matmuls"] = naive_step_ms / floor_ms
     result["optimizer_floor"] = floor
     result["roofline"] = roofline(n_encoders, d, naive_step_ms, device=device, precision=precision)
     if stack_sizes:
-        result["stack_scaling"] = stack_scaling(stack_sizes, d, n_source, n_target, device=device,
-                                                precision=precision, update=update, seed=seed)
+        result["stack_scaling"] = stack_scaling(
+            stack_sizes, d, n_source, n_target, device=device, precision=precision, update=update, seed=seed
+        )
     if profile:
         # one call of 3 epochs (set-up and export included, amortised over 30 steps)
-        result["profile_3_epochs"] = _profile_split(lambda: fit_triplet_encoders(
-            [Xs] * n_encoders, [ys] * n_encoders, [Xt] * n_encoders, [yt] * n_encoders, seeds,
-            epochs=3, device=device, precision=precision, update=update))
+        result["profile_3_epochs"] = _profile_split(
+            lambda: fit_triplet_encoders(
+                [Xs] * n_encoders,
+                [ys] * n_encoders,
+                [Xt] * n_encoders,
+                [yt] * n_encoders,
+                seeds,
+                epochs=3,
+                device=device,
+                precision=precision,
+                update=update,
+            )
+        )
     return result
 
 
-def precision_agreement(results_a, results_b, *, condition: str = "tl", classifier: str = "mlp",
-                        modality: str = "fused") -> dict:
+def precision_agreement(
+    results_a, results_b, *, condition: str = "tl", classifier: str = "mlp", modality: str = "fused"
+) -> dict:
     """How far two runs' transfer accuracies differ (e.g. bf16 vs fp32), against repeat noise.
 
     ``results_a``/``results_b``: per-projection result dicts (``results/transfer/<setting>/*.json``)
@@ -412,11 +565,15 @@ def precision_agreement(results_a, results_b, *, condition: str = "tl", classifi
     difference (mean, std, standard error over projections) and, as the noise scale, the standard
     error of one projection's mean over its repeats (pooled over projections and both runs).
     """
+
     def per_projection(results):
         out = {}
         for r in results:
-            acc = [x["accuracy"] for x in r["records"] if x["condition"] == condition
-                   and x["classifier"] == classifier and x["modality"] == modality]
+            acc = [
+                x["accuracy"]
+                for x in r["records"]
+                if x["condition"] == condition and x["classifier"] == classifier and x["modality"] == modality
+            ]
             if acc:
                 out[r["source"], r["target"], r["setting"]] = np.asarray(acc, dtype=float)
         return out
@@ -429,15 +586,24 @@ def precision_agreement(results_a, results_b, *, condition: str = "tl", classifi
     mb = np.array([b[k].mean() for k in keys])
     d = ma - mb
     reps = np.array([len(a[k]) for k in keys] + [len(b[k]) for k in keys])
-    var = np.array([a[k].var(ddof=1) if len(a[k]) > 1 else np.nan for k in keys]
-                   + [b[k].var(ddof=1) if len(b[k]) > 1 else np.nan for k in keys])
+    var = np.array(
+        [a[k].var(ddof=1) if len(a[k]) > 1 else np.nan for k in keys]
+        + [b[k].var(ddof=1) if len(b[k]) > 1 else np.nan for k in keys]
+    )
     se_projection = float(np.sqrt(np.nanmean(var / reps)))
-    return {"projections": len(keys), "condition": condition, "classifier": classifier,
-            "modality": modality, "mean_a": float(ma.mean()), "mean_b": float(mb.mean()),
-            "difference_mean": float(d.mean()), "difference_std": float(d.std(ddof=1)) if len(d) > 1 else 0.0,
-            "difference_se": float(d.std(ddof=1) / np.sqrt(len(d))) if len(d) > 1 else 0.0,
-            "repeat_noise_se_per_projection": se_projection,
-            "projections_identical": int(np.sum(d == 0))}
+    return {
+        "projections": len(keys),
+        "condition": condition,
+        "classifier": classifier,
+        "modality": modality,
+        "mean_a": float(ma.mean()),
+        "mean_b": float(mb.mean()),
+        "difference_mean": float(d.mean()),
+        "difference_std": float(d.std(ddof=1)) if len(d) > 1 else 0.0,
+        "difference_se": float(d.std(ddof=1) / np.sqrt(len(d))) if len(d) > 1 else 0.0,
+        "repeat_noise_se_per_projection": se_projection,
+        "projections_identical": int(np.sum(d == 0)),
+    }
 
 
 def summarize_benchmarks(rows) -> list[dict]:
@@ -452,10 +618,17 @@ def summarize_benchmarks(rows) -> list[dict]:
     out = []
     for rule, v in per.items():
         sec = np.array([x[0] for x in v])
-        out.append({"rule": rule, "jobs": len(v), "job_seconds": float(sec.sum()),
-                    "mean_s": float(sec.mean()), "max_s": float(sec.max()),
-                    "cpu_seconds": float(sum(x[2] for x in v)),
-                    "max_rss_mb": float(max(x[1] for x in v))})
+        out.append(
+            {
+                "rule": rule,
+                "jobs": len(v),
+                "job_seconds": float(sec.sum()),
+                "mean_s": float(sec.mean()),
+                "max_s": float(sec.max()),
+                "cpu_seconds": float(sum(x[2] for x in v)),
+                "max_rss_mb": float(max(x[1] for x in v)),
+            }
+        )
     return sorted(out, key=lambda r: -r["job_seconds"])
 
 
@@ -469,24 +642,33 @@ def read_benchmark_dir(root) -> list[tuple[str, float, float, float]]:
         with open(f, newline="") as fh:
             for rec in csv.DictReader(fh, delimiter="\t"):
                 rss, cpu = rec.get("max_rss", "NA"), rec.get("cpu_time", "NA")
-                rows.append((f.relative_to(root).parts[0], float(rec["s"]),
-                             float(rss) if rss not in ("", "NA", "-") else 0.0,
-                             float(cpu) if cpu not in ("", "NA", "-") else 0.0))
+                rows.append(
+                    (
+                        f.relative_to(root).parts[0],
+                        float(rec["s"]),
+                        float(rss) if rss not in ("", "NA", "-") else 0.0,
+                        float(cpu) if cpu not in ("", "NA", "-") else 0.0,
+                    )
+                )
     return rows
 
 
 def _markdown(summary) -> str:
-    lines = ["| rule | jobs | job-seconds | CPU-seconds | mean s | max s | max RSS MB |",
-             "|---|---|---|---|---|---|---|"]
-    lines += [f"| {r['rule']} | {r['jobs']} | {r['job_seconds']:.0f} | {r['cpu_seconds']:.0f} | "
-              f"{r['mean_s']:.1f} | {r['max_s']:.1f} | {r['max_rss_mb']:.0f} |" for r in summary]
+    lines = [
+        "| rule | jobs | job-seconds | CPU-seconds | mean s | max s | max RSS MB |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    lines += [
+        f"| {r['rule']} | {r['jobs']} | {r['job_seconds']:.0f} | {r['cpu_seconds']:.0f} | "
+        f"{r['mean_s']:.1f} | {r['max_s']:.1f} | {r['max_rss_mb']:.0f} |"
+        for r in summary
+    ]
     return "\n".join(lines)
 
 
 if __name__ == "__main__":  # pragma: no cover
     if sys.argv[1:2] == ["summary"]:  # python -m tooltransfer.bench summary [benchmarks/]
-        print(_markdown(summarize_benchmarks(read_benchmark_dir(sys.argv[2] if len(sys.argv) > 2
-                                                                else "benchmarks"))))
+        print(_markdown(summarize_benchmarks(read_benchmark_dir(sys.argv[2] if len(sys.argv) > 2 else "benchmarks"))))
     else:  # python -m tooltransfer.bench [n_encoders]
         n = int(sys.argv[1]) if len(sys.argv) > 1 else 30
         print(json.dumps(tl_throughput(n_encoders=n), indent=2))

@@ -73,9 +73,19 @@ def _softmax(z: np.ndarray) -> np.ndarray:
     return p / p.sum(axis=1, keepdims=True)
 
 
-def fit_mlp_stack(X_train: list, y_train: list, n_classes: list, seeds: list, *, hidden: int = 100,
-                  lr: float = 1e-4, epochs: int = 500, batch_size: int = 32, device="auto",
-                  precision="fp32") -> list:
+def fit_mlp_stack(
+    X_train: list,
+    y_train: list,
+    n_classes: list,
+    seeds: list,
+    *,
+    hidden: int = 100,
+    lr: float = 1e-4,
+    epochs: int = 500,
+    batch_size: int = 32,
+    device="auto",
+    precision="fp32",
+) -> list:
     """Train one softmax MLP ``D -> hidden (ReLU) -> n_classes`` per entry, all together.
 
     ``y_train[e]`` are class indices in ``0..n_classes[e]-1``; every entry must have the same
@@ -100,8 +110,9 @@ def fit_mlp_stack(X_train: list, y_train: list, n_classes: list, seeds: list, *,
     for e, c in enumerate(n_classes):
         mask[e, 0, c:] = float("-inf")
 
-    layers = [init_mlp(torch.Generator().manual_seed(int(s)), [D[e], hidden, n_classes[e]])
-              for e, s in enumerate(seeds)]
+    layers = [
+        init_mlp(torch.Generator().manual_seed(int(s)), [D[e], hidden, n_classes[e]]) for e, s in enumerate(seeds)
+    ]
     model = StackedMLP(layers, lr=lr, device=dev, dtype=dtype)
     rngs = [np.random.default_rng(s) for s in seeds]
     rows = torch.arange(E, device=dev)[:, None]
@@ -109,21 +120,32 @@ def fit_mlp_stack(X_train: list, y_train: list, n_classes: list, seeds: list, *,
         for _ in range(epochs):
             order = torch.from_numpy(np.stack([r.permutation(n) for r in rngs])).to(dev)
             for start in range(0, n, batch_size):
-                idx = order[:, start:start + batch_size]
+                idx = order[:, start : start + batch_size]
                 b = idx.shape[1]
                 logits, cache = model.forward(X_dev[rows, idx])
                 p = torch.softmax(logits + mask, dim=-1)
-                p.scatter_add_(2, Y.gather(1, idx).unsqueeze(-1),
-                               torch.full((E, b, 1), -1.0, device=dev))
+                p.scatter_add_(2, Y.gather(1, idx).unsqueeze(-1), torch.full((E, b, 1), -1.0, device=dev))
                 model.backward(p.div_(b), cache)  # d(mean cross-entropy)/d(logits)
                 model.step()
     return model.export()
 
 
-def fit_predict(kind: str, train_sets, test_X, seeds, *, standardize: bool = True,
-                mlp_hidden: int = 100, mlp_lr: float = 1e-4, mlp_epochs: int = 500,
-                mlp_batch_size: int = 32, svm_C: float = 1.0, svm_train_accuracy: str = "predict",
-                device="auto", precision="fp32") -> list[Prediction]:
+def fit_predict(
+    kind: str,
+    train_sets,
+    test_X,
+    seeds,
+    *,
+    standardize: bool = True,
+    mlp_hidden: int = 100,
+    mlp_lr: float = 1e-4,
+    mlp_epochs: int = 500,
+    mlp_batch_size: int = 32,
+    svm_C: float = 1.0,
+    svm_train_accuracy: str = "predict",
+    device="auto",
+    precision="fp32",
+) -> list[Prediction]:
     """Train one ``kind`` ("mlp" | "svm") classifier per entry and predict its test rows.
 
     ``train_sets[e] = (X, y)``, ``test_X[e]`` its test rows, ``seeds[e]`` its seed. Inputs are
@@ -152,8 +174,7 @@ def fit_predict(kind: str, train_sets, test_X, seeds, *, standardize: bool = Tru
         out = []
         for (X, y_idx, classes, Xt), seed in zip(prepared, seeds):
             # random_state must fit in 32 bits; the protocol's seeds are 63-bit
-            svc = SVC(kernel="rbf", gamma="auto", C=svm_C, probability=True,
-                      random_state=int(seed) % (2**32))
+            svc = SVC(kernel="rbf", gamma="auto", C=svm_C, probability=True, random_state=int(seed) % (2**32))
             with warnings.catch_warnings():
                 # scikit-learn 1.9 deprecates probability=True; the protocol specifies it
                 warnings.filterwarnings("ignore", message=".*probability.*", category=FutureWarning)
@@ -174,10 +195,16 @@ def fit_predict(kind: str, train_sets, test_X, seeds, *, standardize: bool = Tru
         by_rows.setdefault(len(X), []).append(e)
     for group in by_rows.values():
         layers = fit_mlp_stack(
-            [prepared[e][0] for e in group], [prepared[e][1] for e in group],
-            [len(prepared[e][2]) for e in group], [seeds[e] for e in group],
-            hidden=mlp_hidden, lr=mlp_lr, epochs=mlp_epochs, batch_size=mlp_batch_size,
-            device=device, precision=precision,
+            [prepared[e][0] for e in group],
+            [prepared[e][1] for e in group],
+            [len(prepared[e][2]) for e in group],
+            [seeds[e] for e in group],
+            hidden=mlp_hidden,
+            lr=mlp_lr,
+            epochs=mlp_epochs,
+            batch_size=mlp_batch_size,
+            device=device,
+            precision=precision,
         )
         for e, ls in zip(group, layers):
             X, y_idx, classes, Xt = prepared[e]

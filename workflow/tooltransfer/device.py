@@ -19,8 +19,10 @@ def resolve_device(preference: str, cuda_available: bool) -> str:
     if preference == "auto":
         return "cuda" if cuda_available else "cpu"
     if preference == "cuda" and not cuda_available:
-        raise RuntimeError("device: 'cuda' requested but torch sees no CUDA device "
-                           f"(torch {torch.__version__}); use device 'auto' or 'cpu'")
+        raise RuntimeError(
+            "device: 'cuda' requested but torch sees no CUDA device "
+            f"(torch {torch.__version__}); use device 'auto' or 'cpu'"
+        )
     return preference
 
 

@@ -53,9 +53,17 @@ def paired_summary(base: list[dict], other: list[dict]) -> list[dict]:
         o = np.array([x[key] for x in other])
         d = o - a
         se = float(d.std(ddof=1) / np.sqrt(len(d))) if len(d) > 1 else float("nan")
-        out.append({"classifier": key[0], "condition": key[1], "n_projections": len(d),
-                    "base": float(a.mean()), "other": float(o.mean()),
-                    "difference": float(d.mean()), "difference_se": se})
+        out.append(
+            {
+                "classifier": key[0],
+                "condition": key[1],
+                "n_projections": len(d),
+                "base": float(a.mean()),
+                "other": float(o.mean()),
+                "difference": float(d.mean()),
+                "difference_se": se,
+            }
+        )
     return out
 
 
@@ -72,23 +80,52 @@ def kema_correlations(source_data, target_data, *, source, target, setting, moda
 
     objects, trials = common_rows(source_data, target_data)
     kind, _ = object_splits_used(params.object_splits, objects, params.shared_objects, params.repeats)
-    splits = projection_splits(source, target, objects, trials, repeats=params.repeats,
-                               n_shared=params.shared_objects, n_folds=params.folds, seed=params.seed,
-                               object_splits=kind)
+    splits = projection_splits(
+        source,
+        target,
+        objects,
+        trials,
+        repeats=params.repeats,
+        n_shared=params.shared_objects,
+        n_folds=params.folds,
+        seed=params.seed,
+        object_splits=kind,
+    )
     width = params.kema.get("n_components", 100)
     out = {"shared": [], "novel": [], "novel_aligned": []}
     for r, sp in enumerate(splits):
         for m in modalities:
-            st = repeat_sets(source_data, target_data, sp, m, objects=objects, trials=trials, setting=setting,
-                             source=source, target=target, params=params, repeat=r)
+            st = repeat_sets(
+                source_data,
+                target_data,
+                sp,
+                m,
+                objects=objects,
+                trials=trials,
+                setting=setting,
+                source=source,
+                target=target,
+                params=params,
+                repeat=r,
+            )
             a, b, nt = st["align_source"], st["align_target"], st["target_novel"]
-            Z1, Z2, Zt = kema.kema(a.X, a.y, b.X, b.y, nt.X, rng=stable_seed("kema", params.seed, source, target, r, m),
-                                   sigma_mean=params.kema_sigma_mean, **params.kema)
+            Z1, Z2, Zt = kema.kema(
+                a.X,
+                a.y,
+                b.X,
+                b.y,
+                nt.X,
+                rng=stable_seed("kema", params.seed, source, target, r, m),
+                sigma_mean=params.kema_sigma_mean,
+                **params.kema,
+            )
             test = np.isin(nt.trial, sp.test_trials)
             signs = kema.sign_alignment(Z1, a.y, Z2, b.y)
-            for name, c in (("shared", kema.class_mean_correlations(Z1, a.y, Z2, b.y)),
-                            ("novel", kema.class_mean_correlations(Z1, a.y, Zt[test], nt.y[test])),
-                            ("novel_aligned", kema.class_mean_correlations(Z1, a.y, Zt[test] * signs, nt.y[test]))):
+            for name, c in (
+                ("shared", kema.class_mean_correlations(Z1, a.y, Z2, b.y)),
+                ("novel", kema.class_mean_correlations(Z1, a.y, Zt[test], nt.y[test])),
+                ("novel_aligned", kema.class_mean_correlations(Z1, a.y, Zt[test] * signs, nt.y[test])),
+            ):
                 row = np.full(width, np.nan)
                 row[: len(c)] = c
                 out[name].append(row)
@@ -99,12 +136,18 @@ def band_summary(C: np.ndarray, bands=BANDS) -> list[dict]:
     """Mean correlation and share of negative ones per band of (1-based) latent dimensions."""
     out = []
     for lo, hi in bands:
-        part = C[:, lo - 1: hi]
+        part = C[:, lo - 1 : hi]
         vals = part[np.isfinite(part)]
         if vals.size == 0:
             continue
-        out.append({"dimensions": f"{lo}-{hi}", "n": int(vals.size), "mean": float(vals.mean()),
-                    "negative_share": float(np.mean(vals < 0))})
+        out.append(
+            {
+                "dimensions": f"{lo}-{hi}",
+                "n": int(vals.size),
+                "mean": float(vals.mean()),
+                "negative_share": float(np.mean(vals < 0)),
+            }
+        )
     return out
 
 
@@ -161,9 +204,17 @@ def _run_one(job):
     with limited_threads(1):
         src, tgt = _features(results, source), _features(results, target)
         mods = [m for m in vocabulary.MODALITIES if m in config["contexts"]["modalities"] and m in src.X]
-        res = run_projection(src, tgt, source=source, target=target, setting=setting, modalities=mods,
-                             methods=config["methods"], classifiers=classifiers,
-                             params=ProtocolParams.from_config(config))
+        res = run_projection(
+            src,
+            tgt,
+            source=source,
+            target=target,
+            setting=setting,
+            modalities=mods,
+            methods=config["methods"],
+            classifiers=classifiers,
+            params=ProtocolParams.from_config(config),
+        )
     return res["task"], fused_means(res)
 
 
@@ -175,8 +226,15 @@ def _correlations_one(job):
     with limited_threads(1):
         src, tgt = _features(results, source), _features(results, target)
         mods = [m for m in vocabulary.MODALITIES if m in config["contexts"]["modalities"] and m in src.X]
-        return kema_correlations(src, tgt, source=source, target=target, setting=setting, modalities=mods,
-                                 params=ProtocolParams.from_config(config))
+        return kema_correlations(
+            src,
+            tgt,
+            source=source,
+            target=target,
+            setting=setting,
+            modalities=mods,
+            params=ProtocolParams.from_config(config),
+        )
 
 
 def main(argv=None) -> int:  # pragma: no cover - exercised by hand
@@ -194,33 +252,45 @@ def main(argv=None) -> int:  # pragma: no cover - exercised by hand
     pairs = _projections(config, args.tasks)
     with ProcessPoolExecutor(max_workers=args.jobs) as ex:
         if args.command == "compare":
+
             def runs(cfg):
-                return list(ex.map(_run_one, [(args.results, cfg, s, t, args.setting, args.classifiers)
-                                              for s, t in pairs]))
+                return list(
+                    ex.map(_run_one, [(args.results, cfg, s, t, args.setting, args.classifiers) for s, t in pairs])
+                )
 
             base = runs(config)
             tasks = [t for t, _ in base]
             groups = {"all": [True] * len(tasks), **{t: [x == t for x in tasks] for t in dict.fromkeys(tasks)}}
 
             def by_group(a, b):
-                return {g: paired_summary([x for x, k in zip(a, keep) if k], [x for x, k in zip(b, keep) if k])
-                        for g, keep in groups.items()}
+                return {
+                    g: paired_summary([x for x, k in zip(a, keep) if k], [x for x, k in zip(b, keep) if k])
+                    for g, keep in groups.items()
+                }
 
             base = [m for _, m in base]
-            out = {"setting": args.setting, "variant": config["protocol"]["variant"], "projections": len(pairs),
-                   "arms": []}
+            out = {
+                "setting": args.setting,
+                "variant": config["protocol"]["variant"],
+                "projections": len(pairs),
+                "arms": [],
+            }
             for arm in args.arms:
                 other = json.loads(json.dumps(config))
                 for a in arm.split(","):
                     _set(other, a)
-                out["arms"].append({"overrides": arm.split(","),
-                                    "summary": by_group(base, [m for _, m in runs(other)])})
+                out["arms"].append(
+                    {"overrides": arm.split(","), "summary": by_group(base, [m for _, m in runs(other)])}
+                )
         else:
             parts = list(ex.map(_correlations_one, [(args.results, config, s, t, args.setting) for s, t in pairs]))
             out = {"setting": args.setting, "variant": config["protocol"]["variant"], "projections": len(pairs)}
             for name in ("shared", "novel", "novel_aligned"):
                 C = np.concatenate([p[name] for p in parts])
-                out[name] = {"bands": band_summary(C), "per_dimension_mean": np.nanmean(C, axis=0)[:20].round(3).tolist()}
+                out[name] = {
+                    "bands": band_summary(C),
+                    "per_dimension_mean": np.nanmean(C, axis=0)[:20].round(3).tolist(),
+                }
     json.dump(out, sys.stdout, indent=1)
     print()
     return 0

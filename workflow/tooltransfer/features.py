@@ -130,12 +130,15 @@ def _check_length(path, n: int, rate: float, what: str, min_seconds: float) -> N
         from tooltransfer.io.raw import RawFormatError
 
         what = what.removesuffix("s") if n == 1 else what
-        raise RawFormatError(f"{path}: {n} {what} ({n / rate:.3g} s), far shorter than its behavior: at least "
-                             f"{min_seconds:.3g} s expected (dataset.min_length_fraction)")
+        raise RawFormatError(
+            f"{path}: {n} {what} ({n / rate:.3g} s), far shorter than its behavior: at least "
+            f"{min_seconds:.3g} s expected (dataset.min_length_fraction)"
+        )
 
 
-def featurize_trials(trials, modalities=("audio", "effort", "force"), params: dict | None = None,
-                     min_seconds: float = 0.0) -> dict:
+def featurize_trials(
+    trials, modalities=("audio", "effort", "force"), params: dict | None = None, min_seconds: float = 0.0
+) -> dict:
     """Features of raw recordings (:class:`tooltransfer.io.raw.TrialFiles`), one row per trial.
 
     ``params`` holds keys of :data:`PARAM_DEFAULTS` (the workflow's ``features`` config, its
@@ -161,8 +164,14 @@ def featurize_trials(trials, modalities=("audio", "effort", "force"), params: di
             _check_length(tf.audio, samples.size, sr, "samples", min_seconds)
             rows["audio"].append(
                 audio_features(
-                    samples, sr, p["time_bins"], p["freq_bins"], target_sr=p["audio_sample_rate"],
-                    n_fft=p["n_fft"], hop_length=p["hop_length"], n_mels=p["n_mels"],
+                    samples,
+                    sr,
+                    p["time_bins"],
+                    p["freq_bins"],
+                    target_sr=p["audio_sample_rate"],
+                    n_fft=p["n_fft"],
+                    hop_length=p["hop_length"],
+                    n_mels=p["n_mels"],
                 )
             )
         if "effort" in rows:

@@ -186,9 +186,7 @@ def fig2_illustrative(
             raise ValueError(f"{what}: {len(X)} rows but {len(y)} object labels")
     if objects is None:
         both = set(sy) & set(ty)
-        order = [str(o) for o in object_names if str(o) in both] + sorted(
-            both - {str(o) for o in object_names}
-        )
+        order = [str(o) for o in object_names if str(o) in both] + sorted(both - {str(o) for o in object_names})
         objects = order[:n_objects]
     objects = [str(o) for o in objects]
     missing = [o for o in objects if o not in set(sy) or o not in set(ty)]
@@ -227,10 +225,7 @@ def fig2_illustrative(
             ax.set_ylabel(f"PC 2 ({100 * var[1]:.0f}%)")
             ax.tick_params(labelsize=FONT_SIZE)
             sns.despine(ax=ax)
-        obj_handles = [
-            Line2D([], [], ls="", marker="o", color=colours[o], label=o, markersize=5)
-            for o in objects
-        ]
+        obj_handles = [Line2D([], [], ls="", marker="o", color=colours[o], label=o, markersize=5) for o in objects]
         ctx_handles = [
             Line2D([], [], ls="", marker=mk, color="0.4", label=lab, markersize=5)
             for mk, lab in zip(CONTEXT_MARKERS, context_labels)
@@ -258,8 +253,7 @@ def _fit_titles(fig: Figure, titles, max_lines: int = 3) -> None:
             longest = max(len(line) for line in text.split("\n"))
             chars = max(6, int(longest * room / width))
             wrapped = "\n".join(
-                textwrap.fill(line, chars, break_on_hyphens=False, break_long_words=False)
-                for line in text.split("\n")
+                textwrap.fill(line, chars, break_on_hyphens=False, break_long_words=False) for line in text.split("\n")
             )
             if wrapped != text:
                 title.set_text(wrapped)
@@ -282,9 +276,7 @@ def impute_delta_matrix(matrix: pd.DataFrame) -> tuple[pd.DataFrame, int]:
     return pd.DataFrame(values, index=matrix.index, columns=matrix.columns), int(missing.sum())
 
 
-def _place_labels(
-    points: np.ndarray, half_sizes: np.ndarray, marker=0.012, gap: float = 0.004
-) -> np.ndarray:
+def _place_labels(points: np.ndarray, half_sizes: np.ndarray, marker=0.012, gap: float = 0.004) -> np.ndarray:
     """Label centres (axes units): for each point, the nearest free spot around it (above,
     right, left, below, then diagonals, at growing distances) whose box overlaps no marker and
     no label placed before; the most crowded points are labelled first. Two labels then swap
@@ -380,23 +372,32 @@ def fig3_context_map(
         sns.despine(ax=ax)
         tool_handles = [
             Line2D(
-                [], [], ls="", marker="o", color=colours[t], markersize=5,
+                [],
+                [],
+                ls="",
+                marker="o",
+                color=colours[t],
+                markersize=5,
                 label=f"{tool_label(t)} ({context_short_label(t + '_x').split('-')[0]})",
             )  # fmt: skip
             for t in tools
         ]
         beh_handles = [
             Line2D(
-                [], [], ls="", marker=markers[b], color="0.45", markeredgecolor="black",
-                markeredgewidth=0.3, markersize=5,
+                [],
+                [],
+                ls="",
+                marker=markers[b],
+                color="0.45",
+                markeredgecolor="black",
+                markeredgewidth=0.3,
+                markersize=5,
                 label=f"{behavior_label(b)} ({context_short_label('x_' + b).split('-')[1]})",
             )  # fmt: skip
             for b in behaviors
         ]
         common = dict(frameon=False, handletextpad=0.2, borderaxespad=0.0, alignment="left")
-        first = lax.legend(
-            handles=tool_handles, title="Tool (colour)", loc="upper left", **common
-        )
+        first = lax.legend(handles=tool_handles, title="Tool (colour)", loc="upper left", **common)
         lax.add_artist(first)
         lax.legend(handles=beh_handles, title="Behavior (marker)", loc="upper right", **common)
         if labels:  # placed last, once the layout (legends included) is settled
@@ -480,8 +481,7 @@ def features_figure(
             v = np.asarray(vecs[m], dtype=float).ravel()
             if v.size % n_time_bins:
                 raise ValueError(
-                    f"panels[{title!r}][{m!r}]: {v.size} values is not a multiple of "
-                    f"{n_time_bins} time bins"
+                    f"panels[{title!r}][{m!r}]: {v.size} values is not a multiple of {n_time_bins} time bins"
                 )
             grids[m].append(v.reshape(n_time_bins, -1).T)  # (D, T): feature on y, time on x
 

@@ -26,19 +26,39 @@ from .triplet import fit_triplet_encoders
 PAPER_ENCODER_STEPS = 870 * 30 * 500 * (7 + 5)
 
 
-def projection_tl_job(source_data, target_data, *, source: str, target: str, modalities,
-                      params: ProtocolParams, setting: str = "aug") -> dict:
+def projection_tl_job(
+    source_data, target_data, *, source: str, target: str, modalities, params: ProtocolParams, setting: str = "aug"
+) -> dict:
     """The TL training of one projection job, as the protocol sets it up (same rows, same
     augmentation and encoder seeds): ``fit_triplet_encoders``' first five arguments by name."""
     objects, trials = common_rows(source_data, target_data)
     kind, _ = object_splits_used(params.object_splits, objects, params.shared_objects, params.repeats)
-    splits = projection_splits(source, target, objects, trials, repeats=params.repeats,
-                               n_shared=params.shared_objects, n_folds=params.folds, seed=params.seed,
-                               object_splits=kind)
+    splits = projection_splits(
+        source,
+        target,
+        objects,
+        trials,
+        repeats=params.repeats,
+        n_shared=params.shared_objects,
+        n_folds=params.folds,
+        seed=params.seed,
+        object_splits=kind,
+    )
     job = {"X_source": [], "y_source": [], "X_target": [], "y_target": [], "seeds": []}
     for r, m in product(range(len(splits)), modalities):
-        sets = repeat_sets(source_data, target_data, splits[r], m, objects=objects, trials=trials,
-                           setting=setting, source=source, target=target, params=params, repeat=r)
+        sets = repeat_sets(
+            source_data,
+            target_data,
+            splits[r],
+            m,
+            objects=objects,
+            trials=trials,
+            setting=setting,
+            source=source,
+            target=target,
+            params=params,
+            repeat=r,
+        )
         for side in ("source", "target"):
             job[f"X_{side}"].append(sets[f"align_{side}"].X)
             job[f"y_{side}"].append(sets[f"align_{side}"].y)
@@ -72,16 +92,22 @@ def freeze_profile(job: dict, **tl) -> dict:
     changed = arr["changed"] > 0
     last_change = np.where(changed.any(axis=0), changed.shape[0] - changed[::-1].argmax(axis=0), 0)
     quiet = arr["active_fraction"] == 0
-    return {"epochs": len(arr["changed"]), "encoders": len(job["seeds"]),
-            "frozen_after": freeze_epochs(arr["active_fraction"], arr["drift_ulps"]).tolist(),
-            "first_quiet_epoch": np.where(quiet.any(axis=0), quiet.argmax(axis=0) + 1, 0).tolist(),
-            "last_epoch_with_a_change": last_change.tolist(),
-            **{k: v.tolist() for k, v in arr.items()}}
+    return {
+        "epochs": len(arr["changed"]),
+        "encoders": len(job["seeds"]),
+        "frozen_after": freeze_epochs(arr["active_fraction"], arr["drift_ulps"]).tolist(),
+        "first_quiet_epoch": np.where(quiet.any(axis=0), quiet.argmax(axis=0) + 1, 0).tolist(),
+        "last_epoch_with_a_change": last_change.tolist(),
+        **{k: v.tolist() for k, v in arr.items()},
+    }
 
 
 def _latents(enc, job) -> list[np.ndarray]:
-    return [z for e in range(len(enc)) for z in (enc.transform(e, job["X_source"][e], "source"),
-                                                 enc.transform(e, job["X_target"][e], "target"))]
+    return [
+        z
+        for e in range(len(enc))
+        for z in (enc.transform(e, job["X_source"][e], "source"), enc.transform(e, job["X_target"][e], "target"))
+    ]
 
 
 def _timed(job, threads, tl):
@@ -90,8 +116,12 @@ def _timed(job, threads, tl):
         t0, c0 = time.perf_counter(), time.process_time()
         enc = fit_triplet_encoders(**job, **tl)
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-        return enc, {"threads": threads, "wall_s": wall, "cpu_s": cpu,
-                     "load_average_before_after": [load[0], os.getloadavg()[0]]}
+        return enc, {
+            "threads": threads,
+            "wall_s": wall,
+            "cpu_s": cpu,
+            "load_average_before_after": [load[0], os.getloadavg()[0]],
+        }
 
 
 def early_exit_benchmark(job: dict, threads=(1, 2), log=None, **tl) -> dict:
@@ -108,30 +138,54 @@ def early_exit_benchmark(job: dict, threads=(1, 2), log=None, **tl) -> dict:
     runs = []
     for n in threads:
         full, t_full = _timed(job, n, {**tl, "early_exit": "never"})
-        log(f"{n} threads, early exit never: {t_full['wall_s']:.1f} s wall, {t_full['cpu_s']:.1f} s CPU, "
-            f"load {t_full['load_average_before_after'][0]:.2f} -> {t_full['load_average_before_after'][1]:.2f}")
+        log(
+            f"{n} threads, early exit never: {t_full['wall_s']:.1f} s wall, {t_full['cpu_s']:.1f} s CPU, "
+            f"load {t_full['load_average_before_after'][0]:.2f} -> {t_full['load_average_before_after'][1]:.2f}"
+        )
         fast, t_fast = _timed(job, n, {**tl, "early_exit": "exact"})
-        log(f"{n} threads, early exit exact: {t_fast['wall_s']:.1f} s wall, {t_fast['cpu_s']:.1f} s CPU, "
+        log(
+            f"{n} threads, early exit exact: {t_fast['wall_s']:.1f} s wall, {t_fast['cpu_s']:.1f} s CPU, "
             f"load {t_fast['load_average_before_after'][0]:.2f} -> {t_fast['load_average_before_after'][1]:.2f}; "
-            + fast.early_exit_summary())
-        weights_equal = all(np.array_equal(a, b) for e in range(len(full)) for c in ("source", "target")
-                            for la, lb in zip(full.layers[e][c], fast.layers[e][c]) for a, b in zip(la, lb))
+            + fast.early_exit_summary()
+        )
+        weights_equal = all(
+            np.array_equal(a, b)
+            for e in range(len(full))
+            for c in ("source", "target")
+            for la, lb in zip(full.layers[e][c], fast.layers[e][c])
+            for a, b in zip(la, lb)
+        )
         latents_equal = all(np.array_equal(a, b) for a, b in zip(_latents(full, job), _latents(fast, job)))
         cpu_h = PAPER_ENCODER_STEPS * t_full["cpu_s"] / steps / 3600
-        runs.append({
-            "threads": n, "full": t_full, "exact": t_fast,
-            "epochs": epochs, "epochs_trained": fast.epochs_run, "early_exit": fast.early_exit,
-            "frozen_after": fast.frozen_after.tolist(),
-            "active_fraction_last_epoch": fast.active_fraction.tolist(),
-            "bitwise_equal": {"weights": weights_equal, "latent_features": latents_equal,
-                              "final_loss": bool(np.array_equal(full.final_loss, fast.final_loss))},
-            "speedup_wall": t_full["wall_s"] / t_fast["wall_s"],
-            "speedup_cpu": t_full["cpu_s"] / t_fast["cpu_s"],
-            "ms_per_encoder_step_full": {"wall": 1e3 * t_full["wall_s"] / steps,
-                                         "cpu": 1e3 * t_full["cpu_s"] / steps},
-            "paper_cpu_hours_full": cpu_h,
-            "paper_cpu_hours_exact_if_every_job_stops_alike": cpu_h * t_fast["cpu_s"] / t_full["cpu_s"],
-        })
-    return {"encoders": len(job["seeds"]), "source_rows": len(job["y_source"][0]),
-            "target_rows": len(job["y_target"][0]), "dims": sorted({x.shape[1] for x in job["X_source"]}),
-            "runs": runs}
+        runs.append(
+            {
+                "threads": n,
+                "full": t_full,
+                "exact": t_fast,
+                "epochs": epochs,
+                "epochs_trained": fast.epochs_run,
+                "early_exit": fast.early_exit,
+                "frozen_after": fast.frozen_after.tolist(),
+                "active_fraction_last_epoch": fast.active_fraction.tolist(),
+                "bitwise_equal": {
+                    "weights": weights_equal,
+                    "latent_features": latents_equal,
+                    "final_loss": bool(np.array_equal(full.final_loss, fast.final_loss)),
+                },
+                "speedup_wall": t_full["wall_s"] / t_fast["wall_s"],
+                "speedup_cpu": t_full["cpu_s"] / t_fast["cpu_s"],
+                "ms_per_encoder_step_full": {
+                    "wall": 1e3 * t_full["wall_s"] / steps,
+                    "cpu": 1e3 * t_full["cpu_s"] / steps,
+                },
+                "paper_cpu_hours_full": cpu_h,
+                "paper_cpu_hours_exact_if_every_job_stops_alike": cpu_h * t_fast["cpu_s"] / t_full["cpu_s"],
+            }
+        )
+    return {
+        "encoders": len(job["seeds"]),
+        "source_rows": len(job["y_source"][0]),
+        "target_rows": len(job["y_target"][0]),
+        "dims": sorted({x.shape[1] for x in job["X_source"]}),
+        "runs": runs,
+    }

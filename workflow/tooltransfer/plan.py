@@ -142,9 +142,7 @@ def make_plan(config: dict) -> Plan:
             raise ConfigError(f"contexts.behaviors: {missing} are not in simulation.behaviors")
         trials = config["simulation"]["trials"]
         if config["protocol"]["folds"] > trials:
-            raise ConfigError(
-                f"protocol.folds = {config['protocol']['folds']} exceeds simulation.trials = {trials}"
-            )
+            raise ConfigError(f"protocol.folds = {config['protocol']['folds']} exceeds simulation.trials = {trials}")
     elif source == "raw":
         path = ds["path"]
         if not Path(path).exists():
@@ -180,7 +178,9 @@ def make_plan(config: dict) -> Plan:
         contexts = [c for c in contexts if c in have_ctx]
         modalities = [m for m in modalities if m in have_mod]
         if not contexts:
-            raise ConfigError(f"dataset.path: {pickle} holds none of the contexts in contexts.tools × contexts.behaviors")
+            raise ConfigError(
+                f"dataset.path: {pickle} holds none of the contexts in contexts.tools × contexts.behaviors"
+            )
         if not modalities:
             raise ConfigError(f"dataset.path: {pickle} holds none of contexts.modalities")
         objects = [o for o in objects if o in have_obj]
@@ -198,8 +198,20 @@ def make_plan(config: dict) -> Plan:
     behaviors = [b for b in behaviors if any(vocabulary.split_context(c)[1] == b for c in contexts)]
 
     left_out = tuple(x for x in configured if x not in contexts + modalities)
-    plan = Plan(source, data_format, raw_root, archive, pickle, download, tools, behaviors,
-                modalities, objects, contexts, left_out)
+    plan = Plan(
+        source,
+        data_format,
+        raw_root,
+        archive,
+        pickle,
+        download,
+        tools,
+        behaviors,
+        modalities,
+        objects,
+        contexts,
+        left_out,
+    )
     _validate(plan, config, data)
     return plan
 
@@ -209,20 +221,27 @@ def _validate(plan: Plan, config: dict, data) -> None:
     from . import validate
 
     ds = config["dataset"]
-    where = "contexts.objects" if plan.source == "simulated" or config["contexts"]["objects"] else \
-        f"in {ds['path'] or ds['url']}"
+    where = (
+        "contexts.objects"
+        if plan.source == "simulated" or config["contexts"]["objects"]
+        else f"in {ds['path'] or ds['url']}"
+    )
     validate.check_novel_objects(len(plan.objects), config["protocol"]["shared_objects"], where)
     validate.check_kema(config)
     projections = plan.projections(config["tasks"])
     if data is not None:
-        validate.check_data(data, plan.contexts, plan.objects, plan.modalities, projections,
-                            config["protocol"]["folds"], plan.pickle)
+        validate.check_data(
+            data, plan.contexts, plan.objects, plan.modalities, projections, config["protocol"]["folds"], plan.pickle
+        )
         return
     if plan.data_format != "raw":
         return  # a features download: checked when it is imported
     dims = validate.recipe_dims(config, plan.contexts)
-    validate.check_modalities({c: validate.ContextShape({}, {m: dims[c][m] for m in plan.modalities})
-                               for c in plan.contexts}, projections, "features.overrides")
+    validate.check_modalities(
+        {c: validate.ContextShape({}, {m: dims[c][m] for m in plan.modalities}) for c in plan.contexts},
+        projections,
+        "features.overrides",
+    )
     if plan.source == "raw" and plan.archive is None:
         check_raw_data(plan, config, plan.raw_root)
 
@@ -232,8 +251,13 @@ def check_raw_data(plan: Plan, config: dict, root: str) -> None:
     from . import validate
 
     shapes = validate.raw_shapes(root, plan.contexts, plan.modalities, config)
-    validate.check_grid(shapes, objects=plan.objects, projections=plan.projections(config["tasks"]),
-                        folds=config["protocol"]["folds"], where=f"dataset.path: {root}")
+    validate.check_grid(
+        shapes,
+        objects=plan.objects,
+        projections=plan.projections(config["tasks"]),
+        folds=config["protocol"]["folds"],
+        where=f"dataset.path: {root}",
+    )
 
 
 def _raw_has_context(root: str, tool: str, behavior: str) -> bool:

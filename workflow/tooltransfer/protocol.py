@@ -10,7 +10,7 @@ Nothing here reads or writes files.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from itertools import product
 
 import numpy as np
@@ -70,14 +70,14 @@ class ProtocolParams:
     svm: dict = field(default_factory=dict)
 
     @classmethod
-    def for_variant(cls, variant: str, **kwargs) -> "ProtocolParams":
+    def for_variant(cls, variant: str, **kwargs) -> ProtocolParams:
         """Parameters with every decision of ``variant`` (keyword arguments override)."""
         chosen = variants.decisions(variant)
         decided = {f: chosen[f"{s}.{k}"] for (s, k), f in _DECISION_FIELDS.items()}
         return cls(**{"variant": variant, **decided, **kwargs})
 
     @classmethod
-    def from_config(cls, config: dict) -> "ProtocolParams":
+    def from_config(cls, config: dict) -> ProtocolParams:
         """Protocol parameters from the workflow's (validated) config, or the part of it a step uses.
 
         Decisions left null take the value of ``protocol.variant``.
@@ -154,10 +154,10 @@ class Rows:
     y: np.ndarray
     trial: np.ndarray
 
-    def take(self, mask) -> "Rows":
+    def take(self, mask) -> Rows:
         return Rows(self.X[mask], self.y[mask], self.trial[mask])
 
-    def augmented(self, n_extra, rng, ddof, labels=None) -> "Rows":
+    def augmented(self, n_extra, rng, ddof, labels=None) -> Rows:
         """These rows followed by ``n_extra`` drawn rows per label (of ``labels``)."""
         X, y = augment(self.X, self.y, n_extra, rng, ddof=ddof, labels=labels)
         return Rows(X, y, np.concatenate([self.trial, np.full(len(y) - len(self.y), AUGMENTED)]))
@@ -168,13 +168,27 @@ class Rows:
         out = {}
         for i in np.unique(self.y):
             t = self.trial[self.y == i]
-            out[objects[int(i)]] = {"trials": sorted(int(v) for v in t if v != AUGMENTED),
-                                    "augmented": int(np.sum(t == AUGMENTED))}
+            out[objects[int(i)]] = {
+                "trials": sorted(int(v) for v in t if v != AUGMENTED),
+                "augmented": int(np.sum(t == AUGMENTED)),
+            }
         return {"augmented_in": list(spaces), "objects": out}
 
 
-def repeat_sets(source_data, target_data, split, modality, *, objects, trials, setting, source, target,
-                params: ProtocolParams, repeat: int) -> dict:
+def repeat_sets(
+    source_data,
+    target_data,
+    split,
+    modality,
+    *,
+    objects,
+    trials,
+    setting,
+    source,
+    target,
+    params: ProtocolParams,
+    repeat: int,
+) -> dict:
     """The input-space sets of one repeat and modality.
 
     ``align_source`` / ``align_target``: the alignment data (input space, augmented in "aug"
@@ -201,9 +215,11 @@ def repeat_sets(source_data, target_data, split, modality, *, objects, trials, s
     test_t = np.isin(target_data.trial, split.test_trials)
     return {
         "align_source": rows(source_data, ys, keep_s).augmented(
-            n_align, rng("align-source", repeat, modality), params.augment_ddof, labels=src_labels),
+            n_align, rng("align-source", repeat, modality), params.augment_ddof, labels=src_labels
+        ),
         "align_target": rows(target_data, yt, shared_t).augmented(
-            n_align, rng("align-target", repeat, modality), params.augment_ddof),
+            n_align, rng("align-target", repeat, modality), params.augment_ddof
+        ),
         "source_train": rows(source_data, ys, novel_s & train_s),
         "baseline1": rows(target_data, yt, novel_t & train_t),
         "baseline2": rows(source_data, ys, novel_s & train_s),
@@ -218,8 +234,19 @@ def _classifier_rows(train: Rows, n_extra, params, source, target, cond, r, m) -
     return train.augmented(n_extra, rng, params.augment_ddof)
 
 
-def run_projection(source_data, target_data, *, source, target, setting, modalities, methods,
-                   classifiers, params: ProtocolParams, log=None) -> dict:
+def run_projection(
+    source_data,
+    target_data,
+    *,
+    source,
+    target,
+    setting,
+    modalities,
+    methods,
+    classifiers,
+    params: ProtocolParams,
+    log=None,
+) -> dict:
     """All repeats of one projection in one setting; returns the per-projection result dict."""
     log = log or (lambda msg: None)
     objects, trials = common_rows(source_data, target_data)
@@ -227,8 +254,15 @@ def run_projection(source_data, target_data, *, source, target, setting, modalit
     if why:
         log(f"{source} -> {target} [{setting}]: {why}")
     splits = projection_splits(
-        source, target, objects, trials, repeats=params.repeats,
-        n_shared=params.shared_objects, n_folds=params.folds, seed=params.seed, object_splits=kind,
+        source,
+        target,
+        objects,
+        trials,
+        repeats=params.repeats,
+        n_shared=params.shared_objects,
+        n_folds=params.folds,
+        seed=params.seed,
+        object_splits=kind,
     )
     if params.transfer_rows not in ("alignment", "train_trials"):
         raise ValueError(f"protocol.transfer_rows: {params.transfer_rows!r} is neither alignment nor train_trials")
@@ -240,16 +274,29 @@ def run_projection(source_data, target_data, *, source, target, setting, modalit
     entries = list(product(range(len(splits)), modalities))
     novel_ids = [[objects.index(o) for o in sp.novel] for sp in splits]
     sets = {
-        (r, m): repeat_sets(source_data, target_data, splits[r], m, objects=objects, trials=trials, setting=setting,
-                            source=source, target=target, params=params, repeat=r)
+        (r, m): repeat_sets(
+            source_data,
+            target_data,
+            splits[r],
+            m,
+            objects=objects,
+            trials=trials,
+            setting=setting,
+            source=source,
+            target=target,
+            params=params,
+            repeat=r,
+        )
         for r, m in entries
     }
 
     name = f"{source} -> {target} [{setting}]"
     for r, sp in enumerate(splits):
         where = f"released fold {sp.object_fold}" if sp.object_fold is not None else "seeded"
-        log(f"{name} repeat {r + 1}/{len(splits)}: objects {where}, shared {len(sp.shared)}, novel "
-            f"{', '.join(sp.novel)}; test trials {', '.join(map(str, sp.test_trials))}")
+        log(
+            f"{name} repeat {r + 1}/{len(splits)}: objects {where}, shared {len(sp.shared)}, novel "
+            f"{', '.join(sp.novel)}; test trials {', '.join(map(str, sp.test_trials))}"
+        )
 
     def transfer_source(r, m) -> Rows:
         """The source rows whose projections train the transfer classifier (input space)."""
@@ -263,11 +310,16 @@ def run_projection(source_data, target_data, *, source, target, setting, modalit
     latent = {}
     if "tl" in methods:
         epochs = params.tl.get("epochs", "?")
-        log(f"{name}: training {len(entries)} TL encoders together "
-            f"({len(splits)} repeats x {len(modalities)} modalities, {epochs} epochs)")
+        log(
+            f"{name}: training {len(entries)} TL encoders together "
+            f"({len(splits)} repeats x {len(modalities)} modalities, {epochs} epochs)"
+        )
         align = [(sets[e]["align_source"], sets[e]["align_target"]) for e in entries]
         enc = triplet.fit_triplet_encoders(
-            [a.X for a, _ in align], [a.y for a, _ in align], [b.X for _, b in align], [b.y for _, b in align],
+            [a.X for a, _ in align],
+            [a.y for a, _ in align],
+            [b.X for _, b in align],
+            [b.y for _, b in align],
             [stable_seed("tl", params.seed, source, target, r, m) for r, m in entries],
             progress=lambda epoch, losses: log(_tl_progress(name, epoch, epochs, losses, entries)),
             **params.tl,
@@ -276,17 +328,26 @@ def run_projection(source_data, target_data, *, source, target, setting, modalit
         log(f"{name}: TL {enc.early_exit_summary()}")
         for i, (r, m) in enumerate(entries):
             src = transfer_source(r, m)
-            latent["tl", r, m] = (Rows(enc.transform(i, src.X, "source"), src.y, src.trial),
-                                  [("tl", enc.transform(i, sets[r, m]["target_test"].X, "target"))])
+            latent["tl", r, m] = (
+                Rows(enc.transform(i, src.X, "source"), src.y, src.trial),
+                [("tl", enc.transform(i, sets[r, m]["target_test"].X, "target"))],
+            )
     kema_conds = [KEMA_VARIANTS[v] for v in KEMA_VARIANTS if v in params.kema_variants]
     if "kema" in methods:
         log(f"{name}: {len(entries)} KEMA alignments ({', '.join(kema_conds)})")
         for r, m in entries:
             st = sets[r, m]
             a, b, novel_t = st["align_source"], st["align_target"], st["target_novel"]
-            Z1, Z2, Z2t = kema.kema(a.X, a.y, b.X, b.y, novel_t.X,
-                                    rng=stable_seed("kema", params.seed, source, target, r, m),
-                                    sigma_mean=params.kema_sigma_mean, **params.kema)
+            Z1, Z2, Z2t = kema.kema(
+                a.X,
+                a.y,
+                b.X,
+                b.y,
+                novel_t.X,
+                rng=stable_seed("kema", params.seed, source, target, r, m),
+                sigma_mean=params.kema_sigma_mean,
+                **params.kema,
+            )
             if from_alignment:
                 take = np.isin(a.y, novel_ids[r])
                 train = Rows(Z1[take], a.y[take], a.trial[take])
@@ -354,8 +415,10 @@ def run_projection(source_data, target_data, *, source, target, setting, modalit
         "splits": [s.as_dict() for s in splits],
         "records": records,
         "protocol": params.decisions() | {"object_splits_used": kind},
-        "rows": [_repeat_rows(sets[r, modalities[0]], composition.get(r, {}), objects, n_extra > 0)
-                 for r in range(len(splits))],
+        "rows": [
+            _repeat_rows(sets[r, modalities[0]], composition.get(r, {}), objects, n_extra > 0)
+            for r in range(len(splits))
+        ],
     }
 
 
@@ -375,9 +438,11 @@ def _tl_progress(name, epoch, epochs, losses, entries) -> str:
     losses = np.asarray(losses, dtype=np.float64)
     repeats = sorted({r for r, _ in entries})
     by_repeat = [float(np.mean([losses[i] for i, (r, _) in enumerate(entries) if r == rr])) for rr in repeats]
-    return (f"{name} TL epoch {epoch}/{epochs}: mean loss {float(np.mean(losses)):.4f} "
-            f"(min {float(np.min(losses)):.4f}, max {float(np.max(losses)):.4f}); by repeat "
-            + " ".join(f"{rr + 1}:{v:.4f}" for rr, v in zip(repeats, by_repeat)))
+    return (
+        f"{name} TL epoch {epoch}/{epochs}: mean loss {float(np.mean(losses)):.4f} "
+        f"(min {float(np.min(losses)):.4f}, max {float(np.max(losses)):.4f}); by repeat "
+        + " ".join(f"{rr + 1}:{v:.4f}" for rr, v in zip(repeats, by_repeat))
+    )
 
 
 def _record(repeat, classifier, condition, modality, accuracy, train_accuracy):
@@ -391,22 +456,47 @@ def _record(repeat, classifier, condition, modality, accuracy, train_accuracy):
     }
 
 
-def illustrative_latents(source_data, target_data, *, source, target, modality,
-                         params: ProtocolParams, setting="aug", log=None) -> dict:
+def illustrative_latents(
+    source_data, target_data, *, source, target, modality, params: ProtocolParams, setting="aug", log=None
+) -> dict:
     """TL latent features of every row of both contexts, trained as in repeat 0 (Fig. 2)."""
     log = log or (lambda msg: None)
     objects, trials = common_rows(source_data, target_data)
     kind, _ = object_splits_used(params.object_splits, objects, params.shared_objects, params.repeats)
-    sp = projection_splits(source, target, objects, trials, repeats=1, n_shared=params.shared_objects,
-                           n_folds=params.folds, seed=params.seed, object_splits=kind)[0]
-    st = repeat_sets(source_data, target_data, sp, modality, objects=objects, trials=trials, setting=setting,
-                     source=source, target=target, params=params, repeat=0)
+    sp = projection_splits(
+        source,
+        target,
+        objects,
+        trials,
+        repeats=1,
+        n_shared=params.shared_objects,
+        n_folds=params.folds,
+        seed=params.seed,
+        object_splits=kind,
+    )[0]
+    st = repeat_sets(
+        source_data,
+        target_data,
+        sp,
+        modality,
+        objects=objects,
+        trials=trials,
+        setting=setting,
+        source=source,
+        target=target,
+        params=params,
+        repeat=0,
+    )
     (Xs, ys_a), (Xt, yt_a) = (st["align_source"].X, st["align_source"].y), (st["align_target"].X, st["align_target"].y)
     name = f"{source} -> {target} [{setting}, {modality}, illustrative]"
     epochs = params.tl.get("epochs", "?")
     log(f"{name}: training one TL encoder ({epochs} epochs)")
     enc = triplet.fit_triplet_encoders(
-        [Xs], [ys_a], [Xt], [yt_a], [stable_seed("tl", params.seed, source, target, 0, modality)],
+        [Xs],
+        [ys_a],
+        [Xt],
+        [yt_a],
+        [stable_seed("tl", params.seed, source, target, 0, modality)],
         progress=lambda epoch, losses: log(f"{name} TL epoch {epoch}/{epochs}: loss {float(np.mean(losses)):.4f}"),
         **params.tl,
     )
@@ -424,8 +514,9 @@ def illustrative_latents(source_data, target_data, *, source, target, modality,
     }
 
 
-def recognize_context(data, *, modalities, params: ProtocolParams, context: str, augment_train=True,
-                      device="auto") -> dict:
+def recognize_context(
+    data, *, modalities, params: ProtocolParams, context: str, augment_train=True, device="auto"
+) -> dict:
     """Table I for one context: 5-fold CV over trials, MLP per modality, fused by training accuracy.
 
     Returns records per fold and modality plus, for the all-behaviors fusion, each fold's test
@@ -450,14 +541,20 @@ def recognize_context(data, *, modalities, params: ProtocolParams, context: str,
         items = [(m, p) for (ff, m), p in zip(jobs, preds) if ff == f]
         for m, p in items:
             acc = fuse.accuracy(y[test], p.classes[np.argmax(p.proba, axis=1)])
-            records.append({"fold": f, "modality": m, "accuracy": float(acc), "train_accuracy": float(p.train_accuracy)})
+            records.append(
+                {"fold": f, "modality": m, "accuracy": float(acc), "train_accuracy": float(p.train_accuracy)}
+            )
         fused = _fused_accuracy([p for _, p in items], y[test])
         records.append({"fold": f, "modality": "fused", "accuracy": float(fused), "train_accuracy": None})
-        fold_out.append({
-            "object": data.object[test], "trial": data.trial[test],
-            "proba": {m: p.proba for m, p in items}, "classes": items[0][1].classes,
-            "train_accuracy": {m: p.train_accuracy for m, p in items},
-        })
+        fold_out.append(
+            {
+                "object": data.object[test],
+                "trial": data.trial[test],
+                "proba": {m: p.proba for m, p in items},
+                "classes": items[0][1].classes,
+                "train_accuracy": {m: p.train_accuracy for m, p in items},
+            }
+        )
     fused_accs = [r["accuracy"] for r in records if r["modality"] == "fused"]
     return {"objects": objects, "records": records, "accuracy": float(np.mean(fused_accs)), "folds": fold_out}
 

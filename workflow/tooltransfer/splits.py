@@ -110,7 +110,15 @@ def object_splits_used(requested: str, objects, n_shared: int, repeats: int) -> 
 
 
 def projection_splits(
-    source: str, target: str, objects, trials, *, repeats: int, n_shared: int, n_folds: int, seed: int,
+    source: str,
+    target: str,
+    objects,
+    trials,
+    *,
+    repeats: int,
+    n_shared: int,
+    n_folds: int,
+    seed: int,
     object_splits: str = "seeded",
 ) -> list[Split]:
     """The ``repeats`` splits of projection ``source -> target``.

@@ -47,15 +47,17 @@ def cpp_compiler_available() -> bool:
     """Whether a C++ compiler that torch.compile's CPU kernels would use is on the PATH."""
     try:
         from torch._inductor import config
+
         candidates = [c for c in config.cpp.cxx if c]
     except Exception:  # an inductor without that setting
         candidates = ["g++"]
     return any(shutil.which(c) for c in [os.environ.get("CXX"), *candidates] if c)
 
 
-def resolve_update(preference: str, device_type: str, dtype: torch.dtype, n_updates: float, *,
-                   compiler: bool = True) -> str:
-    """"eager" or "compiled" for ``preference`` ("auto" | "eager" | "compiled").
+def resolve_update(
+    preference: str, device_type: str, dtype: torch.dtype, n_updates: float, *, compiler: bool = True
+) -> str:
+    """ "eager" or "compiled" for ``preference`` ("auto" | "eager" | "compiled").
 
     The compiled update exists for a bf16 compute dtype on CPU with a C++ ``compiler``; "auto"
     picks it there when the training makes at least :data:`COMPILE_MIN_UPDATES` parameter
@@ -65,18 +67,23 @@ def resolve_update(preference: str, device_type: str, dtype: torch.dtype, n_upda
         raise ValueError(f"update: {preference!r} is not one of {', '.join(UPDATES)}")
     possible = device_type == "cpu" and dtype == torch.bfloat16
     if preference == "compiled" and not possible:
-        raise ValueError("update: 'compiled' needs the bf16 compute dtype on CPU "
-                         f"(got {str(dtype).removeprefix('torch.')} on {device_type})")
+        raise ValueError(
+            "update: 'compiled' needs the bf16 compute dtype on CPU "
+            f"(got {str(dtype).removeprefix('torch.')} on {device_type})"
+        )
     if preference == "compiled" and not compiler:
-        raise ValueError("update: 'compiled' needs a C++ compiler for torch.compile and none was "
-                         "found (install g++, or set tl.update to auto or eager)")
+        raise ValueError(
+            "update: 'compiled' needs a C++ compiler for torch.compile and none was "
+            "found (install g++, or set tl.update to auto or eager)"
+        )
     if preference == "auto":
         return "compiled" if possible and compiler and n_updates >= COMPILE_MIN_UPDATES else "eager"
     return preference
 
 
-def adam_update(p, g, m, v, p_compute, step_size, bias_correction2_sqrt, *, beta1: float,
-                beta2: float, eps: float) -> None:
+def adam_update(
+    p, g, m, v, p_compute, step_size, bias_correction2_sqrt, *, beta1: float, beta2: float, eps: float
+) -> None:
     """One Adam step in place on float32 ``p``, ``m``, ``v`` from gradient ``g`` (any float dtype),
     writing the updated ``p`` into ``p_compute`` (``torch.optim.Adam``'s arithmetic; the step
     size ``lr / (1 - beta1**t)`` and ``sqrt(1 - beta2**t)`` are 0-d tensors)."""
@@ -93,8 +100,9 @@ def adam_update(p, g, m, v, p_compute, step_size, bias_correction2_sqrt, *, beta
 DRIFT_SAFETY = 2.0
 
 
-def adam_drift_ulps(p, m, v, step: int, remaining: int, *, lr: float, betas=(0.9, 0.999),
-                    eps: float = 1e-8) -> torch.Tensor:
+def adam_drift_ulps(
+    p, m, v, step: int, remaining: int, *, lr: float, betas=(0.9, 0.999), eps: float = 1e-8
+) -> torch.Tensor:
     """Per float32 parameter ``p``: a bound on any of the next ``remaining`` Adam moves under exactly
     zero gradients, in units of the float32 spacing at ``p`` toward zero (float64).
 
@@ -108,11 +116,11 @@ def adam_drift_ulps(p, m, v, step: int, remaining: int, *, lr: float, betas=(0.9
     """
     beta1, beta2 = betas
     step_size = lr / (1 - beta1 ** (step + 1))
-    v_min = v.double() * (beta2 * (1 - 2.0 ** -22)) ** remaining
-    v_min = torch.where(v_min >= 2.0 ** -100, v_min, 0.0)
+    v_min = v.double() * (beta2 * (1 - 2.0**-22)) ** remaining
+    v_min = torch.where(v_min >= 2.0**-100, v_min, 0.0)
     bound = (DRIFT_SAFETY * step_size) * m.double().abs() / (v_min.sqrt() + eps)
     a = p.abs()
-    spacing = (a - torch.nextafter(a, torch.zeros_like(a))).double().clamp_min(2.0 ** -149)
+    spacing = (a - torch.nextafter(a, torch.zeros_like(a))).double().clamp_min(2.0**-149)
     return bound / spacing
 
 
@@ -157,8 +165,7 @@ class StackedMLP:
     BETAS = (0.9, 0.999)
     EPS = 1e-8
 
-    def __init__(self, layers, *, lr: float, device: torch.device, dtype: torch.dtype,
-                 update: str = "eager"):
+    def __init__(self, layers, *, lr: float, device: torch.device, dtype: torch.dtype, update: str = "eager"):
         if not layers:
             raise ValueError("layers: no entry to stack")
         n_layers = len(layers[0])
@@ -200,8 +207,7 @@ class StackedMLP:
         self.P = host.to(self.device)
         self._w_shapes, self._b_shapes = w_shapes, b_shapes
         self.W, self.b = self._views(self.P, w_shapes, b_shapes)
-        self._Pc = (None if dtype == torch.float32
-                    else torch.empty(n_all, dtype=dtype, device=self.device))
+        self._Pc = None if dtype == torch.float32 else torch.empty(n_all, dtype=dtype, device=self.device)
         self._scratch: dict = {}
         if update == "compiled":
             # bf16 gradients of weights and biases, Adam's moments; the bf16 weights are kept
@@ -234,9 +240,9 @@ class StackedMLP:
         out, off = [], 0
         for s in list(w_shapes) + list(b_shapes):
             n = math.prod(s)
-            out.append(flat[off:off + n].view(s))
+            out.append(flat[off : off + n].view(s))
             off += n
-        return out[: len(w_shapes)], out[len(w_shapes):]
+        return out[: len(w_shapes)], out[len(w_shapes) :]
 
     def compute_weights(self):
         """Weights and biases in the compute dtype (cast once per step under bf16)."""
@@ -305,8 +311,7 @@ class StackedMLP:
                 shape = (K, rows, self.widths[i])
                 gx = torch.bmm(g, W[i], out=self._buffer(f"gx{i}", shape))
                 # ReLU backward: zero where the layer's output was not positive
-                g = torch.ops.aten.threshold_backward.grad_input(
-                    gx, h, 0.0, grad_input=self._buffer(f"g{i}", shape))
+                g = torch.ops.aten.threshold_backward.grad_input(gx, h, 0.0, grad_input=self._buffer(f"g{i}", shape))
                 gt = self._buffer(f"gt{i}", (K, self.widths[i], rows)).copy_(g.transpose(1, 2))
         if self._Pc is not None and self.update == "eager":
             self.G[: self._n_w].copy_(self._Gc)
@@ -318,10 +323,20 @@ class StackedMLP:
             return
         self.t += 1
         beta1, beta2 = self.BETAS
-        self._step_size.fill_(self.lr / (1 - beta1 ** self.t))
-        self._bc2_sqrt.fill_((1 - beta2 ** self.t) ** 0.5)
-        self._update(self.P, self._Gc, self.m, self.v, self._Pc, self._step_size, self._bc2_sqrt,
-                     beta1=beta1, beta2=beta2, eps=self.EPS)
+        self._step_size.fill_(self.lr / (1 - beta1**self.t))
+        self._bc2_sqrt.fill_((1 - beta2**self.t) ** 0.5)
+        self._update(
+            self.P,
+            self._Gc,
+            self.m,
+            self.v,
+            self._Pc,
+            self._step_size,
+            self._bc2_sqrt,
+            beta1=beta1,
+            beta2=beta2,
+            eps=self.EPS,
+        )
 
     def adam_state(self):
         """``(m, v, step)``: Adam's flat float32 moments and its step count (None before a step)."""
@@ -364,9 +379,11 @@ class StackedMLP:
             return np.full(self.K if entries is None else len(entries), np.inf)
         m, v, step = state
         return self.per_entry(
-            lambda p, mm, vv: adam_drift_ulps(p, mm, vv, step, remaining, lr=self.lr,
-                                              betas=self.BETAS, eps=self.EPS),
-            (self.P, m, v), entries, stop_at=stop_at)
+            lambda p, mm, vv: adam_drift_ulps(p, mm, vv, step, remaining, lr=self.lr, betas=self.BETAS, eps=self.EPS),
+            (self.P, m, v),
+            entries,
+            stop_at=stop_at,
+        )
 
     def export(self) -> list[list[tuple[np.ndarray, np.ndarray]]]:
         """Per entry, its unpadded layers as ``(weight (in, out), bias (out,))`` float32 arrays."""

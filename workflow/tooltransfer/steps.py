@@ -178,7 +178,8 @@ def _folds_from_arrays(arrays):
     mods = [str(m) for m in arrays["modalities"]]
     return [
         {
-            "object": arrays[f"f{f}_object"], "trial": arrays[f"f{f}_trial"],
+            "object": arrays[f"f{f}_object"],
+            "trial": arrays[f"f{f}_trial"],
             "classes": arrays[f"f{f}_classes"],
             "proba": {m: arrays[f"f{f}_proba_{m}"] for m in mods},
             "train_accuracy": {m: float(arrays[f"f{f}_train_accuracy_{m}"]) for m in mods},
@@ -207,8 +208,9 @@ def recognize_all_behaviors(*, folds, json, tool, objects, dataset_source, log):
 
 
 # ---------------------------------------------------------------- transfer
-def transfer(source_features, target_features, source, target, setting, config, modalities,
-             source_kind, output, threads, log):
+def transfer(
+    source_features, target_features, source, target, setting, config, modalities, source_kind, output, threads, log
+):
     """Every repeat, method, classifier and condition of one projection in one setting."""
     from .io.store import load_context
     from .protocol import ProtocolParams, run_projection
@@ -218,9 +220,18 @@ def transfer(source_features, target_features, source, target, setting, config, 
     mods = [m for m in modalities if m in src.X and m in tgt.X]
     t0 = time.perf_counter()
     with limited_threads(threads):
-        res = run_projection(src, tgt, source=source, target=target, setting=setting, modalities=mods,
-                             methods=config["methods"], classifiers=config["classifiers"],
-                             params=params, log=log.info)
+        res = run_projection(
+            src,
+            tgt,
+            source=source,
+            target=target,
+            setting=setting,
+            modalities=mods,
+            methods=config["methods"],
+            classifiers=config["classifiers"],
+            params=params,
+            log=log.info,
+        )
     res["dataset_source"] = source_kind
     res["params"] = {k: config[k] for k in ("protocol", "tl", "kema", "mlp", "svm")}
     write_json(output, res)  # no timings inside: same config and seed give the same bytes
@@ -230,9 +241,11 @@ def transfer(source_features, target_features, source, target, setting, config, 
             fused.setdefault(r["condition"], []).append(r["accuracy"])
     # mean ± std over repeats with np.std's ddof 0, as the authors' harness reports a projection
     summary = ", ".join(f"{c} {100 * np.mean(v):.1f} ± {100 * np.std(v):.1f} %" for c, v in fused.items())
-    log.info(f"{source} -> {target} [{setting}, protocol {params.variant}] done in "
-             f"{time.perf_counter() - t0:.1f} s: {summary} (fused {config['classifiers'][0].upper()}, "
-             f"mean ± std over {params.repeats} repeats, ddof 0)")
+    log.info(
+        f"{source} -> {target} [{setting}, protocol {params.variant}] done in "
+        f"{time.perf_counter() - t0:.1f} s: {summary} (fused {config['classifiers'][0].upper()}, "
+        f"mean ± std over {params.repeats} repeats, ddof 0)"
+    )
 
 
 def illustrative(source_features, target_features, figure, config, output, threads, log):
@@ -242,11 +255,22 @@ def illustrative(source_features, target_features, figure, config, output, threa
 
     params = ProtocolParams.from_config(config)
     with limited_threads(threads):
-        res = illustrative_latents(load_context(source_features), load_context(target_features),
-                                   source=figure["illustrative_source"], target=figure["illustrative_target"],
-                                   modality=figure["illustrative_modality"], params=params, log=log.info)
-    write_npz(output, **{k: (np.asarray(v).astype(str) if k.endswith("object") or isinstance(v, (str, list)) else v)
-                         for k, v in res.items()})
+        res = illustrative_latents(
+            load_context(source_features),
+            load_context(target_features),
+            source=figure["illustrative_source"],
+            target=figure["illustrative_target"],
+            modality=figure["illustrative_modality"],
+            params=params,
+            log=log.info,
+        )
+    write_npz(
+        output,
+        **{
+            k: (np.asarray(v).astype(str) if k.endswith("object") or isinstance(v, (str, list)) else v)
+            for k, v in res.items()
+        },
+    )
     log.info(f"illustrative latents of {res['source']} -> {res['target']} ({res['modality']}) written")
 
 
@@ -255,13 +279,25 @@ def _write_tables(built: dict, outdir, line: str):
     from . import tables
 
     for name, table in built.items():
-        tables.write_table(table, csv=Path(outdir) / f"{name}.csv", markdown=Path(outdir) / f"{name}.md",
-                           latex=Path(outdir) / f"{name}.tex", label=f"tab:{name}", provenance=line)
+        tables.write_table(
+            table,
+            csv=Path(outdir) / f"{name}.csv",
+            markdown=Path(outdir) / f"{name}.md",
+            latex=Path(outdir) / f"{name}.tex",
+            label=f"tab:{name}",
+            provenance=line,
+        )
 
 
 def make_table1(
-    *, recognition, all_behaviors, table1_recognition_csv, table1_recognition_md, table1_recognition_tex,
-    provenance, log
+    *,
+    recognition,
+    all_behaviors,
+    table1_recognition_csv,
+    table1_recognition_md,
+    table1_recognition_tex,
+    provenance,
+    log,
 ):
     """Table I (recognition per context, and per tool over all behaviors) as CSV, Markdown and LaTeX."""
     from . import tables
@@ -289,9 +325,11 @@ def make_transfer_tables(transfer_paths, contexts, provenance, outdir, log, std_
 
     line = describe(provenance)
     summary = tables.projection_summary(tables.load_transfer_records(transfer_paths, modalities=["fused"]))
-    built = {"table2_transfer": tables.table2(summary, ddof=std_ddof),
-             "table3_delta": tables.table3(summary, ddof=std_ddof),
-             "ablations": tables.ablations(summary, ddof=std_ddof)}
+    built = {
+        "table2_transfer": tables.table2(summary, ddof=std_ddof),
+        "table3_delta": tables.table3(summary, ddof=std_ddof),
+        "ablations": tables.ablations(summary, ddof=std_ddof),
+    }
     _write_tables(built, outdir, line)
     tables.write_csv(Path(outdir) / "delta_matrix.csv", tables.delta_matrix(summary, list(contexts)), line)
     log.info(f"tables from {len(transfer_paths)} projection files: {', '.join(built)} + delta_matrix ({line})")
@@ -364,8 +402,10 @@ def make_archive(*, results, data, archive, config, provenance, repo, log):
         inputs.append(p)
     prefix = Path(archive).name.removesuffix(".tar.gz")
     manifest = write_archive(archive, results, inputs, config, provenance, repo, prefix)
-    log.info(f"archive {archive}: {len(manifest['results'])} result files, {manifest['n_input_files']} "
-             f"input checksums, code {manifest['code']}")
+    log.info(
+        f"archive {archive}: {len(manifest['results'])} result files, {manifest['n_input_files']} "
+        f"input checksums, code {manifest['code']}"
+    )
 
 
 # ---------------------------------------------------------------- benchmark
@@ -376,26 +416,47 @@ def benchmark_early_exit(*, source, target, result, bench, config, modalities, l
     from .io.store import load_context
     from .protocol import ProtocolParams
 
-    params = ProtocolParams.from_config({**config, "protocol": {**config["protocol"],
-                                                                "repeats": bench["repeats"]}})
+    params = ProtocolParams.from_config({**config, "protocol": {**config["protocol"], "repeats": bench["repeats"]}})
     tl = {**params.tl, "epochs": bench["epochs"]}
     src, tgt = load_context(source), load_context(target)
     mods = [m for m in modalities if m in src.X and m in tgt.X]
-    job = projection_tl_job(src, tgt, source=bench["source"], target=bench["target"],
-                            modalities=mods, params=params, setting="aug")
-    log.info("%s -> %s [aug]: %d encoders, %d epochs, trained with the early exit never and exact "
-             "at %s threads", bench["source"], bench["target"], len(job["seeds"]), tl["epochs"],
-             "/".join(map(str, bench["threads"])))
+    job = projection_tl_job(
+        src, tgt, source=bench["source"], target=bench["target"], modalities=mods, params=params, setting="aug"
+    )
+    log.info(
+        "%s -> %s [aug]: %d encoders, %d epochs, trained with the early exit never and exact at %s threads",
+        bench["source"],
+        bench["target"],
+        len(job["seeds"]),
+        tl["epochs"],
+        "/".join(map(str, bench["threads"])),
+    )
     res = early_exit_benchmark(job, threads=bench["threads"], log=log.info, **tl)
     for r in res["runs"]:
-        log.info("%d threads: %.1f s -> %.1f s wall (%.1f -> %.1f CPU-s), %d of %d epochs trained, "
-                 "bitwise equal %s, load %.2f/%.2f", r["threads"], r["full"]["wall_s"],
-                 r["exact"]["wall_s"], r["full"]["cpu_s"], r["exact"]["cpu_s"], r["epochs_trained"],
-                 r["epochs"], r["bitwise_equal"], r["full"]["load_average_before_after"][0],
-                 r["exact"]["load_average_before_after"][0])
-    write_json(result, {"source": bench["source"], "target": bench["target"], "setting": "aug",
-                        "tl": {k: (list(v) if isinstance(v, tuple) else v) for k, v in tl.items()},
-                        **res})
+        log.info(
+            "%d threads: %.1f s -> %.1f s wall (%.1f -> %.1f CPU-s), %d of %d epochs trained, "
+            "bitwise equal %s, load %.2f/%.2f",
+            r["threads"],
+            r["full"]["wall_s"],
+            r["exact"]["wall_s"],
+            r["full"]["cpu_s"],
+            r["exact"]["cpu_s"],
+            r["epochs_trained"],
+            r["epochs"],
+            r["bitwise_equal"],
+            r["full"]["load_average_before_after"][0],
+            r["exact"]["load_average_before_after"][0],
+        )
+    write_json(
+        result,
+        {
+            "source": bench["source"],
+            "target": bench["target"],
+            "setting": "aug",
+            "tl": {k: (list(v) if isinstance(v, tuple) else v) for k, v in tl.items()},
+            **res,
+        },
+    )
 
 
 def benchmark(*, result, n_encoders, threads, log):
@@ -403,11 +464,15 @@ def benchmark(*, result, n_encoders, threads, log):
     from .bench import tl_throughput
     from .kema import kema_timing
 
-    log.info("training %d paper-size encoders the naive way and stacked (%d threads)",
-             n_encoders, threads)
+    log.info("training %d paper-size encoders the naive way and stacked (%d threads)", n_encoders, threads)
     tl = tl_throughput(n_encoders=n_encoders, threads=threads)
-    log.info("TL: naive %.1f s/encoder, stacked %.1f s/encoder (%s): %.2fx",
-             tl["naive"]["s_per_encoder"], tl["stacked"]["s_per_encoder"], tl["dtype"], tl["ratio"])
+    log.info(
+        "TL: naive %.1f s/encoder, stacked %.1f s/encoder (%s): %.2fx",
+        tl["naive"]["s_per_encoder"],
+        tl["stacked"]["s_per_encoder"],
+        tl["dtype"],
+        tl["ratio"],
+    )
     km = kema_timing(blas_threads=1)
     log.info("KEMA at paper size: %.3f s per call (median of %d)", km["median_s"], km["repeats"])
     write_json(result, {"tl_throughput": tl, "kema": km})

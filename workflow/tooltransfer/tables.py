@@ -145,9 +145,7 @@ def load_transfer_records(paths, modalities=None) -> pd.DataFrame:
                 value = rec["accuracy"]
                 r, cls, cond = rec["repeat"], rec["classifier"], rec["condition"]
             except (KeyError, TypeError):
-                raise ValueError(
-                    f"{path}: record {i} lacks repeat/classifier/condition/modality/accuracy"
-                ) from None
+                raise ValueError(f"{path}: record {i} lacks repeat/classifier/condition/modality/accuracy") from None
             value = math.nan if value is None else value
             bad = isinstance(value, bool) or not isinstance(value, (int, float))
             if bad or not (0.0 <= value <= 1.0 or value != value):
@@ -224,10 +222,7 @@ def _select(summary: pd.DataFrame, setting: str, classifier: str) -> pd.DataFram
     sub = summary[(summary["setting"] == setting) & (summary["classifier"] == classifier)]
     if sub.empty:
         have = sorted(set(zip(summary["classifier"], summary["setting"])))
-        raise ValueError(
-            f"summary: no projections for classifier={classifier!r}, setting={setting!r}"
-            f" (have {have})"
-        )
+        raise ValueError(f"summary: no projections for classifier={classifier!r}, setting={setting!r} (have {have})")
     return sub
 
 
@@ -327,7 +322,7 @@ def table3(
         proj = sub[sub["task"] == task]
         if proj.empty:
             continue
-        group = proj["source"].map(lambda c: split_context(c)[part])
+        group = proj["source"].map(lambda c, part=part: split_context(c)[part])
         for g in _ordered(group, order):
             v = proj.loc[group == g, col].dropna()
             rows.append(
@@ -351,9 +346,7 @@ def table3(
 def _recognition_accuracy(rec: dict, what: str) -> float:
     acc = rec.get("accuracy")
     if acc is None:
-        fused = [
-            r["accuracy"] for r in rec.get("records", []) if r.get("modality", "fused") == "fused"
-        ]
+        fused = [r["accuracy"] for r in rec.get("records", []) if r.get("modality", "fused") == "fused"]
         if not fused:
             raise ValueError(f"recognition result {what}: no 'accuracy' and no fused records")
         acc = float(np.mean(fused))
@@ -589,9 +582,7 @@ def _display_table3(t3: pd.DataFrame, target: str) -> Display:
             continue
         head_top.append((_label(TASK_LABELS[task], target), 2))
         head_bottom += [(_label(group_name, target), 1), (_label("Mean AΔ", target), 1)]
-        columns.append(
-            [(_label(r.label, target), _pm(r.mean, r.std, target)) for r in part.itertuples()]
-        )
+        columns.append([(_label(r.label, target), _pm(r.mean, r.std, target)) for r in part.itertuples()])
     rows = []
     for parts in zip_longest(*columns, fillvalue=(na, na)):
         rows.append([x for pair in parts for x in pair])
@@ -624,8 +615,7 @@ def _display_delta_matrix(dm: pd.DataFrame, target: str) -> Display:
         + [(_label(context_short_label(c), target), 1) for c in dm.columns]
     ]
     rows = [
-        [_label(context_short_label(s), target)]
-        + [_pct(v, 1) if np.isfinite(v) else na for v in values]
+        [_label(context_short_label(s), target)] + [_pct(v, 1) if np.isfinite(v) else na for v in values]
         for s, values in dm.iterrows()
     ]
     return Display(header, rows, (), 1)
@@ -829,9 +819,7 @@ def write_markdown(path, table, caption: str = "", provenance: str | None = None
     write_text(path, to_markdown(table, caption, provenance, kind=kind))
 
 
-def write_latex(
-    path, table, caption: str = "", label: str = "", provenance: str | None = None, kind=None
-):
+def write_latex(path, table, caption: str = "", label: str = "", provenance: str | None = None, kind=None):
     """Atomically write :func:`to_latex` to ``path``."""
     write_text(path, to_latex(table, caption, label, provenance, kind=kind))
 
@@ -843,11 +831,10 @@ def write_csv(path, table, provenance: str | None = None, kind=None):
     """
     kind = kind or (table.attrs.get("table") if isinstance(table, pd.DataFrame) else None)
     long = to_long(table, kind) if kind else table
-    with atomic_path(path) as tmp:
-        with tmp.open("w", newline="") as fh:
-            if provenance:
-                fh.write(f"# provenance: {provenance.replace(chr(10), ' ')}\n")
-            long.to_csv(fh, index=False, lineterminator="\n")
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
+        if provenance:
+            fh.write(f"# provenance: {provenance.replace(chr(10), ' ')}\n")
+        long.to_csv(fh, index=False, lineterminator="\n")
 
 
 def read_csv(path) -> pd.DataFrame:

@@ -112,10 +112,12 @@ class TripletEncoders:
             return f"early exit {self.early_exit}; trained all {self.epochs} epochs"
         f = np.asarray(self.frozen_after)
         skipped = self.epochs - self.epochs_run
-        return (f"early exit exact: {int(np.sum(f > 0))}/{len(f)} encoders frozen, after epochs "
-                + " ".join(str(int(v)) if v else "-" for v in f)
-                + f"; trained {self.epochs_run} of {self.epochs} epochs, {skipped} skipped for each "
-                f"encoder ({skipped * len(f)} encoder-epochs)")
+        return (
+            f"early exit exact: {int(np.sum(f > 0))}/{len(f)} encoders frozen, after epochs "
+            + " ".join(str(int(v)) if v else "-" for v in f)
+            + f"; trained {self.epochs_run} of {self.epochs} epochs, {skipped} skipped for each "
+            f"encoder ({skipped * len(f)} encoder-epochs)"
+        )
 
     def transform(self, e: int, X, side: str = "source") -> np.ndarray:
         """Latent features (float64) of rows ``X`` of ``side`` ("source" | "target") under entry ``e``."""
@@ -144,8 +146,7 @@ def _check_inputs(X_source, y_source, X_target, y_target, seeds):
     E = len(seeds)
     if E == 0:
         raise ValueError("seeds: no encoder to train")
-    for name, v in (("X_source", X_source), ("y_source", y_source), ("X_target", X_target),
-                    ("y_target", y_target)):
+    for name, v in (("X_source", X_source), ("y_source", y_source), ("X_target", X_target), ("y_target", y_target)):
         if len(v) != E:
             raise ValueError(f"{name}: {len(v)} entries for {E} seeds")
     Xs = [np.asarray(x, dtype=np.float64) for x in X_source]
@@ -162,8 +163,10 @@ def _check_inputs(X_source, y_source, X_target, y_target, seeds):
         if not (np.isfinite(Xs[e]).all() and np.isfinite(Xt[e]).all()):
             raise ValueError(f"X_source/X_target[{e}]: non-finite values")
         if (len(Xs[e]), len(Xt[e])) != (len(Xs[0]), len(Xt[0])):
-            raise ValueError(f"X_source/X_target[{e}]: {len(Xs[e])}/{len(Xt[e])} rows, entry 0 has "
-                             f"{len(Xs[0])}/{len(Xt[0])}; one call trains equal-sized alignment sets")
+            raise ValueError(
+                f"X_source/X_target[{e}]: {len(Xs[e])}/{len(Xt[e])} rows, entry 0 has "
+                f"{len(Xs[0])}/{len(Xt[0])}; one call trains equal-sized alignment sets"
+            )
     return Xs, ys, Xt, yt
 
 
@@ -173,7 +176,7 @@ def triplet_loss_and_grad(z: torch.Tensor, b: int, margin: float):
 
     Same as ``torch.nn.TripletMarginLoss(margin)`` (Euclidean, eps 1e-6 inside the distance).
     """
-    a, p, n = z[:, :b], z[:, b:2 * b], z[:, 2 * b:]
+    a, p, n = z[:, :b], z[:, b : 2 * b], z[:, 2 * b :]
     dp = a - p + PAIRWISE_EPS
     dn = a - n + PAIRWISE_EPS
     d_ap = torch.linalg.vector_norm(dp, dim=-1, keepdim=True)
@@ -188,13 +191,30 @@ def triplet_loss_and_grad(z: torch.Tensor, b: int, margin: float):
     return loss, grad, (~(hinge < 0)).sum(dim=(1, 2))
 
 
-def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidden=(1000, 500, 250),
-                         latent_dim: int = 125, margin: float = 1.0, lr: float = 1e-4,
-                         epochs: int = 500, batch_size: int = 32, redraw_each_epoch: bool = False,
-                         per_context: bool = False, standardize: str = "pooled",
-                         device: str = "auto", precision: str = "auto", update: str = "auto",
-                         early_exit: str = "never", progress=None, log_every: int = 50,
-                         epoch_end=None) -> TripletEncoders:
+def fit_triplet_encoders(
+    X_source,
+    y_source,
+    X_target,
+    y_target,
+    seeds,
+    *,
+    hidden=(1000, 500, 250),
+    latent_dim: int = 125,
+    margin: float = 1.0,
+    lr: float = 1e-4,
+    epochs: int = 500,
+    batch_size: int = 32,
+    redraw_each_epoch: bool = False,
+    per_context: bool = False,
+    standardize: str = "pooled",
+    device: str = "auto",
+    precision: str = "auto",
+    update: str = "auto",
+    early_exit: str = "never",
+    progress=None,
+    log_every: int = 50,
+    epoch_end=None,
+) -> TripletEncoders:
     """Train one TL encoder per entry (lists indexed alike), all together; see the module doc.
 
     Entry ``e``: source rows ``X_source[e]`` (labels ``y_source[e]``) and target alignment rows
@@ -245,12 +265,17 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
     n_entries = len(layers_src) + len(layers_tgt)
     steps = -(-n_s // batch_size)
     n_updates = n_entries * epochs * steps * mlp_params([D[0], *hidden, latent_dim])
-    model = StackedMLP(layers_src + layers_tgt, lr=lr, device=dev, dtype=dtype,
-                       update=resolve_update(update, dev.type, dtype, n_updates,
-                                             compiler=cpp_compiler_available()))
+    model = StackedMLP(
+        layers_src + layers_tgt,
+        lr=lr,
+        device=dev,
+        dtype=dtype,
+        update=resolve_update(update, dev.type, dtype, n_updates, compiler=cpp_compiler_available()),
+    )
 
-    schedules = [triplet_schedule(ys[e], yt[e], seeds[e], epochs, redraw_each_epoch=redraw_each_epoch)
-                 for e in range(E)]
+    schedules = [
+        triplet_schedule(ys[e], yt[e], seeds[e], epochs, redraw_each_epoch=redraw_each_epoch) for e in range(E)
+    ]
     rows = torch.arange(E, device=dev)[:, None]
 
     def latents(t):
@@ -281,7 +306,7 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
             before = model.P.clone() if epoch_end is not None else None
             n_batches = 0
             for start in range(0, n_s, batch_size):
-                t = T[:, start:start + batch_size]
+                t = T[:, start : start + batch_size]
                 b = t.shape[1]
                 z, cache, is_t = latents(t)
                 loss, grad, n_active = triplet_loss_and_grad(z, b, margin)
@@ -298,13 +323,24 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
             stop = False
             if exit_mode == "exact" or epoch_end is not None:
                 remaining = (epochs - epoch) * steps
-                exit_mode = freeze.end_epoch(epoch, active.cpu().numpy(), remaining, exit_mode,
-                                             lambda T=T: _rows_independent(latents, T, batch_size),
-                                             exact_drift=epoch_end is not None)
+                exit_mode = freeze.end_epoch(
+                    epoch,
+                    active.cpu().numpy(),
+                    remaining,
+                    exit_mode,
+                    lambda T=T: _rows_independent(latents, T, batch_size),
+                    exact_drift=epoch_end is not None,
+                )
                 if epoch_end is not None:
-                    epoch_end(epoch, {"active_fraction": active.cpu().numpy() / n_s,
-                                      "drift_ulps": freeze.drift.copy(),
-                                      **freeze.changes(before), "frozen": freeze.frozen_after > 0})
+                    epoch_end(
+                        epoch,
+                        {
+                            "active_fraction": active.cpu().numpy() / n_s,
+                            "drift_ulps": freeze.drift.copy(),
+                            **freeze.changes(before),
+                            "frozen": freeze.frozen_after > 0,
+                        },
+                    )
                 stop = exit_mode == "exact" and bool(np.all(freeze.frozen_after > 0)) and epoch < epochs
             logged = epoch % log_every == 0 or epoch == epochs
             if logged or stop:
@@ -317,18 +353,25 @@ def fit_triplet_encoders(X_source, y_source, X_target, y_target, seeds, *, hidde
                 # every remaining epoch repeats this one: all hinges negative, so every loss is 0
                 epochs_run = epoch
                 last = np.zeros(E)
-                history += [(e, last.copy()) for e in range(epoch + 1, epochs + 1)
-                            if e % log_every == 0 or e == epochs]
+                history += [(e, last.copy()) for e in range(epoch + 1, epochs + 1) if e % log_every == 0 or e == epochs]
                 break
 
     exported = model.export()
-    layers = [{"source": exported[e], "target": exported[E + e] if per_context else exported[e]}
-              for e in range(E)]
-    return TripletEncoders(layers=layers, stats=stats, final_loss=last, history=history,
-                           device=str(dev), dtype=str(dtype).removeprefix("torch."),
-                           update=model.update, frozen_after=freeze.frozen_after.copy(),
-                           epochs=epochs, epochs_run=epochs_run, early_exit=exit_mode,
-                           active_fraction=active.cpu().numpy() / n_s if watch else None)
+    layers = [{"source": exported[e], "target": exported[E + e] if per_context else exported[e]} for e in range(E)]
+    return TripletEncoders(
+        layers=layers,
+        stats=stats,
+        final_loss=last,
+        history=history,
+        device=str(dev),
+        dtype=str(dtype).removeprefix("torch."),
+        update=model.update,
+        frozen_after=freeze.frozen_after.copy(),
+        epochs=epochs,
+        epochs_run=epochs_run,
+        early_exit=exit_mode,
+        active_fraction=active.cpu().numpy() / n_s if watch else None,
+    )
 
 
 class _FreezeTracker:
@@ -344,19 +387,22 @@ class _FreezeTracker:
     def combine(self, per_model_entry: np.ndarray, how=np.maximum) -> np.ndarray:
         """Per training entry from per stacked entry (the two encoders of a per-context entry)."""
         v = np.asarray(per_model_entry, dtype=np.float64)
-        return how(v[: self.E], v[self.E:]) if self.per_context else v
+        return how(v[: self.E], v[self.E :]) if self.per_context else v
 
     def changes(self, before: torch.Tensor) -> dict:
         """Per entry: how many parameters differ from ``before`` and the largest change in float32
         spacings at the old value (toward zero; 2**-149 at 0)."""
+
         def ulps(p, q):
             a = q.abs()
-            spacing = (a - torch.nextafter(a, torch.zeros_like(a))).clamp_min(2.0 ** -149)
+            spacing = (a - torch.nextafter(a, torch.zeros_like(a))).clamp_min(2.0**-149)
             return (p - q).abs() / spacing
 
         flats = (self.model.P, before)
-        return {"changed": self.combine(self.model.per_entry(torch.ne, flats, reduce="sum"), np.add),
-                "max_change_ulps": self.combine(self.model.per_entry(ulps, flats))}
+        return {
+            "changed": self.combine(self.model.per_entry(torch.ne, flats, reduce="sum"), np.add),
+            "max_change_ulps": self.combine(self.model.per_entry(ulps, flats)),
+        }
 
     def end_epoch(self, epoch, n_active, remaining, mode, rows_independent, *, exact_drift=False):
         """Update after ``epoch`` given each entry's count of non-negative hinges; returns the
@@ -366,8 +412,10 @@ class _FreezeTracker:
         if mode == "exact":
             if np.any((self.frozen_after > 0) & ~quiet):
                 e = int(np.argmax((self.frozen_after > 0) & ~quiet))
-                mode = (f"switched off: entry {e}, frozen after epoch {self.frozen_after[e]}, had a "
-                        f"hinge >= 0 in epoch {epoch}")
+                mode = (
+                    f"switched off: entry {e}, frozen after epoch {self.frozen_after[e]}, had a "
+                    f"hinge >= 0 in epoch {epoch}"
+                )
             new = quiet & self.fixed & (self.frozen_after == 0)
             if mode == "exact" and new.any() and not self.rows_checked:
                 self.rows_checked = True
@@ -383,7 +431,7 @@ class _FreezeTracker:
             members = list(want) + ([int(e) + self.E for e in want] if self.per_context else [])
             # only "< 0.5 or not" decides; the exact maximum only for an epoch_end hook
             d = self.model.drift_ulps(remaining, members, stop_at=None if exact_drift else 0.5)
-            self.drift[want] = np.maximum(d[: len(want)], d[len(want):]) if self.per_context else d
+            self.drift[want] = np.maximum(d[: len(want)], d[len(want) :]) if self.per_context else d
         self.fixed = quiet & (self.drift < 0.5)
         return mode
 
@@ -395,9 +443,9 @@ def _rows_independent(latents, T, batch_size) -> bool:
     b = t.shape[1]
     z = latents(t)[0].clone()
     zr = latents(t.flip(1))[0].clone()
-    same = all(torch.equal(zr[:, k * b:(k + 1) * b].flip(1), z[:, k * b:(k + 1) * b]) for k in range(3))
+    same = all(torch.equal(zr[:, k * b : (k + 1) * b].flip(1), z[:, k * b : (k + 1) * b]) for k in range(3))
     tail = T.shape[1] % batch_size
     if same and tail:
         zt = latents(t[:, :tail])[0].clone()
-        same = all(torch.equal(zt[:, k * tail:(k + 1) * tail], z[:, k * b:k * b + tail]) for k in range(3))
+        same = all(torch.equal(zt[:, k * tail : (k + 1) * tail], z[:, k * b : k * b + tail]) for k in range(3))
     return same

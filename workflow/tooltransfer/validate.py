@@ -45,18 +45,25 @@ def check_grid(shapes: dict, *, objects, projections, folds: int, where: str) ->
         for obj in objects:
             if obj not in shape.trials:
                 other = _first_other(shapes, context, lambda s, o=obj: o in s.trials)
-                raise ConfigError(f"{where}: {context} has no object {obj!r}, which {other} has; every context "
-                                  "needs the same objects (choose them with contexts.objects)")
+                raise ConfigError(
+                    f"{where}: {context} has no object {obj!r}, which {other} has; every context "
+                    "needs the same objects (choose them with contexts.objects)"
+                )
         counts = {o: shape.trials[o] for o in objects}
         ref = objects[0]
         for obj, trials in counts.items():
             if trials != counts[ref]:
                 from .io.raw import format_trials
 
-                mine, theirs = ((f"{len(trials)} trials", len(counts[ref])) if len(trials) != len(counts[ref])
-                                else (f"trials {format_trials(trials)}", format_trials(counts[ref])))
-                raise ConfigError(f"{where}: {context}: {obj!r} has {mine} but {ref!r} has {theirs}; every "
-                                  "object of a context needs the same trials")
+                mine, theirs = (
+                    (f"{len(trials)} trials", len(counts[ref]))
+                    if len(trials) != len(counts[ref])
+                    else (f"trials {format_trials(trials)}", format_trials(counts[ref]))
+                )
+                raise ConfigError(
+                    f"{where}: {context}: {obj!r} has {mine} but {ref!r} has {theirs}; every "
+                    "object of a context needs the same trials"
+                )
     check_modalities(shapes, projections, where)
     _check_folds(shapes, objects, projections, folds, where)
 
@@ -70,15 +77,19 @@ def check_modalities(shapes: dict, projections, where: str) -> None:
     for context, shape in shapes.items():
         for m, holder in first.items():
             if m not in shape.dims:
-                raise ConfigError(f"{where}: {context} has no {m} features, which {holder} has; Table I and "
-                                  "the transfers would mix contexts with different modalities (choose them with "
-                                  "contexts.modalities)")
+                raise ConfigError(
+                    f"{where}: {context} has no {m} features, which {holder} has; Table I and "
+                    "the transfers would mix contexts with different modalities (choose them with "
+                    "contexts.modalities)"
+                )
     for source, target in projections:
         for m, d in shapes[source].dims.items():
             if shapes[target].dims[m] != d:
-                raise ConfigError(f"{where}: {m} features have D = {d} in {source} but D = "
-                                  f"{shapes[target].dims[m]} in {target}, and the projection {source} -> {target} "
-                                  "aligns them: it needs one D")
+                raise ConfigError(
+                    f"{where}: {m} features have D = {d} in {source} but D = "
+                    f"{shapes[target].dims[m]} in {target}, and the projection {source} -> {target} "
+                    "aligns them: it needs one D"
+                )
 
 
 def _check_folds(shapes: dict, objects, projections, folds: int, where: str) -> None:
@@ -87,13 +98,15 @@ def _check_folds(shapes: dict, objects, projections, folds: int, where: str) -> 
 
     for context in shapes:
         if folds > len(trials(context)):
-            raise ConfigError(f"protocol.folds = {folds} exceeds the {len(trials(context))} trials of {context} "
-                              f"({where})")
+            raise ConfigError(
+                f"protocol.folds = {folds} exceeds the {len(trials(context))} trials of {context} ({where})"
+            )
     for source, target in projections:
         common = trials(source) & trials(target)
         if folds > len(common):
-            raise ConfigError(f"protocol.folds = {folds} exceeds the {len(common)} trials that {source} and "
-                              f"{target} share ({where})")
+            raise ConfigError(
+                f"protocol.folds = {folds} exceeds the {len(common)} trials that {source} and {target} share ({where})"
+            )
 
 
 def check_novel_objects(n_objects: int, n_shared: int, where: str) -> None:
@@ -114,8 +127,10 @@ def check_kema(config: dict) -> None:
     min_rows = inspect.signature(kema).parameters["min_rows"].default
     k = config["kema"]["k"]
     if k >= min_rows:
-        raise ConfigError(f"kema.k = {k} must be at most {min_rows - 1}: a domain smaller than {min_rows} rows "
-                          f"is padded to {min_rows}, as the authors' code does, and the kNN graph needs k + 1 rows")
+        raise ConfigError(
+            f"kema.k = {k} must be at most {min_rows - 1}: a domain smaller than {min_rows} rows "
+            f"is padded to {min_rows}, as the authors' code does, and the kNN graph needs k + 1 rows"
+        )
 
 
 def check_features(X: dict, objects, trials, where: str) -> None:
@@ -124,8 +139,9 @@ def check_features(X: dict, objects, trials, where: str) -> None:
     n = len(objects)
     for m, x in X.items():
         if n > 1 and (x == x[:1]).all():
-            raise ConfigError(f"{where}: {m} features of all {n} recordings are identical (constant: nothing "
-                              "to align or classify)")
+            raise ConfigError(
+                f"{where}: {m} features of all {n} recordings are identical (constant: nothing to align or classify)"
+            )
     if n < 2 or not X:
         return
     rows = np.ascontiguousarray(np.hstack([np.asarray(x, dtype=np.float64) for x in X.values()]))
@@ -133,8 +149,10 @@ def check_features(X: dict, objects, trials, where: str) -> None:
     if (counts > 1).any():
         a = int(first[counts > 1].min())  # the first row that has a twin
         b = next(i for i in range(a + 1, n) if np.array_equal(rows[i], rows[a]))
-        raise ConfigError(f"{where}: {objects[a]} trial {int(trials[a])} and {objects[b]} trial {int(trials[b])} "
-                          "have identical features in every modality (one recording counted twice?)")
+        raise ConfigError(
+            f"{where}: {objects[a]} trial {int(trials[a])} and {objects[b]} trial {int(trials[b])} "
+            "have identical features in every modality (one recording counted twice?)"
+        )
 
 
 # ---------------------------------------------------------------- what planning knows of each source
@@ -154,9 +172,13 @@ def raw_shapes(root, contexts, modalities, config: dict) -> dict:
         trials = {t: tool_trials(root, t) for t in dict.fromkeys(vocabulary.split_context(c)[0] for c in contexts)}
     except RawFormatError as err:
         raise ConfigError(f"dataset.path: {err}") from None
-    return {c: ContextShape({o: frozenset(ts) for o, ts in trials[vocabulary.split_context(c)[0]].items()},
-                            {m: dims[c][m] for m in modalities})
-            for c in contexts}
+    return {
+        c: ContextShape(
+            {o: frozenset(ts) for o, ts in trials[vocabulary.split_context(c)[0]].items()},
+            {m: dims[c][m] for m in modalities},
+        )
+        for c in contexts
+    }
 
 
 def data_shapes(data: dict, contexts, modalities, where: str) -> dict:
@@ -164,8 +186,10 @@ def data_shapes(data: dict, contexts, modalities, where: str) -> dict:
     out = {}
     for c in contexts:
         if vocabulary.split_context(c) not in data:
-            raise ConfigError(f"{where}: holds no {c} (dataset[{vocabulary.split_context(c)[1]!r}]"
-                              f"[{vocabulary.split_context(c)[0]!r}])")
+            raise ConfigError(
+                f"{where}: holds no {c} (dataset[{vocabulary.split_context(c)[1]!r}]"
+                f"[{vocabulary.split_context(c)[0]!r}])"
+            )
         cd = data[vocabulary.split_context(c)]
         trials = {o: frozenset(cd.trial[cd.object == o].tolist()) for o in dict.fromkeys(cd.object.tolist())}
         out[c] = ContextShape(trials, {m: x.shape[1] for m, x in cd.X.items() if m in modalities})
@@ -174,14 +198,23 @@ def data_shapes(data: dict, contexts, modalities, where: str) -> dict:
 
 def check_data(data: dict, contexts, objects, modalities, projections, folds: int, where: str) -> None:
     """:func:`check_grid` and :func:`check_features` of features data (a pickle), named by ``where``."""
-    check_grid(data_shapes(data, contexts, modalities, where), objects=objects, projections=projections,
-               folds=folds, where=where)
+    check_grid(
+        data_shapes(data, contexts, modalities, where),
+        objects=objects,
+        projections=projections,
+        folds=folds,
+        where=where,
+    )
     for c in contexts:
         tool, behavior = vocabulary.split_context(c)
         cd = data[(tool, behavior)]
         keep = np.isin(cd.object, list(objects))
-        check_features({m: x[keep] for m, x in cd.X.items() if m in modalities}, cd.object[keep], cd.trial[keep],
-                       f"{where}: dataset[{behavior!r}][{tool!r}]")
+        check_features(
+            {m: x[keep] for m, x in cd.X.items() if m in modalities},
+            cd.object[keep],
+            cd.trial[keep],
+            f"{where}: dataset[{behavior!r}][{tool!r}]",
+        )
 
 
 def min_recording_seconds(behavior: str, config: dict) -> float:
@@ -199,5 +232,7 @@ def min_recording_seconds(behavior: str, config: dict) -> float:
 def left_out_warning(plan, config: dict) -> str:
     """One line telling that configured contexts or modalities are not in the data (left out)."""
     where = config["dataset"]["path"] or config["dataset"]["url"] or config["dataset"]["source"]
-    return (f"tooltransfer: warning: {where} holds no {', '.join(plan.left_out)}: left out of this run "
-            "(configured in contexts.tools/behaviors/modalities; named in the tables' provenance)")
+    return (
+        f"tooltransfer: warning: {where} holds no {', '.join(plan.left_out)}: left out of this run "
+        "(configured in contexts.tools/behaviors/modalities; named in the tables' provenance)"
+    )

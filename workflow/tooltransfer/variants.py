@@ -47,7 +47,7 @@ def resolve(config: dict) -> dict:
     """A copy of ``config`` with every decision left ``null`` set from ``protocol.variant``."""
     out = copy.deepcopy(dict(config))
     chosen = decisions(out["protocol"]["variant"])
-    for (section, key) in DECISIONS:
+    for section, key in DECISIONS:
         part = out.setdefault(section, {})
         if part.get(key) is None:
             part[key] = chosen[f"{section}.{key}"]
@@ -59,7 +59,7 @@ def overrides(config: dict, variant: str | None = None) -> list[str]:
     (``variant`` defaults to ``config["protocol"]["variant"]``)."""
     chosen = decisions(config["protocol"]["variant"] if variant is None else variant)
     out = []
-    for (section, key) in DECISIONS:
+    for section, key in DECISIONS:
         value = config.get(section, {}).get(key)
         if value is not None and value != chosen[f"{section}.{key}"]:
             out.append(f"{section}.{key}={_text(value)}")

@@ -168,15 +168,19 @@ def claim(workdir=".", pid: int | None = None, say=None) -> list[Path]:
         dead = ", ".join(str(o[2]) for o in owners)
         jobs = _jobs_of(owners)
         if jobs:
-            say(f"tooltransfer: the lock of a killed Snakemake run (pid {dead}) in {Path(workdir).resolve()} is "
+            say(
+                f"tooltransfer: the lock of a killed Snakemake run (pid {dead}) in {Path(workdir).resolve()} is "
                 f"kept: {len(jobs)} of its processes still run ({_describe_jobs(jobs)}); wait for them to end "
-                f"or stop them (kill {' '.join(str(p) for p, _ in jobs)}), then run again")
+                f"or stop them (kill {' '.join(str(p) for p, _ in jobs)}), then run again"
+            )
             return removed
         removed = _lock_files(lock_dir)
         for f in removed:
             f.unlink(missing_ok=True)
-        say(f"tooltransfer: removed the stale lock of a killed Snakemake run (pid {dead}) "
-            f"in {Path(workdir).resolve()}; resuming")
+        say(
+            f"tooltransfer: removed the stale lock of a killed Snakemake run (pid {dead}) "
+            f"in {Path(workdir).resolve()}; resuming"
+        )
     if _lock_files(lock_dir):
         return removed  # held by a live run: Snakemake will refuse this one
     host = socket.gethostname()
@@ -240,8 +244,10 @@ def fenced(target):
     try:
         fh = open(run_file)  # noqa: SIM115 - closed below, after the check
     except FileNotFoundError:
-        raise SupersededRunError(f"{target}: not replaced: {run_file} is gone, so this job of the Snakemake "
-                                 f"run {_token_pid(token)} cannot tell whether a later run owns it") from None
+        raise SupersededRunError(
+            f"{target}: not replaced: {run_file} is gone, so this job of the Snakemake "
+            f"run {_token_pid(token)} cannot tell whether a later run owns it"
+        ) from None
     with fh:
         _flock(fh, fcntl.LOCK_SH)
         current = fh.read().strip()

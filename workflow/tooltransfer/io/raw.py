@@ -189,8 +189,9 @@ def write_joint_states(path, stamps, position, velocity, effort, frame_id: str =
     """
     stamps = np.asarray(stamps, dtype=np.float64).reshape(-1)
     n = stamps.shape[0]
-    values = np.hstack([_as_rows(q, a, n, 6, path) for q, a in
-                        (("position", position), ("velocity", velocity), ("effort", effort))])
+    values = np.hstack(
+        [_as_rows(q, a, n, 6, path) for q, a in (("position", position), ("velocity", velocity), ("effort", effort))]
+    )
     _write_csv(path, JOINT_STATES_HEADER, f"{frame_id}," + ",".join(JOINT_NAMES) + ",", stamps, values)
 
 
@@ -287,9 +288,7 @@ def read_csv_columns(path, header, columns, stamp_column: int | None = None) -> 
     if bad.size:
         i = int(bad[0])
         what = "truncated last line" if i == len(body) - 1 else "line"
-        raise RawFormatError(
-            f"{path}: {what} {i + 2}: expected {ncols} fields, got {len(_split_fields(body[i]))}"
-        )
+        raise RawFormatError(f"{path}: {what} {i + 2}: expected {ncols} fields, got {len(_split_fields(body[i]))}")
     wanted = sorted({*columns, *([] if stamp_column is None else [stamp_column])})
     try:
         frame = pd.read_csv(
@@ -318,8 +317,10 @@ def _check_stamp_order(path, stamps: np.ndarray) -> None:
     back = np.flatnonzero(np.diff(stamps[rows]) < 0)
     if back.size:
         prev, row = rows[back[0]], rows[back[0] + 1]
-        raise RawFormatError(f"{path}: line {row + 2}: timestamp {stamps[row]:.6f} is earlier than "
-                             f"{stamps[prev]:.6f} on line {prev + 2} (rows out of order)")
+        raise RawFormatError(
+            f"{path}: line {row + 2}: timestamp {stamps[row]:.6f} is earlier than "
+            f"{stamps[prev]:.6f} on line {prev + 2} (rows out of order)"
+        )
 
 
 def read_effort(path) -> np.ndarray:
@@ -463,8 +464,9 @@ def tool_trials(root, tool: str, objects=None) -> dict[str, list[int]]:
     return per_object
 
 
-def scan_context(root, tool: str, behavior: str, objects=None, check_headers: bool = True,
-                 expected_sr: int | None = 16000) -> list[TrialFiles]:
+def scan_context(
+    root, tool: str, behavior: str, objects=None, check_headers: bool = True, expected_sr: int | None = 16000
+) -> list[TrialFiles]:
     """The recordings of one (tool, behavior) context under ``root``, sorted by (object, trial).
 
     ``objects`` restricts to those objects (each must be present); by default every object
@@ -524,7 +526,7 @@ def _tool_folders(root: Path) -> list[str]:
     for e in _subdirs(root):
         if not e.name.startswith(TOOL_PREFIX):
             continue
-        tool = e.name[len(TOOL_PREFIX):]
+        tool = e.name[len(TOOL_PREFIX) :]
         if tool not in vocabulary.TOOLS:
             raise RawFormatError(f"{root / e.name}: unknown tool folder (known: {', '.join(vocabulary.TOOLS)})")
         tools.append(tool)

@@ -149,8 +149,13 @@ def _resolvers(budget: _Budget) -> dict:
         ("builtins", "complex"): complex,
         ("builtins", "slice"): slice,
     }
-    for kind, item in ((list, _SEQUENCE_ITEM), (tuple, _SEQUENCE_ITEM), (set, _HASHED_ITEM),
-                       (frozenset, _HASHED_ITEM), (dict, _HASHED_ITEM)):
+    for kind, item in (
+        (list, _SEQUENCE_ITEM),
+        (tuple, _SEQUENCE_ITEM),
+        (set, _HASHED_ITEM),
+        (frozenset, _HASHED_ITEM),
+        (dict, _HASHED_ITEM),
+    ):
         out[("builtins", kind.__name__)] = container(kind, item)
     for spelling in ("numpy.core", "numpy._core"):
         out[(f"{spelling}.multiarray", "_reconstruct")] = reconstruct
@@ -245,8 +250,19 @@ def _load(data: bytes, name: str):
         if str(err).startswith(f"{name}:"):
             raise
         raise UnsafePickleError(f"{name}: {err}") from None
-    except (pickle.UnpicklingError, EOFError, ValueError, TypeError, AttributeError, IndexError,
-            KeyError, MemoryError, OverflowError, RecursionError, struct.error) as err:
+    except (
+        pickle.UnpicklingError,
+        EOFError,
+        ValueError,
+        TypeError,
+        AttributeError,
+        IndexError,
+        KeyError,
+        MemoryError,
+        OverflowError,
+        RecursionError,
+        struct.error,
+    ) as err:
         msg = " ".join(str(err).split()) or type(err).__name__
         raise pickle.UnpicklingError(f"{name}: not a readable pickle of numpy data ({msg})") from None
 

@@ -71,14 +71,49 @@ BEHAVIOR_SPECS: dict[str, BehaviorSpec] = {
     for s in (
         BehaviorSpec("1-look", "none", 1.25),
         BehaviorSpec("2-stirring-slow", "circle", 50.5, n_moves=50, point_s=1.0, radius_m=0.025),
-        BehaviorSpec("3-stirring-fast", "circle", 20.5, n_moves=50, point_s=0.4, radius_m=0.025,
-                     excitation=(1.0, 0.6, 1.2, 0.5, 0.2), brightness=1.2),
-        BehaviorSpec("4-stirring-twist", "twist", 75.5, n_moves=50, point_s=1.5, radius_m=0.02,
-                     twist_rad=1.0, excitation=(1.2, 0.2, 1.6, 0.2, 0.1), brightness=1.3),
-        BehaviorSpec("5-whisk", "whisk", 90.5, n_moves=100, point_s=0.9, radius_m=0.025,
-                     waypoint_speed=0.0, height_m=0.038, excitation=(0.5, 1.2, 0.6, 1.0, 0.3)),
-        BehaviorSpec("6-poke", "poke", 50.9, n_moves=10, point_s=3.0, radius_m=0.02, retract_s=2.04,
-                     excitation=(0.3, 0.8, 1.2, 0.6, 1.0), brightness=0.5),
+        BehaviorSpec(
+            "3-stirring-fast",
+            "circle",
+            20.5,
+            n_moves=50,
+            point_s=0.4,
+            radius_m=0.025,
+            excitation=(1.0, 0.6, 1.2, 0.5, 0.2),
+            brightness=1.2,
+        ),
+        BehaviorSpec(
+            "4-stirring-twist",
+            "twist",
+            75.5,
+            n_moves=50,
+            point_s=1.5,
+            radius_m=0.02,
+            twist_rad=1.0,
+            excitation=(1.2, 0.2, 1.6, 0.2, 0.1),
+            brightness=1.3,
+        ),
+        BehaviorSpec(
+            "5-whisk",
+            "whisk",
+            90.5,
+            n_moves=100,
+            point_s=0.9,
+            radius_m=0.025,
+            waypoint_speed=0.0,
+            height_m=0.038,
+            excitation=(0.5, 1.2, 0.6, 1.0, 0.3),
+        ),
+        BehaviorSpec(
+            "6-poke",
+            "poke",
+            50.9,
+            n_moves=10,
+            point_s=3.0,
+            radius_m=0.02,
+            retract_s=2.04,
+            excitation=(0.3, 0.8, 1.2, 0.6, 1.0),
+            brightness=0.5,
+        ),
     )
 }
 
@@ -136,8 +171,9 @@ def _ease(u, keep):
     vmax = 1.0 / (1.0 - r)
     acc = vmax / r
     up, down = u < r, u > 1.0 - r
-    s = np.where(up, 0.5 * acc * u**2,
-                 np.where(down, 1.0 - 0.5 * acc * (1.0 - u) ** 2, 0.5 * acc * r**2 + vmax * (u - r)))
+    s = np.where(
+        up, 0.5 * acc * u**2, np.where(down, 1.0 - 0.5 * acc * (1.0 - u) ** 2, 0.5 * acc * r**2 + vmax * (u - r))
+    )
     ds = np.where(up, acc * u, np.where(down, acc * (1.0 - u), vmax))
     dds = np.where(up, acc, np.where(down, -acc, 0.0))
     return s, ds, dds
@@ -223,18 +259,29 @@ def trajectory(behavior: str, length_scale: float = 1.0) -> Motion:
         up = tc >= t2
         ud = np.clip((tc - t0) / (t1 - t0), 0, 1)
         uu = np.clip((tc - t2) / spec.retract_s, 0, 1)
-        z = np.where(tc < t0, TOP_HEIGHT_M,
-                     np.where(tc < t2, TOP_HEIGHT_M - h * (1 - np.cos(np.pi * ud)) / 2,
-                              POKE_BOTTOM_M + h * (1 - np.cos(np.pi * uu)) / 2))
-        vz = np.where(down, -h * np.pi / (2 * (t1 - t0)) * np.sin(np.pi * ud),
-                      np.where(up, h * np.pi / (2 * spec.retract_s) * np.sin(np.pi * uu), 0.0))
-        az = np.where(down, -h * np.pi**2 / (2 * (t1 - t0) ** 2) * np.cos(np.pi * ud),
-                      np.where(up, h * np.pi**2 / (2 * spec.retract_s**2) * np.cos(np.pi * uu), 0.0))
+        z = np.where(
+            tc < t0,
+            TOP_HEIGHT_M,
+            np.where(
+                tc < t2,
+                TOP_HEIGHT_M - h * (1 - np.cos(np.pi * ud)) / 2,
+                POKE_BOTTOM_M + h * (1 - np.cos(np.pi * uu)) / 2,
+            ),
+        )
+        vz = np.where(
+            down,
+            -h * np.pi / (2 * (t1 - t0)) * np.sin(np.pi * ud),
+            np.where(up, h * np.pi / (2 * spec.retract_s) * np.sin(np.pi * uu), 0.0),
+        )
+        az = np.where(
+            down,
+            -h * np.pi**2 / (2 * (t1 - t0) ** 2) * np.cos(np.pi * ud),
+            np.where(up, h * np.pi**2 / (2 * spec.retract_s**2) * np.cos(np.pi * uu), 0.0),
+        )
         pos[:, 2] = np.where(moving, z, TOP_HEIGHT_M)
         vel[:, 2] = np.where(moving, vz, 0.0)
         acc[:, 2] = np.where(moving, az, 0.0)
         poke_index = np.where(moving, seg, -1)
     else:  # pragma: no cover - specs are fixed above
         raise ValueError(f"unknown motion kind {spec.kind!r}")
-    return Motion(t_nom, pos, vel, acc, wrist, wrist_vel, lapse, spec.pause_s, max(spec.motion_s, 1e-9),
-                  poke_index)
+    return Motion(t_nom, pos, vel, acc, wrist, wrist_vel, lapse, spec.pause_s, max(spec.motion_s, 1e-9), poke_index)

@@ -97,8 +97,9 @@ def _behavior_offset_s(behavior: str, length_scale: float) -> float:
     raise ValueError(f"unknown behavior {behavior!r}; expected one of {', '.join(vocabulary.BEHAVIORS)}")
 
 
-def simulate_recording(tool: str, behavior: str, obj: str, trial: int, seed: int,
-                       length_scale: float = 1.0, variability: float = 1.0) -> dict:
+def simulate_recording(
+    tool: str, behavior: str, obj: str, trial: int, seed: int, length_scale: float = 1.0, variability: float = 1.0
+) -> dict:
     """One simulated recording of ``behavior`` on ``obj`` with ``tool``.
 
     Returns ``{"audio": float64 (n,) in [-1, 1], "sr": 16000, "joint_states": {"stamps" (n,),
@@ -187,8 +188,9 @@ def write_recording(bdir: Path, rec: dict) -> None:
     raw.write_wrench(bdir / WRENCH_FILE, wr["stamps"], wr["force"], wr["torque"])
 
 
-def write_tool(root, tool: str, behaviors, objects, trials, seed: int, length_scale: float = 1.0,
-               variability: float = 1.0) -> list[Path]:
+def write_tool(
+    root, tool: str, behaviors, objects, trials, seed: int, length_scale: float = 1.0, variability: float = 1.0
+) -> list[Path]:
     """Simulate and write every recording of ``tool`` under ``root`` in the real layout.
 
     ``root/ur5_<tool>/<object>/trial-<N>_<dd-mm-YYYY-HH-MM-SS>/<behavior>/{audio/audio.wav,

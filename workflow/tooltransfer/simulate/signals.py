@@ -28,7 +28,6 @@ fill level, container position, part of the material's state and of the gains) a
 recording (everything else: sensor bias and noise, gains, acoustic path, events).
 """
 
-
 from __future__ import annotations
 
 from collections import OrderedDict
@@ -61,14 +60,16 @@ STAMP_JITTER_S = 4e-4
 #: joint order of joint_states: elbow, shoulder_lift, shoulder_pan, wrist_1, wrist_2, wrist_3
 REST_POSE = np.array([2.31, -0.55, -0.67, 3.50, -4.13, 3.98])
 #: joint displacement (rad) per tip displacement (m) along x, y, z, around the rest pose
-POSE_JACOBIAN = np.array([
-    [1.6, 0.5, 0.6],
-    [-1.2, 0.4, 2.4],
-    [0.3, 1.8, 0.0],
-    [-0.5, -0.4, -3.5],
-    [0.2, -0.8, 0.6],
-    [0.1, 0.6, 0.0],
-])
+POSE_JACOBIAN = np.array(
+    [
+        [1.6, 0.5, 0.6],
+        [-1.2, 0.4, 2.4],
+        [0.3, 1.8, 0.0],
+        [-0.5, -0.4, -3.5],
+        [0.2, -0.8, 0.6],
+        [0.1, 0.6, 0.0],
+    ]
+)
 #: gravity-loaded motor currents (A) at the rest pose, and their change per rad of the joint
 EFFORT_BASE = np.array([0.90, 2.15, 2.30, 0.30, 0.00, 0.00])
 EFFORT_POSE_GAIN = np.array([0.8, 1.5, 0.0, 0.5, 0.2, 0.0])
@@ -77,14 +78,16 @@ EFFORT_PER_KG = np.array([1.0, 1.5, 0.0, 0.3, 0.0, 0.0])
 #: inertia (A per rad/s^2), joint friction (A), current per N of tip force (x, y, z)
 EFFORT_INERTIA = np.array([0.5, 0.8, 0.3, 0.1, 0.1, 0.06])
 EFFORT_FRICTION = np.array([0.22, 0.28, 0.18, 0.10, 0.08, 0.35])
-EFFORT_PER_N = np.array([
-    [0.012, -0.004, -0.015],
-    [-0.010, 0.003, 0.018],
-    [0.002, 0.014, 0.000],
-    [0.006, -0.002, 0.004],
-    [0.001, 0.005, 0.000],
-    [0.000, 0.002, 0.000],
-])
+EFFORT_PER_N = np.array(
+    [
+        [0.012, -0.004, -0.015],
+        [-0.010, 0.003, 0.018],
+        [0.002, 0.014, 0.000],
+        [0.006, -0.002, 0.004],
+        [0.001, 0.005, 0.000],
+        [0.000, 0.002, 0.000],
+    ]
+)
 #: wrist_3 current per N·m of twisting torque; wrist_1/2 current per N·m of bending moment
 EFFORT_PER_NM = 18.0
 EFFORT_PER_NM_WRIST = 0.06
@@ -95,19 +98,19 @@ SENSOR_TILT = 0.35
 FORCE_NOISE_N = 0.6
 
 #: constants of the material model (see module docstring)
-K_GRANULAR = 45.0      # Coulomb drag factor
-V_REF = 0.03           # reference tip speed (m/s)
-K_VISCOUS = 2500.0     # viscous drag factor (N per Pa·s per m/s per m)
+K_GRANULAR = 45.0  # Coulomb drag factor
+V_REF = 0.03  # reference tip speed (m/s)
+K_VISCOUS = 2500.0  # viscous drag factor (N per Pa·s per m/s per m)
 K_PENETRATION = 700.0  # granular intrusion factor
-K_ADDED_MASS = 500.0   # added-mass factor of the material moved with the tool
-K_SIDE = 0.3           # face friction relative to tip resistance when poking
-K_TWIST = 15.0         # twisting torque factor
-K_JAM_RATE = 2.0       # jamming spikes per second at V_REF
-K_JAM_AMP = 16.0       # jamming spike amplitude factor (N)
-K_IMPACT = 120.0       # poke impact factor (N per m/s)
+K_ADDED_MASS = 500.0  # added-mass factor of the material moved with the tool
+K_SIDE = 0.3  # face friction relative to tip resistance when poking
+K_TWIST = 15.0  # twisting torque factor
+K_JAM_RATE = 2.0  # jamming spikes per second at V_REF
+K_JAM_AMP = 16.0  # jamming spike amplitude factor (N)
+K_IMPACT = 120.0  # poke impact factor (N per m/s)
 SPIKE_TAU_S = 0.02
 #: audio constants
-K_EVENT_RATE = 450.0   # contact events per second (1 mm grains, 2 cm tool, 3 cm deep, V_REF)
+K_EVENT_RATE = 450.0  # contact events per second (1 mm grains, 2 cm tool, 3 cm deep, V_REF)
 K_EVENT_AMP = 0.15
 K_LIQUID_RATE = 40.0
 K_LIQUID_AMP = 0.4
@@ -137,21 +140,22 @@ class Conditions:
     (the arm's pose and the material's state differ between behaviors, sensors drift)."""
 
     fill: float
-    offset: np.ndarray        # container offset from the stirring centre (m), (2,)
-    packing: float            # multiplies granular resistance
-    activity: float           # multiplies event rates (how settled the material is)
+    offset: np.ndarray  # container offset from the stirring centre (m), (2,)
+    packing: float  # multiplies granular resistance
+    activity: float  # multiplies event rates (how settled the material is)
     audio_gain: float
     room_noise: float
     hum_gain: float
     force_gain: float
-    force_bias: np.ndarray    # (3,) N
-    effort_bias: np.ndarray   # (6,) A
-    pose_offset: np.ndarray   # (6,) rad
-    eq: np.ndarray            # (EQ_BANDS,) acoustic path gain (log) at log-spaced frequencies
+    force_bias: np.ndarray  # (3,) N
+    effort_bias: np.ndarray  # (6,) A
+    pose_offset: np.ndarray  # (6,) rad
+    eq: np.ndarray  # (EQ_BANDS,) acoustic path gain (log) at log-spaced frequencies
 
 
-def draw_conditions(rng_trial: np.random.Generator, rng: np.random.Generator, obj: ObjectProps,
-                     variability: float = 1.0) -> Conditions:
+def draw_conditions(
+    rng_trial: np.random.Generator, rng: np.random.Generator, obj: ObjectProps, variability: float = 1.0
+) -> Conditions:
     """Random conditions of one recording; ``variability`` scales every spread.
 
     ``rng_trial`` draws what the behaviors of one trial share, ``rng`` the rest.
@@ -172,7 +176,7 @@ def draw_conditions(rng_trial: np.random.Generator, rng: np.random.Generator, ob
         force_bias=v * (2.0 * t[6] + 3.5 * r[6:9]),
         effort_bias=np.array([0.06, 0.06, 0.04, 0.02, 0.02, 0.02]) * v * r[9:15],
         pose_offset=0.005 * (t[7] + r[15:21]),
-        eq=v * (0.2 * t[8] + EQ_SPREAD * r[21:21 + EQ_BANDS]),
+        eq=v * (0.2 * t[8] + EQ_SPREAD * r[21 : 21 + EQ_BANDS]),
     )
 
 
@@ -181,14 +185,14 @@ def draw_conditions(rng_trial: np.random.Generator, rng: np.random.Generator, ob
 class Interaction:
     """Per-frame interaction of tool and material: forces on the tool in the container frame."""
 
-    depth: np.ndarray          # immersion depth of the tip (m)
-    speed: np.ndarray          # horizontal tip speed (m/s, nominal)
-    force: np.ndarray          # (n, 3) smooth resistance (N), z up
-    spikes: np.ndarray         # (n, 3) jamming spikes and impacts (N)
-    torque: np.ndarray         # (n,) twisting torque about the tool axis (N·m)
+    depth: np.ndarray  # immersion depth of the tip (m)
+    speed: np.ndarray  # horizontal tip speed (m/s, nominal)
+    force: np.ndarray  # (n, 3) smooth resistance (N), z up
+    spikes: np.ndarray  # (n, 3) jamming spikes and impacts (N)
+    torque: np.ndarray  # (n,) twisting torque about the tool axis (N·m)
     impact_frames: np.ndarray  # frames where a poke hits the surface
-    impact_speed: np.ndarray   # downward speed (m/s) at those frames
-    wall_gap: np.ndarray       # distance (m) between the tool's edge and the container wall
+    impact_speed: np.ndarray  # downward speed (m/s) at those frames
+    wall_gap: np.ndarray  # distance (m) between the tool's edge and the container wall
 
 
 def _spike_kernel() -> np.ndarray:
@@ -199,8 +203,9 @@ def _spike_kernel() -> np.ndarray:
     return k / k.max()
 
 
-def interact(motion: Motion, obj: ObjectProps, tool: ToolProps, state: Conditions,
-             rng: np.random.Generator) -> Interaction:
+def interact(
+    motion: Motion, obj: ObjectProps, tool: ToolProps, state: Conditions, rng: np.random.Generator
+) -> Interaction:
     """Forces the material exerts on the tool along one recording's motion."""
     n = motion.t_nom.shape[0]
     pos, vel = motion.pos, motion.vel
@@ -248,15 +253,29 @@ def interact(motion: Motion, obj: ObjectProps, tool: ToolProps, state: Condition
         # jamming: large grains caught between the tool and the bulk
         if obj.grain_mm >= 2.5:
             sweep = speed + 0.5 * np.abs(vz) + 0.5 * wrist_rate * tool.twist_radius_m
-            rate = (K_JAM_RATE * state.activity * (1 - 0.7 * obj.roundness) * (width / 0.02) * catch(tool, obj.grain_mm)
-                    * (sweep / V_REF) * np.clip(depth / 0.03, 0, 1.5) * (depth > 0.005))
+            rate = (
+                K_JAM_RATE
+                * state.activity
+                * (1 - 0.7 * obj.roundness)
+                * (width / 0.02)
+                * catch(tool, obj.grain_mm)
+                * (sweep / V_REF)
+                * np.clip(depth / 0.03, 0, 1.5)
+                * (depth > 0.005)
+            )
             counts = rng.poisson(rate / FRAME_RATE)
             idx = np.repeat(np.arange(n), counts)
             if idx.size:
-                amp = (K_JAM_AMP * obj.hardness * np.sqrt(obj.density) * (obj.grain_mm / 10) ** 0.7
-                       * np.sqrt(width / 0.02) * np.clip(depth[idx] / 0.03, 0, 1.5)
-                       * (0.3 + np.minimum(sweep[idx] / V_REF, 2.5))
-                       * np.minimum(rng.lognormal(0.0, 0.45, idx.size), 4.0))
+                amp = (
+                    K_JAM_AMP
+                    * obj.hardness
+                    * np.sqrt(obj.density)
+                    * (obj.grain_mm / 10) ** 0.7
+                    * np.sqrt(width / 0.02)
+                    * np.clip(depth[idx] / 0.03, 0, 1.5)
+                    * (0.3 + np.minimum(sweep[idx] / V_REF, 2.5))
+                    * np.minimum(rng.lognormal(0.0, 0.45, idx.size), 4.0)
+                )
                 ang = rng.normal(0.0, 0.5, idx.size)
                 d = direction[idx]
                 c, s = np.cos(ang), np.sin(ang)
@@ -277,8 +296,10 @@ def interact(motion: Motion, obj: ObjectProps, tool: ToolProps, state: Condition
         force[:, 0] += slosh * np.cos(ph)
         force[:, 1] += slosh * np.sin(ph)
         force[:, 2] = rho * GRAVITY * width * 0.002 * depth  # buoyancy
-        torque = -(K_VISCOUS * 0.02 * obj.viscosity * depth * tool.twist_radius_m**2 * motion.wrist_vel
-                   + 0.01 * rho / 1000 * np.tanh(motion.wrist_vel) * depth / 0.03)
+        torque = -(
+            K_VISCOUS * 0.02 * obj.viscosity * depth * tool.twist_radius_m**2 * motion.wrist_vel
+            + 0.01 * rho / 1000 * np.tanh(motion.wrist_vel) * depth / 0.03
+        )
     # poke impacts: the tip crossing the surface downwards
     impact_frames = np.zeros(0, dtype=np.intp)
     impact_speed = np.zeros(0)
@@ -290,8 +311,14 @@ def interact(motion: Motion, obj: ObjectProps, tool: ToolProps, state: Condition
         impact_speed = -vel[entering, 2]
         if entering.size:
             hard = obj.hardness if obj.is_granular else 0.05
-            amp = (K_IMPACT * impact_speed * np.sqrt(hard * obj.density) * np.sqrt(tool.tip_area_m2 / 1e-4)
-                   * (0.4 + 0.6 * tool.stiffness) * rng.lognormal(0.0, 0.25, entering.size))
+            amp = (
+                K_IMPACT
+                * impact_speed
+                * np.sqrt(hard * obj.density)
+                * np.sqrt(tool.tip_area_m2 / 1e-4)
+                * (0.4 + 0.6 * tool.stiffness)
+                * rng.lognormal(0.0, 0.25, entering.size)
+            )
             imp = np.zeros(n)
             imp[entering] = amp
             spikes[:, 2] += lfilter(_spike_kernel(), [1.0], imp)
@@ -306,8 +333,15 @@ def transmit(force: np.ndarray, tool: ToolProps) -> np.ndarray:
 
 
 # ------------------------------------------------------------------------------ joints, wrench
-def joint_states(motion: Motion, load: np.ndarray, torque: np.ndarray, tool: ToolProps,
-                 state: Conditions, rng: np.random.Generator, variability: float = 1.0):
+def joint_states(
+    motion: Motion,
+    load: np.ndarray,
+    torque: np.ndarray,
+    tool: ToolProps,
+    state: Conditions,
+    rng: np.random.Generator,
+    variability: float = 1.0,
+):
     """Positions, velocities, efforts (n, 6) of the arm following ``motion`` under ``load``."""
     n = motion.t_nom.shape[0]
     rest = np.array([0.0, 0.0, TOP_HEIGHT_M])
@@ -318,10 +352,14 @@ def joint_states(motion: Motion, load: np.ndarray, torque: np.ndarray, tool: Too
     velocity[:, 5] += motion.wrist_vel
     accel = motion.acc @ POSE_JACOBIAN.T
     accel[:, 5] += np.gradient(motion.wrist_vel) * FRAME_RATE / motion.time_lapse
-    effort = (EFFORT_BASE + EFFORT_PER_KG * tool.mass_kg + state.effort_bias
-              + EFFORT_POSE_GAIN * dq
-              + EFFORT_INERTIA * accel
-              + EFFORT_FRICTION * np.tanh(velocity / 0.004) * (np.abs(velocity) > 0))
+    effort = (
+        EFFORT_BASE
+        + EFFORT_PER_KG * tool.mass_kg
+        + state.effort_bias
+        + EFFORT_POSE_GAIN * dq
+        + EFFORT_INERTIA * accel
+        + EFFORT_FRICTION * np.tanh(velocity / 0.004) * (np.abs(velocity) > 0)
+    )
     # the tip force acts on the wrist joints through the tool's length (in the tool's frame)
     c, s = np.cos(motion.wrist + tool.mount_yaw), np.sin(motion.wrist + tool.mount_yaw)
     effort += load @ EFFORT_PER_N.T
@@ -336,8 +374,15 @@ def joint_states(motion: Motion, load: np.ndarray, torque: np.ndarray, tool: Too
     return position, velocity, effort
 
 
-def wrench(motion: Motion, load: np.ndarray, torque: np.ndarray, tool: ToolProps, state: Conditions,
-           rng: np.random.Generator, variability: float = 1.0):
+def wrench(
+    motion: Motion,
+    load: np.ndarray,
+    torque: np.ndarray,
+    tool: ToolProps,
+    state: Conditions,
+    rng: np.random.Generator,
+    variability: float = 1.0,
+):
     """Force and torque (n, 3) read by the wrist sensor (tool frame, rotating with wrist_3)."""
     n = motion.t_nom.shape[0]
     phi = motion.wrist + tool.mount_yaw
@@ -386,8 +431,9 @@ def _resonance(f: np.ndarray, f0: float, q: float) -> np.ndarray:
     return (1j * x / q) / (1.0 - x**2 + 1j * x / q)
 
 
-def _train(rate: np.ndarray, amp: np.ndarray, rng: np.random.Generator, n_samples: int,
-           sigma: float = 0.7) -> np.ndarray | None:
+def _train(
+    rate: np.ndarray, amp: np.ndarray, rng: np.random.Generator, n_samples: int, sigma: float = 0.7
+) -> np.ndarray | None:
     """Impulse train of Poisson events: ``rate`` (events/s) and mean amplitude per frame."""
     counts = rng.poisson(np.clip(rate, 0, None) / FRAME_RATE)
     total = int(counts.sum())
@@ -396,7 +442,7 @@ def _train(rate: np.ndarray, amp: np.ndarray, rng: np.random.Generator, n_sample
     frame = np.repeat(np.arange(rate.shape[0]), counts)
     pos = ((frame + rng.random(total)) * SAMPLES_PER_FRAME).astype(np.intp)
     pos = np.minimum(pos, n_samples - 1)
-    a = amp[frame] * rng.lognormal(-sigma**2 / 2, sigma, total) * rng.choice((-1.0, 1.0), total)
+    a = amp[frame] * rng.lognormal(-(sigma**2) / 2, sigma, total) * rng.choice((-1.0, 1.0), total)
     return np.bincount(pos, weights=a, minlength=n_samples)
 
 
@@ -433,8 +479,7 @@ def _responses(tool: ToolProps, obj: ObjectProps, spec: BehaviorSpec, variant: i
         heavy = np.sqrt(obj.density) * min(1.0, grain / 5.0)
         # sliding friction: broadband, brighter for fine hard grains
         h_fric = _resonance(f, 2500.0 * grain**-0.35 * (0.6 + 0.4 * h_comb), 0.7)
-        h = (w_fric * h_fric + w_grain * h_obj + w_tool * couple * h_tool + w_wall * container
-             + w_thud * heavy * thud)
+        h = w_fric * h_fric + w_grain * h_obj + w_tool * couple * h_tool + w_wall * container + w_thud * heavy * thud
         out["contact"] = mic * h / (1.0 + 1j * f / fc)
         # the tool body and the container: poke impacts and scraping the wall
         h = 0.5 * _resonance(f, obj.resonance_hz, obj.resonance_q) + 0.6 * container + tool.loudness * h_tool
@@ -474,13 +519,17 @@ class _ByteBoundedCache:
 _GRID_CACHE = _ByteBoundedCache(200 * 2**20)
 
 
-def _grid_responses(tool: ToolProps, obj: ObjectProps, spec: BehaviorSpec, nfft: int,
-                    variant: int = 0) -> dict[str, np.ndarray]:
+def _grid_responses(
+    tool: ToolProps, obj: ObjectProps, spec: BehaviorSpec, nfft: int, variant: int = 0
+) -> dict[str, np.ndarray]:
     """:func:`_responses` interpolated onto the bins of an ``nfft``-point real FFT (cached)."""
+
     def make():
         f = np.fft.rfftfreq(nfft, 1.0 / SAMPLE_RATE)
-        return {k: (np.interp(f, _COARSE_F, h.real) + 1j * np.interp(f, _COARSE_F, h.imag)).astype(np.complex64)
-                for k, h in _responses(tool, obj, spec, variant).items()}
+        return {
+            k: (np.interp(f, _COARSE_F, h.real) + 1j * np.interp(f, _COARSE_F, h.imag)).astype(np.complex64)
+            for k, h in _responses(tool, obj, spec, variant).items()
+        }
 
     return _GRID_CACHE.get((tool.name, obj.name, spec.name, nfft, variant), make)
 
@@ -509,7 +558,7 @@ def _noise_stretch(kind: str, ns: int, rng: np.random.Generator) -> np.ndarray:
     buf = _noise_buffer(kind)
     if ns < _NOISE_LEN:
         start = int(rng.integers(0, _NOISE_LEN - ns))
-        return buf[start:start + ns]
+        return buf[start : start + ns]
     return np.resize(buf, ns)
 
 
@@ -522,8 +571,16 @@ def _hum_waveforms(ns: int) -> tuple[np.ndarray, np.ndarray]:
     return whine.astype(np.float32), np.sin(2 * np.pi * 120.0 * t).astype(np.float32)
 
 
-def audio(motion: Motion, inter: Interaction, joint_velocity: np.ndarray, obj: ObjectProps,
-          tool: ToolProps, spec: BehaviorSpec, state: Conditions, rng: np.random.Generator) -> np.ndarray:
+def audio(
+    motion: Motion,
+    inter: Interaction,
+    joint_velocity: np.ndarray,
+    obj: ObjectProps,
+    tool: ToolProps,
+    spec: BehaviorSpec,
+    state: Conditions,
+    rng: np.random.Generator,
+) -> np.ndarray:
     """Microphone signal (float, [-1, 1]) at 16 kHz of one recording."""
     n = motion.t_nom.shape[0]
     ns = n * SAMPLES_PER_FRAME
@@ -537,24 +594,48 @@ def audio(motion: Motion, inter: Interaction, joint_velocity: np.ndarray, obj: O
         grain = max(obj.grain_mm, 0.3)
         e = obj.sound_speed_exp
         rel = np.clip(sweep / V_REF, 0, 4)
-        rate = (K_EVENT_RATE * state.activity * (width / 0.02) * np.clip(inter.depth / 0.03, 0, 2)
-                * (1.0 / grain) ** 1.2 * rel ** (0.8 * e))
-        amp = (K_EVENT_AMP * (0.4 + 0.6 * tool.hardness) * catch(tool, grain) * grain**0.9 * np.sqrt(obj.density)
-               * obj.hardness**0.7 * rel ** (0.5 * e))
+        rate = (
+            K_EVENT_RATE
+            * state.activity
+            * (width / 0.02)
+            * np.clip(inter.depth / 0.03, 0, 2)
+            * (1.0 / grain) ** 1.2
+            * rel ** (0.8 * e)
+        )
+        amp = (
+            K_EVENT_AMP
+            * (0.4 + 0.6 * tool.hardness)
+            * catch(tool, grain)
+            * grain**0.9
+            * np.sqrt(obj.density)
+            * obj.hardness**0.7
+            * rel ** (0.5 * e)
+        )
         trains["contact"] = _train(rate, amp, rng, ns)
     elif obj.is_liquid:
         visc = 1.0 / (1.0 + 3.0 * obj.viscosity)
         rel = np.clip(sweep / V_REF, 0, 5)
-        rate = (K_LIQUID_RATE * state.activity * visc * (width / 0.02) * (inter.depth > 0)
-                * rel ** (0.8 * obj.sound_speed_exp))
+        rate = (
+            K_LIQUID_RATE
+            * state.activity
+            * visc
+            * (width / 0.02)
+            * (inter.depth > 0)
+            * rel ** (0.8 * obj.sound_speed_exp)
+        )
         amp = K_LIQUID_AMP * obj.density * rel ** (0.5 * obj.sound_speed_exp)
         trains["contact"] = _train(rate, amp, rng, ns, sigma=0.9)
     body = None
     if inter.impact_frames.size:
         body = np.zeros(ns)
         hard = obj.hardness if obj.is_granular else 0.1
-        a = (K_IMPACT_AMP * inter.impact_speed * np.sqrt(obj.density) * (0.3 + hard)
-             * rng.lognormal(0, 0.3, inter.impact_frames.size))
+        a = (
+            K_IMPACT_AMP
+            * inter.impact_speed
+            * np.sqrt(obj.density)
+            * (0.3 + hard)
+            * rng.lognormal(0, 0.3, inter.impact_frames.size)
+        )
         body[np.minimum(inter.impact_frames * SAMPLES_PER_FRAME, ns - 1)] = a
     # the tool's edge scraping the container wall
     moving = (inter.speed + wrist_rate * tool.twist_radius_m) > 1e-4
@@ -582,7 +663,7 @@ def audio(motion: Motion, inter: Interaction, joint_velocity: np.ndarray, obj: O
         dur = int(min(ns, SAMPLE_RATE * rng.uniform(0.2, 1.5)))
         at = int(rng.integers(0, ns - dur + 1))
         env = np.sin(np.linspace(0, np.pi, dur)) * BACKGROUND_AMP * rng.lognormal(0, 0.7)
-        x[at:at + dur] += env * _noise_stretch("rumble" if rng.random() < 0.3 else "room", dur, rng)
+        x[at : at + dur] += env * _noise_stretch("rumble" if rng.random() < 0.3 else "room", dur, rng)
     # servo whine and structure-borne rumble following the joint speed, and mains hum
     jspeed = np.abs(joint_velocity) @ np.array([1.0, 1.0, 1.0, 0.5, 0.5, 0.15])
     whine, mains = _hum_waveforms(ns)
