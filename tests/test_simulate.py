@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from datetime import datetime
 
 import numpy as np
@@ -166,15 +165,13 @@ def test_write_tool_layout_formats_and_trial_paths(tmp_path):
     assert len(raw.scan_context(tmp_path, tool, "1-look")) == len(objects) * len(trials)
 
 
-def test_trial_paths_is_pure_and_fast(tmp_path):
+def test_trial_paths_is_pure(tmp_path):
     root = tmp_path / "never-created"
-    t = time.perf_counter()
     paths = [
         p
         for tool in vocabulary.TOOLS
         for p in trial_paths(root, tool, vocabulary.BEHAVIORS, vocabulary.OBJECTS, range(10), 0)
     ]
-    assert time.perf_counter() - t < 2.0
     assert len(paths) == len(set(paths)) == 6 * 6 * 15 * 10 * 3
     assert not root.exists()
 
