@@ -157,12 +157,12 @@ def _run_one(job):
     from .protocol import ProtocolParams, run_projection
     from .steps import limited_threads
 
-    results, config, source, target, setting, classifiers = job
+    results, config, source, target, setting, classifiers, methods = job
     with limited_threads(1):
         src, tgt = _features(results, source), _features(results, target)
         mods = [m for m in layout.MODALITIES if m in config["contexts"]["modalities"] and m in src.X]
         res = run_projection(src, tgt, source=source, target=target, setting=setting, modalities=mods,
-                             methods=config["methods"], classifiers=classifiers,
+                             methods=methods or config["methods"], classifiers=classifiers,
                              params=ProtocolParams.from_config(config))
     return res["task"], fused_means(res)
 
@@ -188,6 +188,7 @@ def main(argv=None) -> int:  # pragma: no cover - exercised by hand
     ap.add_argument("--setting", default="aug")
     ap.add_argument("--tasks", nargs="*", default=["cross_tool", "cross_behavior"])
     ap.add_argument("--classifiers", nargs="*", default=["mlp"])
+    ap.add_argument("--methods", nargs="*", default=None, help="compare: these methods only (default: the config's)")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args(argv)
     config = load_config(args.configfile)
@@ -195,7 +196,7 @@ def main(argv=None) -> int:  # pragma: no cover - exercised by hand
     with ProcessPoolExecutor(max_workers=args.jobs) as ex:
         if args.command == "compare":
             def runs(cfg):
-                return list(ex.map(_run_one, [(args.results, cfg, s, t, args.setting, args.classifiers)
+                return list(ex.map(_run_one, [(args.results, cfg, s, t, args.setting, args.classifiers, args.methods)
                                               for s, t in pairs]))
 
             base = runs(config)
