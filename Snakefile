@@ -2,7 +2,8 @@
 # Thin entry point: configuration, validation, one rule file per stage, and the targets.
 from snakemake.utils import min_version
 
-from tooltransfer.io.locks import claim as claim_lock
+from tooltransfer.io.locks import begin_run, claim as claim_lock
+from tooltransfer.overrides import typed_config
 from tooltransfer.plan import validate_config
 from tooltransfer.variants import resolve as resolve_variant
 
@@ -12,14 +13,22 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
-# A run killed with SIGKILL leaves its lock behind: remove it if its owner is gone, so the
-# same command resumes without --unlock (tooltransfer/io/locks.py).
+# A run killed with SIGKILL leaves its lock behind: remove it if its owner and the owner's
+# jobs are gone, so the same command resumes without --unlock (workflow/tooltransfer/io/locks.py).
 claim_lock()
-# One line naming the config key and what is wrong (tooltransfer/plan.py).
+# Nested --config values arrive as strings ('protocol={repeats: 10}' gives "10"): type them
+# as the schema says (workflow/tooltransfer/overrides.py), then one line naming the config
+# key and what is wrong (workflow/tooltransfer/plan.py).
+config.update(typed_config(config))
 validate_config(config)
 # Decisions left null take protocol.variant's value (tooltransfer/variants.py); rules, result
 # files and the config hash of the provenance line all see the resolved values.
 config.update(resolve_variant(config))
+
+
+# Once this run executes, jobs of an earlier (killed) run can no longer replace its outputs.
+onstart:
+    begin_run()
 
 
 include: "workflow/rules/common.smk"

@@ -26,6 +26,11 @@ dataset:
   sha256: null
   # What the downloaded file is: raw (an archive of the raw layout) or features (a pickle).
   format: raw
+  # Refuse a raw recording shorter than this fraction of its behavior's length (as recorded:
+  # e.g. 20.5 s for stirring-fast; simulated data: times simulation.length_scale). The recipe
+  # would stretch a cut recording (a 1-sample wav, a 3-row CSV) into full-looking features.
+  # 0 accepts any length.
+  min_length_fraction: 0.5
 
 simulation:
   # Seed of the simulator; every recording derives its own stream from it.
@@ -51,7 +56,7 @@ contexts:
   objects: null
 
 features:
-  # The paper's discretization recipe (raw_format.md). Audio is resampled to this rate.
+  # The paper's discretization recipe (docs/data.md). Audio is resampled to this rate.
   audio_sample_rate: 44100
   # Mel spectrogram FFT window, hop length and number of mel bands.
   n_fft: 1024
@@ -61,8 +66,10 @@ features:
   time_bins: 10
   # Frequency bins of the audio histogram (n_mels / freq_bins consecutive bands each).
   freq_bins: 10
-  # Per-context overrides of the keys above, e.g. {metal-scissor_6-poke: {time_bins: 20}};
-  # only the contexts named here are refeaturized when an override changes.
+  # Per-context overrides of the keys above, e.g. {metal-scissor_6-poke: {hop_length: 256}};
+  # only the contexts named here are refeaturized when an override changes. An override that
+  # changes a modality's size (time_bins, freq_bins) is refused for two contexts a projection
+  # aligns (it needs one size), e.g. time_bins for one tool's poke in a cross_behavior run.
   overrides: {}
 
 protocol:
@@ -162,6 +169,12 @@ tl:
   # compile per job) or auto (compiled where it pays: >= 1e10 parameter updates in the job, i.e.
   # the paper's 500-epoch jobs, not the default run's). Same arithmetic as torch.optim.Adam.
   update: auto
+  # Early exit: exact stops training an encoder once it provably cannot change any more — every
+  # triplet's hinge was negative throughout an epoch (zero gradient) and a bound on Adam's
+  # remaining moves is below half the float32 spacing of every parameter — and a job's stacked
+  # training once all its encoders are; weights, latent features and losses are bitwise those of
+  # the full training (tested). never trains every epoch. No effect with redraw_each_epoch: true.
+  early_exit: exact
   # Log training progress every this many epochs.
   log_every: 25
 
@@ -268,7 +281,8 @@ figures:
   illustrative_target: plastic-spoon_3-stirring-fast
   illustrative_modality: effort
   illustrative_objects: 6
-  # Features figure: one object in three contexts.
+  # Features figure: one object in three contexts (contexts the run lacks are left out; [] or
+  # none of the run's: no features figure).
   features_object: metal-nut-bolt
   features_contexts: [metal-scissor_3-stirring-fast, plastic-spoon_3-stirring-fast, metal-scissor_6-poke]
 
@@ -291,3 +305,16 @@ bench:
   n_encoders: 30
   # Torch threads of the benchmark (the machine's cores: the naive loop gets them all too).
   threads: 2
+  # Exact early exit (results/benchmarks/early_exit.json): one paper-size projection job on
+  # this run's features (`repeats` x the modalities encoders, setting aug, `epochs` epochs, the
+  # tl settings above) trained with tl.early_exit never and exact at each thread count in
+  # `threads`: wall time, epochs trained, bitwise equality, load average. source and target
+  # must be contexts of this run.
+  early_exit:
+    source: metal-scissor_3-stirring-fast
+    target: plastic-spoon_3-stirring-fast
+    # The paper's 10 repeats and 500 epochs.
+    repeats: 10
+    epochs: 500
+    # Thread counts, one-thread jobs (the workflow's layout, resources.threads) first.
+    threads: [1, 2]

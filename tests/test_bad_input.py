@@ -3,35 +3,36 @@
 Every case must give one line naming the file (or config key) and what is wrong, stop before
 any training, and leave no output (or half-written temporary) behind. The library-level cases
 call the very step or planning function the workflow runs; the ``slow`` ones run Snakemake on
-the broken input and check what it shows. The messages are those of the README's
-Troubleshooting section.
+the broken input and check what it shows. The messages are those of docs/troubleshooting.md,
+which also lists the inputs accepted on purpose (tested here too). The valid archives and
+downloads at the end go through to Table I.
 """
 
+import copy
 import hashlib
+import os
 import pickle
 import re
 import shutil
 import subprocess
-import threading
+import tarfile
 import zipfile
-from functools import partial
-from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 
 import numpy as np
 import pytest
 import soundfile as sf
 import yaml
-from conftest import ROOT, load_config, snakemake_command
+from conftest import ROOT, load_config, merge, serve_folder, snakemake_command
 
-from tooltransfer import layout
+from tooltransfer import provenance, validate, vocabulary
 from tooltransfer.download import DownloadError, fetch
 from tooltransfer.io import raw, store
 from tooltransfer.io.raw import RawFormatError
 from tooltransfer.io.safe_pickle import UnsafePickleError
 from tooltransfer.plan import ConfigError, make_plan, validate_config
 from tooltransfer.runlog import job_logger
-from tooltransfer.steps import featurize_context
+from tooltransfer.steps import featurize as featurize_step
 
 TOOL = "metal-scissor"
 SLOW, FAST = "2-stirring-slow", "3-stirring-fast"
@@ -39,7 +40,7 @@ OBJECTS = ["chickpea", "empty", "metal-nut-bolt", "salt", "water"]
 TRIALS = 4
 TINY = yaml.safe_load((ROOT / "config" / "tiny.yaml").read_text())
 RECIPE = {k: v for k, v in load_config()["features"].items() if k != "overrides"}
-# the paper's recipe reads these columns (raw_format.md)
+# the paper's recipe reads these columns (docs/data.md)
 EFFORT_COLS, FORCE_COLS = list(raw.EFFORT_COLUMNS), list(raw.FORCE_COLUMNS)
 
 
@@ -68,12 +69,23 @@ def recording(root, obj="salt", trial=1, behavior=FAST) -> Path:
     return tdir / behavior
 
 
-def featurize(root, tmp_path, behavior=FAST):
+def featurize(root, tmp_path, behavior=FAST, min_seconds=0.0):
     """The workflow's featurize step on one context; returns its output path (written or not)."""
     out = tmp_path / "results" / "features" / TOOL / f"{behavior}.npz"
     out.parent.mkdir(parents=True, exist_ok=True)
     log = job_logger(tmp_path / "featurize.log")
-    featurize_context(root, TOOL, behavior, OBJECTS, list(layout.MODALITIES), RECIPE, out, log=log)
+    featurize_step(
+        raw=[],
+        features=out,
+        root=root,
+        tool=TOOL,
+        behavior=behavior,
+        objects=OBJECTS,
+        modalities=list(vocabulary.MODALITIES),
+        recipe=RECIPE,
+        min_seconds=min_seconds,
+        log=log,
+    )
     return out
 
 
@@ -89,9 +101,9 @@ def assert_nothing_written(tmp_path):
     assert written == [], written  # neither the output nor a temporary of it
 
 
-def fails_featurizing(root, tmp_path, pattern):
-    with pytest.raises(RawFormatError) as err:
-        featurize(root, tmp_path)
+def fails_featurizing(root, tmp_path, pattern, error=RawFormatError, **kwargs):
+    with pytest.raises(error) as err:
+        featurize(root, tmp_path, **kwargs)
     assert re.fullmatch(pattern, one_line(err)), one_line(err)
     assert_nothing_written(tmp_path)
     return one_line(err)
@@ -269,6 +281,184 @@ def test_missing_modality_folder(data, tmp_path, modality, file):
     )
 
 
+def test_trial_folder_linked_to_another_trial(data, tmp_path):
+    obj = data / f"ur5_{TOOL}" / "salt"
+    twin = recording(data, "salt", 2).parent
+    shutil.rmtree(twin)
+    os.symlink(recording(data, "salt", 1).parent.name, twin)  # trial-2_… -> trial-1_…
+    wav = raw.AUDIO_FILE
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(obj / twin.name / FAST / wav))}: the same file as "
+        rf"{re.escape(str(recording(data, 'salt', 1) / wav))} \(a link\): one recording "
+        r"would count as two trials",
+    )
+
+
+def test_file_linked_to_another_objects_recording(data, tmp_path):
+    csv = recording(data, "water", 3) / raw.WRENCH_FILE
+    csv.unlink()
+    os.link(recording(data, "chickpea", 0) / raw.WRENCH_FILE, csv)  # a hard link: the same file
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(csv))}: the same file as "
+        rf"{re.escape(str(recording(data, 'chickpea', 0) / raw.WRENCH_FILE))} .*",
+    )
+
+
+def test_recording_copied_into_another_trial(data, tmp_path):
+    """A copy (not a link) is found by its features: identical in every modality."""
+    twin = recording(data, "salt", 2)
+    shutil.rmtree(twin)
+    shutil.copytree(recording(data, "salt", 1), twin)
+    where = f"{data / f'ur5_{TOOL}'}/…/{FAST}"
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(where)}: salt trial 1 and salt trial 2 have identical features "
+        r"in every modality \(one recording counted twice\?\)",
+        error=ConfigError,
+    )
+
+
+def test_constant_sensor_in_every_recording(data, tmp_path):
+    for obj in OBJECTS:
+        for trial in range(TRIALS):
+            csv = recording(data, obj, trial) / raw.WRENCH_FILE
+            _replace_rows(csv, range(len(raw.read_force(csv))), FORCE_COLS, "1.5")
+    where = f"{data / f'ur5_{TOOL}'}/…/{FAST}"
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(where)}: force features of all 20 recordings are identical "
+        r"\(constant: nothing to align or classify\)",
+        error=ConfigError,
+    )
+
+
+@pytest.mark.filterwarnings("ignore:n_fft=1024 is too large")  # librosa, on the 1-sample wav stretched anyway
+@pytest.mark.parametrize("file, keep, what", [(raw.AUDIO_FILE, 1, "sample"), (raw.JOINT_STATES_FILE, 3, "rows")])
+def test_recording_far_shorter_than_its_behavior(data, tmp_path, file, keep, what):
+    path = recording(data) / file
+    if file == raw.AUDIO_FILE:
+        samples, sr = raw.read_wav(path)
+        raw.write_wav(path, samples[:keep], sr)
+        seconds = keep / sr
+    else:
+        lines = path.read_text().split("\n")
+        path.write_text("\n".join(lines[: 1 + keep]) + "\n")
+        seconds = keep / 125
+    # half the simulated length (4 % of a real stirring-fast recording's 20.5 s)
+    min_seconds = validate.min_recording_seconds(FAST, load_config(TINY))
+    assert min_seconds == pytest.approx(0.5 * 20.5 * 0.04)
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(path))}: {keep} {what} \({seconds:.3g} s\), far shorter "
+        r"than its behavior: at least 0\.41 s expected \(dataset\.min_length_fraction\)",
+        min_seconds=min_seconds,
+    )
+    # the recipe alone would have stretched it into full-looking features
+    cd = store.load_context(featurize(data, tmp_path / "no-minimum"))
+    assert np.isfinite(cd.X["audio"]).all() and cd.X["audio"].shape == (20, 100)
+
+
+def test_recording_lengths_expected_of_real_data(data, tmp_path):
+    real = load_config({"dataset": {"source": "raw", "path": str(data)}})
+    assert validate.min_recording_seconds(FAST, real) == pytest.approx(0.5 * 20.5)
+    assert validate.min_recording_seconds("5-whisk", real) == pytest.approx(0.5 * 90.5)
+    off = load_config(real, {"dataset": {"min_length_fraction": 0}})
+    assert validate.min_recording_seconds(FAST, off) == 0.0
+    featurize(data, tmp_path, min_seconds=validate.min_recording_seconds(FAST, load_config(TINY)))  # all pass
+
+
+def _set_stamp(csv, row, copy_from):
+    """Give data row ``row`` the timestamp of data row ``copy_from``."""
+    lines = csv.read_text().split("\n")
+    fields, source = lines[1 + row].split(","), lines[1 + copy_from].split(",")
+    fields[raw.JOINT_STATES_STAMP] = source[raw.JOINT_STATES_STAMP]
+    lines[1 + row] = ",".join(fields)
+    csv.write_text("\n".join(lines))
+
+
+def test_time_reversed_csv_rows(data, tmp_path):
+    csv = recording(data) / raw.JOINT_STATES_FILE
+    stamps = raw.read_csv_columns(csv, raw.JOINT_STATES_HEADER, [raw.JOINT_STATES_STAMP])[:, 0]
+    _set_stamp(csv, 10, 2)  # row 10 now says it was received before row 9
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(csv))}: line 12: timestamp {stamps[2]:.6f} is earlier than "
+        rf"{stamps[9]:.6f} on line 11 \(rows out of order\)",
+    )
+
+
+def test_duplicated_csv_timestamps_are_accepted(data, tmp_path):
+    """The recorder prints stamps with 6 significant digits: equal stamps are normal."""
+    before = store.load_context(featurize(data, tmp_path / "before"))
+    csv = recording(data) / raw.JOINT_STATES_FILE
+    for row in range(1, 20):
+        _set_stamp(csv, row, 0)
+    after = store.load_context(featurize(data, tmp_path / "after"))
+    np.testing.assert_array_equal(after.X["effort"], before.X["effort"])  # the recipe bins rows, not times
+
+
+def _copy_tool_with_shifted_trials(data, tool, shift):
+    """A second tool: the first's recordings, trial N renamed trial N+shift."""
+    dest = data / f"ur5_{tool}"
+    shutil.copytree(data / f"ur5_{TOOL}", dest)
+    for obj_dir in dest.iterdir():
+        for tdir in sorted(obj_dir.iterdir(), key=lambda p: -raw.parse_trial_dir(p.name)):
+            stamp = tdir.name.split("_", 1)[1]
+            tdir.rename(obj_dir / f"trial-{raw.parse_trial_dir(tdir.name) + shift}_{stamp}")
+
+
+def test_folds_exceed_the_trials_two_contexts_share(data):
+    _copy_tool_with_shifted_trials(data, "plastic-spoon", 2)  # trials 2-5, the other tool 0-3
+    config = load_config(
+        TINY,
+        {
+            "dataset": {"source": "raw", "path": str(data)},
+            "contexts": {"tools": [TOOL, "plastic-spoon"], "behaviors": [FAST]},
+            "tasks": ["cross_tool"],
+            "protocol": {"folds": 3},
+        },
+    )
+    with pytest.raises(ConfigError) as err:
+        make_plan(config)
+    assert one_line(err) == (
+        f"protocol.folds = 3 exceeds the 2 trials that {TOOL}_{FAST} and plastic-spoon_{FAST} "
+        f"share (dataset.path: {data})"
+    )
+
+
+def test_a_tool_lacking_an_object_the_other_has(data):
+    _copy_tool_with_shifted_trials(data, "plastic-spoon", 0)
+    shutil.rmtree(data / "ur5_plastic-spoon" / "salt")
+    config = load_config(
+        TINY,
+        {
+            "dataset": {"source": "raw", "path": str(data)},
+            "contexts": {"tools": [TOOL, "plastic-spoon"], "behaviors": [FAST], "objects": None},
+            "tasks": ["cross_tool"],
+        },
+    )
+    with pytest.raises(ConfigError) as err:
+        make_plan(config)
+    assert one_line(err) == (
+        f"dataset.path: {data}: plastic-spoon_{FAST} has no object 'salt', which {TOOL}_{FAST} "
+        "has; every context needs the same objects (choose them with contexts.objects)"
+    )
+
+
+def test_folds_exceed_the_trials_of_a_raw_context(data):
+    with pytest.raises(ConfigError) as err:
+        make_plan(load_config(_raw_config(data), {"protocol": {"folds": 5}}))
+    assert one_line(err) == f"protocol.folds = 5 exceeds the 4 trials of {TOOL}_{SLOW} (dataset.path: {data})"
+
+
 def _raw_config(root, **contexts):
     return load_config(
         TINY,
@@ -284,7 +474,7 @@ def test_unknown_tool_folder_stops_the_plan(data):
     with pytest.raises(ConfigError) as err:
         make_plan(_raw_config(data))
     assert one_line(err) == (
-        f"dataset.path: {data / 'ur5_metal-spork'}: unknown tool folder (known: {', '.join(layout.TOOLS)})"
+        f"dataset.path: {data / 'ur5_metal-spork'}: unknown tool folder (known: {', '.join(vocabulary.TOOLS)})"
     )
 
 
@@ -293,7 +483,7 @@ def test_unknown_object_folder(data, tmp_path):
     with pytest.raises(ConfigError) as err:
         make_plan(_raw_config(data))
     assert one_line(err) == (
-        f"dataset.path: {data / f'ur5_{TOOL}' / 'sand'}: unknown object folder (known: {', '.join(layout.OBJECTS)})"
+        f"dataset.path: {data / f'ur5_{TOOL}' / 'sand'}: unknown object folder (known: {', '.join(vocabulary.OBJECTS)})"
     )
     fails_featurizing(data, tmp_path, rf"{re.escape(str(data / f'ur5_{TOOL}' / 'sand'))}: unknown object folder .*")
 
@@ -315,8 +505,16 @@ def features_pickle(simulated, tmp_path_factory):
     contexts = {}
     for b in (SLOW, FAST):
         out = tmp / f"{b}.npz"
-        featurize_context(
-            simulated, TOOL, b, OBJECTS, list(layout.MODALITIES), RECIPE, out, log=job_logger(tmp / "log")
+        featurize_step(
+            raw=[],
+            features=out,
+            root=simulated,
+            tool=TOOL,
+            behavior=b,
+            objects=OBJECTS,
+            modalities=list(vocabulary.MODALITIES),
+            recipe=RECIPE,
+            log=job_logger(tmp / "log"),
         )
         contexts[(TOOL, b)] = store.load_context(out)
     path = tmp / "dataset_discretized.bin"
@@ -366,7 +564,7 @@ def _broken_pickle(features_pickle, tmp_path, mutate):
         ),
         (
             lambda d: d[SLOW].__setitem__("metal-spork", d[SLOW][TOOL]),
-            f"dataset['{SLOW}']['metal-spork']: unknown tool 'metal-spork'; expected one of {', '.join(layout.TOOLS)}",
+            f"dataset['{SLOW}']['metal-spork']: unknown tool 'metal-spork'; expected one of {', '.join(vocabulary.TOOLS)}",
         ),
     ],
 )
@@ -379,7 +577,115 @@ def test_features_pickle_with_inconsistent_shapes_or_labels(features_pickle, tmp
 
 def test_valid_features_pickle_plans(features_pickle):
     plan = make_plan(_features_config(features_pickle))
-    assert plan.objects == OBJECTS and plan.modalities == list(layout.MODALITIES)
+    assert plan.objects == OBJECTS and plan.modalities == list(vocabulary.MODALITIES)
+
+
+def _drop(d, *keys):
+    node = d
+    for k in keys[:-1]:
+        node = node[k]
+    node.pop(keys[-1])
+
+
+def _constant(d, behavior, modality):
+    for entry in d[behavior][TOOL][modality].values():
+        entry["X"] = np.zeros_like(entry["X"])
+
+
+def _complex(d):
+    entry = d[FAST][TOOL]["audio"]["salt"]
+    entry["X"] = entry["X"] + 1j
+
+
+def _fewer_trials(d, obj, n):
+    for mod in d[FAST][TOOL].values():
+        mod[obj] = {"X": mod[obj]["X"][:n], "Y": mod[obj]["Y"][:n]}
+
+
+def _narrower(d, behavior, modality, width):
+    for entry in d[behavior][TOOL][modality].values():
+        entry["X"] = entry["X"][:, :width]
+
+
+def _duplicate(d):
+    for m in vocabulary.MODALITIES:
+        d[SLOW][TOOL][m]["water"]["X"] = d[SLOW][TOOL][m]["salt"]["X"]
+
+
+@pytest.mark.parametrize(
+    "mutate, message",
+    [
+        (
+            lambda d: [_drop(d, FAST, TOOL, m, "salt") for m in vocabulary.MODALITIES],
+            (
+                f"{TOOL}_{FAST} has no object 'salt', which {TOOL}_{SLOW} has; every context needs the same objects "
+                "(choose them with contexts.objects)"
+            ),
+        ),
+        (
+            lambda d: _fewer_trials(d, "salt", 3),
+            f"{TOOL}_{FAST}: 'salt' has 3 trials but 'chickpea' has 4; every object of a context needs the same trials",
+        ),
+        (
+            lambda d: _drop(d, FAST, TOOL, "force"),
+            (
+                f"{TOOL}_{FAST} has no force features, which {TOOL}_{SLOW} has; Table I and the transfers would mix contexts "
+                "with different modalities (choose them with contexts.modalities)"
+            ),
+        ),
+        (
+            lambda d: _narrower(d, SLOW, "audio", 99),
+            (
+                f"audio features have D = 99 in {TOOL}_{SLOW} but D = 100 in {TOOL}_{FAST}, and the projection {TOOL}_{SLOW} "
+                f"-> {TOOL}_{FAST} aligns them: it needs one D"
+            ),
+        ),
+        (
+            lambda d: _constant(d, FAST, "force"),
+            (
+                f"dataset['{FAST}']['{TOOL}']: force features of all 20 recordings are identical (constant: nothing to align "
+                "or classify)"
+            ),
+        ),
+        (
+            _duplicate,
+            (
+                f"dataset['{SLOW}']['{TOOL}']: salt trial 0 and water trial 0 have identical features in every modality "
+                "(one recording counted twice?)"
+            ),
+        ),
+        (_complex, f"dataset['{FAST}']['{TOOL}']['audio']['salt']['X']: expected real numbers, got dtype complex128"),
+    ],
+    ids=["object", "trials", "modality", "dimension", "constant", "duplicate", "complex"],
+)
+def test_features_pickle_the_protocol_cannot_run_on(features_pickle, tmp_path, mutate, message):
+    path = _broken_pickle(features_pickle, tmp_path, mutate)
+    with pytest.raises(ValueError) as err:
+        make_plan(_features_config(path))  # refused while planning: before any training
+    assert one_line(err) == f"{path}: {message}"
+
+
+def test_folds_exceed_the_trials_of_a_features_file(features_pickle):
+    with pytest.raises(ConfigError) as err:
+        make_plan(_features_config(features_pickle, folds=5))
+    assert one_line(err) == f"protocol.folds = 5 exceeds the 4 trials of {TOOL}_{SLOW} ({features_pickle})"
+
+
+def test_configured_contexts_and_modalities_absent_from_the_data_are_named(features_pickle, tmp_path):
+    """Left out with a warning and in every table's provenance, never silently."""
+    path = _broken_pickle(features_pickle, tmp_path, lambda d: [d.pop(FAST)] + [d[SLOW][TOOL].pop("force")])
+    config = _features_config(path)
+    plan = make_plan(config)
+    assert plan.contexts == [f"{TOOL}_{SLOW}"] and plan.modalities == ["audio", "effort"]
+    assert plan.left_out == (f"{TOOL}_{FAST}", "force")
+    assert validate.left_out_warning(plan, config) == (
+        f"tooltransfer: warning: {path} holds no {TOOL}_{FAST}, force: left out of this run (configured in "
+        "contexts.tools/behaviors/modalities; named in the tables' provenance)"
+    )
+    prov = provenance.make_provenance(config, "tiny", "features", left_out=plan.left_out)
+    assert prov["left_out"] == [f"{TOOL}_{FAST}", "force"]
+    assert provenance.describe(prov).endswith(f" · not in the data: {TOOL}_{FAST}, force")
+    assert "left_out" not in provenance.make_provenance(config, "tiny", "features")  # nothing left out
 
 
 class _Payload:
@@ -418,9 +724,17 @@ def test_pickle_that_runs_code_is_refused(features_pickle, tmp_path):
 
 
 # ------------------------------------------------------------------------------ download
-class _QuietHandler(SimpleHTTPRequestHandler):
-    def log_message(self, *args):
-        pass
+def make_archive(root, path):
+    """A .zip or .tar(.gz) of the raw dataset at ``root`` (its ur5_<tool> folders at the top)."""
+    members = sorted((root / f"ur5_{TOOL}").rglob("*"))
+    if path.name.endswith(".zip"):
+        with zipfile.ZipFile(path, "w") as zf:
+            for p in members:
+                zf.write(p, p.relative_to(root))
+    else:
+        with tarfile.open(path, "w:gz" if path.name.endswith(".gz") else "w") as tf:
+            tf.add(root / f"ur5_{TOOL}", arcname=f"ur5_{TOOL}")
+    return path
 
 
 @pytest.fixture
@@ -428,22 +742,9 @@ def served(simulated, tmp_path):
     """An HTTP server on localhost serving a zip of the simulated dataset."""
     folder = tmp_path / "served"
     folder.mkdir()
-    archive = folder / "ur5-tools.zip"
-    with zipfile.ZipFile(archive, "w") as zf:
-        for p in sorted((simulated / f"ur5_{TOOL}").rglob("*")):
-            zf.write(p, p.relative_to(simulated))
-    httpd = ThreadingHTTPServer(("127.0.0.1", 0), partial(_QuietHandler, directory=str(folder)))
-    thread = threading.Thread(target=httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
-    thread.start()
-    try:
-        yield (
-            f"http://127.0.0.1:{httpd.server_address[1]}/ur5-tools.zip",
-            hashlib.sha256(archive.read_bytes()).hexdigest(),
-        )
-    finally:
-        httpd.shutdown()
-        httpd.server_close()
-        thread.join(timeout=5)
+    archive = make_archive(simulated, folder / "ur5-tools.zip")
+    with serve_folder(folder) as (base, _):
+        yield f"{base}/ur5-tools.zip", hashlib.sha256(archive.read_bytes()).hexdigest()
 
 
 WRONG_SHA = "0" * 64
@@ -473,7 +774,7 @@ def test_download_with_a_different_checksum(served, tmp_path):
         ({"protocol": {"repeats": 0}}, "config protocol.repeats: 0 is less than the minimum of 1"),
         (
             {"contexts": {"tools": ["golden-spoon"]}},
-            f"config contexts.tools[0]: 'golden-spoon' is not one of {list(layout.TOOLS)}",
+            f"config contexts.tools[0]: 'golden-spoon' is not one of {list(vocabulary.TOOLS)}",
         ),
         ({"dataset": {"source": "features"}}, "config dataset.path: None is not of type 'string'"),
         ({"surprise": 1}, "config: Additional properties are not allowed ('surprise' was unexpected)"),
@@ -485,12 +786,17 @@ def test_invalid_config_values_name_the_key(overlay, message):
     assert one_line(err) == message
 
 
-def test_more_shared_objects_than_exist():
-    config = load_config(TINY, {"protocol": {"shared_objects": 5}})
+@pytest.mark.parametrize("shared", [5, 4])
+def test_more_shared_objects_than_leave_two_novel(shared):
+    config = load_config(TINY, {"protocol": {"shared_objects": shared}})
     validate_config(config)  # the schema cannot know: the plan does
     with pytest.raises(ConfigError) as err:
         make_plan(config)
-    assert one_line(err) == ("protocol.shared_objects = 5 must be smaller than the 5 objects used (contexts.objects)")
+    assert one_line(err) == (
+        f"protocol.shared_objects = {shared} must leave at least 2 of the 5 objects used "
+        "(contexts.objects) novel: the transfer classifiers need 2 classes"
+    )
+    make_plan(load_config(TINY, {"protocol": {"shared_objects": 3}}))  # 2 novel: fine
 
 
 def test_more_shared_objects_than_a_features_file_holds(features_pickle, tmp_path):
@@ -510,13 +816,52 @@ def test_more_shared_objects_than_a_features_file_holds(features_pickle, tmp_pat
     config = load_config(_features_config(path, shared_objects=3), {"contexts": {"objects": None}})
     with pytest.raises(ConfigError) as err:
         make_plan(config)
-    assert one_line(err) == f"protocol.shared_objects = 3 must be smaller than the 3 objects used (in {path})"
+    assert one_line(err) == (
+        f"protocol.shared_objects = 3 must leave at least 2 of the 3 objects used (in {path}) "
+        "novel: the transfer classifiers need 2 classes"
+    )
+
+
+def test_kema_k_beyond_what_its_padding_allows():
+    with pytest.raises(ConfigError) as err:
+        make_plan(load_config(TINY, {"kema": {"k": 11}}))
+    assert one_line(err) == (
+        "kema.k = 11 must be at most 10: a domain smaller than 11 rows is padded to 11, as the "
+        "authors' code does, and the kNN graph needs k + 1 rows"
+    )
+    make_plan(load_config(TINY, {"kema": {"k": 11}, "methods": ["tl"]}))  # no KEMA: no limit
+    make_plan(load_config(TINY, {"kema": {"k": 10}}))
+
+
+def test_feature_overrides_that_change_one_contexts_dimension():
+    config = load_config(TINY, {"features": {"overrides": {f"{TOOL}_{FAST}": {"time_bins": 20}}}})
+    with pytest.raises(ConfigError) as err:
+        make_plan(config)
+    assert one_line(err) == (
+        f"features.overrides: audio features have D = 200 in {TOOL}_{FAST} but D = 100 in "
+        f"plastic-spoon_{FAST}, and the projection {TOOL}_{FAST} -> plastic-spoon_{FAST} aligns "
+        "them: it needs one D"
+    )
+
+
+def test_feature_overrides_of_a_behavior_in_a_cross_tool_run():
+    """Contexts that no projection pairs may differ in D (each has its own Table I entry)."""
+    longer = {f"{tool}_{FAST}": {"time_bins": 20} for tool in TINY["contexts"]["tools"]}
+    plan = make_plan(load_config(TINY, {"features": {"overrides": longer}, "tasks": ["cross_tool"]}))
+    assert len(plan.contexts) == 4
+    with pytest.raises(ConfigError, match=r"and the projection .* aligns them: it needs one D"):
+        make_plan(load_config(TINY, {"features": {"overrides": longer}, "tasks": ["cross_behavior"]}))
 
 
 # ------------------------------------------------------------- through the real workflow
 def snakemake(workdir, overlay, *args):
-    """Snakemake on the tiny config plus ``overlay`` in ``workdir``; (exit status, output)."""
+    """Snakemake on the tiny config plus ``overlay`` in ``workdir``; (exit status, output).
+
+    The simulated recordings last 4 % of the real ones: as raw data they are accepted here
+    (``dataset.min_length_fraction: 0``), else they would be refused as cut short.
+    """
     Path(workdir).mkdir(parents=True, exist_ok=True)
+    overlay = merge({"dataset": {"min_length_fraction": 0}}, copy.deepcopy(overlay))
     Path(workdir, "case.yaml").write_text(yaml.safe_dump(overlay))
     cmd = [
         *snakemake_command(workdir, ROOT / "config" / "tiny.yaml", Path(workdir, "case.yaml")),
@@ -579,9 +924,8 @@ def test_workflow_stops_on_a_missing_trial_before_any_job(data, tmp_path):
     rc, out = snakemake(work, {**RAW_GRID, "dataset": {"source": "raw", "path": str(data)}})
     assert rc != 0
     obj = data / f"ur5_{TOOL}" / "salt"
-    assert_stopped_cleanly(
-        work, out, f"  RawFormatError: {obj}: trial 2 missing (found trials 0, 1, 3; chickpea has 0-3)"
-    )
+    # found while planning, from the folder names alone
+    assert_stopped_cleanly(work, out, f"dataset.path: {obj}: trial 2 missing (found trials 0, 1, 3; chickpea has 0-3)")
     assert not (work / "results").exists()
 
 
@@ -617,3 +961,69 @@ def test_workflow_stops_on_a_download_with_a_different_checksum(served, tmp_path
         work, out, f"ERROR: {dest}: checksum mismatch for {url}: expected sha256 {WRONG_SHA}, got {actual}"
     )
     assert not (work / dest).exists() and not (work / "results").exists()
+
+
+# ------------------------------------------------- valid archives and downloads, through to Table I
+TABLE1 = "results/tables/table1_recognition.csv"
+ONE_CONTEXT = {"contexts": {"tools": [TOOL], "behaviors": [FAST]}}
+
+
+def assert_table1(work, source):
+    """Table I holds the context and the all-behaviors row, each an accuracy in 0-100 %."""
+    import pandas as pd
+
+    lines = (work / TABLE1).read_text().splitlines()
+    assert lines[0].startswith(f"# provenance: real data ({source}) · "), lines[0]
+    table = pd.read_csv(work / TABLE1, comment="#")
+    assert [tuple(r) for r in table[["tool", "behavior"]].itertuples(index=False)] == [(TOOL, FAST), (TOOL, "all")]
+    assert table["accuracy_percent"].between(0, 100).all()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["ur5-tools.zip", "ur5-tools.tar.gz"])
+def test_raw_archive_goes_through_to_table1(simulated, tmp_path, name):
+    archive = make_archive(simulated, tmp_path / name)
+    work = tmp_path / "work"
+    rc, out = snakemake(work, {**ONE_CONTEXT, "dataset": {"source": "raw", "path": str(archive)}}, TABLE1)
+    assert rc == 0, out[-4000:]
+    assert_table1(work, "raw")
+    assert (work / "resources" / "raw" / "unpacked" / f"ur5_{TOOL}").is_dir()
+
+
+@pytest.mark.slow
+def test_download_of_a_raw_archive_goes_through_to_table1(served, tmp_path):
+    url, sha = served
+    work = tmp_path / "work"
+    rc, out = snakemake(
+        work, {**ONE_CONTEXT, "dataset": {"source": "download", "url": url, "sha256": sha, "format": "raw"}}, TABLE1
+    )
+    assert rc == 0, out[-4000:]
+    assert_table1(work, "download")
+    assert hashlib.sha256((work / "resources" / "download" / "ur5-tools.zip").read_bytes()).hexdigest() == sha
+    assert "checksum verified" in (work / "logs" / "download" / "download.log").read_text()
+
+
+@pytest.mark.slow
+def test_workflow_warns_of_configured_contexts_the_data_lack(features_pickle, tmp_path):
+    path = _broken_pickle(features_pickle, tmp_path, lambda d: d.pop(FAST))
+    work = tmp_path / "work"
+    rc, out = snakemake(work, {**RAW_GRID, "dataset": {"source": "features", "path": str(path)}}, "-n", TABLE1)
+    assert rc == 0, out[-3000:]
+    line = (
+        f"tooltransfer: warning: {path} holds no {TOOL}_{FAST}: left out of this run (configured in "
+        "contexts.tools/behaviors/modalities; named in the tables' provenance)"
+    )
+    assert line in out.splitlines(), out[-3000:]
+
+
+@pytest.mark.slow
+def test_unpacked_archive_is_checked_before_any_featurize_job(simulated, tmp_path):
+    archive = make_archive(simulated, tmp_path / "ur5-tools.tar")
+    work = tmp_path / "work"
+    rc, out = snakemake(
+        work, {**ONE_CONTEXT, "dataset": {"source": "raw", "path": str(archive)}, "protocol": {"folds": 5}}, TABLE1
+    )
+    assert rc != 0
+    line = f"protocol.folds = 5 exceeds the 4 trials of {TOOL}_{FAST} (dataset.path: resources/raw/unpacked)"
+    assert f"  ConfigError: {line}" in out.splitlines(), out[-3000:]  # as Snakemake shows an input function's
+    assert not (work / "results").exists()  # no featurize job ran

@@ -1,19 +1,15 @@
 import pytest
 import yaml
 from conftest import ROOT, load_config
-from snakemake.exceptions import WorkflowError
-from snakemake.utils import validate
 
-from tooltransfer.plan import ConfigError, make_plan
-
-SCHEMA = str(ROOT / "workflow" / "schemas" / "config.schema.yaml")
+from tooltransfer.plan import ConfigError, make_plan, validate_config
 
 
 def test_default_and_paper_configs_are_valid():
-    validate(load_config(), SCHEMA)
+    validate_config(load_config())
     with open(ROOT / "config" / "paper.yaml") as f:
         paper = load_config(yaml.safe_load(f))
-    validate(paper, SCHEMA)
+    validate_config(paper)
     plan = make_plan(paper)
     assert len(plan.contexts) == 30
     assert len(plan.projections(["cross_tool"])) == 150
@@ -32,6 +28,8 @@ def test_default_and_paper_configs_are_valid():
         ({"dataset": {"source": "features", "path": None}}, "path"),
         ({"dataset": {"source": "download", "url": "http://x/y.zip", "sha256": "abc"}}, "sha256"),
         ({"tl": {"epochs": 1.5}}, "epochs"),
+        ({"tl": {"early_exit": False}}, "early_exit"),  # what YAML makes of an unquoted `off`
+        ({"bench": {"early_exit": {"threads": []}}}, "threads"),
         ({"surprise": 1}, "surprise"),
         ({"classifiers": ["mlp", "SVM-RBF"]}, "classifiers"),
         ({"fusion": ["uniform"]}, "fusion"),
@@ -39,16 +37,16 @@ def test_default_and_paper_configs_are_valid():
     ],
 )
 def test_schema_rejects_bad_values_naming_the_key(overlay, key):
-    with pytest.raises(WorkflowError, match=key):
-        validate(load_config(overlay), SCHEMA)
+    with pytest.raises(ConfigError, match=key):
+        validate_config(load_config(overlay))
 
 
 def test_plan_rejects_more_shared_objects_than_exist():
     config = load_config(
         {"contexts": {"objects": ["salt", "water", "wheat", "empty"]}, "protocol": {"shared_objects": 4}}
     )
-    validate(config, SCHEMA)
-    with pytest.raises(ConfigError, match="protocol.shared_objects = 4 must be smaller than the 4 objects"):
+    validate_config(config)
+    with pytest.raises(ConfigError, match="protocol.shared_objects = 4 must leave at least 2 of the 4 objects"):
         make_plan(config)
 
 
@@ -68,9 +66,9 @@ def test_default_plan_is_a_reduced_complete_grid():
 
 def test_classifier_and_fusion_names_and_defaults_match_the_library():
     from tooltransfer import classify, fuse
+    from tooltransfer.plan import load_schema
 
-    with open(SCHEMA) as f:
-        props = yaml.safe_load(f)["properties"]
+    props = load_schema()["properties"]
     assert props["classifiers"]["items"]["enum"] == list(classify.KINDS)
     assert props["fusion"]["items"]["enum"] == list(fuse.RULES)
     from tooltransfer.variants import resolve
@@ -127,3 +125,89 @@ def test_each_transfer_step_reads_only_its_part_of_the_config():
     changed = load_config({"mlp": {"epochs": 7}, "classifiers": ["knn"]})
     assert align_config(changed) == align
     assert classify_config(load_config({"tl": {"epochs": 3}})) == cls
+
+
+# ------------------------------------------------------------- typed command-line values
+def test_command_line_strings_take_the_schema_types():
+    from tooltransfer.overrides import typed_config
+
+    config = load_config(
+        {
+            "protocol": {"repeats": "3", "augment_ddof": "1"},
+            "tl": {
+                "epochs": "5",
+                "lr": "1e-4",
+                "margin": "2",
+                "redraw_each_epoch": "true",
+                "per_context": "False",
+                "hidden": ["32", "16"],
+            },
+            "kema": {"mu": "0.25"},
+            "contexts": {"objects": "null", "tools": ["metal-scissor"]},
+            "dataset": {"path": "null", "sha256": "0" * 64},
+            "features": {"overrides": {"metal-scissor_6-poke": {"time_bins": "20"}}},
+        }
+    )
+    typed = typed_config(config)
+    assert typed["protocol"]["repeats"] == 3 and type(typed["protocol"]["repeats"]) is int
+    assert typed["protocol"]["augment_ddof"] == 1  # an enum of numbers
+    assert typed["tl"]["epochs"] == 5 and typed["tl"]["lr"] == 1e-4 and typed["tl"]["margin"] == 2
+    assert typed["tl"]["redraw_each_epoch"] is True and typed["tl"]["per_context"] is False
+    assert typed["tl"]["hidden"] == [32, 16] and typed["kema"]["mu"] == 0.25
+    assert typed["contexts"]["objects"] is None  # null is allowed there, a string is not
+    assert typed["dataset"]["path"] == "null"  # a string is allowed there: kept
+    assert typed["dataset"]["sha256"] == "0" * 64 and typed["contexts"]["tools"] == ["metal-scissor"]
+    assert typed["features"]["overrides"]["metal-scissor_6-poke"]["time_bins"] == 20
+    assert config["protocol"]["repeats"] == "3"  # the input is not changed
+    validate_config(typed)
+
+
+@pytest.mark.parametrize(
+    "overlay, message",
+    [
+        ({"protocol": {"repeats": "ten"}}, "config protocol.repeats: 'ten' is not of type 'integer'"),
+        ({"tl": {"epochs": "1.5"}}, "config tl.epochs: '1.5' is not of type 'integer'"),
+        ({"tl": {"per_context": "maybe"}}, "config tl.per_context: 'maybe' is not of type 'boolean'"),
+    ],
+)
+def test_command_line_strings_that_do_not_parse_still_name_the_key(overlay, message):
+    from tooltransfer.overrides import typed_config
+    from tooltransfer.plan import validate_config
+
+    with pytest.raises(ConfigError) as err:
+        validate_config(typed_config(load_config(overlay)))
+    assert str(err.value) == message
+
+
+def _dry_run(tmp_path, *config_args):
+    import subprocess
+
+    from conftest import snakemake_command
+
+    cmd = [*snakemake_command(tmp_path), "-n", "--config", *config_args]
+    return subprocess.run(cmd, capture_output=True, text=True)
+
+
+def test_nested_config_overrides_on_the_command_line(tmp_path):
+    res = _dry_run(tmp_path, "protocol={repeats: 3}", "tl={epochs: 5}")
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    assert "transfer_projection" in res.stdout
+    # the typed value reaches the plan (and the rest of protocol is kept: merged, not replaced)
+    res = _dry_run(tmp_path, "protocol={folds: 20}")
+    assert res.returncode != 0
+    assert "protocol.folds = 20 exceeds simulation.trials = 10" in res.stdout + res.stderr
+
+
+def test_the_schema_and_the_wildcards_take_the_dataset_names_from_the_vocabulary():
+    import re
+
+    from tooltransfer import vocabulary
+    from tooltransfer.plan import load_schema
+
+    defs = load_schema()["$defs"]
+    assert defs["tool"]["enum"] == list(vocabulary.TOOLS) and defs["object"]["enum"] == list(vocabulary.OBJECTS)
+    context = re.compile(defs["context"]["pattern"])
+    assert all(context.match(c) for c in vocabulary.contexts(vocabulary.TOOLS, vocabulary.BEHAVIORS))
+    assert not context.match("golden-spoon_2-stirring-slow") and not context.match("metal-whisk_7-shake")
+    common = (ROOT / "workflow" / "rules" / "common.smk").read_text()
+    assert "tool=vocabulary.one_of(vocabulary.TOOLS)" in common and "source=vocabulary.CONTEXT_PATTERN" in common

@@ -7,7 +7,7 @@ from matplotlib.legend import Legend
 from matplotlib.text import Text
 
 from tooltransfer import figures
-from tooltransfer.layout import INTERACTIVE_BEHAVIORS, OBJECTS, TOOLS, contexts
+from tooltransfer.vocabulary import INTERACTIVE_BEHAVIORS, OBJECTS, TOOLS, contexts
 
 FOOTER = "SIMULATED data · config default (3f2a1b…) · 2 repeats · seed 0"
 
@@ -24,7 +24,7 @@ def assert_legible(fig, min_pt=7):
 
 
 def assert_saved(tmp_path, fig, name):
-    png, pdf = figures.save_figure(fig, tmp_path / name)
+    png, pdf = figures.save_figure(fig, tmp_path / f"{name}.png", tmp_path / f"{name}.pdf")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 1000
     assert pdf.read_bytes()[:4] == b"%PDF"
     assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(f".{name}")) == []

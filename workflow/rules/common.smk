@@ -2,10 +2,12 @@
 import sys
 from pathlib import Path
 
-from tooltransfer import layout
-from tooltransfer.plan import align_config, classify_config, curve_plan, make_plan
+from tooltransfer import vocabulary
+from tooltransfer.features import context_recipe
+from tooltransfer.plan import align_config, check_raw_data, classify_config, curve_plan, make_plan
 from tooltransfer.splits import object_splits_used
 from tooltransfer.provenance import config_name_from_paths, make_provenance
+from tooltransfer.validate import left_out_warning, min_recording_seconds
 
 PLAN = make_plan(config)
 CONTEXTS = PLAN.contexts
@@ -24,31 +26,31 @@ CURVE_CLASSIFY_CONFIG = dict(
 )
 
 
+# The dataset's names, from the one list the config schema also takes them from.
 wildcard_constraints:
-    tool="[a-z]+-[a-z]+",
-    behavior="[1-6]-[a-z-]+",
+    tool=vocabulary.one_of(vocabulary.TOOLS),
+    behavior=vocabulary.one_of(vocabulary.BEHAVIORS),
     setting="aug|noaug",
     n_shared="[0-9]+",
-    source="[a-z]+-[a-z]+_[1-6]-[a-z-]+",
-    target="[a-z]+-[a-z]+_[1-6]-[a-z-]+",
+    source=vocabulary.CONTEXT_PATTERN,
+    target=vocabulary.CONTEXT_PATTERN,
 
 
 def features_path(context):
-    tool, behavior = layout.split_context(context)
+    tool, behavior = vocabulary.split_context(context)
     return f"results/features/{tool}/{behavior}.npz"
 
 
 def feature_params(wildcards):
     """The recipe for one context: the defaults with that context's overrides."""
-    params = {k: v for k, v in config["features"].items() if k != "overrides"}
-    context = layout.context_id(wildcards.tool, wildcards.behavior)
-    params.update(config["features"]["overrides"].get(context, {}))
-    return params
+    return context_recipe(
+        config["features"], vocabulary.context_id(wildcards.tool, wildcards.behavior)
+    )
 
 
 def transfer_outputs():
     return [
-        f"results/transfer/{setting}/{layout.projection_id(s, t)}.json"
+        f"results/transfer/{setting}/{vocabulary.projection_id(s, t)}.json"
         for setting in config["settings"]
         for s, t in PROJECTIONS
     ]
@@ -56,7 +58,7 @@ def transfer_outputs():
 
 def curve_outputs():
     return [
-        f"results/curve/transfer/{config['curve']['setting']}/{n}/{layout.projection_id(s, t)}.json"
+        f"results/curve/transfer/{config['curve']['setting']}/{n}/{vocabulary.projection_id(s, t)}.json"
         for n in CURVE_COUNTS
         for s, t in CURVE_PROJECTIONS
     ]
@@ -71,8 +73,13 @@ def context_files(root, tool, behavior):
 
 
 PROVENANCE = make_provenance(
-    config, config_name_from_paths(workflow.configfiles), config["dataset"]["source"]
+    config,
+    config_name_from_paths(workflow.configfiles),
+    config["dataset"]["source"],
+    left_out=PLAN.left_out,
 )
+if PLAN.left_out:
+    print(left_out_warning(PLAN, config), file=sys.stderr)
 
 # Released object splits that cannot serve this run's objects fall back to seeded ones; say so
 # once here (each transfer job's log says it too).
@@ -100,19 +107,32 @@ HAS_ILLUSTRATIVE = (
 def raw_context_files(wildcards):
     """The raw files of one context (for the simulator: the manifest of its tool)."""
     if PLAN.source == "simulated":
-        return rules.simulate_tool.output[0].format(tool=wildcards.tool)
+        return rules.simulate_tool.output.manifest.format(tool=wildcards.tool)
     return context_files(raw_root(), wildcards.tool, wildcards.behavior)
 
 
 def raw_root():
-    """The folder holding the raw layout (after unpacking, for an archive)."""
-    return checkpoints.unpack_raw.get().output[0] if PLAN.archive else PLAN.raw_root
+    """The folder holding the raw layout (after unpacking, for an archive), a plain string.
+
+    (A checkpoint's output is an IOFile: handed on as a param it cannot be pickled for the job.)
+    An unpacked archive gets the checks planning makes of a raw folder, once.
+    """
+    if not PLAN.archive:
+        return PLAN.raw_root
+    root = str(checkpoints.unpack_raw.get().output.raw)
+    if root not in CHECKED_ROOTS:
+        check_raw_data(PLAN, config, root)
+        CHECKED_ROOTS.add(root)
+    return root
+
+
+CHECKED_ROOTS = set()
 
 
 def archive_inputs(wildcards):
     """The run's input data: simulator manifests, a user's raw files, archive or pickle."""
     if PLAN.source == "simulated":
-        return expand(rules.simulate_tool.output[0], tool=PLAN.tools)
+        return expand(rules.simulate_tool.output.manifest, tool=PLAN.tools)
     if PLAN.archive:
         return [PLAN.archive]
     if PLAN.pickle:
@@ -120,7 +140,7 @@ def archive_inputs(wildcards):
     return [
         f
         for c in CONTEXTS
-        for f in context_files(PLAN.raw_root, *layout.split_context(c))
+        for f in context_files(PLAN.raw_root, *vocabulary.split_context(c))
     ]
 
 
@@ -136,3 +156,14 @@ def table_outputs(*names):
         for name in names
         for ext in ("csv", "md", "tex")
     }
+
+
+def bench_context_features(key):
+    """Input function: the features of context bench.early_exit.<key> (one of this run's)."""
+    context = config["bench"]["early_exit"][key]
+    if context not in CONTEXTS:
+        raise ValueError(
+            f"config bench.early_exit.{key}: {context!r} is not one of this run's contexts "
+            f"({', '.join(CONTEXTS)})"
+        )
+    return features_path(context)

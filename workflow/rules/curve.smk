@@ -5,10 +5,10 @@
 
 rule align_curve:
     input:
-        source=lambda wildcards: features_path(wildcards.source),
-        target=lambda wildcards: features_path(wildcards.target),
+        source_features=lambda wildcards: features_path(wildcards.source),
+        target_features=lambda wildcards: features_path(wildcards.target),
     output:
-        "results/curve/latent/{setting}/{n_shared}/{source}__{target}.npz",
+        latent="results/curve/latent/{setting}/{n_shared}/{source}__{target}.npz",
     log:
         "logs/align_curve/{setting}/{n_shared}/{source}__{target}.log",
     benchmark:
@@ -30,10 +30,10 @@ rule align_curve:
 rule classify_curve:
     input:
         latent=["results/curve/latent/{setting}/{n_shared}/{source}__{target}.npz"],
-        source=lambda wildcards: features_path(wildcards.source),
-        target=lambda wildcards: features_path(wildcards.target),
+        source_features=lambda wildcards: features_path(wildcards.source),
+        target_features=lambda wildcards: features_path(wildcards.target),
     output:
-        "results/curve/transfer/{setting}/{n_shared}/{source}__{target}.json",
+        transfer=["results/curve/transfer/{setting}/{n_shared}/{source}__{target}.json"],
     log:
         "logs/classify_curve/{setting}/{n_shared}/{source}__{target}.log",
     conda:
@@ -45,16 +45,15 @@ rule classify_curve:
         gpu=config["resources"]["gpu"],
     params:
         config=lambda wildcards: CURVE_CLASSIFY_CONFIG,
-        settings=lambda wildcards: [wildcards.setting],
         modalities=MODALITIES,
-        source=PLAN.source,
+        dataset_source=PLAN.source,
     script:
         "../scripts/classify_projection.py"
 
 
 rule make_curve:
     input:
-        curve_outputs(),
+        curve=curve_outputs(),
     output:
         csv="results/tables/curve.csv",
         png=report(
@@ -73,7 +72,6 @@ rule make_curve:
         mem_mb=1000,
         runtime=10,
     params:
-        stem=lambda wildcards, output: output.png.removesuffix(".png"),
         provenance=PROVENANCE,
     script:
         "../scripts/make_curve.py"

@@ -4,12 +4,12 @@
 
 if PLAN.data_format == "raw":
 
-    # Measured at real lengths: at most 45 s and 373 MB peak RSS (5-whisk, the longest).
+    # Resources: docs/performance.md (Planning and paper scale).
     rule featurize:
         input:
-            raw_context_files,
+            raw=raw_context_files,
         output:
-            "results/features/{tool}/{behavior}.npz",
+            features="results/features/{tool}/{behavior}.npz",
         log:
             "logs/featurize/{tool}/{behavior}.log",
         benchmark:
@@ -25,6 +25,9 @@ if PLAN.data_format == "raw":
             objects=PLAN.objects,
             modalities=MODALITIES,
             recipe=feature_params,
+            min_seconds=lambda wildcards: min_recording_seconds(
+                wildcards.behavior, config
+            ),
         script:
             "../scripts/featurize.py"
 
@@ -32,9 +35,9 @@ else:
 
     rule import_features:
         input:
-            PLAN.pickle,
+            pickle=PLAN.pickle,
         output:
-            [features_path(c) for c in CONTEXTS],
+            features=[features_path(c) for c in CONTEXTS],
         log:
             "logs/import_features/import_features.log",
         conda:
@@ -47,6 +50,7 @@ else:
             contexts=CONTEXTS,
             objects=PLAN.objects,
             modalities=MODALITIES,
+            folds=config["protocol"]["folds"],
         script:
             "../scripts/import_features.py"
 

@@ -11,10 +11,10 @@
 
 rule align_projection:
     input:
-        source=lambda wildcards: features_path(wildcards.source),
-        target=lambda wildcards: features_path(wildcards.target),
+        source_features=lambda wildcards: features_path(wildcards.source),
+        target_features=lambda wildcards: features_path(wildcards.target),
     output:
-        "results/latent/{setting}/{source}__{target}.npz",
+        latent="results/latent/{setting}/{source}__{target}.npz",
     log:
         "logs/align_projection/{setting}/{source}__{target}.log",
     benchmark:
@@ -39,10 +39,10 @@ rule classify_projection:
             "results/latent/{setting}/{{source}}__{{target}}.npz",
             setting=config["settings"],
         ),
-        source=lambda wildcards: features_path(wildcards.source),
-        target=lambda wildcards: features_path(wildcards.target),
+        source_features=lambda wildcards: features_path(wildcards.source),
+        target_features=lambda wildcards: features_path(wildcards.target),
     output:
-        expand(
+        transfer=expand(
             "results/transfer/{setting}/{{source}}__{{target}}.json",
             setting=config["settings"],
         ),
@@ -61,17 +61,17 @@ rule classify_projection:
         config=lambda wildcards: CLASSIFY_CONFIG,
         settings=config["settings"],
         modalities=MODALITIES,
-        source=PLAN.source,
+        dataset_source=PLAN.source,
     script:
         "../scripts/classify_projection.py"
 
 
 rule illustrative_latents:
     input:
-        source=features_path(config["figures"]["illustrative_source"]),
-        target=features_path(config["figures"]["illustrative_target"]),
+        source_features=features_path(config["figures"]["illustrative_source"]),
+        target_features=features_path(config["figures"]["illustrative_target"]),
     output:
-        "results/transfer/{setting}/illustrative.npz",
+        illustrative="results/transfer/{setting}/illustrative.npz",
     log:
         "logs/illustrative_latents/{setting}.log",
     conda:

@@ -4,19 +4,13 @@ type: object
 additionalProperties: false
 $defs:
   posint: {type: integer, minimum: 1}
-  context:
-    type: string
-    pattern: "^[a-z]+-[a-z]+_[1-6]-[a-z-]+$"
-  tool:
-    enum: [metal-scissor, metal-whisk, plastic-knife, plastic-spoon, wooden-chopstick, wooden-fork]
-  behavior:
-    enum: [1-look, 2-stirring-slow, 3-stirring-fast, 4-stirring-twist, 5-whisk, 6-poke]
-  object:
-    enum: [cane-sugar, chia-seed, chickpea, detergent, empty, glass-bead, kidney-bean,
-           metal-nut-bolt, plastic-bead, salt, split-green-pea, styrofoam-bead, water, wheat,
-           wooden-button]
-  modality:
-    enum: [audio, effort, force]
+  # tool, behavior, object, modality and context are filled in from the package's one list of
+  # the dataset's names (tooltransfer.vocabulary.SCHEMA_DEFS) when the workflow loads this file.
+  context: {type: string}
+  tool: {type: string}
+  behavior: {type: string}
+  object: {type: string}
+  modality: {type: string}
   feature_params:
     type: object
     additionalProperties: false
@@ -34,7 +28,7 @@ properties:
   dataset:
     type: object
     additionalProperties: false
-    required: [source, path, url, sha256, format]
+    required: [source, path, url, sha256, format, min_length_fraction]
     properties:
       source: {enum: [simulated, raw, features, download]}
       path: {type: [string, "null"]}
@@ -44,6 +38,7 @@ properties:
           - {type: "null"}
           - {type: string, pattern: "^[0-9a-fA-F]{64}$"}
       format: {enum: [raw, features]}
+      min_length_fraction: {type: number, minimum: 0, maximum: 1}
     allOf:
       - if: {properties: {source: {enum: [raw, features]}}}
         then: {properties: {path: {type: string, minLength: 1}}}
@@ -140,7 +135,7 @@ properties:
     type: object
     additionalProperties: false
     required: [hidden, latent_dim, margin, lr, epochs, batch_size, redraw_each_epoch,
-               per_context, standardize, device, precision, update, log_every]
+               per_context, standardize, device, precision, update, early_exit, log_every]
     properties:
       hidden: {type: array, minItems: 1, items: {$ref: "#/$defs/posint"}}
       latent_dim: {$ref: "#/$defs/posint"}
@@ -154,6 +149,7 @@ properties:
       device: {enum: [auto, cpu, cuda]}
       precision: {enum: [auto, fp32, bf16]}
       update: {enum: [auto, eager, compiled]}
+      early_exit: {enum: [exact, never]}
       log_every: {$ref: "#/$defs/posint"}
   kema:
     type: object
@@ -258,7 +254,7 @@ properties:
       illustrative_modality: {$ref: "#/$defs/modality"}
       illustrative_objects: {type: integer, minimum: 1, maximum: 15}
       features_object: {$ref: "#/$defs/object"}
-      features_contexts: {type: array, minItems: 1, items: {$ref: "#/$defs/context"}}
+      features_contexts: {type: array, items: {$ref: "#/$defs/context"}}
   resources:
     type: object
     additionalProperties: false
@@ -269,7 +265,17 @@ properties:
   bench:
     type: object
     additionalProperties: false
-    required: [n_encoders, threads]
+    required: [n_encoders, threads, early_exit]
     properties:
       n_encoders: {$ref: "#/$defs/posint"}
       threads: {$ref: "#/$defs/posint"}
+      early_exit:
+        type: object
+        additionalProperties: false
+        required: [source, target, repeats, epochs, threads]
+        properties:
+          source: {$ref: "#/$defs/context"}
+          target: {$ref: "#/$defs/context"}
+          repeats: {$ref: "#/$defs/posint"}
+          epochs: {$ref: "#/$defs/posint"}
+          threads: {type: array, minItems: 1, items: {$ref: "#/$defs/posint"}}

@@ -1,19 +1,6 @@
 """Snakemake script of rule align_projection."""
 
-from tooltransfer.runlog import run_step
-from tooltransfer.steps import align
+from tooltransfer import steps
+from tooltransfer.smk import run_step
 
-s = snakemake  # noqa: F821
-run_step(
-    s.log[0],
-    align,
-    s.input.source,
-    s.input.target,
-    s.wildcards.source,
-    s.wildcards.target,
-    s.wildcards.setting,
-    s.params.config,
-    s.params.modalities,
-    s.output[0],
-    s.threads,
-)
+run_step(snakemake, steps.align)  # noqa: F821

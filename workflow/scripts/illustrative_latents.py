@@ -1,9 +1,6 @@
 """Snakemake script of rule illustrative_latents."""
 
-from tooltransfer.runlog import run_step
-from tooltransfer.steps import illustrative
+from tooltransfer import steps
+from tooltransfer.smk import run_step
 
-s = snakemake  # noqa: F821
-run_step(
-    s.log[0], illustrative, s.input.source, s.input.target, s.params.figure, s.params.config, s.output[0], s.threads
-)
+run_step(snakemake, steps.illustrative_latents)  # noqa: F821

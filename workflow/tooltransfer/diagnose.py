@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from . import layout
+from . import vocabulary
 
 ROOT = Path(__file__).resolve().parents[2]
 BANDS = ((1, 5), (6, 20), (21, 60), (61, 100))
@@ -192,18 +192,18 @@ def _projections(config, tasks):
 def _features(results, context):
     from .io.store import load_context
 
-    tool, behavior = layout.split_context(context)
+    tool, behavior = vocabulary.split_context(context)
     return load_context(Path(results) / "features" / tool / f"{behavior}.npz")
 
 
 def _run_one(job):
     from .protocol import ProtocolParams, run_projection
-    from .steps import limited_threads
+    from .threads import limited_threads
 
-    results, config, source, target, setting, classifiers = job
+    results, config, source, target, setting, classifiers, methods = job
     with limited_threads(1):
         src, tgt = _features(results, source), _features(results, target)
-        mods = [m for m in layout.MODALITIES if m in config["contexts"]["modalities"] and m in src.X]
+        mods = [m for m in vocabulary.MODALITIES if m in config["contexts"]["modalities"] and m in src.X]
         res = run_projection(
             src,
             tgt,
@@ -211,7 +211,7 @@ def _run_one(job):
             target=target,
             setting=setting,
             modalities=mods,
-            methods=config["methods"],
+            methods=methods or config["methods"],
             classifiers=classifiers,
             params=ProtocolParams.from_config(config),
         )
@@ -220,12 +220,12 @@ def _run_one(job):
 
 def _correlations_one(job):
     from .protocol import ProtocolParams
-    from .steps import limited_threads
+    from .threads import limited_threads
 
     results, config, source, target, setting = job
     with limited_threads(1):
         src, tgt = _features(results, source), _features(results, target)
-        mods = [m for m in layout.MODALITIES if m in config["contexts"]["modalities"] and m in src.X]
+        mods = [m for m in vocabulary.MODALITIES if m in config["contexts"]["modalities"] and m in src.X]
         return kema_correlations(
             src,
             tgt,
@@ -246,6 +246,7 @@ def main(argv=None) -> int:  # pragma: no cover - exercised by hand
     ap.add_argument("--setting", default="aug")
     ap.add_argument("--tasks", nargs="*", default=["cross_tool", "cross_behavior"])
     ap.add_argument("--classifiers", nargs="*", default=["mlp"])
+    ap.add_argument("--methods", nargs="*", default=None, help="compare: these methods only (default: the config's)")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args(argv)
     config = load_config(args.configfile)
@@ -255,7 +256,10 @@ def main(argv=None) -> int:  # pragma: no cover - exercised by hand
 
             def runs(cfg):
                 return list(
-                    ex.map(_run_one, [(args.results, cfg, s, t, args.setting, args.classifiers) for s, t in pairs])
+                    ex.map(
+                        _run_one,
+                        [(args.results, cfg, s, t, args.setting, args.classifiers, args.methods) for s, t in pairs],
+                    )
                 )
 
             base = runs(config)

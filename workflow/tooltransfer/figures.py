@@ -3,7 +3,7 @@
 Figures are built on :class:`matplotlib.figure.Figure` (no pyplot state), sized for a paper
 column (3.5 in; Fig. 2 spans both columns like the paper's ``figure*``), with fonts of at
 least 7 pt. Every figure takes a ``footer`` (the provenance line) drawn at its bottom.
-:func:`save_figure` writes ``<stem>.png`` (300 dpi) and ``<stem>.pdf`` atomically.
+:func:`save_figure` writes a PNG (300 dpi) and a PDF atomically.
 
 Decisions:
 
@@ -32,7 +32,8 @@ from matplotlib.lines import Line2D
 from sklearn.decomposition import PCA
 
 from .io.atomic import atomic_path
-from .layout import (
+from .tables import context_short_label
+from .vocabulary import (
     BEHAVIORS,
     MODALITIES,
     OBJECTS,
@@ -41,7 +42,6 @@ from .layout import (
     split_context,
     tool_label,
 )
-from .tables import context_short_label
 
 COLUMN_WIDTH = 3.5  # in
 TEXT_WIDTH = 7.16  # in
@@ -319,9 +319,9 @@ def _place_labels(points: np.ndarray, half_sizes: np.ndarray, marker=0.012, gap:
             for j in range(i + 1, n):
                 now = np.hypot(*(out[i] - points[i])) + np.hypot(*(out[j] - points[j]))
                 swapped = np.hypot(*(out[j] - points[i])) + np.hypot(*(out[i] - points[j]))
-                if swapped < now - 1e-9 and fits(i, out[j], (i, j)) and fits(j, out[i], (i, j)):
-                    if not (np.abs(out[i] - out[j]) < half_sizes[i] + half_sizes[j]).all():
-                        out[[i, j]] = out[[j, i]]
+                apart = not (np.abs(out[i] - out[j]) < half_sizes[i] + half_sizes[j]).all()
+                if swapped < now - 1e-9 and fits(i, out[j], (i, j)) and fits(j, out[i], (i, j)) and apart:
+                    out[[i, j]] = out[[j, i]]
     return out
 
 
@@ -574,9 +574,9 @@ def curve_figure(summary: pd.DataFrame, footer: str = "", width: float = TEXT_WI
 
 
 # ----------------------------------------------------------------------------- I/O
-def save_figure(fig: Figure, stem, dpi: int = DPI) -> tuple[Path, Path]:
-    """Atomically write ``<stem>.png`` (``dpi``) and ``<stem>.pdf``; returns both paths."""
-    paths = (Path(f"{stem}.png"), Path(f"{stem}.pdf"))
+def save_figure(fig: Figure, png, pdf, dpi: int = DPI) -> tuple[Path, Path]:
+    """Atomically write the figure to ``png`` (``dpi``) and ``pdf``; returns both paths."""
+    paths = (Path(png), Path(pdf))
     with _style():
         with atomic_path(paths[0]) as tmp:
             fig.savefig(tmp, format="png", dpi=dpi)

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import layout
+from . import vocabulary
 
 
 class ConfigError(ValueError):
@@ -45,13 +45,14 @@ class Plan:
     modalities: list
     objects: list
     contexts: list  # context ids
+    left_out: tuple = ()  # configured contexts and modalities that the data do not hold
 
     def projections(self, tasks) -> list[tuple[str, str]]:
         """Unique (source, target) pairs over the requested tasks, available contexts only."""
         ctx = set(self.contexts)
         out = {}
         for task in tasks:
-            for p in layout.projections(task, self.tools, self.behaviors):
+            for p in vocabulary.projections(task, self.tools, self.behaviors):
                 if p[0] in ctx and p[1] in ctx:
                     out[p] = None
         return list(out)
@@ -67,6 +68,17 @@ def _key_path(path) -> str:
     return out
 
 
+def load_schema(path=SCHEMA) -> dict:
+    """The workflow's config JSON schema (``workflow/schemas/config.schema.yaml``), with the
+    dataset's names (tools, behaviors, objects, modalities, contexts) from :mod:`.vocabulary`."""
+    import yaml
+
+    with open(path) as fh:
+        spec = yaml.safe_load(fh)
+    spec["$defs"].update(vocabulary.SCHEMA_DEFS)
+    return spec
+
+
 def validate_config(config: dict, schema=SCHEMA) -> None:
     """Check ``config`` against the workflow's JSON schema; raise ConfigError with one line.
 
@@ -74,10 +86,8 @@ def validate_config(config: dict, schema=SCHEMA) -> None:
     less than the minimum of 1"`` (the most relevant error first; how many more there are).
     """
     import jsonschema
-    import yaml
 
-    with open(schema) as fh:
-        spec = yaml.safe_load(fh)
+    spec = load_schema(schema)
     cls = jsonschema.validators.validator_for(spec)
     errors = list(cls(spec).iter_errors(dict(config)))
     if not errors:
@@ -92,16 +102,16 @@ def validate_config(config: dict, schema=SCHEMA) -> None:
 
 
 def _features_keys(path: str):
-    """Contexts, modalities and objects of a features pickle, validated whole (errors name it)."""
+    """Contexts, modalities, objects and data of a features pickle, validated whole (errors name it)."""
     from .io.store import load_discretized
 
     data = load_discretized(path)
     ctxs, mods, objs = set(), set(), set()
     for (tool, behavior), cd in data.items():
-        ctxs.add(layout.context_id(tool, behavior))
+        ctxs.add(vocabulary.context_id(tool, behavior))
         mods.update(cd.X)
         objs.update(cd.object.tolist())
-    return ctxs, mods, objs
+    return ctxs, mods, objs, data
 
 
 def _raw_objects(root: str, tools) -> set:
@@ -120,9 +130,9 @@ def make_plan(config: dict) -> Plan:
     source = ds["source"]
     tools = list(config["contexts"]["tools"])
     behaviors = list(config["contexts"]["behaviors"])
-    modalities = [m for m in layout.MODALITIES if m in config["contexts"]["modalities"]]
-    objects = list(config["contexts"]["objects"] or layout.OBJECTS)
-    objects = [o for o in layout.OBJECTS if o in objects]
+    modalities = [m for m in vocabulary.MODALITIES if m in config["contexts"]["modalities"]]
+    objects = list(config["contexts"]["objects"] or vocabulary.OBJECTS)
+    objects = [o for o in vocabulary.OBJECTS if o in objects]
     raw_root = archive = pickle = download = None
     data_format = "raw"
     if source == "simulated":
@@ -159,10 +169,12 @@ def make_plan(config: dict) -> Plan:
                 raise ConfigError(f"dataset.url: {ds['url']} does not name a .zip/.tar/.tar.gz archive")
             archive, raw_root = download, RAW_UNPACKED
 
-    contexts = layout.contexts(tools, behaviors)
+    contexts = vocabulary.contexts(tools, behaviors)
+    configured = contexts + modalities
     configured_objects = config["contexts"]["objects"]
+    data = None
     if source == "features":
-        have_ctx, have_mod, have_obj = _features_keys(pickle)
+        have_ctx, have_mod, have_obj, data = _features_keys(pickle)
         contexts = [c for c in contexts if c in have_ctx]
         modalities = [m for m in modalities if m in have_mod]
         if not contexts:
@@ -177,22 +189,74 @@ def make_plan(config: dict) -> Plan:
             raise ConfigError(f"contexts.objects: {pickle} holds no {absent[0]!r}")
     elif source == "raw" and raw_root and archive is None:
         have_obj = _raw_objects(raw_root, tools)
-        contexts = [c for c in contexts if _raw_has_context(raw_root, *layout.split_context(c))]
+        contexts = [c for c in contexts if _raw_has_context(raw_root, *vocabulary.split_context(c))]
         if not contexts:
             raise ConfigError(f"dataset.path: {raw_root} holds no ur5_<tool>/… folders for the configured contexts")
         if not configured_objects:  # null: the objects the recordings hold
             objects = [o for o in objects if o in have_obj]
-    tools = [t for t in tools if any(layout.split_context(c)[0] == t for c in contexts)]
-    behaviors = [b for b in behaviors if any(layout.split_context(c)[1] == b for c in contexts)]
+    tools = [t for t in tools if any(vocabulary.split_context(c)[0] == t for c in contexts)]
+    behaviors = [b for b in behaviors if any(vocabulary.split_context(c)[1] == b for c in contexts)]
 
-    n_shared = config["protocol"]["shared_objects"]
-    if n_shared >= len(objects):
-        where = "contexts.objects" if source == "simulated" or configured_objects else f"in {ds['path']}"
-        raise ConfigError(
-            f"protocol.shared_objects = {n_shared} must be smaller than the {len(objects)} objects used ({where})"
+    left_out = tuple(x for x in configured if x not in contexts + modalities)
+    plan = Plan(
+        source,
+        data_format,
+        raw_root,
+        archive,
+        pickle,
+        download,
+        tools,
+        behaviors,
+        modalities,
+        objects,
+        contexts,
+        left_out,
+    )
+    _validate(plan, config, data)
+    return plan
+
+
+def _validate(plan: Plan, config: dict, data) -> None:
+    """Refuse, before any job, what the protocol cannot run on (:mod:`tooltransfer.validate`)."""
+    from . import validate
+
+    ds = config["dataset"]
+    where = (
+        "contexts.objects"
+        if plan.source == "simulated" or config["contexts"]["objects"]
+        else f"in {ds['path'] or ds['url']}"
+    )
+    validate.check_novel_objects(len(plan.objects), config["protocol"]["shared_objects"], where)
+    validate.check_kema(config)
+    projections = plan.projections(config["tasks"])
+    if data is not None:
+        validate.check_data(
+            data, plan.contexts, plan.objects, plan.modalities, projections, config["protocol"]["folds"], plan.pickle
         )
-    return Plan(
-        source, data_format, raw_root, archive, pickle, download, tools, behaviors, modalities, objects, contexts
+        return
+    if plan.data_format != "raw":
+        return  # a features download: checked when it is imported
+    dims = validate.recipe_dims(config, plan.contexts)
+    validate.check_modalities(
+        {c: validate.ContextShape({}, {m: dims[c][m] for m in plan.modalities}) for c in plan.contexts},
+        projections,
+        "features.overrides",
+    )
+    if plan.source == "raw" and plan.archive is None:
+        check_raw_data(plan, config, plan.raw_root)
+
+
+def check_raw_data(plan: Plan, config: dict, root: str) -> None:
+    """The grid checks of a raw dataset at ``root`` (a user's folder, or an archive once unpacked)."""
+    from . import validate
+
+    shapes = validate.raw_shapes(root, plan.contexts, plan.modalities, config)
+    validate.check_grid(
+        shapes,
+        objects=plan.objects,
+        projections=plan.projections(config["tasks"]),
+        folds=config["protocol"]["folds"],
+        where=f"dataset.path: {root}",
     )
 
 

@@ -396,6 +396,7 @@ def align_projection(
             **params.tl,
         )
         log(f"{name}: TL trained on {enc.device} in {enc.dtype}, {enc.update} Adam update")
+        log(f"{name}: TL {enc.early_exit_summary()}")
         for i, (r, m) in enumerate(entries):
             src = novel_rows(r, m)
             out.train["tl", r, m] = (enc.transform(i, src.X, "source"), src.y, src.trial)

@@ -426,7 +426,7 @@ def table3(
         proj = sub[sub["task"] == task]
         if proj.empty:
             continue
-        group = proj["source"].map(lambda c: split_context(c)[part])
+        group = proj["source"].map(lambda c, part=part: split_context(c)[part])
         for g in _ordered(group, order):
             v = proj.loc[group == g, col].dropna()
             rows.append(

@@ -4,6 +4,18 @@ shared latent space where rows of the same object lie closer than rows of differ
 Many independent encoder trainings (e.g. every repeat × modality of a projection) train together
 as one stacked model (:mod:`tooltransfer.stacked`); entry ``e`` of a call is exactly the training
 it would be alone: its own seed gives its initial weights, triplets and batch order.
+
+Exact early exit (``early_exit="exact"``, triplet set drawn once): an entry whose every triplet
+had a strictly negative hinge in every batch of an epoch got exactly zero gradients in it; if
+Adam's remaining zero-gradient moves were provably below half a float32 spacing of each of its
+parameters at the start of that epoch (:func:`tooltransfer.stacked.adam_drift_ulps`), the
+parameters did not change during the epoch and cannot change later: the same triplets meet the
+same weights in every remaining epoch, so every remaining step repeats the same arithmetic. Such
+an entry is *frozen*; once all entries are, training stops, and the exported weights, latent
+features and losses are bitwise those of the full training. The one property of the kernels this
+relies on, that a row's latent does not depend on the other rows of its batch or its position in
+it, is checked at the first freeze (the exit is switched off where it fails), and a frozen entry
+that shows a non-negative hinge again also switches it off.
 """
 
 from __future__ import annotations
@@ -13,11 +25,14 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
+from .classify import standardizer
 from .device import select_device, select_precision
 from .stacked import StackedMLP, cpp_compiler_available, init_mlp, mlp_apply, mlp_params, resolve_update
 
 STANDARDIZE = ("pooled", "per_context", "none")
-CONTEXTS = ("source", "target")
+EARLY_EXIT = ("never", "exact")
+#: the two sides of a projection, each with its own input layer and standardisation
+SIDES = ("source", "target")
 #: ``torch.nn.functional.pairwise_distance``'s default eps, added to the difference
 PAIRWISE_EPS = 1e-6
 
@@ -80,35 +95,49 @@ class TripletEncoders:
     device: str = "cpu"
     dtype: str = "float32"
     update: str = "eager"  # how Adam's step ran: eager | compiled
+    frozen_after: np.ndarray | None = None  # per entry: epoch after which it was frozen (0: never)
+    epochs: int = 0  # epochs asked for
+    epochs_run: int = 0  # epochs the stack actually trained
+    #: per entry: fraction of its triplets whose hinge was not negative in the last epoch trained
+    #: (None where neither the early exit nor an epoch_end hook watched the hinges)
+    active_fraction: np.ndarray | None = None
+    early_exit: str = "never"  # never | exact | "switched off: <why>"
 
     def __len__(self) -> int:
         return len(self.layers)
 
-    def transform(self, e: int, X, context: str = "source") -> np.ndarray:
-        """Latent features (float64) of rows ``X`` of ``context`` ("source" | "target") under entry ``e``."""
+    def early_exit_summary(self) -> str:
+        """One line: after which epoch each entry froze and how many epochs the stack skipped."""
+        if self.early_exit != "exact":
+            return f"early exit {self.early_exit}; trained all {self.epochs} epochs"
+        f = np.asarray(self.frozen_after)
+        skipped = self.epochs - self.epochs_run
+        return (
+            f"early exit exact: {int(np.sum(f > 0))}/{len(f)} encoders frozen, after epochs "
+            + " ".join(str(int(v)) if v else "-" for v in f)
+            + f"; trained {self.epochs_run} of {self.epochs} epochs, {skipped} skipped for each "
+            f"encoder ({skipped * len(f)} encoder-epochs)"
+        )
+
+    def transform(self, e: int, X, side: str = "source") -> np.ndarray:
+        """Latent features (float64) of rows ``X`` of ``side`` ("source" | "target") under entry ``e``."""
         if not 0 <= e < len(self.layers):
             raise IndexError(f"e: entry {e} not in 0..{len(self.layers) - 1}")
-        if context not in CONTEXTS:
-            raise ValueError(f"context: {context!r} is neither 'source' nor 'target'")
-        mean, std = self.stats[e][context]
+        if side not in SIDES:
+            raise ValueError(f"side: {side!r} is neither 'source' nor 'target'")
+        mean, std = self.stats[e][side]
         X = np.asarray(X, dtype=np.float64)
         if X.ndim != 2 or X.shape[1] != len(mean):
             raise ValueError(f"X: expected (n, {len(mean)}) features for entry {e}, got shape {X.shape}")
-        return mlp_apply(self.layers[e][context], (X - mean) / std)
-
-
-def _stats(X: np.ndarray):
-    mean = X.mean(axis=0)
-    std = X.std(axis=0)
-    return mean, np.where(std > 0, std, 1.0)
+        return mlp_apply(self.layers[e][side], (X - mean) / std)
 
 
 def _standardization(Xs, Xt, how):
     if how == "pooled":
-        s = _stats(np.vstack([Xs, Xt]))
+        s = standardizer(np.vstack([Xs, Xt]))
         return {"source": s, "target": s}
     if how == "per_context":
-        return {"source": _stats(Xs), "target": _stats(Xt)}
+        return {"source": standardizer(Xs), "target": standardizer(Xt)}
     ident = (np.zeros(Xs.shape[1]), np.ones(Xs.shape[1]))
     return {"source": ident, "target": ident}
 
@@ -142,7 +171,8 @@ def _check_inputs(X_source, y_source, X_target, y_target, seeds):
 
 
 def triplet_loss_and_grad(z: torch.Tensor, b: int, margin: float):
-    """Per-entry mean triplet margin loss of latents ``z`` (K, 3b, L) = [A; P; N] and d(loss)/dz.
+    """Per-entry mean triplet margin loss of latents ``z`` (K, 3b, L) = [A; P; N], d(loss)/dz and
+    per entry the number of triplets whose hinge is not strictly negative (those get gradient).
 
     Same as ``torch.nn.TripletMarginLoss(margin)`` (Euclidean, eps 1e-6 inside the distance).
     """
@@ -158,7 +188,7 @@ def triplet_loss_and_grad(z: torch.Tensor, b: int, margin: float):
     up = dp.div_(d_ap.clamp_min(tiny)).mul_(c)
     un = dn.div_(d_an.clamp_min(tiny)).mul_(c)
     grad = torch.cat([up - un, -up, un], dim=1)
-    return loss, grad
+    return loss, grad, (~(hinge < 0)).sum(dim=(1, 2))
 
 
 def fit_triplet_encoders(
@@ -180,8 +210,10 @@ def fit_triplet_encoders(
     device: str = "auto",
     precision: str = "auto",
     update: str = "auto",
+    early_exit: str = "never",
     progress=None,
     log_every: int = 50,
+    epoch_end=None,
 ) -> TripletEncoders:
     """Train one TL encoder per entry (lists indexed alike), all together; see the module doc.
 
@@ -192,11 +224,19 @@ def fit_triplet_encoders(
     Triplets from :func:`triplet_schedule`; mini-batches of ``batch_size`` triplets (last partial
     batch kept); Adam; inputs standardised ``pooled`` | ``per_context`` | ``none``. ``update``:
     Adam's step ``eager`` | ``compiled`` | ``auto`` (:func:`tooltransfer.stacked.resolve_update`).
-    ``progress(epoch, losses)`` is called every ``log_every`` epochs and after the last one with
-    each entry's mean batch loss of that epoch.
+    ``early_exit``: ``never`` | ``exact`` (module doc; no effect with ``redraw_each_epoch``).
+    ``progress(epoch, losses)`` is called every ``log_every`` epochs and after the last epoch
+    trained with each entry's mean batch loss of that epoch. ``epoch_end(epoch, stats)``, if
+    given, is called after every epoch trained with per-entry arrays: ``active_fraction``
+    (triplets whose hinge was not negative), ``drift_ulps`` (the fixed-point bound, < 0.5 when
+    the parameters can no longer change; inf unless every hinge of the epoch was negative),
+    ``changed`` (float32 parameters that changed in the epoch), ``max_change_ulps`` (the largest
+    change, in float32 spacings at the parameter) and ``frozen``.
     """
     if standardize not in STANDARDIZE:
         raise ValueError(f"standardize: {standardize!r} is not one of {', '.join(STANDARDIZE)}")
+    if early_exit not in EARLY_EXIT:
+        raise ValueError(f"early_exit: {early_exit!r} is not one of {', '.join(EARLY_EXIT)}")
     if epochs < 1 or batch_size < 1 or log_every < 1:
         raise ValueError("epochs, batch_size and log_every must be positive")
     Xs, ys, Xt, yt = _check_inputs(X_source, y_source, X_target, y_target, seeds)
@@ -223,7 +263,8 @@ def fit_triplet_encoders(
         if per_context:
             layers_tgt.append(init_mlp(gen, dims))
     n_entries = len(layers_src) + len(layers_tgt)
-    n_updates = n_entries * epochs * -(-n_s // batch_size) * mlp_params([D[0], *hidden, latent_dim])
+    steps = -(-n_s // batch_size)
+    n_updates = n_entries * epochs * steps * mlp_params([D[0], *hidden, latent_dim])
     model = StackedMLP(
         layers_src + layers_tgt,
         lr=lr,
@@ -236,24 +277,39 @@ def fit_triplet_encoders(
         triplet_schedule(ys[e], yt[e], seeds[e], epochs, redraw_each_epoch=redraw_each_epoch) for e in range(E)
     ]
     rows = torch.arange(E, device=dev)[:, None]
-    history, last = [], None
+
+    def latents(t):
+        """The training's forward pass of triplets ``t`` (E, b, 3): (z, cache, is_target)."""
+        b = t.shape[1]
+        idx = t.transpose(1, 2).reshape(E, 3 * b)  # [anchors, positives, negatives]
+        x = X_dev[rows, idx]
+        if per_context:
+            x = torch.cat([x, x], dim=0)
+        z, cache = model.forward(x)
+        is_t = None
+        if per_context:
+            is_t = (idx >= n_s).unsqueeze(-1)
+            z = torch.where(is_t, z[E:], z[:E])
+        return z, cache, is_t
+
+    exit_mode = early_exit
+    if exit_mode == "exact" and redraw_each_epoch:
+        exit_mode = "switched off: the triplets are redrawn every epoch"
+    watch = exit_mode == "exact" or epoch_end is not None
+    freeze = _FreezeTracker(model, E, per_context)
+    history, last, epochs_run = [], None, epochs
     with torch.no_grad():
         for epoch in range(1, epochs + 1):
             T = torch.from_numpy(np.stack([next(s) for s in schedules])).to(dev)  # (E, n_s, 3)
             loss_sum = torch.zeros(E, device=dev)
+            active = torch.zeros(E, dtype=torch.int64, device=dev)
+            before = model.P.clone() if epoch_end is not None else None
             n_batches = 0
             for start in range(0, n_s, batch_size):
                 t = T[:, start : start + batch_size]
                 b = t.shape[1]
-                idx = t.transpose(1, 2).reshape(E, 3 * b)  # [anchors, positives, negatives]
-                x = X_dev[rows, idx]
-                if per_context:
-                    x = torch.cat([x, x], dim=0)
-                z, cache = model.forward(x)
-                if per_context:
-                    is_t = (idx >= n_s).unsqueeze(-1)
-                    z = torch.where(is_t, z[E:], z[:E])
-                loss, grad = triplet_loss_and_grad(z, b, margin)
+                z, cache, is_t = latents(t)
+                loss, grad, n_active = triplet_loss_and_grad(z, b, margin)
                 if per_context:
                     grad = torch.cat([grad.masked_fill(is_t, 0.0), grad.masked_fill(~is_t, 0.0)], dim=0)
                 # the loss depends on latent differences only: with one shared encoder the output
@@ -261,12 +317,44 @@ def fit_triplet_encoders(
                 model.backward(grad, cache, output_bias_grad=per_context)
                 model.step()
                 loss_sum += loss
+                if watch:
+                    active += n_active
                 n_batches += 1
-            if epoch % log_every == 0 or epoch == epochs:
+            stop = False
+            if exit_mode == "exact" or epoch_end is not None:
+                remaining = (epochs - epoch) * steps
+                exit_mode = freeze.end_epoch(
+                    epoch,
+                    active.cpu().numpy(),
+                    remaining,
+                    exit_mode,
+                    lambda T=T: _rows_independent(latents, T, batch_size),
+                    exact_drift=epoch_end is not None,
+                )
+                if epoch_end is not None:
+                    epoch_end(
+                        epoch,
+                        {
+                            "active_fraction": active.cpu().numpy() / n_s,
+                            "drift_ulps": freeze.drift.copy(),
+                            **freeze.changes(before),
+                            "frozen": freeze.frozen_after > 0,
+                        },
+                    )
+                stop = exit_mode == "exact" and bool(np.all(freeze.frozen_after > 0)) and epoch < epochs
+            logged = epoch % log_every == 0 or epoch == epochs
+            if logged or stop:
                 last = (loss_sum / n_batches).cpu().numpy().astype(np.float64)
-                history.append((epoch, last))
+                if logged:
+                    history.append((epoch, last))
                 if progress is not None:
                     progress(epoch, last)
+            if stop:
+                # every remaining epoch repeats this one: all hinges negative, so every loss is 0
+                epochs_run = epoch
+                last = np.zeros(E)
+                history += [(e, last.copy()) for e in range(epoch + 1, epochs + 1) if e % log_every == 0 or e == epochs]
+                break
 
     exported = model.export()
     layers = [{"source": exported[e], "target": exported[E + e] if per_context else exported[e]} for e in range(E)]
@@ -278,4 +366,86 @@ def fit_triplet_encoders(
         device=str(dev),
         dtype=str(dtype).removeprefix("torch."),
         update=model.update,
+        frozen_after=freeze.frozen_after.copy(),
+        epochs=epochs,
+        epochs_run=epochs_run,
+        early_exit=exit_mode,
+        active_fraction=active.cpu().numpy() / n_s if watch else None,
     )
+
+
+class _FreezeTracker:
+    """Which entries of a stacked TL training are frozen (module doc), epoch by epoch."""
+
+    def __init__(self, model: StackedMLP, E: int, per_context: bool):
+        self.model, self.E, self.per_context = model, E, per_context
+        self.frozen_after = np.zeros(E, dtype=np.int64)
+        self.fixed = np.zeros(E, dtype=bool)  # drift bound below 0.5 at the end of the last epoch
+        self.drift = np.full(E, np.inf)
+        self.rows_checked = False
+
+    def combine(self, per_model_entry: np.ndarray, how=np.maximum) -> np.ndarray:
+        """Per training entry from per stacked entry (the two encoders of a per-context entry)."""
+        v = np.asarray(per_model_entry, dtype=np.float64)
+        return how(v[: self.E], v[self.E :]) if self.per_context else v
+
+    def changes(self, before: torch.Tensor) -> dict:
+        """Per entry: how many parameters differ from ``before`` and the largest change in float32
+        spacings at the old value (toward zero; 2**-149 at 0)."""
+
+        def ulps(p, q):
+            a = q.abs()
+            spacing = (a - torch.nextafter(a, torch.zeros_like(a))).clamp_min(2.0**-149)
+            return (p - q).abs() / spacing
+
+        flats = (self.model.P, before)
+        return {
+            "changed": self.combine(self.model.per_entry(torch.ne, flats, reduce="sum"), np.add),
+            "max_change_ulps": self.combine(self.model.per_entry(ulps, flats)),
+        }
+
+    def end_epoch(self, epoch, n_active, remaining, mode, rows_independent, *, exact_drift=False):
+        """Update after ``epoch`` given each entry's count of non-negative hinges; returns the
+        early-exit mode (switched off, with its reason, where an assumption fails). The drift
+        bound is only refined to its maximum with ``exact_drift``."""
+        quiet = n_active == 0
+        if mode == "exact":
+            if np.any((self.frozen_after > 0) & ~quiet):
+                e = int(np.argmax((self.frozen_after > 0) & ~quiet))
+                mode = (
+                    f"switched off: entry {e}, frozen after epoch {self.frozen_after[e]}, had a "
+                    f"hinge >= 0 in epoch {epoch}"
+                )
+            new = quiet & self.fixed & (self.frozen_after == 0)
+            if mode == "exact" and new.any() and not self.rows_checked:
+                self.rows_checked = True
+                if not rows_independent():
+                    mode = "switched off: a row's latent depends on its batch on this device"
+            if mode == "exact":
+                self.frozen_after[new] = epoch
+            else:
+                self.frozen_after[:] = 0
+        want = np.flatnonzero(quiet & (self.frozen_after == 0))  # where a freeze could follow
+        self.drift = np.full(self.E, np.inf)
+        if len(want):
+            members = list(want) + ([int(e) + self.E for e in want] if self.per_context else [])
+            # only "< 0.5 or not" decides; the exact maximum only for an epoch_end hook
+            d = self.model.drift_ulps(remaining, members, stop_at=None if exact_drift else 0.5)
+            self.drift[want] = np.maximum(d[: len(want)], d[len(want) :]) if self.per_context else d
+        self.fixed = quiet & (self.drift < 0.5)
+        return mode
+
+
+def _rows_independent(latents, T, batch_size) -> bool:
+    """Whether the latents of a batch's rows are bitwise the same in reverse order and, where the
+    epoch ends with a partial batch, in a batch of that size."""
+    t = T[:, :batch_size]
+    b = t.shape[1]
+    z = latents(t)[0].clone()
+    zr = latents(t.flip(1))[0].clone()
+    same = all(torch.equal(zr[:, k * b : (k + 1) * b].flip(1), z[:, k * b : (k + 1) * b]) for k in range(3))
+    tail = T.shape[1] % batch_size
+    if same and tail:
+        zt = latents(t[:, :tail])[0].clone()
+        same = all(torch.equal(zt[:, k * tail : (k + 1) * tail], z[:, k * b : k * b + tail]) for k in range(3))
+    return same
