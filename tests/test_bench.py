@@ -111,13 +111,13 @@ def test_benchmark_summary_from_snakemake_files(tmp_path):
     for rel, sec, rss in [
         ("featurize/a/x.tsv", 2.0, 100.0),
         ("featurize/a/y.tsv", 4.0, 300.0),
-        ("transfer_projection/aug/p.tsv", 30.0, 900.0),
+        ("align_projection/aug/p.tsv", 30.0, 900.0),
     ]:
         f = tmp_path / rel
         f.parent.mkdir(parents=True, exist_ok=True)
         f.write_text(header + f"{sec}\t0:00:0{int(sec) % 10}\t{rss}\t1\t1\t1\t0\t0\t50\t1\n")
     s = summarize_benchmarks(read_benchmark_dir(tmp_path))
-    assert [r["rule"] for r in s] == ["transfer_projection", "featurize"]
+    assert [r["rule"] for r in s] == ["align_projection", "featurize"]
     feat = s[1]
     assert feat["jobs"] == 2 and feat["job_seconds"] == 6.0 and feat["mean_s"] == 3.0
     assert feat["max_s"] == 4.0 and feat["max_rss_mb"] == 300.0 and feat["cpu_seconds"] == 2.0

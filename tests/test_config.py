@@ -191,7 +191,7 @@ def _dry_run(tmp_path, *config_args):
 def test_nested_config_overrides_on_the_command_line(tmp_path):
     res = _dry_run(tmp_path, "protocol={repeats: 3}", "tl={epochs: 5}")
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
-    assert "transfer_projection" in res.stdout
+    assert "align_projection" in res.stdout
     # the typed value reaches the plan (and the rest of protocol is kept: merged, not replaced)
     res = _dry_run(tmp_path, "protocol={folds: 20}")
     assert res.returncode != 0

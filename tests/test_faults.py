@@ -240,6 +240,8 @@ RACE_GRID = {
     "classifiers": ["mlp"],
 }
 RACE_TARGET = "results/transfer/aug/metal-scissor_2-stirring-slow__metal-scissor_3-stirring-fast.json"
+# the alignment job the race stops (the expensive one, whose output the classification reads)
+RACE_LATENT = "results/latent/aug/metal-scissor_2-stirring-slow__metal-scissor_3-stirring-fast.npz"
 
 
 def _race_snakemake(workdir, epochs, *args, background=False):
@@ -279,11 +281,11 @@ def test_a_job_left_running_by_a_killed_snakemake_cannot_replace_a_later_result(
     try:
         jobs = _wait_for(
             lambda: (
-                [p for p, cmd in locks.run_processes(token) if "transfer_projection" in cmd]
+                [p for p, cmd in locks.run_processes(token) if "align_projection" in cmd]
                 and locks.run_processes(token)
             ),
             300,
-            "the projection job",
+            "the alignment job",
         )
         for pid, _ in jobs:  # hold the job (and its shell) still, so that the race is certain
             os.kill(pid, signal.SIGSTOP)
@@ -297,19 +299,25 @@ def test_a_job_left_running_by_a_killed_snakemake_cannot_replace_a_later_result(
         assert _race_snakemake(work, 4, "--unlock")[0] == 0  # the user forces it
         rc, out = _race_snakemake(work, 4, RACE_TARGET)
         assert rc == 0, out[-3000:]
-        result = (work / RACE_TARGET).read_bytes()
+        result, latent = (work / RACE_TARGET).read_bytes(), (work / RACE_LATENT).read_bytes()
         assert json.loads(result)["params"]["tl"]["epochs"] == 4
     finally:
         for pid, _ in locks.run_processes(token):
             with contextlib.suppress(ProcessLookupError):
                 os.kill(pid, signal.SIGCONT)
     _wait_for(lambda: not locks.run_processes(token), 300, "the orphaned job to end")
-    assert (work / RACE_TARGET).read_bytes() == result  # the old-config result did not replace it
-    log = (work / "logs" / "transfer_projection" / "aug" / Path(RACE_TARGET).with_suffix(".log").name).read_text()
-    assert (
-        f"{RACE_TARGET}: not replaced: this job belongs to the Snakemake run pid {first.pid}, which has been "
-        "superseded by the run pid "
-    ) in log
+    # the old-config latents did not replace the new ones, nor did anything change the result
+    assert (work / RACE_LATENT).read_bytes() == latent and (work / RACE_TARGET).read_bytes() == result
+    # the orphaned alignment jobs (the projection's two settings) each refused to replace their file
+    name = Path(RACE_LATENT).with_suffix(".log").name
+    refused = [
+        f"{Path(RACE_LATENT).parent.parent}/{log.parent.name}/{Path(RACE_LATENT).name}: not replaced: this job "
+        f"belongs to the Snakemake run pid {first.pid}, which has been superseded by the run pid "
+        in log.read_text()
+        for log in (work / "logs" / "align_projection").glob(f"*/{name}")
+        if "not replaced" in log.read_text()
+    ]
+    assert refused and all(refused), refused
     assert not [p for p in (work / "results").rglob(".*")]  # its temporary was removed
     rc, out = _race_snakemake(work, 4, RACE_TARGET, "-n")
     assert rc == 0 and "Nothing to be done" in out, out[-2000:]

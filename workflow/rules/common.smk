@@ -4,7 +4,13 @@ from pathlib import Path
 
 from tooltransfer import vocabulary
 from tooltransfer.features import context_recipe
-from tooltransfer.plan import align_config, check_raw_data, classify_config, curve_plan, make_plan
+from tooltransfer.plan import (
+    align_config,
+    check_raw_data,
+    classify_config,
+    curve_plan,
+    make_plan,
+)
 from tooltransfer.splits import object_splits_used
 from tooltransfer.provenance import config_name_from_paths, make_provenance
 from tooltransfer.validate import left_out_warning, min_recording_seconds

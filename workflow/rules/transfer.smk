@@ -4,9 +4,8 @@
 # them (every setting) with the features (for the baselines), fits every classifier of every
 # condition and fuses the modalities. Classifier and fusion settings are parameters of the
 # classification rule only, so changing them reruns no alignment.
-# Resources measured at paper scale (config/paper.yaml data, 30 encoders per stack, one CPU
-# thread): 979 MB peak RSS; TL about 1.6 s per epoch, so about 14 min per alignment job at 500
-# epochs (runtime asks for about 3 times that, for slower cluster CPUs).
+# mem_mb and runtime are sized from a paper-scale measurement (docs/performance.md), runtime
+# with a margin for slower cluster CPUs.
 
 
 rule align_projection:
