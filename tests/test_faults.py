@@ -281,8 +281,7 @@ def test_a_job_left_running_by_a_killed_snakemake_cannot_replace_a_later_result(
     try:
         jobs = _wait_for(
             lambda: (
-                [p for p, cmd in locks.run_processes(token) if "align_projection" in cmd]
-                and locks.run_processes(token)
+                [p for p, cmd in locks.run_processes(token) if "align_projection" in cmd] and locks.run_processes(token)
             ),
             300,
             "the alignment job",
@@ -312,8 +311,7 @@ def test_a_job_left_running_by_a_killed_snakemake_cannot_replace_a_later_result(
     name = Path(RACE_LATENT).with_suffix(".log").name
     refused = [
         f"{Path(RACE_LATENT).parent.parent}/{log.parent.name}/{Path(RACE_LATENT).name}: not replaced: this job "
-        f"belongs to the Snakemake run pid {first.pid}, which has been superseded by the run pid "
-        in log.read_text()
+        f"belongs to the Snakemake run pid {first.pid}, which has been superseded by the run pid " in log.read_text()
         for log in (work / "logs" / "align_projection").glob(f"*/{name}")
         if "not replaced" in log.read_text()
     ]
