@@ -116,9 +116,8 @@ group-components:
   # 15 projections per group job, each its 2 alignment jobs and its classification job:
   # 870 projections -> 58 submissions. With cores 10 each runs 10 jobs side by side, asking for
   # 10 CPUs, one GPU, 10 x 2,000 MB (the rules' mem_mb) and, as Snakemake adds up a group's
-  # layers, 3 x 45 min (30 alignment jobs) + 2 x 30 min (15 classification jobs) = 195 min; a
-  # paper-scale alignment takes about 14 min on one CPU thread. (30 per group would halve the
-  # submissions but ask for 6 h.)
+  # layers, 3 x 45 min (30 alignment jobs) + 2 x 30 min (15 classification jobs) = 195 min
+  # (docs/cluster.md). 30 per group would halve the submissions but ask for 6 h.
   transfer: 15
   # The summary jobs form up to 5 unconnected pieces (Table I; the transfer tables and
   # Fig. 3; Fig. 2; the features figure; the archive): all in one submission.

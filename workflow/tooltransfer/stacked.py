@@ -37,9 +37,9 @@ import numpy as np
 import torch
 
 UPDATES = ("auto", "eager", "compiled")
-#: "auto" compiles the update when a training makes at least this many parameter updates: the
-#: single-pass update saves about 0.6 ns per update on the 2-core CPU, a warm-cache compile costs
-#: about 4 s (13 s cold), so below ~1e10 updates (every job of the default run) it does not pay.
+#: "auto" compiles the update when a training makes at least this many parameter updates: below
+#: it the compile costs more than the single-pass update saves (the measurement behind the
+#: threshold: docs/performance.md, "The compiled update").
 COMPILE_MIN_UPDATES = 1e10
 
 
