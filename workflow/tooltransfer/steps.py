@@ -336,8 +336,8 @@ def classify(
         )
 
 
-def illustrative_latents(*, source_features, target_features, illustrative, figure, config, threads, log):
-    """Latent features of the illustrative projection (Fig. 2), as one npz ``illustrative``."""
+def illustrative_latents(*, source_features, target_features, illustrative, setting, figure, config, threads, log):
+    """Latent features of the illustrative projection (Fig. 2) under ``setting``, as one npz ``illustrative``."""
     from . import protocol
     from .io.store import load_context
 
@@ -350,6 +350,7 @@ def illustrative_latents(*, source_features, target_features, illustrative, figu
             target=figure["illustrative_target"],
             modality=figure["illustrative_modality"],
             params=params,
+            setting=setting,
             log=log.info,
         )
     write_npz(
