@@ -29,7 +29,7 @@ rule fig2_illustrative:
 
 rule fig3_context_map:
     input:
-        delta=rules.make_transfer_tables.output.delta,
+        summary=rules.summarize_transfer.output.summary,
     output:
         png=report(
             "results/figures/fig3_context_map.png",

@@ -1,5 +1,6 @@
-# Tables I–III, the ablations and the AΔ matrix, aggregated from the per-context and
-# per-projection result files.
+# Tables I–III, the ablations, the fusion table and the AΔ matrix: Table I from the
+# per-context recognition files, the others from the transfer summary (one tidy CSV of every
+# projection's records, written once by summarize_transfer).
 
 
 rule make_table1:
@@ -22,12 +23,38 @@ rule make_table1:
         "../scripts/make_table1.py"
 
 
+rule summarize_transfer:
+    input:
+        transfer=transfer_outputs(),
+    output:
+        summary=report(
+            "results/tables/transfer_summary.csv",
+            caption="../report/transfer_summary.rst",
+            category="Tables",
+            labels={"table": "transfer_summary", "format": "csv"},
+        ),
+    log:
+        "logs/summarize_transfer/summarize_transfer.log",
+    benchmark:
+        "benchmarks/summarize_transfer/summarize_transfer.tsv"
+    conda:
+        "../../envs/tooltransfer.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=20,
+    params:
+        provenance=PROVENANCE,
+    script:
+        "../scripts/summarize_transfer.py"
+
+
 rule make_transfer_tables:
     input:
-        transfer_outputs(),
+        summary=rules.summarize_transfer.output.summary,
     output:
         **table_outputs("table2_transfer", "table3_delta", "ablations", "fusion"),
-        delta=report(
+        delta_matrix_csv=report(
             "results/tables/delta_matrix.csv",
             caption="../report/delta_matrix.rst",
             category="Tables",
@@ -59,4 +86,5 @@ rule table1:
 rule tables:
     input:
         rules.make_table1.output,
+        rules.summarize_transfer.output,
         rules.make_transfer_tables.output,

@@ -364,18 +364,13 @@ def illustrative_latents(*, source_features, target_features, illustrative, sett
 
 
 # ---------------------------------------------------------------- tables and figures
-def _write_tables(built: dict, outdir, line: str):
+def _write_tables(built: dict, paths: dict, line: str):
+    """Write each table of ``built`` to its (csv, md, tex) ``paths[name]``, labelled ``tab:<name>``."""
     from . import tables
 
     for name, table in built.items():
-        tables.write_table(
-            table,
-            csv=Path(outdir) / f"{name}.csv",
-            markdown=Path(outdir) / f"{name}.md",
-            latex=Path(outdir) / f"{name}.tex",
-            label=f"tab:{name}",
-            provenance=line,
-        )
+        csv, md, tex = paths[name]
+        tables.write_table(table, csv=csv, markdown=md, latex=tex, label=f"tab:{name}", provenance=line)
 
 
 def make_table1(
@@ -393,41 +388,62 @@ def make_table1(
     from .provenance import describe
 
     table = tables.table1(tables.read_recognition(recognition), tables.read_recognition(all_behaviors))
-    tables.write_table(
-        table,
-        csv=table1_recognition_csv,
-        markdown=table1_recognition_md,
-        latex=table1_recognition_tex,
-        label="tab:table1_recognition",
-        provenance=describe(provenance),
-    )
+    paths = {"table1_recognition": (table1_recognition_csv, table1_recognition_md, table1_recognition_tex)}
+    _write_tables({"table1_recognition": table}, paths, describe(provenance))
     log.info(f"Table I from {len(recognition)} contexts and {len(all_behaviors)} tools")
 
 
-def make_transfer_tables(transfer_paths, contexts, provenance, outdir, log, std_ddof=1):
-    """Tables II and III, the ablations, the fusion rules and the AΔ matrix from the
-    per-projection result files.
+def summarize_transfer(*, transfer, summary, provenance, log):
+    """The transfer summary ``summary`` (one tidy CSV, fractions) of the per-projection result files ``transfer``."""
+    from . import tables
+    from .provenance import describe
 
-    ``std_ddof`` is the ddof of every ± (a std over projections). The fusion table shows the
-    main setting (aug, where the run has it).
+    frame = tables.transfer_summary(tables.load_transfer_records(transfer))
+    tables.write_summary(summary, frame, describe(provenance))
+    log.info(f"transfer summary of {len(transfer)} projection files: {len(frame)} rows")
+
+
+def make_transfer_tables(
+    *,
+    summary,
+    table2_transfer_csv,
+    table2_transfer_md,
+    table2_transfer_tex,
+    table3_delta_csv,
+    table3_delta_md,
+    table3_delta_tex,
+    ablations_csv,
+    ablations_md,
+    ablations_tex,
+    fusion_csv,
+    fusion_md,
+    fusion_tex,
+    delta_matrix_csv,
+    contexts,
+    provenance,
+    std_ddof,
+    log,
+):
+    """Tables II and III, the ablations, the fusion rules and the AΔ matrix from the transfer summary.
+
+    ``std_ddof`` is the ddof of every ± (a std over projections).
     """
-    from . import fuse, tables
+    from . import tables
     from .provenance import describe
 
     line = describe(provenance)
-    records = tables.load_transfer_records(transfer_paths, modalities=[fuse.fused_modality(r) for r in fuse.RULES])
-    summary = tables.projection_summary(records)
-    settings = set(summary["setting"])
-    main = "aug" if "aug" in settings else sorted(settings)[0]
-    built = {
-        "table2_transfer": tables.table2(summary, ddof=std_ddof),
-        "table3_delta": tables.table3(summary, ddof=std_ddof),
-        "ablations": tables.ablations(summary, ddof=std_ddof),
-        "fusion": tables.fusion_table(tables.fusion_summary(records), setting=main, ddof=std_ddof),
+    frame = tables.read_summary(summary)
+    built = tables.transfer_tables(frame, ddof=std_ddof)
+    paths = {
+        "table2_transfer": (table2_transfer_csv, table2_transfer_md, table2_transfer_tex),
+        "table3_delta": (table3_delta_csv, table3_delta_md, table3_delta_tex),
+        "ablations": (ablations_csv, ablations_md, ablations_tex),
+        "fusion": (fusion_csv, fusion_md, fusion_tex),
     }
-    _write_tables(built, outdir, line)
-    tables.write_csv(Path(outdir) / "delta_matrix.csv", tables.delta_matrix(summary, list(contexts)), line)
-    log.info(f"tables from {len(transfer_paths)} projection files: {', '.join(built)} + delta_matrix ({line})")
+    _write_tables(built, paths, line)
+    matrix = tables.delta_matrix(tables.projection_summary(frame), list(contexts))
+    tables.write_csv(delta_matrix_csv, matrix, line)
+    log.info(f"tables from the summary's {len(frame)} rows: {', '.join(built)} + delta_matrix ({line})")
 
 
 def make_curve(*, curve, csv, png, pdf, provenance, log):
@@ -471,14 +487,12 @@ def fig2_illustrative(*, illustrative, png, pdf, n_objects, provenance, log):
     log.info(f"Fig. 2 written to {png} and {pdf}")
 
 
-def fig3_context_map(*, delta, png, pdf, contexts, provenance, log):
-    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the matrix read back from its tidy CSV ``delta``)."""
+def fig3_context_map(*, summary, png, pdf, contexts, provenance, log):
+    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the AΔ matrix of the transfer summary ``summary``)."""
     from . import figures, tables
     from .provenance import describe
 
-    long = tables.read_csv(delta)
-    matrix = long.pivot(index="source", columns="target", values="delta_percent") / 100.0
-    matrix = matrix.reindex(index=list(contexts), columns=list(contexts))
+    matrix = tables.delta_matrix(tables.projection_summary(tables.read_summary(summary)), list(contexts))
     figures.save_figure(figures.fig3_context_map(matrix, footer=describe(provenance)), png, pdf)
     log.info(f"Fig. 3 written to {png} and {pdf} ({matrix.shape[0]} contexts)")
 

@@ -50,7 +50,10 @@ MODALITIES = ("audio", "effort", "force")
 FEATURE_DIMS = {"audio": 100, "effort": 60, "force": 30}
 N_TRIALS = 10
 
-TASKS = ("cross_tool", "cross_behavior", "all_pairs")
+#: the paper's two transfer tasks (the tables' columns)
+TRANSFER_TASKS = ("cross_tool", "cross_behavior")
+#: every task :func:`projections` knows (``all_pairs``: every ordered pair of contexts)
+TASKS = (*TRANSFER_TASKS, "all_pairs")
 
 
 def one_of(names) -> str:

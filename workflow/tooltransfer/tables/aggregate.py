@@ -1,0 +1,398 @@
+"""The paper's tables as data frames, from the transfer summary and the recognition results.
+
+Every function takes frames or dicts and returns a DataFrame of fractions in [0, 1]; each
+carries ``df.attrs["table"]`` (its kind), which :mod:`.render` lays out.
+
+Decisions:
+
+* ``std`` over projections takes ``ddof`` as an argument (the workflow passes
+  ``tables.std_ddof``: 0, np.std's default, under the released protocol; 1, the sample std,
+  under equalized); with ``ddof`` or fewer projections it is NaN and renders as "–". Captions
+  name the ddof.
+* Tables II, III, the ablations and the AΔ matrix read the paper's fusion rule (modality
+  ``"fused"``); the fusion table reads every rule's fused modality.
+* KEMA's sign-aligned variant (condition ``kema_aligned``) is a method of its own in the
+  summary and the ablations; Table II keeps the paper's two methods.
+* A projection's AΔ vs baseline ``b`` for method ``m`` is the mean over its repeats of
+  ``acc[b] − acc[m]`` on the fused modality (= difference of the means when no repeat is
+  missing a condition).
+* "Transfer beats baseline 1" counts projections whose mean transfer accuracy is strictly
+  above their mean baseline-1 accuracy.
+* The fusion table shows the run's main setting: aug where the run has it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from .. import fuse
+from ..classify import KINDS as CLASSIFIERS
+from ..vocabulary import BEHAVIORS, TOOLS, TRANSFER_TASKS, behavior_label, split_context, tool_label
+from .summary import ALL_METHODS, BASELINES, CONDITIONS, METHODS, RECORD_COLUMNS, SETTINGS
+
+SUMMARY_KEYS = ["setting", "classifier", "source", "target", "task"]
+#: per-(method, task) quantities of Table II, in display order
+QUANTITIES = ("baseline1", "baseline2", "transfer", "delta_b1", "delta_b2")
+ALL_BEHAVIORS_ROW = "All behaviors"
+#: the transfer tables of :func:`transfer_tables`, by output name
+TRANSFER_TABLES = ("table2_transfer", "table3_delta", "ablations", "fusion")
+
+
+def mean_std(values: pd.Series, ddof: int) -> tuple[float, float]:
+    """Mean and std (``ddof``) of the non-missing ``values``; NaN where too few."""
+    v = values.dropna()
+    return (
+        float(v.mean()) if len(v) else math.nan,
+        float(v.std(ddof=ddof)) if len(v) > ddof else math.nan,
+    )
+
+
+def _delta_col(baseline: str, method: str) -> str:
+    return f"delta_{'b1' if baseline == 'baseline1' else 'b2'}_{method}"
+
+
+def projection_summary(df: pd.DataFrame) -> pd.DataFrame:
+    """Per (setting, classifier, source, target, task): repeat-means of fused accuracy.
+
+    Columns: the keys, ``n_repeats``, ``baseline1``, ``baseline2``, ``tl``, ``kema`` (and any
+    other condition present, e.g. ``kema_aligned``) and ``delta_b1_<m>`` = mean over repeats
+    of (baseline1 − m), ``delta_b2_<m>`` likewise, for m in {tl, kema} and every other
+    non-baseline condition present. Conditions absent from the records give NaN columns.
+    """
+    missing = [c for c in RECORD_COLUMNS if c not in df.columns]
+    if missing:
+        raise ValueError(f"records: missing column(s) {', '.join(missing)}")
+    fused = df.loc[df["modality"].astype(str) == "fused", RECORD_COLUMNS]
+    fused = fused.astype({c: str for c in SUMMARY_KEYS + ["condition"]})
+    index = SUMMARY_KEYS + ["repeat", "condition"]
+    dup = fused.duplicated(index)
+    if dup.any():
+        first = fused.loc[dup, index].iloc[0].to_dict()
+        raise ValueError(f"records: more than one fused accuracy for {first}")
+    wide = fused.set_index(index)["accuracy"].unstack("condition")
+    extra = sorted(set(wide.columns) - set(CONDITIONS))
+    wide = wide.reindex(columns=list(CONDITIONS) + extra)
+    methods = list(METHODS) + [c for c in extra if c not in BASELINES]
+    for b in BASELINES:
+        for m in methods:
+            wide[_delta_col(b, m)] = wide[b] - wide[m]
+    grouped = wide.groupby(level=SUMMARY_KEYS, sort=True)
+    summary = grouped.mean()
+    summary.insert(0, "n_repeats", grouped.size())
+    summary = summary.reset_index()
+    summary.columns.name = None
+    summary.attrs["table"] = "summary"
+    return summary
+
+
+def _select(summary: pd.DataFrame, setting: str, classifier: str) -> pd.DataFrame:
+    sub = summary[(summary["setting"] == setting) & (summary["classifier"] == classifier)]
+    if sub.empty:
+        have = sorted(set(zip(summary["classifier"], summary["setting"])))
+        raise ValueError(f"summary: no projections for classifier={classifier!r}, setting={setting!r} (have {have})")
+    return sub
+
+
+def table2(
+    summary: pd.DataFrame,
+    setting: str = "aug",
+    classifier: str = "mlp",
+    methods=METHODS,
+    tasks=TRANSFER_TASKS,
+    ddof: int = 1,
+) -> pd.DataFrame:
+    """Table II: one row per (method, task) present.
+
+    Columns: method, task, n_projections, n_beats_b1 (transfer > baseline 1, strictly) and
+    ``<q>_mean`` / ``<q>_std`` over projections (fractions) for q in baseline1, baseline2,
+    transfer, delta_b1 (baseline 1 − transfer), delta_b2.
+    """
+    sub = _select(summary, setting, classifier)
+    rows = []
+    for m in methods:
+        if m not in sub.columns or sub[m].isna().all():
+            continue
+        for t in tasks:
+            proj = sub[sub["task"] == t]
+            if proj.empty:
+                continue
+            values = {
+                "baseline1": proj["baseline1"],
+                "baseline2": proj["baseline2"],
+                "transfer": proj[m],
+                "delta_b1": proj[_delta_col("baseline1", m)],
+                "delta_b2": proj[_delta_col("baseline2", m)],
+            }
+            row = {
+                "method": m,
+                "task": t,
+                "n_projections": int(len(proj)),
+                "n_beats_b1": int((proj[m] > proj["baseline1"]).sum()),
+            }
+            for q in QUANTITIES:
+                row[f"{q}_mean"], row[f"{q}_std"] = mean_std(values[q], ddof)
+            rows.append(row)
+    columns = ["method", "task", "n_projections", "n_beats_b1"] + [
+        f"{q}_{s}" for q in QUANTITIES for s in ("mean", "std")
+    ]
+    out = pd.DataFrame(rows, columns=columns)
+    out.attrs.update(table="table2", setting=setting, classifier=classifier, ddof=ddof)
+    return out
+
+
+def ablations(summary: pd.DataFrame, ddof: int = 1, methods=ALL_METHODS) -> pd.DataFrame:
+    """Table II for every (classifier, setting) present, stacked (classifiers in registry order),
+    for every method of ``methods`` present (KEMA's sign-aligned variant included)."""
+    present = set(zip(summary["classifier"], summary["setting"]))
+    parts = []
+    for c in _ordered(summary["classifier"], CLASSIFIERS):
+        for s in SETTINGS:
+            if (c, s) in present:
+                t = table2(summary, setting=s, classifier=c, methods=methods, ddof=ddof)
+                t.insert(0, "setting", s)
+                t.insert(0, "classifier", c)
+                parts.append(t)
+    if not parts:
+        raise ValueError(f"summary: none of {CLASSIFIERS} × {SETTINGS} present")
+    out = pd.concat(parts, ignore_index=True)
+    out.attrs = {"table": "ablations", "ddof": ddof}
+    return out
+
+
+def fusion_summary(df: pd.DataFrame, rules=fuse.RULES) -> pd.DataFrame:
+    """:func:`projection_summary` of each fusion rule's fused records, stacked, with ``fusion``.
+
+    A rule's fused accuracies are the records of modality :func:`fuse.fused_modality` (rule);
+    rules without records are left out.
+    """
+    modality = df["modality"].astype(str)
+    parts = []
+    for rule in rules:
+        sub = df[modality == fuse.fused_modality(rule)]
+        if sub.empty:
+            continue
+        s = projection_summary(sub.assign(modality=fuse.FUSED))
+        s.insert(0, "fusion", rule)
+        parts.append(s)
+    if not parts:
+        raise ValueError(f"records: no fused records of any of the rules {list(rules)}")
+    out = pd.concat(parts, ignore_index=True)
+    out.attrs["table"] = "summary"
+    return out
+
+
+def fusion_table(fsummary: pd.DataFrame, setting: str = "aug", tasks=TRANSFER_TASKS, ddof: int = 1) -> pd.DataFrame:
+    """Each classifier's fused accuracy under each fusion rule, per task (one setting).
+
+    One row per (classifier, fusion, task) present: ``optimistic`` (the rule looks at the test
+    labels), ``n_projections`` and ``<condition>_mean`` / ``_std`` over projections for
+    baseline 1, baseline 2 and each method.
+    """
+    sub = fsummary[fsummary["setting"] == setting]
+    if sub.empty:
+        raise ValueError(f"summary: no projections for setting={setting!r}")
+    conds = list(dict.fromkeys(c for c in (*CONDITIONS, *ALL_METHODS) if c in sub.columns or c in CONDITIONS))
+    rows = []
+    for c in _ordered(sub["classifier"], CLASSIFIERS):
+        for rule in _ordered(sub["fusion"], fuse.RULES):
+            for t in tasks:
+                proj = sub[(sub["classifier"] == c) & (sub["fusion"] == rule) & (sub["task"] == t)]
+                if proj.empty:
+                    continue
+                row = {
+                    "classifier": c,
+                    "fusion": rule,
+                    "optimistic": rule in fuse.OPTIMISTIC,
+                    "task": t,
+                    "n_projections": int(len(proj)),
+                }
+                for cond in conds:
+                    v = proj[cond] if cond in proj.columns else pd.Series(dtype=float)
+                    row[f"{cond}_mean"], row[f"{cond}_std"] = mean_std(v, ddof)
+                rows.append(row)
+    columns = ["classifier", "fusion", "optimistic", "task", "n_projections"] + [
+        f"{c}_{s}" for c in conds for s in ("mean", "std")
+    ]
+    out = pd.DataFrame(rows, columns=columns)
+    out.attrs.update(table="fusion", setting=setting, ddof=ddof)
+    return out
+
+
+def curve_summary(df: pd.DataFrame, ddof: int = 0) -> pd.DataFrame:
+    """The shared-object curve: fused accuracy per (task, n_shared, condition).
+
+    ``df``: fused records of one classifier and setting with an ``n_shared`` column. Columns:
+    task, n_shared, condition, n_projections, n_values (repeats × projections), mean and std
+    (``ddof``) over those values, fractions.
+    """
+    need = ["task", "n_shared", "condition", "accuracy", "source", "target"]
+    missing = [c for c in need if c not in df.columns]
+    if missing:
+        raise ValueError(f"records: missing column(s) {', '.join(missing)}")
+    d = df.astype({"task": str, "condition": str, "source": str, "target": str})
+    rows = []
+    for (task, n, cond), part in d.groupby(["task", "n_shared", "condition"], sort=False):
+        mean, std = mean_std(part["accuracy"], ddof)
+        rows.append({"task": task, "n_shared": int(n), "condition": cond,
+                     "n_projections": int(part[["source", "target"]].drop_duplicates().shape[0]),
+                     "n_values": int(part["accuracy"].notna().sum()), "mean": mean, "std": std})  # fmt: skip
+    out = pd.DataFrame(rows, columns=["task", "n_shared", "condition", "n_projections", "n_values", "mean", "std"])
+    order = {c: i for i, c in enumerate(list(CONDITIONS) + sorted(set(out["condition"]) - set(CONDITIONS)))}
+    tasks = {t: i for i, t in enumerate(_ordered(out["task"], TRANSFER_TASKS))}
+    keys = out.assign(_task=out["task"].map(tasks), _cond=out["condition"].map(order))
+    out = out.loc[keys.sort_values(["_task", "n_shared", "_cond"]).index].reset_index(drop=True)
+    out.attrs.update(table="curve", ddof=ddof)
+    return out
+
+
+def _ordered(values, order) -> list:
+    values = set(values)
+    return [v for v in order if v in values] + sorted(values - set(order))
+
+
+def table3(
+    summary: pd.DataFrame,
+    setting: str = "aug",
+    classifier: str = "mlp",
+    method: str = "tl",
+    baseline: str = "baseline1",
+    ddof: int = 1,
+) -> pd.DataFrame:
+    """Table III: mean ± std AΔ (baseline − method) per behavior over the cross-tool
+    projections and per tool over the cross-behavior projections.
+
+    Columns: task, group (behavior or tool folder name), label, n_projections, mean, std.
+    """
+    sub = _select(summary, setting, classifier)
+    col = _delta_col(baseline, method)
+    rows = []
+    for task, part, order, labeler in (
+        ("cross_tool", 1, BEHAVIORS, behavior_label),
+        ("cross_behavior", 0, TOOLS, tool_label),
+    ):
+        proj = sub[sub["task"] == task]
+        if proj.empty:
+            continue
+        group = proj["source"].map(lambda c, part=part: split_context(c)[part])
+        for g in _ordered(group, order):
+            mean, std = mean_std(proj.loc[group == g, col], ddof)
+            rows.append(
+                {
+                    "task": task,
+                    "group": g,
+                    "label": labeler(g),
+                    "n_projections": int((group == g).sum()),
+                    "mean": mean,
+                    "std": std,
+                }
+            )
+    out = pd.DataFrame(rows, columns=["task", "group", "label", "n_projections", "mean", "std"])
+    out.attrs.update(
+        table="table3", setting=setting, classifier=classifier, method=method, baseline=baseline,
+        ddof=ddof,
+    )  # fmt: skip
+    return out
+
+
+def _recognition_accuracy(rec: dict, what: str) -> float:
+    acc = rec.get("accuracy")
+    if acc is None:
+        fused = [r["accuracy"] for r in rec.get("records", []) if r.get("modality", "fused") == "fused"]
+        if not fused:
+            raise ValueError(f"recognition result {what}: no 'accuracy' and no fused records")
+        acc = float(np.mean(fused))
+    acc = float(acc)
+    if not 0.0 <= acc <= 1.0:
+        raise ValueError(f"recognition result {what}: accuracy {acc} is not in [0, 1]")
+    return acc
+
+
+def table1(recognition, all_behaviors=()) -> pd.DataFrame:
+    """Table I: object recognition accuracy, behaviors (rows) × tools (columns).
+
+    ``recognition``: per-context result dicts (``tool``, ``behavior``, ``accuracy``);
+    ``all_behaviors``: per-tool dicts (``tool``, ``accuracy``) giving the last row,
+    ``"All behaviors"``. Missing cells are NaN.
+    """
+    cells: dict[tuple[str, str], float] = {}
+    for i, rec in enumerate(recognition):
+        try:
+            key = (str(rec["behavior"]), str(rec["tool"]))
+        except (KeyError, TypeError):
+            raise ValueError(f"recognition[{i}]: missing 'tool' or 'behavior'") from None
+        if key in cells:
+            raise ValueError(f"recognition[{i}]: duplicate context {key[1]}_{key[0]}")
+        cells[key] = _recognition_accuracy(rec, f"{key[1]}_{key[0]}")
+    for i, rec in enumerate(all_behaviors):
+        try:
+            key = (ALL_BEHAVIORS_ROW, str(rec["tool"]))
+        except (KeyError, TypeError):
+            raise ValueError(f"all_behaviors[{i}]: missing 'tool'") from None
+        if key in cells:
+            raise ValueError(f"all_behaviors[{i}]: duplicate tool {key[1]}")
+        cells[key] = _recognition_accuracy(rec, f"all_behaviors/{key[1]}")
+    behaviors = _ordered({b for b, _ in cells if b != ALL_BEHAVIORS_ROW}, BEHAVIORS)
+    if any(b == ALL_BEHAVIORS_ROW for b, _ in cells):
+        behaviors.append(ALL_BEHAVIORS_ROW)
+    tools = _ordered({t for _, t in cells}, TOOLS)
+    out = pd.DataFrame(math.nan, index=pd.Index(behaviors, name="behavior"), columns=tools)
+    for (b, t), acc in cells.items():
+        out.loc[b, t] = acc
+    out.columns.name = "tool"
+    out.attrs["table"] = "table1"
+    return out
+
+
+def delta_matrix(
+    summary: pd.DataFrame,
+    contexts,
+    setting: str = "aug",
+    classifier: str = "mlp",
+    method: str = "tl",
+    baseline: str = "baseline1",
+) -> pd.DataFrame:
+    """Square AΔ (baseline − method) matrix, row = source context, column = target context.
+
+    Diagonal 0 (a context transfers perfectly to itself); NaN where a projection is missing.
+    """
+    contexts = list(contexts)
+    if len(set(contexts)) != len(contexts):
+        raise ValueError("contexts: duplicate context ids")
+    sub = _select(summary, setting, classifier)
+    col = _delta_col(baseline, method)
+    out = pd.DataFrame(math.nan, index=pd.Index(contexts, name="source"), columns=contexts)
+    out.columns.name = "target"
+    known = set(contexts)
+    for s, t, v in zip(sub["source"], sub["target"], sub[col]):
+        if s in known and t in known and s != t:
+            out.loc[s, t] = v
+    for c in contexts:
+        out.loc[c, c] = 0.0
+    out.attrs.update(
+        table="delta_matrix", setting=setting, classifier=classifier, method=method,
+        baseline=baseline,
+    )  # fmt: skip
+    return out
+
+
+def main_setting(summary: pd.DataFrame) -> str:
+    """The setting the single-setting tables show: aug where the summary has it."""
+    settings = set(summary["setting"].astype(str))
+    if not settings:
+        raise ValueError("summary: no projections")
+    return "aug" if "aug" in settings else sorted(settings)[0]
+
+
+def transfer_tables(summary: pd.DataFrame, ddof: int = 1) -> dict[str, pd.DataFrame]:
+    """Table II, Table III, the ablations and the fusion table of a transfer summary,
+    by :data:`TRANSFER_TABLES` name."""
+    projections = projection_summary(summary)
+    return {
+        "table2_transfer": table2(projections, ddof=ddof),
+        "table3_delta": table3(projections, ddof=ddof),
+        "ablations": ablations(projections, ddof=ddof),
+        "fusion": fusion_table(fusion_summary(summary), setting=main_setting(summary), ddof=ddof),
+    }
