@@ -6,15 +6,6 @@ from tooltransfer import classify
 from tooltransfer.stacked import init_mlp
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    """Tiny models: one thread is faster and immune to other processes on the cores."""
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
-
-
 def gaussian_classes(rng, n_classes, D, n_per, spread=10.0, noise=1.0, labels=None):
     means = rng.normal(scale=spread, size=(n_classes, D))
     y = np.repeat(np.arange(n_classes), n_per)

@@ -209,8 +209,8 @@ def test_two_runs_from_scratch_give_byte_identical_tables(code, reference_run, t
     assert kill_resume.run(code, workdir, logdir=tmp_path / "logs", label="again") == 0
     report = kill_resume.compare(reference_run, workdir)
     req = report["required"]
-    assert len(list((workdir / "results" / "tables").glob("*.csv"))) == 6
-    assert req["compared"] == 6 + 24, req  # 6 table CSVs, 24 projection files
+    assert len(list((workdir / "results" / "tables").glob("*.csv"))) == 7
+    assert req["compared"] == 7 + 24, req  # 6 table CSVs and the transfer summary, 24 projection files
     assert not (req["different"] or req["missing"] or req["extra"]), req
     # every other result file too (features, recognition, figures, latents)
     assert not (report["other"]["different"] or report["other"]["missing"]), report["other"]

@@ -56,16 +56,16 @@ def dry_run(tmp_path, *configs, extra=()):
 
 @pytest.mark.slurm
 def test_profile_bundles_the_paper_config_into_few_submissions(tmp_path):
-    # 2,688 jobs (1,740 alignments, 870 classifications) -> 6 data + 6 recognition + 58
+    # 2,689 jobs (1,740 alignments, 870 classifications) -> 6 data + 6 recognition + 58
     # transfer (15 projections each: 2 alignments and 1 classification) + 1 summary.
-    assert dry_run(tmp_path, "config/paper.yaml") == (2688, 71)
+    assert dry_run(tmp_path, "config/paper.yaml") == (2689, 71)
 
 
 @pytest.mark.slurm
 def test_profile_bundles_the_tiny_config(tmp_path):
-    # 54 jobs: 2 data groups, 2 recognition groups, 1 transfer group (12 projections: 24
+    # 55 jobs: 2 data groups, 2 recognition groups, 1 transfer group (12 projections: 24
     # alignments and 12 classifications), 1 summary.
-    assert dry_run(tmp_path, "config/tiny.yaml", extra=("--cores", "2")) == (54, 6)
+    assert dry_run(tmp_path, "config/tiny.yaml", extra=("--cores", "2")) == (55, 6)
 
 
 @pytest.mark.slurm
@@ -103,5 +103,5 @@ def test_slurm_run_equals_local_run(tmp_path):
     assert res.returncode == 0, f"SLURM check failed (exit {res.returncode}):\n{out[-6000:]}"
     result = json.loads(report.read_text())
     assert result["tables"] >= 5
-    # Every planned submission was one sbatch call (groups bundle the 54 jobs into 6).
+    # Every planned submission was one sbatch call (groups bundle the 55 jobs into 6).
     assert result["slurm_submitted"] == result["planned_submissions"] < result["jobs"]

@@ -125,6 +125,154 @@ def test_load_records_empty():
     assert df.empty and list(df.columns) == list(tables.RECORD_COLUMNS)
 
 
+# ----------------------------------------------------------------------------- transfer summary
+def test_transfer_summary_one_row_per_record_in_fractions():
+    data = {
+        "source": MS_SS, "target": MW_SS, "setting": "aug",
+        "records": [
+            {"repeat": 0, "classifier": "mlp", "condition": "tl", "modality": "audio", "accuracy": 0.25},
+            {"repeat": 0, "classifier": "mlp", "condition": "tl", "modality": "fused", "accuracy": 0.75},
+            {"repeat": 1, "classifier": "svm", "condition": "baseline1", "modality": "fused:uniform", "accuracy": 1},
+            {"repeat": 1, "classifier": "svm", "condition": "kema", "modality": "fused:test_accuracy", "accuracy": None},
+        ],
+    }  # fmt: skip
+    frame = tables.transfer_summary(tables.records_frame([("p.json", data)]))
+    assert tuple(frame.columns) == tables.SUMMARY_COLUMNS
+    got = frame.astype({c: str for c in tables.SUMMARY_COLUMNS if c not in ("repeat", "accuracy")})
+    assert got.drop(columns="accuracy").values.tolist() == [
+        [MS_SS, MW_SS, "aug", "cross_tool", 0, "mlp", "tl", "audio", ""],
+        [MS_SS, MW_SS, "aug", "cross_tool", 0, "mlp", "tl", "fused", "train_accuracy"],
+        [MS_SS, MW_SS, "aug", "cross_tool", 1, "svm", "baseline1", "fused:uniform", "uniform"],
+        [MS_SS, MW_SS, "aug", "cross_tool", 1, "svm", "kema", "fused:test_accuracy", "test_accuracy"],
+    ]
+    assert frame["accuracy"].tolist()[:3] == [0.25, 0.75, 1.0] and math.isnan(frame["accuracy"].iloc[3])
+    with pytest.raises(ValueError, match=r"^p.json: record 0 accuracy 75 is not in \[0, 1\]$"):
+        tables.records_frame([("p.json", {**data, "records": [{**data["records"][0], "accuracy": 75}]})])
+
+
+def test_summary_csv_keeps_every_bit_and_refuses_bad_files(result_paths, tmp_path):
+    frame = tables.transfer_summary(tables.load_transfer_records(result_paths))
+    frame.loc[0, "accuracy"] = 1 / 3  # not a short decimal: read back exactly all the same
+    frame.loc[1, "accuracy"] = math.nan
+    path = tmp_path / "transfer_summary.csv"
+    tables.write_summary(path, frame, PROV)
+    lines = path.read_text().splitlines()
+    assert lines[0] == f"# provenance: {PROV}"
+    assert lines[1] == "source,target,setting,task,repeat,classifier,condition,modality,fusion,accuracy"
+    assert lines[2].endswith(",audio,,0.3333333333333333") and lines[3].endswith(",effort,,")
+    back = tables.read_summary(path)
+    assert len(back) == len(frame) == 8 * 4 * 2 * 4
+    assert back["accuracy"].equals(frame["accuracy"])
+    for c in tables.SUMMARY_COLUMNS:
+        assert back[c].astype(str).tolist() == frame[c].astype(str).tolist(), c
+    # the tables of the summary read back are those of the records
+    for name, table in tables.transfer_tables(back).items():
+        assert tables.to_markdown(table) == tables.to_markdown(tables.transfer_tables(frame)[name]), name
+    bad = tmp_path / "bad.csv"
+    bad.write_text(path.read_text().replace(",0.3333333333333333", ",33.3", 1))
+    with pytest.raises(ValueError, match=r"^[^\n]*bad.csv: data row 1 accuracy 33.3 is not in \[0, 1\]$"):
+        tables.read_summary(bad)
+    bad.write_text("source,target\nx,y\n")
+    with pytest.raises(ValueError, match=r"bad.csv: missing column\(s\) setting, task"):
+        tables.read_summary(bad)
+
+
+# A hand-made summary: two cross-tool projections, two repeats, fused accuracies (MLP, aug);
+# per projection and condition the accuracies of repeats 0 and 1.
+HAND = {
+    (MS_SS, MW_SS): {"baseline1": (.5, 1.), "baseline2": (.25, .25), "tl": (.5, .5), "kema": (.25, .75)},
+    (MW_SS, MS_SS): {"baseline1": (.25, .25), "baseline2": (0., .5), "tl": (.5, 1.), "kema": (.25, .25)},
+}  # fmt: skip
+
+
+def hand_summary() -> pd.DataFrame:
+    rows = [
+        (s, t, "aug", "cross_tool", r, "mlp", cond, modality, fusion, acc if modality == "fused" else 0.0)
+        for (s, t), accs in HAND.items()
+        for cond, values in accs.items()
+        for r, acc in enumerate(values)
+        for modality, fusion in (("fused", "train_accuracy"), ("fused:uniform", "uniform"), ("audio", ""))
+    ]
+    return pd.DataFrame(rows, columns=list(tables.SUMMARY_COLUMNS))
+
+
+def test_table2_cells_of_a_hand_made_summary():
+    projections = tables.projection_summary(hand_summary())
+    for ddof, std in ((0, statistics.pstdev), (1, statistics.stdev)):
+        t2 = tables.table2(projections, ddof=ddof).set_index("method")
+        # projection means: baseline 1 0.75, 0.25; TL 0.5, 0.75; AΔ(b1, TL) 0.25, -0.5
+        assert (t2.loc["tl", "baseline1_mean"], t2.loc["tl", "transfer_mean"]) == (0.5, 0.625)
+        assert t2.loc["tl", "delta_b1_mean"] == -0.125 and t2.loc["kema", "delta_b1_mean"] == 0.125
+        assert t2.loc["tl", "baseline1_std"] == pytest.approx(std([0.75, 0.25]))
+        assert t2.loc["tl", "transfer_std"] == pytest.approx(std([0.5, 0.75]))
+        assert t2.loc["tl", "delta_b1_std"] == pytest.approx(std([0.25, -0.5]))
+        assert t2.loc["kema", "delta_b2_std"] == pytest.approx(std([-0.25, 0.0]))
+        assert (t2.loc["tl", "n_beats_b1"], t2.loc["kema", "n_beats_b1"]) == (1, 0)
+        assert (t2["n_projections"] == 2).all() and set(t2["task"]) == {"cross_tool"}
+    assert tables.mean_std(pd.Series([0.5, math.nan]), ddof=1)[0] == 0.5
+    assert math.isnan(tables.mean_std(pd.Series([0.5, math.nan]), ddof=1)[1])
+
+
+def test_transfer_tables_of_a_summary_are_the_tables_of_its_projections():
+    summary = hand_summary()
+    built = tables.transfer_tables(summary, ddof=0)
+    assert list(built) == list(tables.TRANSFER_TABLES)
+    projections = tables.projection_summary(summary)
+    pd.testing.assert_frame_equal(built["table2_transfer"], tables.table2(projections, ddof=0))
+    pd.testing.assert_frame_equal(built["table3_delta"], tables.table3(projections, ddof=0))
+    fusion = built["fusion"].set_index("fusion")
+    assert list(fusion.index) == ["train_accuracy", "uniform"]
+    assert fusion.loc["train_accuracy", "tl_mean"] == 0.625 and fusion.loc["uniform", "tl_mean"] == 0.0
+    assert tables.main_setting(summary) == "aug"
+    assert tables.main_setting(summary.assign(setting="noaug")) == "noaug"
+
+
+HAND_T2_MD = """\
+|  | KEMA · Cross-Tool | TL · Cross-Tool |
+|:---|---:|---:|
+| Baseline 1 Mean Accuracy | 50.0 ± 25.0% | 50.0 ± 25.0% |
+| Baseline 2 Mean Accuracy | 25.0 ± 0.0% | 25.0 ± 0.0% |
+| Transfer Mean Accuracy | 37.5 ± 12.5% | 62.5 ± 12.5% |
+| Baseline 1 Mean AΔ | 12.5 ± 12.5% | **-12.5 ± 37.5%** |
+| Baseline 2 Mean AΔ | -12.5 ± 12.5% | **-37.5 ± 12.5%** |
+| Transfer beats baseline 1 (projections) | 0 / 2 | 1 / 2 |
+
+*the provenance*
+"""
+
+HAND_T2_TEX = r"""\begin{table}
+\caption{\small Mean accuracy, 50\% (the provenance)}
+\label{tab:t2}
+\scriptsize
+\centering
+\resizebox{0.95\columnwidth}{!}{%
+\begin{tabular}{lcc}
+\toprule
+ & \textit{\textbf{KEMA}} & \textit{\textbf{TL}} \\
+\cmidrule(lr){2-2} \cmidrule(lr){3-3}
+ & \textit{\textbf{Cross-Tool}} & \textit{\textbf{Cross-Tool}} \\
+\midrule
+Baseline 1 Mean Accuracy & 50.0$\pm$25.0\% & 50.0$\pm$25.0\% \\
+Baseline 2 Mean Accuracy & 25.0$\pm$0.0\% & 25.0$\pm$0.0\% \\
+Transfer Mean Accuracy & 37.5$\pm$12.5\% & 62.5$\pm$12.5\% \\
+\midrule
+Baseline 1 Mean $A\Delta$ & 12.5$\pm$12.5\% & \textbf{-12.5$\pm$37.5\%} \\
+Baseline 2 Mean $A\Delta$ & -12.5$\pm$12.5\% & \textbf{-37.5$\pm$12.5\%} \\
+\midrule
+Transfer beats baseline 1 (projections) & 0 / 2 & 1 / 2 \\
+\bottomrule
+\end{tabular}%
+}
+\end{table}
+"""
+
+
+def test_render_a_hand_made_table2_exactly():
+    t2 = tables.table2(tables.projection_summary(hand_summary()), ddof=0)
+    assert tables.to_markdown(t2, provenance="the provenance") == HAND_T2_MD
+    assert tables.to_latex(t2, "Mean accuracy, 50%", "tab:t2", "the provenance") == HAND_T2_TEX
+
+
 # ----------------------------------------------------------------------------- aggregation
 def test_projection_summary_means_and_deltas(summary):
     assert len(summary) == 8
@@ -535,7 +683,7 @@ def test_read_provenance(tmp_path):
 
 # ----------------------------------------------------------------------------- captions
 CAPTIONS = ("table1_recognition", "table2_transfer", "table3_delta", "ablations", "fusion", "delta_matrix",
-            "fig2_illustrative", "fig3_context_map", "features", "curve")  # fmt: skip
+            "transfer_summary", "fig2_illustrative", "fig3_context_map", "features", "curve")  # fmt: skip
 
 
 class _Namespace(dict):
@@ -614,6 +762,7 @@ def test_report_captions_say_the_configs_numbers(tmp_path):
     assert "averaged over 3 repeats" in html["table3_delta"]
     assert "2 × 2 AΔ matrix" in html["fig3_context_map"]
     assert "of the 2 contexts" in html["delta_matrix"]
+    assert "repeat (of 3)" in html["transfer_summary"] and "fractions in [0, 1]" in html["transfer_summary"]
     assert "features of 4 objects" in html["fig2_illustrative"]
     assert "(metal-nut-bolt)" in html["features"]
     full = " ".join(_render_caption("table1_recognition", {}, "simulated", tmp_path)[0].split())  # null: all 15

@@ -6,15 +6,6 @@ from tooltransfer import triplet
 from tooltransfer.stacked import cpp_compiler_available, init_mlp
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    """Tiny models: one thread is faster and immune to other processes on the cores."""
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
-
-
 def random_contexts(rng, D, n_per=6, n_src_cls=5, n_tgt_cls=3):
     ys = np.repeat(np.arange(n_src_cls), n_per)
     yt = np.repeat(np.arange(n_tgt_cls), n_per)

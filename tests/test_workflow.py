@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import ROOT, SHARED_RUN_CONFIGS, planned_jobs, run_snakemake
+from conftest import ROOT, SHARED_RUN_CONFIGS, load_config, planned_jobs, run_snakemake
 
 # The tiny smoke-test config shipped with the workflow (also used by the scripts).
 TINY = yaml.safe_load((ROOT / "config" / "tiny.yaml").read_text())
@@ -53,7 +53,7 @@ def test_shared_run_produces_every_output(shared_run):
         f"{t}.{ext}"
         for t in ("table1_recognition", "table2_transfer", "table3_delta", "ablations", "fusion")
         for ext in ("csv", "md", "tex")
-    } | {"delta_matrix.csv"} == tables
+    } | {"delta_matrix.csv", "transfer_summary.csv"} == tables
     assert {p.name for p in shared_run.glob("results/figures/*.png")} == {
         "fig2_illustrative.png",
         "fig3_context_map.png",
@@ -63,6 +63,36 @@ def test_shared_run_produces_every_output(shared_run):
     assert len(sorted(shared_run.glob("results/latent/aug/*__*.npz"))) == 12
     assert "TL epoch" in next(shared_run.glob("logs/align_projection/aug/*.log")).read_text()
     assert "classified in" in next(shared_run.glob("logs/classify_projection/*.log")).read_text()
+
+
+def test_the_transfer_tables_and_fig3_come_from_the_transfer_summary(shared_run):
+    from tooltransfer import tables
+    from tooltransfer.variants import resolve
+
+    path = shared_run / "results/tables/transfer_summary.csv"
+    assert path.read_text().startswith("# provenance: SIMULATED data")
+    summary = tables.read_summary(path)
+    # 12 projections × 2 classifiers × 5 conditions × 1 repeat × 6 modalities (3 fused, one per rule)
+    assert len(summary) == 12 * 2 * 5 * 6
+    assert summary.accuracy.between(0.0, 1.0).all()  # fractions, not percent
+    assert dict(zip(summary.modality, summary.fusion)) == {
+        "audio": "", "effort": "", "force": "",
+        "fused": "train_accuracy", "fused:uniform": "uniform", "fused:test_accuracy": "test_accuracy",
+    }  # fmt: skip
+    data = json.loads(next(shared_run.glob("results/transfer/aug/*__*.json")).read_text())
+    mine = summary[(summary.source == data["source"]) & (summary.target == data["target"])]
+    key = ["classifier", "condition", "modality", "repeat"]
+    got = {tuple(r[k] for k in key): r["accuracy"] for r in mine.to_dict("records")}
+    assert got == {tuple(r[k] for k in key): r["accuracy"] for r in data["records"]}
+    # the rendered tables are the summary's, as the step renders them
+    cfg = resolve(load_config(*(yaml.safe_load(p.read_text()) for p in SHARED_RUN_CONFIGS)))
+    for name, table in tables.transfer_tables(summary, ddof=cfg["tables"]["std_ddof"]).items():
+        md = (shared_run / f"results/tables/{name}.md").read_text()
+        provenance = md.rstrip("\n").splitlines()[-1].strip("*")
+        assert md == tables.to_markdown(table, tables.default_caption(table), provenance), name
+    # in the DAG: a new summary remakes the transfer tables and Fig. 3, and nothing else
+    jobs = planned_jobs(run_snakemake(shared_run, "-n", "--forcerun", "summarize_transfer"))
+    assert jobs == {"summarize_transfer": 1, "make_transfer_tables": 1, "fig3_context_map": 1, "all": 1}, jobs
 
 
 def test_nothing_to_do_after_a_complete_run(shared_run):

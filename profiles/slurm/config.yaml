@@ -89,10 +89,10 @@ set-resources:
     gpu: 0
 
 # Job granularity: bundle many small jobs into one submission each (Snakemake groups).
-# The paper config plans 2,688 jobs; without groups that is 2,688 sbatch calls, each job
+# The paper config plans 2,689 jobs; without groups that is 2,689 sbatch calls, each job
 # waiting in the queue and starting Snakemake (parsing the workflow, importing torch) for
 # itself. With these groups it is 71 submissions (6 data, 6 recognition, 58 transfer, 1
-# summary), the tiny config 6 instead of 54 (dry-run counts; timings in docs/cluster.md).
+# summary), the tiny config 6 instead of 55 (dry-run counts; timings in docs/cluster.md).
 groups:
   # Per tool: its simulator job and the featurization of its behaviors (connected jobs).
   simulate_tool: data
@@ -109,6 +109,7 @@ groups:
   fig2_illustrative: summary
   features_figure: summary
   make_table1: summary
+  summarize_transfer: summary
   make_transfer_tables: summary
   fig3_context_map: summary
   make_archive: summary
@@ -120,6 +121,6 @@ group-components:
   # paper-scale alignment takes about 14 min on one CPU thread. (30 per group would halve the
   # submissions but ask for 6 h.)
   transfer: 15
-  # The summary jobs form up to 5 unconnected pieces (Table I; the transfer tables and
-  # Fig. 3; Fig. 2; the features figure; the archive): all in one submission.
+  # The summary jobs form up to 5 unconnected pieces (Table I; the transfer summary, the
+  # transfer tables and Fig. 3; Fig. 2; the features figure; the archive): all in one submission.
   summary: 5

@@ -57,7 +57,7 @@ FIGURES = {
 FIGURE_CAPTIONS = {"Fig. 2": "fig2_illustrative", "Fig. 3": "fig3_context_map", "features": "features"}
 TABLES = ("table1_recognition", "table2_transfer", "table3_delta", "ablations", "fusion")
 TABLE_FORMATS = ("csv", "md", "tex")
-EXTRA_TABLES = {("delta_matrix", "csv")}
+EXTRA_TABLES = {("delta_matrix", "csv"), ("transfer_summary", "csv")}
 PROVENANCE = "Simulated data"  # every caption says so on a simulated run
 
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")

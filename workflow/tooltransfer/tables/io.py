@@ -54,7 +54,6 @@ def read_summary(path) -> pd.DataFrame:
             dtype={c: str for c in strings} | {"repeat": "int64", "accuracy": "float64"},
             keep_default_na=False,
             na_values={"accuracy": [""]},
-            float_precision="round_trip",
         )
     except (OSError, ValueError) as err:
         raise ValueError(f"{path}: not a transfer summary ({str(err).splitlines()[0]})") from None
@@ -63,7 +62,8 @@ def read_summary(path) -> pd.DataFrame:
         raise ValueError(f"{path}: missing column(s) {', '.join(missing)}")
     bad = ~df["accuracy"].between(0.0, 1.0) & df["accuracy"].notna()
     if bad.any():
-        raise ValueError(f"{path}: row {int(bad.idxmax()) + 1} accuracy {df['accuracy'][bad].iloc[0]!r} is not in [0, 1]")
+        i = int(bad.to_numpy().argmax())
+        raise ValueError(f"{path}: data row {i + 1} accuracy {float(df['accuracy'].iloc[i])!r} is not in [0, 1]")
     return df
 
 
