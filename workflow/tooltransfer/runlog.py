@@ -56,10 +56,6 @@ def run_logged(log_path, step, *args, **kwargs):
         raise SystemExit(f"ERROR: {line}") from None
 
 
-# The transfer and table scripts still call their steps positionally through this name.
-run_step = run_logged
-
-
 def _exit_now(line: str) -> None:
     """Print ``line`` to stderr and end the process with status 1 at once."""
     logging.shutdown()

@@ -435,45 +435,45 @@ def to_long(table: pd.DataFrame, kind: str | None = None) -> pd.DataFrame:
     raise ValueError(f"table: no tidy form for kind {kind!r}")
 
 
+_CAPTIONS = {
+    "table1": (
+        "Recognition accuracy (%) of the run's objects for each tool and behavior "
+        "(k-fold cross-validation over trials, modalities fused); last row: fusion over "
+        "all behaviors (↑)."
+    ),
+    "table2": (
+        "Mean accuracy (↑) and AΔ (↓) of transfer and both baselines over cross-tool and "
+        "cross-behavior projections ({cls}, {setting}); mean ± {std} over projections."
+    ),
+    "ablations": (
+        "Table II for each classifier and augmentation setting, with KEMA's sign-aligned "
+        "variant where it was run: mean accuracy (↑) and AΔ (↓), mean ± {std} over projections."
+    ),
+    "table3": (
+        "Mean AΔ (baseline 1 − {method}) per behavior over cross-tool projections and per tool "
+        "over cross-behavior projections ({cls}, {setting}); mean ± {std} (↓)."
+    ),
+    "fusion": (
+        "Fused accuracy (↑) of each classifier under each rule that fuses the modalities "
+        "({setting}); mean ± {std} over projections. † Weights by test accuracy look at the "
+        "test labels: an optimistic upper bound, not a result."
+    ),
+    "delta_matrix": (
+        "AΔ (baseline 1 − {method}, %) of every projection, row = source context, column = "
+        "target context ({cls}, {setting}); diagonal 0. Labels: tool and behavior initials."
+    ),
+}
+
+
 def default_caption(table: pd.DataFrame, kind: str | None = None) -> str:
-    """A short plain-text caption naming what the table shows and its setting."""
+    """A short plain-text caption naming what the table shows and its setting ("" for other kinds)."""
     kind = kind or table.attrs.get("table")
+    if kind not in _CAPTIONS:
+        return ""
     a = table.attrs
-    cls = CLASSIFIER_LABELS.get(a.get("classifier"), a.get("classifier"))
-    setting = SETTING_LABELS.get(a.get("setting"), a.get("setting"))
-    if kind == "table1":
-        return (
-            "Recognition accuracy (%) of the run's objects for each tool and behavior "
-            "(k-fold cross-validation over trials, modalities fused); last row: fusion over "
-            "all behaviors (↑)."
-        )
-    std = f"std (ddof {a['ddof']})" if a.get("ddof") is not None else "std"
-    if kind == "table2":
-        return (
-            f"Mean accuracy (↑) and AΔ (↓) of transfer and both baselines over cross-tool and "
-            f"cross-behavior projections ({cls}, {setting}); mean ± {std} over projections."
-        )
-    if kind == "ablations":
-        return (
-            "Table II for each classifier and augmentation setting, with KEMA's sign-aligned "
-            f"variant where it was run: mean accuracy (↑) and AΔ (↓), mean ± {std} over projections."
-        )
-    if kind == "table3":
-        m = METHOD_LABELS.get(a.get("method"), a.get("method"))
-        return (
-            f"Mean AΔ (baseline 1 − {m}) per behavior over cross-tool projections and per tool "
-            f"over cross-behavior projections ({cls}, {setting}); mean ± {std} (↓)."
-        )
-    if kind == "fusion":
-        return (
-            f"Fused accuracy (↑) of each classifier under each rule that fuses the modalities "
-            f"({setting}); mean ± {std} over projections. † Weights by test accuracy look at the "
-            f"test labels: an optimistic upper bound, not a result."
-        )
-    if kind == "delta_matrix":
-        m = METHOD_LABELS.get(a.get("method"), a.get("method"))
-        return (
-            f"AΔ (baseline 1 − {m}, %) of every projection, row = source context, column = "
-            f"target context ({cls}, {setting}); diagonal 0. Labels: tool and behavior initials."
-        )
-    return ""
+    return _CAPTIONS[kind].format(
+        cls=CLASSIFIER_LABELS.get(a.get("classifier"), a.get("classifier")),
+        setting=SETTING_LABELS.get(a.get("setting"), a.get("setting")),
+        method=METHOD_LABELS.get(a.get("method"), a.get("method")),
+        std=f"std (ddof {a['ddof']})" if a.get("ddof") is not None else "std",
+    )
