@@ -4,7 +4,7 @@ training (small encoders, so each training takes about a second)."""
 import numpy as np
 import pytest
 import torch
-from test_triplet import needs_compiler, one_thread, random_contexts  # noqa: F401 (fixture)
+from test_triplet import needs_compiler, random_contexts
 
 from tooltransfer import triplet
 from tooltransfer.stacked import StackedMLP, adam_drift_ulps, adam_update, compiled_adam_update, init_mlp
