@@ -244,7 +244,7 @@ def test_curve_figure_one_panel_per_task_one_line_per_condition(tmp_path):
         assert set(lines) == {"Baseline 1", "Baseline 2", "Transfer (TL)"}
         np.testing.assert_allclose(lines["Transfer (TL)"].get_ydata(), [10.0, 20.0, 30.0])
         np.testing.assert_array_equal(lines["Transfer (TL)"].get_xdata(), [1, 2, 3])
-    png, pdf = figures.save_figure(fig, tmp_path / "curve")
+    png, pdf = figures.save_figure(fig, tmp_path / "curve.png", tmp_path / "curve.pdf")
     assert png.stat().st_size > 0 and pdf.stat().st_size > 0
     with pytest.raises(ValueError, match="no curve points"):
         figures.curve_figure(pd.DataFrame(columns=["task", "n_shared", "condition", "mean", "std", "n_projections"]))
