@@ -374,32 +374,9 @@ def align_projection(
             f"{', '.join(sp.novel)}; test trials {', '.join(map(str, sp.test_trials))}"
         )
 
-    def novel_rows(r, m) -> Rows:
-        a = sets[r, m]["align_source"]
-        return a.take(np.isin(a.y, novel_ids[r]))
-
     out = Latents({})
     if "tl" in methods:
-        epochs = params.tl.get("epochs", "?")
-        log(
-            f"{name}: training {len(entries)} TL encoders together "
-            f"({len(splits)} repeats x {len(modalities)} modalities, {epochs} epochs)"
-        )
-        align = [(sets[e]["align_source"], sets[e]["align_target"]) for e in entries]
-        enc = triplet.fit_triplet_encoders(
-            [a.X for a, _ in align],
-            [a.y for a, _ in align],
-            [b.X for _, b in align],
-            [b.y for _, b in align],
-            [stable_seed("tl", params.seed, source, target, r, m) for r, m in entries],
-            progress=lambda epoch, losses: log(_tl_progress(name, epoch, epochs, losses, entries)),
-            **params.tl,
-        )
-        log(f"{name}: TL trained on {enc.device} in {enc.dtype}, {enc.update} Adam update")
-        for i, (r, m) in enumerate(entries):
-            src = novel_rows(r, m)
-            out.train["tl", r, m] = (enc.transform(i, src.X, "source"), src.y, src.trial)
-            out.test["tl", r, m] = enc.transform(i, sets[r, m]["target_test"].X, "target")
+        tl_latents(out, sets, novel_ids, source=source, target=target, name=name, params=params, log=log)
     if "kema" in methods:
         log(f"{name}: {len(entries)} KEMA alignments")
         for r, m in entries:
@@ -443,6 +420,33 @@ def align_projection(
         ],
     }
     return out
+
+
+def tl_latents(out: Latents, sets: dict, novel_ids, *, source, target, name, params: ProtocolParams, log) -> None:
+    """Train the TL encoders of every ``(repeat, modality)`` of ``sets`` together and put their
+    latent rows into ``out``: the projection of the source's novel-object alignment rows
+    (``novel_ids[repeat]``) and of the target's test rows. Encoder seeds derive from
+    ``source`` and ``target`` (a multi-source group passes its id as ``source``)."""
+    entries = list(sets)
+    epochs = params.tl.get("epochs", "?")
+    n_r, n_m = len({r for r, _ in entries}), len({m for _, m in entries})
+    log(f"{name}: training {len(entries)} TL encoders together ({n_r} repeats x {n_m} modalities, {epochs} epochs)")
+    align = [(sets[e]["align_source"], sets[e]["align_target"]) for e in entries]
+    enc = triplet.fit_triplet_encoders(
+        [a.X for a, _ in align],
+        [a.y for a, _ in align],
+        [b.X for _, b in align],
+        [b.y for _, b in align],
+        [stable_seed("tl", params.seed, source, target, r, m) for r, m in entries],
+        progress=lambda epoch, losses: log(_tl_progress(name, epoch, epochs, losses, entries)),
+        **params.tl,
+    )
+    log(f"{name}: TL trained on {enc.device} in {enc.dtype}, {enc.update} Adam update")
+    for i, (r, m) in enumerate(entries):
+        a = sets[r, m]["align_source"]
+        src = a.take(np.isin(a.y, novel_ids[r]))
+        out.train["tl", r, m] = (enc.transform(i, src.X, "source"), src.y, src.trial)
+        out.test["tl", r, m] = enc.transform(i, sets[r, m]["target_test"].X, "target")
 
 
 def classify_projection(
