@@ -50,6 +50,8 @@ FEATURE_DIMS = {"audio": 100, "effort": 60, "force": 30}
 N_TRIALS = 10
 
 TASKS = ("cross_tool", "cross_behavior", "all_pairs")
+#: joins the source contexts of a multi-source group into its id
+GROUP_SEP = "+"
 
 
 def context_id(tool: str, behavior: str) -> str:
@@ -96,7 +98,12 @@ def projections(task: str, tools, behaviors) -> list[tuple[str, str]]:
 
 
 def projection_task(source: str, target: str) -> str:
-    """``cross_tool``, ``cross_behavior`` or ``other`` (differs in both)."""
+    """``cross_tool``, ``cross_behavior`` or ``other`` (differs in both). ``source`` may be a
+    multi-source group's id (contexts joined by ``+``): the task all its projections share, else
+    ``other``."""
+    if GROUP_SEP in source:
+        tasks = {projection_task(s, target) for s in source.split(GROUP_SEP)}
+        return tasks.pop() if len(tasks) == 1 else "other"
     (st, sb), (tt, tb) = split_context(source), split_context(target)
     if sb == tb and st != tt:
         return "cross_tool"

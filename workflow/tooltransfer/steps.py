@@ -262,13 +262,24 @@ def classify(
     ``latent_paths`` / ``outputs``: one per setting of ``settings``; ``config``: the
     classification's part of the config (:func:`tooltransfer.plan.classify_config`).
     """
-    from .classify import SECTIONS
     from .io.store import load_context
+
+    src, tgt = load_context(source_features), load_context(target_features)
+    _classify_latents(
+        src, tgt, latent_paths, source, target, settings, config, modalities, source_kind, outputs, threads, log
+    )
+
+
+def _classify_latents(
+    src, tgt, latent_paths, source, target, settings, config, modalities, source_kind, outputs, threads, log, extra=None
+):
+    """:func:`classify` of loaded features (``src``: one source context, or a group's sources
+    pooled); ``extra``: fields added to every result file."""
+    from .classify import SECTIONS
     from .latent import Latents
     from .protocol import ProtocolParams, classify_projection
 
     params = ProtocolParams.from_config(config)
-    src, tgt = load_context(source_features), load_context(target_features)
     first = config["classifiers"][0]
     for setting, latent_path, output in zip(settings, latent_paths, outputs, strict=True):
         latents = Latents.from_arrays(read_npz(latent_path), where=str(latent_path))
@@ -300,6 +311,7 @@ def classify(
             "kema": {**aligned["kema"], **config["kema"]},
             **{k: config[k] for k in SECTIONS},
         }
+        res.update(extra or {})
         write_json(output, res)  # no timings inside: same config and seed give the same bytes
         fused = {}
         for r in res["records"]:
@@ -338,6 +350,72 @@ def illustrative(source_features, target_features, figure, config, output, threa
         },
     )
     log.info(f"illustrative latents of {res['source']} -> {res['target']} ({res['modality']}) written")
+
+
+# ---------------------------------------------------------------- multi-source transfer
+def _load_group(source_features, target_features):
+    """The sources' and the target's features, and the sources pooled over their common rows."""
+    from .io.store import load_context
+    from .multi_source import group_rows, pool_contexts
+
+    srcs, tgt = [load_context(p) for p in source_features], load_context(target_features)
+    return srcs, tgt, pool_contexts(srcs, *group_rows(srcs, tgt), names=[str(p) for p in source_features])
+
+
+def align_multi_source(
+    *, source_features, target_features, sources, target, group, setting, config, modalities, latent, threads, log
+):
+    """The TL latent rows of one multi-source group in one setting (:func:`tooltransfer.multi_source.align_group`)."""
+    from .multi_source import align_group
+    from .protocol import ProtocolParams
+
+    srcs, tgt, pooled = _load_group(source_features, target_features)
+    mods = [m for m in modalities if m in pooled.X and m in tgt.X]
+    t0 = time.perf_counter()
+    with limited_threads(threads):
+        latents = align_group(
+            srcs,
+            tgt,
+            sources=sources,
+            target=target,
+            setting=setting,
+            modalities=mods,
+            params=ProtocolParams.from_config(config),
+            log=log.info,
+        )
+    latents.meta.update(group=group, config={k: config[k] for k in ("protocol", "tl", "kema")})
+    write_npz(latent, **latents.to_arrays())
+    log.info(
+        f"{group} group of {target} [{setting}]: {len(sources)} sources aligned in {time.perf_counter() - t0:.1f} s"
+    )
+
+
+def classify_multi_source(
+    *,
+    latent,
+    source_features,
+    target_features,
+    sources,
+    target,
+    group,
+    settings,
+    config,
+    modalities,
+    dataset_source,
+    results,
+    threads,
+    log,
+):
+    """Every classifier and condition of one multi-source group, one result file per setting
+    (baseline 2 trains on every source's rows; see :func:`classify`)."""
+    from .multi_source import group_id
+
+    _, tgt, pooled = _load_group(source_features, target_features)
+    extra = {"group": group, "sources": list(sources)}
+    _classify_latents(
+        pooled, tgt, latent, group_id(sources), target, settings, config, modalities, dataset_source, results, threads,
+        log, extra=extra,
+    )  # fmt: skip
 
 
 # ---------------------------------------------------------------- tables and figures
