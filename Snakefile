@@ -28,6 +28,7 @@ include: "workflow/rules/features.smk"
 include: "workflow/rules/recognition.smk"
 include: "workflow/rules/transfer.smk"
 include: "workflow/rules/curve.smk"
+include: "workflow/rules/multi_source.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/archive.smk"
@@ -42,3 +43,4 @@ rule all:
         rules.transfer.input,
         rules.tables.input,
         rules.figures.input,
+        multi_source_tables(),

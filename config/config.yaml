@@ -115,8 +115,10 @@ protocol:
   augment_transfer: null
 
 # Transfer tasks: cross_tool (150 projections on the full grid), cross_behavior (120),
-# all_pairs (870, includes the other two; feeds the context map of Fig. 3).
-tasks: [cross_tool, cross_behavior, all_pairs]
+# all_pairs (870, includes the other two; feeds the context map of Fig. 3), and multi_source
+# (not in the paper: a target learns from several sources at once; section multi_source
+# below; its table results/tables/multi_source.* is part of `all` only while it is listed).
+tasks: [cross_tool, cross_behavior, all_pairs, multi_source]
 # Alignment methods: tl (triplet loss, the paper's) and kema (the baseline).
 methods: [tl, kema]
 # Object classifiers (docs/classifiers.md), by config id: mlp (the paper's main classifier),
@@ -255,6 +257,40 @@ curve:
   counts: null
   # The setting, the classifier and (always) the default fusion rule of the curve.
   setting: aug
+  classifier: mlp
+
+multi_source:
+  # Task multi_source (docs/multi_source.md; beyond the paper and the authors' harness): a
+  # target context learns from several source contexts at once. One TL encoder (every key of
+  # `tl`, as in single-source transfer) per repeat and modality maps every source and the target
+  # into one latent space: the sources' alignment rows (each augmented from its own rows in
+  # "aug", as in its single-source projection) are stacked on the source side, so triplet anchors
+  # are the rows of every source, and positives / negatives are rows of any source or of the
+  # target's shared objects, by object label. With tl.per_context the sources share the
+  # source-side encoder and the target keeps its own; tl.standardize per_context pools the
+  # sources' statistics. The transfer classifier trains on the projected novel-object rows of
+  # every source (protocol.transfer_rows of each), baseline 2 on every source's training trials;
+  # baseline 1, classifiers and fusion rules as in single-source transfer.
+  # KEMA is left out: the authors' KEMA (project2Domains) aligns two domains only.
+  # Groups of sources per target, any of:
+  #   same_tool     — every other behavior of the target's tool (multi-source cross-behavior);
+  #   same_behavior — every other tool with the target's behavior (multi-source cross-tool);
+  #   {target: <context>, sources: [<context>, ...]} — an explicit group (2 or more sources,
+  #                   any contexts of the run; at most one explicit group per target).
+  # A same_tool / same_behavior group of fewer than 2 sources is left out (it would be the
+  # single-source projection). Default same_tool: on the default grid (2 tools x 3 behaviors)
+  # same_behavior gives each target a single source, same_tool two.
+  groups: [same_tool]
+  # Targets of the same_tool / same_behavior groups (explicit groups name their own);
+  # null: every context of the run (the default grid: 6 targets).
+  targets: null
+  # Settings of the multi-source jobs, each one of `settings`. Reduced: aug only (the main
+  # setting), which keeps the default run's added work to 6 alignment and 6 classification jobs.
+  settings: [aug]
+  # The table compares, per target, the multi-source transfer accuracy (TL, fused by the
+  # default rule, mean over repeats) with the best and the mean of the single-source
+  # projections of the same sources into that target, for this classifier (one of
+  # `classifiers`; mlp is the paper's).
   classifier: mlp
 
 recognition:

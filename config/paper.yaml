@@ -15,6 +15,9 @@ contexts:
   # The five interactive behaviors (1-look excluded, as in the paper).
   behaviors: [2-stirring-slow, 3-stirring-fast, 4-stirring-twist, 5-whisk, 6-poke]
 
+# The paper's tasks: multi-source transfer (task multi_source, not in the paper) is left out.
+tasks: [cross_tool, cross_behavior, all_pairs]
+
 protocol:
   # Ten seeded repeats per projection.
   repeats: 10

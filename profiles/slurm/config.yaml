@@ -84,6 +84,15 @@ set-resources:
     slurm_partition: "gpu"
     gres: "gpu:1"
     gpu: 0
+  # A multi-source group's jobs, as a projection's.
+  align_multi_source:
+    slurm_partition: "gpu"
+    gres: "gpu:1"
+    gpu: 0
+  classify_multi_source:
+    slurm_partition: "gpu"
+    gres: "gpu:1"
+    gpu: 0
   # The illustrative projection (one small TL training, Fig. 2) runs on a CPU.
   illustrative_latents:
     gpu: 0
@@ -104,6 +113,9 @@ groups:
   # the projection (group-components below).
   align_projection: transfer
   classify_projection: transfer
+  # A multi-source group's alignment and classification jobs likewise (task multi_source).
+  align_multi_source: transfer
+  classify_multi_source: transfer
   # Tables, figures and the archive: short jobs at the end, one submission.
   illustrative_latents: summary
   fig2_illustrative: summary
@@ -112,6 +124,7 @@ groups:
   make_transfer_tables: summary
   fig3_context_map: summary
   make_archive: summary
+  make_multi_source_table: summary
 group-components:
   # 15 projections per group job, each its 2 alignment jobs and its classification job:
   # 870 projections -> 58 submissions. With cores 10 each runs 10 jobs side by side, asking for
@@ -120,6 +133,7 @@ group-components:
   # paper-scale alignment takes about 14 min on one CPU thread. (30 per group would halve the
   # submissions but ask for 6 h.)
   transfer: 15
-  # The summary jobs form up to 5 unconnected pieces (Table I; the transfer tables and
-  # Fig. 3; Fig. 2; the features figure; the archive): all in one submission.
-  summary: 5
+  # The summary jobs form up to 6 unconnected pieces (Table I; the transfer tables and
+  # Fig. 3; Fig. 2; the features figure; the archive; the multi-source table): all in one
+  # submission.
+  summary: 6

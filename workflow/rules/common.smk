@@ -3,6 +3,7 @@ import sys
 from pathlib import Path
 
 from tooltransfer import layout
+from tooltransfer.multi_source import plan_groups
 from tooltransfer.plan import align_config, classify_config, curve_plan, make_plan
 from tooltransfer.splits import object_splits_used
 from tooltransfer.provenance import config_name_from_paths, make_provenance
@@ -10,13 +11,20 @@ from tooltransfer.provenance import config_name_from_paths, make_provenance
 PLAN = make_plan(config)
 CONTEXTS = PLAN.contexts
 MODALITIES = PLAN.modalities
-PROJECTIONS = PLAN.projections(config["tasks"])
+PROJECTIONS = PLAN.projections([t for t in config["tasks"] if t in layout.TASKS])
 # The config parts the alignment and classification jobs read (their rerun triggers).
 ALIGN_CONFIG = align_config(config)
 CLASSIFY_CONFIG = classify_config(config)
 # The shared-object curve: its projections, and its classification (one classifier, the
 # default fusion rule).
 CURVE_PROJECTIONS, CURVE_COUNTS = curve_plan(PLAN, config)
+# Multi-source transfer: its groups by (kind, target); in `all` only with task multi_source.
+_groups, MULTI_SOURCE_NOTE = plan_groups(
+    CONTEXTS, config["multi_source"], config["settings"], config["classifiers"]
+)
+MULTI_SOURCE_GROUPS = {(g.kind, g.target): g for g in _groups}
+if MULTI_SOURCE_NOTE and "multi_source" in config["tasks"]:
+    print(MULTI_SOURCE_NOTE, file=sys.stderr)
 CURVE_CLASSIFY_CONFIG = dict(
     CLASSIFY_CONFIG,
     classifiers=[config["curve"]["classifier"]],
@@ -60,6 +68,32 @@ def curve_outputs():
         for n in CURVE_COUNTS
         for s, t in CURVE_PROJECTIONS
     ]
+
+
+def multi_source_outputs():
+    return [
+        f"results/multi_source/{setting}/{kind}/{target}.json"
+        for setting in config["multi_source"]["settings"]
+        for kind, target in MULTI_SOURCE_GROUPS
+    ]
+
+
+def multi_source_single_outputs():
+    """The single-source result files of every group's sources into its target."""
+    out = {
+        f"results/transfer/{setting}/{layout.projection_id(s, g.target)}.json": None
+        for setting in config["multi_source"]["settings"]
+        for g in MULTI_SOURCE_GROUPS.values()
+        for s in g.sources
+    }
+    return list(out)
+
+
+def multi_source_tables():
+    """The multi-source table, where the task is on and the run has a group."""
+    if "multi_source" in config["tasks"] and MULTI_SOURCE_GROUPS:
+        return rules.make_multi_source_table.output
+    return []
 
 
 def context_files(root, tool, behavior):

@@ -29,7 +29,7 @@ $defs:
       freq_bins: {$ref: "#/$defs/posint"}
 required: [dataset, simulation, contexts, features, protocol, tasks, methods, classifiers,
            fusion, settings, tl, kema, mlp, svm, knn, dt, rf, ab, gn, tables, curve,
-           recognition, figures, resources, bench]
+           multi_source, recognition, figures, resources, bench]
 properties:
   dataset:
     type: object
@@ -114,7 +114,7 @@ properties:
     type: array
     minItems: 1
     uniqueItems: true
-    items: {enum: [cross_tool, cross_behavior, all_pairs]}
+    items: {enum: [cross_tool, cross_behavior, all_pairs, multi_source]}
   methods:
     type: array
     minItems: 1
@@ -240,6 +240,26 @@ properties:
             - {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/$defs/context"}}
       counts: {type: [array, "null"], minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/posint"}}
       setting: {enum: [aug, noaug]}
+      classifier: {enum: [mlp, svm, svm-lin, knn, dt, rf, ab, gn]}
+  multi_source:
+    type: object
+    additionalProperties: false
+    required: [groups, targets, settings, classifier]
+    properties:
+      groups:
+        type: array
+        minItems: 1
+        items:
+          anyOf:
+            - {enum: [same_tool, same_behavior]}
+            - type: object
+              additionalProperties: false
+              required: [target, sources]
+              properties:
+                target: {$ref: "#/$defs/context"}
+                sources: {type: array, minItems: 2, uniqueItems: true, items: {$ref: "#/$defs/context"}}
+      targets: {type: [array, "null"], minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/context"}}
+      settings: {type: array, minItems: 1, uniqueItems: true, items: {enum: [aug, noaug]}}
       classifier: {enum: [mlp, svm, svm-lin, knn, dt, rf, ab, gn]}
   recognition:
     type: object

@@ -53,7 +53,7 @@ def group_id(sources) -> str:
     return GROUP_SEP.join(sources)
 
 
-def plan_groups(contexts, multi_source: dict, settings) -> tuple[list[Group], str | None]:
+def plan_groups(contexts, multi_source: dict, settings, classifiers) -> tuple[list[Group], str | None]:
     """The groups of a run (config ``multi_source``), and a line saying why there are none.
 
     ``same_tool`` / ``same_behavior`` give, for each target of ``targets`` (null: every context
@@ -62,6 +62,10 @@ def plan_groups(contexts, multi_source: dict, settings) -> tuple[list[Group], st
     they are. ConfigError naming the config key on a value the run cannot use.
     """
     contexts = list(contexts)
+    if multi_source["classifier"] not in classifiers:
+        raise ConfigError(
+            f"multi_source.classifier: {multi_source['classifier']} is not one of classifiers {list(classifiers)}"
+        )
     bad = [s for s in multi_source["settings"] if s not in settings]
     if bad:
         raise ConfigError(f"multi_source.settings: {bad[0]} is not one of settings {list(settings)}")

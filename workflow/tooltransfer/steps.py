@@ -485,6 +485,30 @@ def make_curve(curve_paths, provenance, csv, stem, log):
     )
 
 
+def make_multi_source_table(
+    *, multi, single, multi_source_csv, multi_source_md, multi_source_tex, provenance, classifier, log
+):
+    """The multi-source table from the groups' result files and their sources' single-source ones."""
+    from . import fuse, tables
+    from .provenance import describe
+
+    line = describe(provenance)
+    table = tables.multi_source_table(
+        tables.load_transfer_records(multi, modalities=[fuse.FUSED], fields=("group",)),
+        tables.load_transfer_records(single, modalities=[fuse.FUSED]),
+        classifier=classifier,
+    )
+    tables.write_table(
+        table,
+        csv=multi_source_csv,
+        markdown=multi_source_md,
+        latex=multi_source_tex,
+        label="tab:multi_source",
+        provenance=line,
+    )
+    log.info(f"multi-source table from {len(multi)} group files and {len(single)} single-source files ({line})")
+
+
 def make_fig2(illustrative_npz, provenance, stem, n_objects, log):
     """Fig. 2: original source, original target and shared latent features in 2-D."""
     from . import figures

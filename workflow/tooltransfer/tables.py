@@ -39,6 +39,7 @@ from .classify import LABELS as CLASSIFIER_LABELS
 from .io.atomic import atomic_path, write_text
 from .layout import (
     BEHAVIORS,
+    GROUP_SEP,
     TOOLS,
     behavior_label,
     projection_task,
@@ -72,7 +73,7 @@ SETTING_LABELS = {"aug": "aug", "noaug": "no aug"}
 
 __all__ = [
     "load_transfer_records", "projection_summary", "fusion_summary", "fusion_table",
-    "curve_summary", "table1",
+    "curve_summary", "multi_source_table", "table1",
     "table2", "ablations", "table3", "delta_matrix", "to_markdown", "to_latex", "to_long", "default_caption", "Display",
     "context_short_label", "read_json", "read_recognition", "write_markdown", "write_latex",
     "write_csv", "read_csv", "write_table",
@@ -395,6 +396,65 @@ def curve_summary(df: pd.DataFrame, ddof: int = 0) -> pd.DataFrame:
     keys = out.assign(_task=out["task"].map(tasks), _cond=out["condition"].map(order))
     out = out.loc[keys.sort_values(["_task", "n_shared", "_cond"]).index].reset_index(drop=True)
     out.attrs.update(table="curve", ddof=ddof)
+    return out
+
+
+MULTI_SOURCE_VALUES = (
+    "multi",
+    "best_single",
+    "mean_single",
+    "multi_minus_best",
+    "multi_minus_mean",
+    "baseline1",
+    "baseline2",
+)
+
+
+def multi_source_table(multi: pd.DataFrame, single: pd.DataFrame, classifier: str = "mlp", method: str = "tl"):
+    """Multi-source transfer against its sources one at a time, per group, setting and target.
+
+    ``multi``: records of the multi-source result files with a ``group`` column (their source is
+    the group's id, the sources joined by ``+``); ``single``: records of the single-source
+    projections of those sources into those targets. Every value is a fused accuracy (default
+    rule) of ``classifier``, mean over repeats: ``multi`` (``method``), ``best_single`` /
+    ``mean_single`` (the best and the mean over the sources of their projection's ``method``
+    accuracy; ``best_source``), their differences ``multi_minus_*`` and the group's own
+    baselines. ValueError naming the projection whose single-source records are missing.
+    """
+    cols = ["group", "setting", "target", "task", "sources", "n_sources", "n_repeats", "best_source"]
+    fused = fuse.FUSED
+
+    def means(df, keys):
+        d = df[(df["modality"].astype(str) == fused) & (df["classifier"].astype(str) == classifier)]
+        d = d.astype({k: str for k in (*keys, "condition")})
+        return d.groupby([*keys, "condition"])["accuracy"].agg(["mean", "size"])
+
+    ms = means(multi, ["group", "setting", "source", "target", "task"])
+    one = means(single, ["setting", "source", "target"])["mean"].to_dict()
+    rows = []
+    for (group, setting, gid, target, task), part in ms.groupby(level=[0, 1, 2, 3, 4], sort=False):
+        by = part.droplevel([0, 1, 2, 3, 4])
+        if method not in by.index:
+            raise ValueError(f"multi-source records of {gid} -> {target} [{setting}]: no {method} for {classifier}")
+        sources = gid.split(GROUP_SEP)
+        singles = {}
+        for src in sources:
+            if (setting, src, target, method) not in one:
+                raise ValueError(f"single-source records: no {method} ({classifier}) of {src} -> {target} [{setting}]")
+            singles[src] = one[setting, src, target, method]
+        best = max(singles, key=singles.get)
+        value = float(by.loc[method, "mean"])
+        mean_single = float(np.mean(list(singles.values())))
+        rows.append(
+            {"group": group, "setting": setting, "target": target, "task": task, "sources": gid,
+             "n_sources": len(sources), "n_repeats": int(by.loc[method, "size"]), "best_source": best,
+             "multi": value, "best_single": singles[best], "mean_single": mean_single,
+             "multi_minus_best": value - singles[best], "multi_minus_mean": value - mean_single,
+             "baseline1": float(by["mean"].get("baseline1", math.nan)),
+             "baseline2": float(by["mean"].get("baseline2", math.nan))}
+        )  # fmt: skip
+    out = pd.DataFrame(rows, columns=cols + list(MULTI_SOURCE_VALUES))
+    out.attrs.update(table="multi_source", classifier=classifier, method=method)
     return out
 
 
@@ -757,6 +817,30 @@ def _display_fusion(ft: pd.DataFrame, target: str) -> Display:
     return Display([top, bottom], rows, tuple(rules[:-1]), 2)
 
 
+def _display_multi_source(ms: pd.DataFrame, target: str) -> Display:
+    heads = ["Group", "Setting", "Target", "Sources", "Multi-source", "Best single (source)", "Mean single",
+             "Multi − best", "Multi − mean", "Baseline 1", "Baseline 2"]  # fmt: skip
+    rows = []
+    for r in ms.itertuples(index=False):
+        names = ", ".join(context_short_label(c) for c in r.sources.split(GROUP_SEP))
+        best = f"{_pct(r.best_single, 1)} ({context_short_label(r.best_source)})"
+        rows.append(
+            [_label(x, target) for x in (r.group, SETTING_LABELS.get(r.setting, r.setting),
+                                         context_short_label(r.target), names)]
+            + [_pct(r.multi, 1), _label(best, target), _pct(r.mean_single, 1), _pct(r.multi_minus_best, 1),
+               _pct(r.multi_minus_mean, 1), _pct(r.baseline1, 1), _pct(r.baseline2, 1)]
+        )  # fmt: skip
+    if len(ms) > 1:
+        m = ms[list(MULTI_SOURCE_VALUES)].mean()
+        rows.append(
+            [_label(f"mean of {len(ms)}", target), "", "", ""]
+            + [_pct(m["multi"], 1), _pct(m["best_single"], 1)]
+            + [_pct(m[c], 1) for c in MULTI_SOURCE_VALUES[2:]]
+        )
+    rules = (len(rows) - 2,) if len(ms) > 1 else ()
+    return Display([[(_label(h, target), 1) for h in heads]], rows, rules, 4)
+
+
 def _display_generic(df: pd.DataFrame, target: str) -> Display:
     header = [[(_label(str(df.index.name or ""), target), 1)]]
     header[0] += [(_label(str(c), target), 1) for c in df.columns]
@@ -771,6 +855,7 @@ _DISPLAYS = {
     "table3": _display_table3,
     "delta_matrix": _display_delta_matrix,
     "fusion": _display_fusion,
+    "multi_source": _display_multi_source,
 }
 
 
@@ -877,6 +962,7 @@ def to_long(table: pd.DataFrame, kind: str | None = None) -> pd.DataFrame:
     * delta_matrix: source, target, delta_percent (diagonal included, missing omitted)
     * fusion: classifier, fusion, optimistic, task, condition, n_projections, mean_percent,
       std_percent
+    * multi_source: one row per group and target, its values as ``<value>_percent``
     """
     kind = kind or table.attrs.get("table")
     if kind == "table1":
@@ -927,6 +1013,11 @@ def to_long(table: pd.DataFrame, kind: str | None = None) -> pd.DataFrame:
         long["mean_percent"] = 100.0 * table["mean"]
         long["std_percent"] = 100.0 * table["std"]
         return long.reset_index(drop=True)
+    if kind == "multi_source":
+        long = table.drop(columns=list(MULTI_SOURCE_VALUES)).copy()
+        for c in MULTI_SOURCE_VALUES:
+            long[f"{c}_percent"] = 100.0 * table[c]
+        return long.reset_index(drop=True)
     raise ValueError(f"table: no tidy form for kind {kind!r}")
 
 
@@ -964,6 +1055,13 @@ def default_caption(table: pd.DataFrame, kind: str | None = None) -> str:
             f"Fused accuracy (↑) of each classifier under each rule that fuses the modalities "
             f"({setting}); mean ± {std} over projections. † Weights by test accuracy look at the "
             f"test labels: an optimistic upper bound, not a result."
+        )
+    if kind == "multi_source":
+        m = METHOD_LABELS.get(a.get("method"), a.get("method"))
+        return (
+            f"Multi-source transfer ({m}, {cls}, fused): accuracy (↑) of a target learning from all "
+            f"sources of its group at once, against the best and the mean of the single-source "
+            f"projections of the same sources into it; the group's own baselines; means over repeats."
         )
     if kind == "delta_matrix":
         m = METHOD_LABELS.get(a.get("method"), a.get("method"))
