@@ -39,6 +39,7 @@ wildcard_constraints:
     n_shared="[0-9]+",
     source="[a-z]+-[a-z]+_[1-6]-[a-z-]+",
     target="[a-z]+-[a-z]+_[1-6]-[a-z-]+",
+    group="same_tool|same_behavior|explicit",
 
 
 def features_path(context):
@@ -76,6 +77,14 @@ def multi_source_outputs():
         for setting in config["multi_source"]["settings"]
         for kind, target in MULTI_SOURCE_GROUPS
     ]
+
+
+def multi_source_group(wildcards):
+    return MULTI_SOURCE_GROUPS[wildcards.group, wildcards.target]
+
+
+def multi_source_features(wildcards):
+    return [features_path(s) for s in multi_source_group(wildcards).sources]
 
 
 def multi_source_single_outputs():

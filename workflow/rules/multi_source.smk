@@ -6,18 +6,6 @@
 # the alignment's runtime scaled by the sources (each adds its rows to every epoch).
 
 
-wildcard_constraints:
-    group="same_tool|same_behavior|explicit",
-
-
-def multi_source_group(wildcards):
-    return MULTI_SOURCE_GROUPS[wildcards.group, wildcards.target]
-
-
-def multi_source_features(wildcards):
-    return [features_path(s) for s in multi_source_group(wildcards).sources]
-
-
 rule align_multi_source:
     input:
         source_features=multi_source_features,
