@@ -467,7 +467,7 @@ def test_download_with_a_different_checksum(served, tmp_path):
         ({"tl": {"epochs": 1.5}}, "config tl.epochs: 1.5 is not of type 'integer'"),
         (
             {"tasks": ["cross_tool", "cross_everything"]},
-            "config tasks[1]: 'cross_everything' is not one of ['cross_tool', 'cross_behavior', 'all_pairs']",
+            "config tasks[1]: 'cross_everything' is not one of ['cross_tool', 'cross_behavior', 'all_pairs', 'multi_source']",
         ),
         ({"methods": ["tl", "pca"]}, "config methods[1]: 'pca' is not one of ['tl', 'kema']"),
         ({"protocol": {"repeats": 0}}, "config protocol.repeats: 0 is less than the minimum of 1"),
