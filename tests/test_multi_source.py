@@ -5,7 +5,6 @@ import json
 import numpy as np
 import pytest
 from test_protocol import FAST, SOURCE, TARGET, context, turned
-
 from tooltransfer import multi_source, tables, triplet
 from tooltransfer.layout import OBJECTS, projection_task
 from tooltransfer.multi_source import Group, align_group, group_rows, plan_groups, pool_contexts
