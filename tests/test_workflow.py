@@ -209,6 +209,44 @@ def test_the_shared_object_curve_is_its_own_target(tiny_run):
     assert (tiny_run / "results/figures/curve.png").stat().st_size > 0
 
 
+MS_GROUP = {
+    "target": "plastic-spoon_2-stirring-slow",
+    "sources": ["metal-scissor_2-stirring-slow", "plastic-spoon_3-stirring-fast"],
+}
+MS_JOBS = {"align_multi_source", "classify_multi_source", "make_multi_source_table"}
+
+
+def test_multi_source_jobs_are_planned_only_with_the_task(tmp_path):
+    # the tiny 2 x 2 grid: a same_tool group would have one source, so the default plans none
+    res = snakemake(tmp_path, "-n")
+    assert not MS_JOBS & set(planned_jobs(res)) and "no target of this run has two or more sources" in res.stderr
+    write_config(tmp_path, dict(TINY, multi_source={"groups": [MS_GROUP]}))
+    jobs = planned_jobs(snakemake(tmp_path, "-n"))
+    assert {k: jobs.get(k) for k in MS_JOBS} == dict.fromkeys(MS_JOBS, 1), jobs
+    write_config(tmp_path, dict(TINY, multi_source={"groups": [MS_GROUP]}, tasks=["cross_tool", "all_pairs"]))
+    jobs = planned_jobs(snakemake(tmp_path, "-n"))
+    assert not MS_JOBS & set(jobs) and jobs["align_projection"] == 24, jobs
+
+
+@pytest.mark.slow
+def test_multi_source_group_runs_and_is_compared_with_its_sources(tiny_run):
+    write_config(tiny_run, dict(TINY, multi_source={"groups": [MS_GROUP]}), "multi.yaml")
+    # the single-source projections of the complete run are reused: no other job
+    jobs = planned_jobs(snakemake(tiny_run, "-n", "multi_source", configfile="multi.yaml"))
+    assert jobs == {**dict.fromkeys(MS_JOBS, 1), "multi_source": 1}, jobs
+    snakemake(tiny_run, "--cores", "2", "multi_source", configfile="multi.yaml")
+    res = json.loads((tiny_run / "results/multi_source/aug/explicit/plastic-spoon_2-stirring-slow.json").read_text())
+    assert res["group"] == "explicit" and res["sources"] == MS_GROUP["sources"]
+    assert res["source"] == "+".join(MS_GROUP["sources"]) and res["task"] == "other"
+    assert {r["condition"] for r in res["records"]} == {"baseline1", "baseline2", "tl"}
+    from tooltransfer.tables import read_csv
+
+    table = read_csv(tiny_run / "results/tables/multi_source.csv")
+    assert len(table) == 1 and table.loc[0, "n_sources"] == 2
+    assert table.loc[0, "best_source"] in MS_GROUP["sources"]
+    assert (tiny_run / "results/tables/multi_source.md").read_text().count("SIMULATED") == 1
+
+
 def test_lint_is_clean_and_rules_are_snakefmt_formatted():
     lint = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], cwd=ROOT, capture_output=True, text=True)
     assert lint.returncode == 0 and "Lints for" not in lint.stdout + lint.stderr, lint.stdout[-3000:]
