@@ -26,7 +26,15 @@ from .io.store import ContextData
 from .latent import Latents
 from .layout import GROUP_SEP, split_context
 from .plan import ConfigError
-from .protocol import ProtocolParams, Rows, alignment_sets, classifier_sets, projection_split_plan, tl_latents
+from .protocol import (
+    ProtocolParams,
+    Rows,
+    alignment_sets,
+    classifier_sets,
+    latent_meta,
+    projection_split_plan,
+    tl_latents,
+)
 
 #: groups derived from the run's contexts, and the kind of an explicit ``{target, sources}`` entry
 DERIVED = ("same_tool", "same_behavior")
@@ -188,27 +196,15 @@ def align_group(
     tl_latents(out, sets, novel_ids, source=gid, target=target, name=name, params=params, log=log)
     drawn = ["input"] if setting == "aug" and params.augment_trials else []
     first = modalities[0]
-    out.meta = {
-        "source": gid,
-        "target": target,
-        "sources": sources,
-        "setting": setting,
-        "modalities": list(modalities),
-        "methods": list(METHODS),
-        "objects": objects,
-        "trials": [int(t) for t in trials],
-        "splits": [sp.as_dict() for sp in splits],
-        "object_splits_used": kind,
-        "n_shared": int(len(splits[0].shared)) if splits else params.shared_objects,
-        "n_extra": params.augment_trials if setting == "aug" else 0,
-        "alignment_rows": [
-            {
-                "alignment_sources": {
-                    s: rows.composition(objects, drawn) for s, rows in zip(sources, per_source[r, first])
-                },
-                "alignment_target": sets[r, first]["align_target"].composition(objects, drawn),
-            }
-            for r in range(len(splits))
-        ],
-    }
+    out.meta = latent_meta(gid, target, setting, modalities, METHODS, objects, trials, splits, kind, params)
+    out.meta["sources"] = sources
+    out.meta["alignment_rows"] = [
+        {
+            "alignment_sources": {
+                s: rows.composition(objects, drawn) for s, rows in zip(sources, per_source[r, first])
+            },
+            "alignment_target": sets[r, first]["align_target"].composition(objects, drawn),
+        }
+        for r in range(len(splits))
+    ]
     return out

@@ -399,7 +399,20 @@ def align_projection(
             out.test["kema_aligned", r, m] = test * kema.sign_alignment(Z1, a.y, Z2, b.y)
     first = modalities[0]
     drawn = ["input"] if setting == "aug" and params.augment_trials else []
-    out.meta = {
+    out.meta = latent_meta(source, target, setting, modalities, methods, objects, trials, splits, kind, params)
+    out.meta["alignment_rows"] = [
+        {
+            "alignment_source": sets[r, first]["align_source"].composition(objects, drawn),
+            "alignment_target": sets[r, first]["align_target"].composition(objects, drawn),
+        }
+        for r in range(len(splits))
+    ]
+    return out
+
+
+def latent_meta(source, target, setting, modalities, methods, objects, trials, splits, kind, params) -> dict:
+    """What a latent file records of its alignment besides the rows (the splits, the objects, …)."""
+    return {
         "source": source,
         "target": target,
         "setting": setting,
@@ -411,15 +424,7 @@ def align_projection(
         "object_splits_used": kind,
         "n_shared": int(len(splits[0].shared)) if splits else params.shared_objects,
         "n_extra": params.augment_trials if setting == "aug" else 0,
-        "alignment_rows": [
-            {
-                "alignment_source": sets[r, first]["align_source"].composition(objects, drawn),
-                "alignment_target": sets[r, first]["align_target"].composition(objects, drawn),
-            }
-            for r in range(len(splits))
-        ],
     }
-    return out
 
 
 def tl_latents(out: Latents, sets: dict, novel_ids, *, source, target, name, params: ProtocolParams, log) -> None:
