@@ -218,6 +218,7 @@ MS_JOBS = {"align_multi_source", "classify_multi_source", "make_multi_source_tab
 
 def test_multi_source_jobs_are_planned_only_with_the_task(tmp_path):
     # the tiny 2 x 2 grid: a same_tool group would have one source, so the default plans none
+    write_config(tmp_path, TINY)
     res = snakemake(tmp_path, "-n")
     assert not MS_JOBS & set(planned_jobs(res)) and "no target of this run has two or more sources" in res.stderr
     write_config(tmp_path, dict(TINY, multi_source={"groups": [MS_GROUP]}))
