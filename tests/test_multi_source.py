@@ -203,6 +203,8 @@ def test_multi_source_table_against_the_best_and_the_mean_single_source(tmp_path
     assert row.baseline1 == pytest.approx(0.95) and row.baseline2 == pytest.approx(0.2)
     md = tables.to_markdown(tab)
     assert "| same_tool | aug | MS-SS | MS-SF, MS-P | 70.0 | 60.0 (MS-P) | 50.0 | 10.0 | 20.0 | 95.0 | 20.0 |" in md
+    tex = tables.to_latex(tab)
+    assert "Multi $-$ best" in tex and "−" not in tex and r"same\_tool & aug & MS-SS & MS-SF, MS-P & 70.0" in tex
     long = tables.to_long(tab)
     assert long.loc[0, "multi_minus_best_percent"] == pytest.approx(10.0)
     with pytest.raises(ValueError, match=f"no tl \\(mlp\\) of {s2} -> {t} \\[aug\\]"):

@@ -632,7 +632,7 @@ _TEX_ESCAPES = {
     "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}",
     "Δ": r"$\Delta$", "±": r"$\pm$", "·": r"$\cdot$", "…": r"\ldots{}", "↑": r"$\uparrow$",
     "↓": r"$\downarrow$", "→": r"$\rightarrow$", "×": r"$\times$", "–": "--", "—": "---",
-    "≥": r"$\geq$", "≤": r"$\leq$",
+    "≥": r"$\geq$", "≤": r"$\leq$", "−": "$-$",
 }  # fmt: skip
 
 
