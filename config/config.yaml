@@ -117,7 +117,8 @@ protocol:
 # Transfer tasks: cross_tool (150 projections on the full grid), cross_behavior (120),
 # all_pairs (870, includes the other two; feeds the context map of Fig. 3), and multi_source
 # (not in the paper: a target learns from several sources at once; section multi_source
-# below; its table results/tables/multi_source.* is part of `all` only while it is listed).
+# below; only while it is listed are its groups planned and its table
+# results/tables/multi_source.* part of `all`).
 tasks: [cross_tool, cross_behavior, all_pairs, multi_source]
 # Alignment methods: tl (triplet loss, the paper's) and kema (the baseline).
 methods: [tl, kema]

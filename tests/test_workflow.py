@@ -224,9 +224,17 @@ def test_multi_source_jobs_are_planned_only_with_the_task(tmp_path):
     write_config(tmp_path, dict(TINY, multi_source={"groups": [MS_GROUP]}))
     jobs = planned_jobs(snakemake(tmp_path, "-n"))
     assert {k: jobs.get(k) for k in MS_JOBS} == dict.fromkeys(MS_JOBS, 1), jobs
-    write_config(tmp_path, dict(TINY, multi_source={"groups": [MS_GROUP]}, tasks=["cross_tool", "all_pairs"]))
+    # task off: nothing planned, and a group the run could not use is not checked
+    off = {"groups": [{"target": "wooden-fork_6-poke", "sources": ["metal-scissor_6-poke", "plastic-spoon_6-poke"]}]}
+    write_config(tmp_path, dict(TINY, multi_source=off, tasks=["cross_tool", "all_pairs"]))
     jobs = planned_jobs(snakemake(tmp_path, "-n"))
     assert not MS_JOBS & set(jobs) and jobs["align_projection"] == 24, jobs
+    assert planned_jobs(snakemake(tmp_path, "-n", "multi_source")) == {"multi_source": 1}
+    # task on: that group is refused with one line naming the key
+    write_config(tmp_path, dict(TINY, multi_source=off))
+    res = snakemake(tmp_path, "-n", check=False)
+    assert res.returncode != 0
+    assert "multi_source.groups[0]: wooden-fork_6-poke is not one of the run's contexts" in res.stdout + res.stderr
 
 
 @pytest.mark.slow

@@ -18,13 +18,16 @@ CLASSIFY_CONFIG = classify_config(config)
 # The shared-object curve: its projections, and its classification (one classifier, the
 # default fusion rule).
 CURVE_PROJECTIONS, CURVE_COUNTS = curve_plan(PLAN, config)
-# Multi-source transfer: its groups by (kind, target); in `all` only with task multi_source.
-_groups, MULTI_SOURCE_NOTE = plan_groups(
-    CONTEXTS, config["multi_source"], config["settings"], config["classifiers"]
-)
-MULTI_SOURCE_GROUPS = {(g.kind, g.target): g for g in _groups}
-if MULTI_SOURCE_NOTE and "multi_source" in config["tasks"]:
-    print(MULTI_SOURCE_NOTE, file=sys.stderr)
+# Multi-source transfer: its groups by (kind, target), planned (and config multi_source
+# checked) only with task multi_source.
+MULTI_SOURCE_GROUPS = {}
+if "multi_source" in config["tasks"]:
+    _groups, _note = plan_groups(
+        CONTEXTS, config["multi_source"], config["settings"], config["classifiers"]
+    )
+    MULTI_SOURCE_GROUPS = {(g.kind, g.target): g for g in _groups}
+    if _note:
+        print(_note, file=sys.stderr)
 CURVE_CLASSIFY_CONFIG = dict(
     CLASSIFY_CONFIG,
     classifiers=[config["curve"]["classifier"]],
@@ -100,9 +103,7 @@ def multi_source_single_outputs():
 
 def multi_source_tables():
     """The multi-source table, where the task is on and the run has a group."""
-    if "multi_source" in config["tasks"] and MULTI_SOURCE_GROUPS:
-        return rules.make_multi_source_table.output
-    return []
+    return rules.make_multi_source_table.output if MULTI_SOURCE_GROUPS else []
 
 
 def context_files(root, tool, behavior):

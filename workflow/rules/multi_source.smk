@@ -88,4 +88,4 @@ rule make_multi_source_table:
 
 rule multi_source:
     input:
-        rules.make_multi_source_table.output,
+        multi_source_tables(),
