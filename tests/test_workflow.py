@@ -237,6 +237,63 @@ def test_the_shared_object_curve_is_its_own_target(shared_run):
             p.unlink(missing_ok=True)
 
 
+MS_GROUP = {
+    "target": "plastic-spoon_2-stirring-slow",
+    "sources": ["metal-scissor_2-stirring-slow", "plastic-spoon_3-stirring-fast"],
+}
+MS_JOBS = {"align_multi_source", "classify_multi_source", "make_multi_source_table"}
+
+
+def test_multi_source_jobs_are_planned_only_with_the_task(tmp_path):
+    def dry(config, *args, check=True):
+        configs = (write_config(tmp_path, config, "multi.yaml"),)
+        return run_snakemake(tmp_path, "-n", *args, configfiles=configs, check=check)
+
+    # the tiny 2 x 2 grid: a same_tool group would have one source, so the default plans none
+    res = dry(TINY)
+    assert not MS_JOBS & set(planned_jobs(res)) and "no target of this run has two or more sources" in res.stderr
+    jobs = planned_jobs(dry(dict(TINY, multi_source={"groups": [MS_GROUP]})))
+    assert {k: jobs.get(k) for k in MS_JOBS} == dict.fromkeys(MS_JOBS, 1), jobs
+    # task off: nothing planned, and a group the run could not use is not checked
+    off = {"groups": [{"target": "wooden-fork_6-poke", "sources": ["metal-scissor_6-poke", "plastic-spoon_6-poke"]}]}
+    jobs = planned_jobs(dry(dict(TINY, multi_source=off, tasks=["cross_tool", "all_pairs"])))
+    assert not MS_JOBS & set(jobs) and jobs["align_projection"] == 24, jobs
+    assert planned_jobs(dry(dict(TINY, multi_source=off, tasks=["cross_tool", "all_pairs"]), "multi_source")) == {
+        "multi_source": 1
+    }
+    # task on: that group is refused with one line naming the key
+    res = dry(dict(TINY, multi_source=off), check=False)
+    assert res.returncode != 0
+    assert "multi_source.groups[0]: wooden-fork_6-poke is not one of the run's contexts" in res.stdout + res.stderr
+
+
+@pytest.mark.slow
+def test_multi_source_group_runs_and_is_compared_with_its_sources(shared_run, tmp_path):
+    from tooltransfer.tables import read_csv
+
+    configs = (*SHARED_RUN_CONFIGS, write_config(tmp_path, {"multi_source": {"groups": [MS_GROUP]}}, "multi.yaml"))
+    made = [shared_run / "results/multi_source"]
+    made += [shared_run / f"results/tables/multi_source.{ext}" for ext in ("csv", "md", "tex")]
+    try:
+        # the single-source projections of the complete run are reused: no other job
+        jobs = planned_jobs(run_snakemake(shared_run, "-n", "multi_source", configfiles=configs))
+        assert jobs == {**dict.fromkeys(MS_JOBS, 1), "multi_source": 1}, jobs
+        run_snakemake(shared_run, "--cores", "2", "multi_source", configfiles=configs)
+        path = shared_run / "results/multi_source/aug/explicit/plastic-spoon_2-stirring-slow.json"
+        res = json.loads(path.read_text())
+        assert res["group"] == "explicit" and res["sources"] == MS_GROUP["sources"]
+        assert res["source"] == "+".join(MS_GROUP["sources"]) and res["task"] == "other"
+        assert {r["condition"] for r in res["records"]} == {"baseline1", "baseline2", "tl"}
+        table = read_csv(shared_run / "results/tables/multi_source.csv")
+        assert len(table) == 1 and table.loc[0, "n_sources"] == 2
+        assert table.loc[0, "best_source"] in MS_GROUP["sources"]
+        assert (shared_run / "results/tables/multi_source.md").read_text().count("SIMULATED") == 1
+    finally:  # the shared run as it was
+        shutil.rmtree(made[0], ignore_errors=True)
+        for p in made[1:]:
+            p.unlink(missing_ok=True)
+
+
 def test_lint_is_clean_and_rules_are_snakefmt_formatted():
     lint = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], cwd=ROOT, capture_output=True, text=True)
     assert lint.returncode == 0 and "Lints for" not in lint.stdout + lint.stderr, lint.stdout[-3000:]

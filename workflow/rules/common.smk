@@ -4,6 +4,7 @@ from pathlib import Path
 
 from tooltransfer import vocabulary
 from tooltransfer.features import context_recipe
+from tooltransfer.multi_source import plan_groups
 from tooltransfer.plan import (
     align_config,
     check_raw_data,
@@ -25,6 +26,16 @@ CLASSIFY_CONFIG = classify_config(config)
 # The shared-object curve: its projections, and its classification (one classifier, the
 # default fusion rule).
 CURVE_PROJECTIONS, CURVE_COUNTS = curve_plan(PLAN, config)
+# Multi-source transfer: its groups by (kind, target), planned (and config multi_source
+# checked) only with task multi_source.
+MULTI_SOURCE_GROUPS = {}
+if vocabulary.MULTI_SOURCE_TASK in config["tasks"]:
+    _groups, _note = plan_groups(
+        CONTEXTS, config["multi_source"], config["settings"], config["classifiers"]
+    )
+    MULTI_SOURCE_GROUPS = {(g.kind, g.target): g for g in _groups}
+    if _note:
+        print(_note, file=sys.stderr)
 CURVE_CLASSIFY_CONFIG = dict(
     CLASSIFY_CONFIG,
     classifiers=[config["curve"]["classifier"]],
@@ -40,6 +51,7 @@ wildcard_constraints:
     n_shared="[0-9]+",
     source=vocabulary.CONTEXT_PATTERN,
     target=vocabulary.CONTEXT_PATTERN,
+    group="same_tool|same_behavior|explicit",
 
 
 def features_path(context):
@@ -68,6 +80,38 @@ def curve_outputs():
         for n in CURVE_COUNTS
         for s, t in CURVE_PROJECTIONS
     ]
+
+
+def multi_source_outputs():
+    return [
+        f"results/multi_source/{setting}/{kind}/{target}.json"
+        for setting in config["multi_source"]["settings"]
+        for kind, target in MULTI_SOURCE_GROUPS
+    ]
+
+
+def multi_source_group(wildcards):
+    return MULTI_SOURCE_GROUPS[wildcards.group, wildcards.target]
+
+
+def multi_source_features(wildcards):
+    return [features_path(s) for s in multi_source_group(wildcards).sources]
+
+
+def multi_source_single_outputs():
+    """The single-source result files of every group's sources into its target."""
+    out = {
+        f"results/transfer/{setting}/{vocabulary.projection_id(s, g.target)}.json": None
+        for setting in config["multi_source"]["settings"]
+        for g in MULTI_SOURCE_GROUPS.values()
+        for s in g.sources
+    }
+    return list(out)
+
+
+def multi_source_tables():
+    """The multi-source table, where the task is on and the run has a group."""
+    return rules.make_multi_source_table.output if MULTI_SOURCE_GROUPS else []
 
 
 def context_files(root, tool, behavior):

@@ -48,10 +48,13 @@ class Plan:
     left_out: tuple = ()  # configured contexts and modalities that the data do not hold
 
     def projections(self, tasks) -> list[tuple[str, str]]:
-        """Unique (source, target) pairs over the requested tasks, available contexts only."""
+        """Unique (source, target) pairs over the requested tasks, available contexts only (the
+        multi-source task plans groups, not projections: :func:`tooltransfer.multi_source.plan_groups`)."""
         ctx = set(self.contexts)
         out = {}
         for task in tasks:
+            if task == vocabulary.MULTI_SOURCE_TASK:
+                continue
             for p in vocabulary.projections(task, self.tools, self.behaviors):
                 if p[0] in ctx and p[1] in ctx:
                     out[p] = None

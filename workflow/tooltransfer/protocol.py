@@ -374,33 +374,9 @@ def align_projection(
             f"{', '.join(sp.novel)}; test trials {', '.join(map(str, sp.test_trials))}"
         )
 
-    def novel_rows(r, m) -> Rows:
-        a = sets[r, m]["align_source"]
-        return a.take(np.isin(a.y, novel_ids[r]))
-
     out = Latents({})
     if "tl" in methods:
-        epochs = params.tl.get("epochs", "?")
-        log(
-            f"{name}: training {len(entries)} TL encoders together "
-            f"({len(splits)} repeats x {len(modalities)} modalities, {epochs} epochs)"
-        )
-        align = [(sets[e]["align_source"], sets[e]["align_target"]) for e in entries]
-        enc = triplet.fit_triplet_encoders(
-            [a.X for a, _ in align],
-            [a.y for a, _ in align],
-            [b.X for _, b in align],
-            [b.y for _, b in align],
-            [stable_seed("tl", params.seed, source, target, r, m) for r, m in entries],
-            progress=lambda epoch, losses: log(_tl_progress(name, epoch, epochs, losses, entries)),
-            **params.tl,
-        )
-        log(f"{name}: TL trained on {enc.device} in {enc.dtype}, {enc.update} Adam update")
-        log(f"{name}: TL {enc.early_exit_summary()}")
-        for i, (r, m) in enumerate(entries):
-            src = novel_rows(r, m)
-            out.train["tl", r, m] = (enc.transform(i, src.X, "source"), src.y, src.trial)
-            out.test["tl", r, m] = enc.transform(i, sets[r, m]["target_test"].X, "target")
+        tl_latents(out, sets, novel_ids, source=source, target=target, name=name, params=params, log=log)
     if "kema" in methods:
         log(f"{name}: {len(entries)} KEMA alignments")
         for r, m in entries:
@@ -423,7 +399,20 @@ def align_projection(
             out.test["kema_aligned", r, m] = test * kema.sign_alignment(Z1, a.y, Z2, b.y)
     first = modalities[0]
     drawn = ["input"] if setting == "aug" and params.augment_trials else []
-    out.meta = {
+    out.meta = latent_meta(source, target, setting, modalities, methods, objects, trials, splits, kind, params)
+    out.meta["alignment_rows"] = [
+        {
+            "alignment_source": sets[r, first]["align_source"].composition(objects, drawn),
+            "alignment_target": sets[r, first]["align_target"].composition(objects, drawn),
+        }
+        for r in range(len(splits))
+    ]
+    return out
+
+
+def latent_meta(source, target, setting, modalities, methods, objects, trials, splits, kind, params) -> dict:
+    """What a latent file records of its alignment besides the rows (the splits, the objects, …)."""
+    return {
         "source": source,
         "target": target,
         "setting": setting,
@@ -435,15 +424,35 @@ def align_projection(
         "object_splits_used": kind,
         "n_shared": int(len(splits[0].shared)) if splits else params.shared_objects,
         "n_extra": params.augment_trials if setting == "aug" else 0,
-        "alignment_rows": [
-            {
-                "alignment_source": sets[r, first]["align_source"].composition(objects, drawn),
-                "alignment_target": sets[r, first]["align_target"].composition(objects, drawn),
-            }
-            for r in range(len(splits))
-        ],
     }
-    return out
+
+
+def tl_latents(out: Latents, sets: dict, novel_ids, *, source, target, name, params: ProtocolParams, log) -> None:
+    """Train the TL encoders of every ``(repeat, modality)`` of ``sets`` together and put their
+    latent rows into ``out``: the projection of the source's novel-object alignment rows
+    (``novel_ids[repeat]``) and of the target's test rows. Encoder seeds derive from
+    ``source`` and ``target`` (a multi-source group passes its id as ``source``)."""
+    entries = list(sets)
+    epochs = params.tl.get("epochs", "?")
+    n_r, n_m = len({r for r, _ in entries}), len({m for _, m in entries})
+    log(f"{name}: training {len(entries)} TL encoders together ({n_r} repeats x {n_m} modalities, {epochs} epochs)")
+    align = [(sets[e]["align_source"], sets[e]["align_target"]) for e in entries]
+    enc = triplet.fit_triplet_encoders(
+        [a.X for a, _ in align],
+        [a.y for a, _ in align],
+        [b.X for _, b in align],
+        [b.y for _, b in align],
+        [stable_seed("tl", params.seed, source, target, r, m) for r, m in entries],
+        progress=lambda epoch, losses: log(_tl_progress(name, epoch, epochs, losses, entries)),
+        **params.tl,
+    )
+    log(f"{name}: TL trained on {enc.device} in {enc.dtype}, {enc.update} Adam update")
+    log(f"{name}: TL {enc.early_exit_summary()}")
+    for i, (r, m) in enumerate(entries):
+        a = sets[r, m]["align_source"]
+        src = a.take(np.isin(a.y, novel_ids[r]))
+        out.train["tl", r, m] = (enc.transform(i, src.X, "source"), src.y, src.trial)
+        out.test["tl", r, m] = enc.transform(i, sets[r, m]["target_test"].X, "target")
 
 
 def classify_projection(

@@ -282,15 +282,50 @@ def classify(
     classification's part of the config (:func:`tooltransfer.plan.classify_config`);
     ``n_shared``: the curve's count, only named in the log (the latents carry it).
     """
-    settings = list(settings) if settings is not None else [setting]
-    curve = "" if n_shared is None else f", first {n_shared} shared objects"
-    from .classify import SECTIONS
     from .io.store import load_context
+
+    src, tgt = load_context(source_features), load_context(target_features)
+    _classify_latents(
+        src,
+        tgt,
+        latent=latent,
+        transfer=transfer,
+        source=source,
+        target=target,
+        settings=list(settings) if settings is not None else [setting],
+        config=config,
+        modalities=modalities,
+        dataset_source=dataset_source,
+        threads=threads,
+        log=log,
+        note="" if n_shared is None else f", first {n_shared} shared objects",
+    )
+
+
+def _classify_latents(
+    src,
+    tgt,
+    *,
+    latent,
+    transfer,
+    source,
+    target,
+    settings,
+    config,
+    modalities,
+    dataset_source,
+    threads,
+    log,
+    note="",
+    extra=None,
+):
+    """:func:`classify` of loaded features (``src``: one source context, or a group's sources
+    pooled); ``note``: added to the log line; ``extra``: fields added to every result file."""
+    from .classify import SECTIONS
     from .latent import Latents
     from .protocol import ProtocolParams, classify_projection
 
     params = ProtocolParams.from_config(config)
-    src, tgt = load_context(source_features), load_context(target_features)
     first = config["classifiers"][0]
     for setting, latent_path, output in zip(settings, latent, transfer, strict=True):
         latents = Latents.from_arrays(read_npz(latent_path), where=str(latent_path))
@@ -322,6 +357,7 @@ def classify(
             "kema": {**aligned["kema"], **config["kema"]},
             **{k: config[k] for k in SECTIONS},
         }
+        res.update(extra or {})
         write_json(output, res)  # no timings inside: same config and seed give the same bytes
         fused = {}
         for r in res["records"]:
@@ -330,7 +366,7 @@ def classify(
         # mean ± std over repeats with np.std's ddof 0, as the authors' harness reports a projection
         summary = ", ".join(f"{c} {100 * np.mean(v):.1f} ± {100 * np.std(v):.1f} %" for c, v in fused.items())
         log.info(
-            f"{source} -> {target} [{setting}{curve}, protocol {params.variant}] classified in "
+            f"{source} -> {target} [{setting}{note}, protocol {params.variant}] classified in "
             f"{time.perf_counter() - t0:.1f} s: {summary} (fused {first.upper()}, mean ± std over "
             f"{len(res['splits'])} repeats, ddof 0)"
         )
@@ -361,6 +397,83 @@ def illustrative_latents(*, source_features, target_features, illustrative, figu
         },
     )
     log.info(f"illustrative latents of {res['source']} -> {res['target']} ({res['modality']}) written")
+
+
+# ---------------------------------------------------------------- multi-source transfer
+def _load_group(source_features, target_features):
+    """The sources' and the target's features, and the sources pooled over their common rows."""
+    from .io.store import load_context
+    from .multi_source import group_rows, pool_contexts
+
+    srcs, tgt = [load_context(p) for p in source_features], load_context(target_features)
+    return srcs, tgt, pool_contexts(srcs, *group_rows(srcs, tgt), names=[str(p) for p in source_features])
+
+
+def align_multi_source(
+    *, source_features, target_features, sources, target, group, setting, config, modalities, latent, threads, log
+):
+    """The TL latent rows of one multi-source group in one setting (:func:`tooltransfer.multi_source.align_group`)."""
+    from .multi_source import align_group
+    from .protocol import ProtocolParams
+
+    srcs, tgt, pooled = _load_group(source_features, target_features)
+    mods = [m for m in modalities if m in pooled.X and m in tgt.X]
+    t0 = time.perf_counter()
+    with limited_threads(threads):
+        latents = align_group(
+            srcs,
+            tgt,
+            sources=sources,
+            target=target,
+            setting=setting,
+            modalities=mods,
+            params=ProtocolParams.from_config(config),
+            log=log.info,
+        )
+    latents.meta.update(group=group, config={k: config[k] for k in ("protocol", "tl", "kema")})
+    write_npz(latent, **latents.to_arrays())
+    log.info(
+        f"{group} group of {target} [{setting}]: {len(sources)} sources aligned in {time.perf_counter() - t0:.1f} s"
+    )
+
+
+def classify_multi_source(
+    *,
+    latent,
+    source_features,
+    target_features,
+    sources,
+    target,
+    group,
+    settings,
+    config,
+    modalities,
+    dataset_source,
+    results,
+    threads,
+    log,
+):
+    """Every classifier and condition of one multi-source group, one result file per setting
+    (baseline 2 trains on every source's rows; see :func:`classify`)."""
+    from .multi_source import group_id
+
+    _, tgt, pooled = _load_group(source_features, target_features)
+    extra = {"group": group, "sources": list(sources)}
+    _classify_latents(
+        pooled,
+        tgt,
+        latent=latent,
+        transfer=results,
+        source=group_id(sources),
+        target=target,
+        settings=settings,
+        config=config,
+        modalities=modalities,
+        dataset_source=dataset_source,
+        threads=threads,
+        log=log,
+        extra=extra,
+    )
 
 
 # ---------------------------------------------------------------- tables and figures
@@ -460,6 +573,30 @@ def make_curve(*, curve, csv, png, pdf, provenance, log):
         f"shared-object curve from {len(curve)} result files: counts "
         f"{sorted(set(summary['n_shared']))}, tasks {sorted(set(summary['task']))}"
     )
+
+
+def make_multi_source_table(
+    *, multi, single, multi_source_csv, multi_source_md, multi_source_tex, provenance, classifier, log
+):
+    """The multi-source table from the groups' result files and their sources' single-source ones."""
+    from . import fuse, tables
+    from .provenance import describe
+
+    line = describe(provenance)
+    table = tables.multi_source_table(
+        tables.load_transfer_records(multi, modalities=[fuse.FUSED], fields=("group",)),
+        tables.load_transfer_records(single, modalities=[fuse.FUSED]),
+        classifier=classifier,
+    )
+    tables.write_table(
+        table,
+        csv=multi_source_csv,
+        markdown=multi_source_md,
+        latex=multi_source_tex,
+        label="tab:multi_source",
+        provenance=line,
+    )
+    log.info(f"multi-source table from {len(multi)} group files and {len(single)} single-source files ({line})")
 
 
 def fig2_illustrative(*, illustrative, png, pdf, n_objects, provenance, log):

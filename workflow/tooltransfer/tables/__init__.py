@@ -16,6 +16,7 @@ from .aggregate import (
     fusion_table,
     main_setting,
     mean_std,
+    multi_source_table,
     projection_summary,
     table1,
     table2,
@@ -65,6 +66,6 @@ __all__ = [
     "records_frame", "transfer_summary", "load_transfer_records", "read_json", "read_recognition",
     "read_summary", "write_summary", "projection_summary", "fusion_summary", "fusion_table",
     "curve_summary", "table1", "table2", "table3", "ablations", "delta_matrix", "transfer_tables",
-    "main_setting", "mean_std", "to_markdown", "to_latex", "to_long", "default_caption",
+    "main_setting", "mean_std", "multi_source_table", "to_markdown", "to_latex", "to_long", "default_caption",
     "context_short_label", "write_markdown", "write_latex", "write_csv", "read_csv", "write_table",
 ]  # fmt: skip

@@ -30,7 +30,7 @@ import pandas as pd
 
 from .. import fuse
 from ..classify import KINDS as CLASSIFIERS
-from ..vocabulary import BEHAVIORS, TOOLS, TRANSFER_TASKS, behavior_label, split_context, tool_label
+from ..vocabulary import BEHAVIORS, GROUP_SEP, TOOLS, TRANSFER_TASKS, behavior_label, split_context, tool_label
 from .summary import ALL_METHODS, BASELINES, CONDITIONS, METHODS, RECORD_COLUMNS, SETTINGS
 
 SUMMARY_KEYS = ["setting", "classifier", "source", "target", "task"]
@@ -396,3 +396,62 @@ def transfer_tables(summary: pd.DataFrame, ddof: int = 1) -> dict[str, pd.DataFr
         "ablations": ablations(projections, ddof=ddof),
         "fusion": fusion_table(fusion_summary(summary), setting=main_setting(summary), ddof=ddof),
     }
+
+
+MULTI_SOURCE_VALUES = (
+    "multi",
+    "best_single",
+    "mean_single",
+    "multi_minus_best",
+    "multi_minus_mean",
+    "baseline1",
+    "baseline2",
+)
+
+
+def multi_source_table(multi: pd.DataFrame, single: pd.DataFrame, classifier: str = "mlp", method: str = "tl"):
+    """Multi-source transfer against its sources one at a time, per group, setting and target.
+
+    ``multi``: records of the multi-source result files with a ``group`` column (their source is
+    the group's id, the sources joined by ``+``); ``single``: records of the single-source
+    projections of those sources into those targets. Every value is a fused accuracy (default
+    rule) of ``classifier``, mean over repeats: ``multi`` (``method``), ``best_single`` /
+    ``mean_single`` (the best and the mean over the sources of their projection's ``method``
+    accuracy; ``best_source``), their differences ``multi_minus_*`` and the group's own
+    baselines. ValueError naming the projection whose single-source records are missing.
+    """
+    cols = ["group", "setting", "target", "task", "sources", "n_sources", "n_repeats", "best_source"]
+    fused = fuse.FUSED
+
+    def means(df, keys):
+        d = df[(df["modality"].astype(str) == fused) & (df["classifier"].astype(str) == classifier)]
+        d = d.astype({k: str for k in (*keys, "condition")})
+        return d.groupby([*keys, "condition"])["accuracy"].agg(["mean", "size"])
+
+    ms = means(multi, ["group", "setting", "source", "target", "task"])
+    one = means(single, ["setting", "source", "target"])["mean"].to_dict()
+    rows = []
+    for (group, setting, gid, target, task), part in ms.groupby(level=[0, 1, 2, 3, 4], sort=False):
+        by = part.droplevel([0, 1, 2, 3, 4])
+        if method not in by.index:
+            raise ValueError(f"multi-source records of {gid} -> {target} [{setting}]: no {method} for {classifier}")
+        sources = gid.split(GROUP_SEP)
+        singles = {}
+        for src in sources:
+            if (setting, src, target, method) not in one:
+                raise ValueError(f"single-source records: no {method} ({classifier}) of {src} -> {target} [{setting}]")
+            singles[src] = one[setting, src, target, method]
+        best = max(singles, key=singles.get)
+        value = float(by.loc[method, "mean"])
+        mean_single = float(np.mean(list(singles.values())))
+        rows.append(
+            {"group": group, "setting": setting, "target": target, "task": task, "sources": gid,
+             "n_sources": len(sources), "n_repeats": int(by.loc[method, "size"]), "best_source": best,
+             "multi": value, "best_single": singles[best], "mean_single": mean_single,
+             "multi_minus_best": value - singles[best], "multi_minus_mean": value - mean_single,
+             "baseline1": float(by["mean"].get("baseline1", math.nan)),
+             "baseline2": float(by["mean"].get("baseline2", math.nan))}
+        )  # fmt: skip
+    out = pd.DataFrame(rows, columns=cols + list(MULTI_SOURCE_VALUES))
+    out.attrs.update(table="multi_source", classifier=classifier, method=method)
+    return out

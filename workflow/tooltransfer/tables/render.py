@@ -14,8 +14,8 @@ import numpy as np
 import pandas as pd
 
 from ..classify import LABELS as CLASSIFIER_LABELS
-from ..vocabulary import TRANSFER_TASKS, behavior_label, split_context, tool_label
-from .aggregate import ALL_BEHAVIORS_ROW, QUANTITIES, _ordered
+from ..vocabulary import GROUP_SEP, TRANSFER_TASKS, behavior_label, split_context, tool_label
+from .aggregate import ALL_BEHAVIORS_ROW, MULTI_SOURCE_VALUES, QUANTITIES, _ordered
 from .summary import ALL_METHODS
 
 METHOD_LABELS = {"kema": "KEMA", "kema_aligned": "KEMA, signs aligned", "tl": "TL"}
@@ -72,7 +72,7 @@ _TEX_ESCAPES = {
     "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}",
     "Δ": r"$\Delta$", "±": r"$\pm$", "·": r"$\cdot$", "…": r"\ldots{}", "↑": r"$\uparrow$",
     "↓": r"$\downarrow$", "→": r"$\rightarrow$", "×": r"$\times$", "–": "--", "—": "---",
-    "≥": r"$\geq$", "≤": r"$\leq$",
+    "≥": r"$\geq$", "≤": r"$\leq$", "−": "$-$",
 }  # fmt: skip
 
 
@@ -262,6 +262,30 @@ def _display_fusion(ft: pd.DataFrame, target: str) -> Display:
     return Display([top, bottom], rows, tuple(rules[:-1]), 2)
 
 
+def _display_multi_source(ms: pd.DataFrame, target: str) -> Display:
+    heads = ["Group", "Setting", "Target", "Sources", "Multi-source", "Best single (source)", "Mean single",
+             "Multi − best", "Multi − mean", "Baseline 1", "Baseline 2"]  # fmt: skip
+    rows = []
+    for r in ms.itertuples(index=False):
+        names = ", ".join(context_short_label(c) for c in r.sources.split(GROUP_SEP))
+        best = f"{_pct(r.best_single, 1)} ({context_short_label(r.best_source)})"
+        rows.append(
+            [_label(x, target) for x in (r.group, SETTING_LABELS.get(r.setting, r.setting),
+                                         context_short_label(r.target), names)]
+            + [_pct(r.multi, 1), _label(best, target), _pct(r.mean_single, 1), _pct(r.multi_minus_best, 1),
+               _pct(r.multi_minus_mean, 1), _pct(r.baseline1, 1), _pct(r.baseline2, 1)]
+        )  # fmt: skip
+    if len(ms) > 1:
+        m = ms[list(MULTI_SOURCE_VALUES)].mean()
+        rows.append(
+            [_label(f"mean of {len(ms)}", target), "", "", ""]
+            + [_pct(m["multi"], 1), _pct(m["best_single"], 1)]
+            + [_pct(m[c], 1) for c in MULTI_SOURCE_VALUES[2:]]
+        )
+    rules = (len(rows) - 2,) if len(ms) > 1 else ()
+    return Display([[(_label(h, target), 1) for h in heads]], rows, rules, 4)
+
+
 def _display_generic(df: pd.DataFrame, target: str) -> Display:
     header = [[(_label(str(df.index.name or ""), target), 1)]]
     header[0] += [(_label(str(c), target), 1) for c in df.columns]
@@ -276,6 +300,7 @@ _DISPLAYS = {
     "table3": _display_table3,
     "delta_matrix": _display_delta_matrix,
     "fusion": _display_fusion,
+    "multi_source": _display_multi_source,
 }
 
 
@@ -382,6 +407,7 @@ def to_long(table: pd.DataFrame, kind: str | None = None) -> pd.DataFrame:
     * delta_matrix: source, target, delta_percent (diagonal included, missing omitted)
     * fusion: classifier, fusion, optimistic, task, condition, n_projections, mean_percent,
       std_percent
+    * multi_source: one row per group and target, its values as ``<value>_percent``
     """
     kind = kind or table.attrs.get("table")
     if kind == "table1":
@@ -432,6 +458,11 @@ def to_long(table: pd.DataFrame, kind: str | None = None) -> pd.DataFrame:
         long["mean_percent"] = 100.0 * table["mean"]
         long["std_percent"] = 100.0 * table["std"]
         return long.reset_index(drop=True)
+    if kind == "multi_source":
+        long = table.drop(columns=list(MULTI_SOURCE_VALUES)).copy()
+        for c in MULTI_SOURCE_VALUES:
+            long[f"{c}_percent"] = 100.0 * table[c]
+        return long.reset_index(drop=True)
     raise ValueError(f"table: no tidy form for kind {kind!r}")
 
 
@@ -457,6 +488,11 @@ _CAPTIONS = {
         "Fused accuracy (↑) of each classifier under each rule that fuses the modalities "
         "({setting}); mean ± {std} over projections. † Weights by test accuracy look at the "
         "test labels: an optimistic upper bound, not a result."
+    ),
+    "multi_source": (
+        "Multi-source transfer ({method}, {cls}, fused): accuracy (↑) of a target learning from all "
+        "sources of its group at once, against the best and the mean of the single-source "
+        "projections of the same sources into it; the group's own baselines; means over repeats."
     ),
     "delta_matrix": (
         "AΔ (baseline 1 − {method}, %) of every projection, row = source context, column = "
