@@ -121,7 +121,7 @@ def test_preset_runs_end_to_end_on_a_served_file(served, tmp_path):
     assert len(results) == 30
     data = json.loads(results[0].read_text())
     assert data["modalities"] == ["audio"] and data["dataset_source"] == "download"
-    assert {r["modality"] for r in data["records"]} == {"audio", "fused"}
+    assert {r["modality"] for r in data["records"]} == {"audio", "fused", "fused:uniform", "fused:test_accuracy"}
     table2 = (tmp_path / "results/tables/table2_transfer.csv").read_text().splitlines()[0]
     assert "real data (download)" in table2 and "config served" in table2
     figures = {p.name for p in tmp_path.glob("results/figures/*.png")}
