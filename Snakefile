@@ -36,6 +36,8 @@ include: "workflow/rules/data.smk"
 include: "workflow/rules/features.smk"
 include: "workflow/rules/recognition.smk"
 include: "workflow/rules/transfer.smk"
+include: "workflow/rules/curve.smk"
+include: "workflow/rules/multi_source.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/archive.smk"
@@ -50,3 +52,4 @@ rule all:
         rules.transfer.input,
         rules.tables.input,
         rules.figures.input,
+        multi_source_tables(),

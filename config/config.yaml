@@ -122,12 +122,25 @@ protocol:
   augment_transfer: null
 
 # Transfer tasks: cross_tool (150 projections on the full grid), cross_behavior (120),
-# all_pairs (870, includes the other two; feeds the context map of Fig. 3).
-tasks: [cross_tool, cross_behavior, all_pairs]
+# all_pairs (870, includes the other two; feeds the context map of Fig. 3), and multi_source
+# (not in the paper: a target learns from several sources at once; section multi_source
+# below; only while it is listed are its groups planned and its table
+# results/tables/multi_source.* part of `all`).
+tasks: [cross_tool, cross_behavior, all_pairs, multi_source]
 # Alignment methods: tl (triplet loss, the paper's) and kema (the baseline).
 methods: [tl, kema]
-# Object classifiers: mlp (the main setting) and svm (ablation).
+# Object classifiers (docs/classifiers.md), by config id: mlp (the paper's main classifier),
+# svm (the harness's SVM-RBF; the paper's ablation), and the released harness's others: svm-lin
+# (SVM-LIN), knn (KNN), dt (DT), rf (RF), ab (AB), gn (GN); each reads its section below. The
+# ablations table gets a row block per entry; the main tables use mlp.
 classifiers: [mlp, svm]
+# Fusion rules of the modalities' class probabilities, each reported (docs/classifiers.md):
+#   train_accuracy — weight = each classifier's accuracy on its own training rows (the paper's;
+#                    the main tables use it, so it must be listed);
+#   uniform        — equal weights (a modality at 0 training accuracy counts too);
+#   test_accuracy  — weight = its accuracy on the test rows: it looks at the test labels, so it
+#                    is an optimistic upper bound, marked as such in every table.
+fusion: [train_accuracy, uniform, test_accuracy]
 # Settings: aug (augmented alignment and classifier training sets; the main setting) and noaug.
 settings: [aug, noaug]
 
@@ -203,7 +216,8 @@ mlp:
   standardize: null
 
 svm:
-  # scikit-learn SVC with an RBF kernel, gamma='auto', probability=True.
+  # scikit-learn SVC(gamma='auto', probability=True): its C, for both svm (RBF kernel, the
+  # harness's SVM-RBF) and svm-lin (linear kernel, SVM-LIN).
   C: 1.0
   # Standardise inputs with the training rows' statistics: false (released: SVC is fitted on
   # the raw rows), true (equalized).
@@ -218,6 +232,80 @@ tables:
   # (equalized). The transfer jobs' logs give each projection's mean ± std over its repeats
   # with ddof 0.
   std_ddof: null
+
+# The harness's other classifiers (scikit-learn, seeded; defaults = the harness's settings, i.e.
+# scikit-learn 1.2's defaults where it set none).
+knn:
+  # KNeighborsClassifier: neighbours voting (the harness: 1).
+  n_neighbors: 1
+dt:
+  # DecisionTreeClassifier: depth limit (null: grown until its leaves are pure).
+  max_depth: null
+rf:
+  # RandomForestClassifier: trees, and their depth limit (null: fully grown).
+  n_estimators: 100
+  max_depth: null
+ab:
+  # AdaBoostClassifier over depth-1 trees: boosting rounds and learning rate. The harness's
+  # scikit-learn 1.2 boosted with SAMME.R by default; 1.6 removed it, so this is SAMME.
+  n_estimators: 50
+  learning_rate: 1.0
+gn:
+  # GaussianNB: added to every per-class variance, as a fraction of the largest variance.
+  var_smoothing: 1.0e-9
+
+curve:
+  # `snakemake --cores 2 curve` (not part of `all`): the shared-object curve, the harness's
+  # -increment-train-objects. For each projection below the alignment (TL and KEMA) sees
+  # only the first n of each repeat's shared objects (in the split's order), for each n of
+  # `counts`; baselines 1 and 2 and the transfer condition are classified as in the main run.
+  # Writes results/tables/curve.csv and results/figures/curve.png/.pdf: fused accuracy, mean
+  # ± std over repeats (and projections), against n, one panel per task.
+  # Projections: [source, target] pairs and/or task names (cross_tool, cross_behavior:
+  # every such projection of the run's grid); null: the Fig. 2 projection (cross-behavior)
+  # and the first cross-tool projection into its target (metal-scissor_3-stirring-fast ->
+  # plastic-spoon_3-stirring-fast). config/curve.yaml: every cross-tool and cross-behavior
+  # projection of the paper's grid.
+  projections: null
+  # Numbers of shared objects, each at most protocol.shared_objects; null: 1, 2, …, all of them.
+  counts: null
+  # The setting, the classifier and (always) the default fusion rule of the curve.
+  setting: aug
+  classifier: mlp
+
+multi_source:
+  # Task multi_source (docs/multi_source.md; beyond the paper and the authors' harness): a
+  # target context learns from several source contexts at once. One TL encoder (every key of
+  # `tl`, as in single-source transfer) per repeat and modality maps every source and the target
+  # into one latent space: the sources' alignment rows (each augmented from its own rows in
+  # "aug", as in its single-source projection) are stacked on the source side, so triplet anchors
+  # are the rows of every source, and positives / negatives are rows of any source or of the
+  # target's shared objects, by object label. With tl.per_context the sources share the
+  # source-side encoder and the target keeps its own; tl.standardize per_context pools the
+  # sources' statistics. The transfer classifier trains on the projected novel-object rows of
+  # every source (protocol.transfer_rows of each), baseline 2 on every source's training trials;
+  # baseline 1, classifiers and fusion rules as in single-source transfer.
+  # KEMA is left out: the authors' KEMA (project2Domains) aligns two domains only.
+  # Groups of sources per target, any of:
+  #   same_tool     — every other behavior of the target's tool (multi-source cross-behavior);
+  #   same_behavior — every other tool with the target's behavior (multi-source cross-tool);
+  #   {target: <context>, sources: [<context>, ...]} — an explicit group (2 or more sources,
+  #                   any contexts of the run; at most one explicit group per target).
+  # A same_tool / same_behavior group of fewer than 2 sources is left out (it would be the
+  # single-source projection). Default same_tool: on the default grid (2 tools x 3 behaviors)
+  # same_behavior gives each target a single source, same_tool two.
+  groups: [same_tool]
+  # Targets of the same_tool / same_behavior groups (explicit groups name their own);
+  # null: every context of the run (the default grid: 6 targets).
+  targets: null
+  # Settings of the multi-source jobs, each one of `settings`. Reduced: aug only (the main
+  # setting), which keeps the default run's added work to 6 alignment and 6 classification jobs.
+  settings: [aug]
+  # The table compares, per target, the multi-source transfer accuracy (TL, fused by the
+  # default rule, mean over repeats) with the best and the mean of the single-source
+  # projections of the same sources into that target, for this classifier (one of
+  # `classifiers`; mlp is the paper's).
+  classifier: mlp
 
 recognition:
   # Table I: 15-object recognition per context, 5-fold CV over trials, MLP, fused,
@@ -240,8 +328,9 @@ resources:
   # many jobs as cores is faster here than two-thread jobs: the stacked models' small
   # matmuls and Adam updates are memory-bound and stall when threads wait on each other.
   threads: 1
-  # GPUs each training job (transfer_projection, illustrative_latents) declares as Snakemake
-  # resource `gpu`: 0 on CPU machines; 1 where jobs train on a GPU (tl.device auto/cuda), so
+  # GPUs each training job (align_projection, classify_projection, illustrative_latents, and
+  # the curve's) declares as Snakemake resource `gpu`: 0 on CPU machines; 1 where jobs train on
+  # a GPU (tl.device auto/cuda: the encoders, and the MLP classifiers), so
   # that `--resources gpu=N` (or a cluster profile) caps how many share the GPUs.
   gpu: 0
 

@@ -78,7 +78,9 @@ def test_preset_fetches_the_published_file_and_plans_every_cross_tool_projection
 def test_preset_dry_run_downloads_imports_and_runs_60_projection_jobs(tmp_path):
     jobs = planned_jobs(run_snakemake(tmp_path, "-n", configfiles=(PRESET,)))
     assert jobs["download"] == 1 and jobs["import_features"] == 1, jobs
-    assert jobs["transfer_projection"] == 60 and jobs["recognize_context"] == 6, jobs  # 30 x aug, noaug
+    assert jobs["align_projection"] == 60 and jobs["classify_projection"] == 30 and jobs["recognize_context"] == 6, (
+        jobs
+    )  # 30 x aug, noaug
     assert "features_figure" not in jobs and jobs["fig2_illustrative"] == 1, jobs
 
 
@@ -119,7 +121,7 @@ def test_preset_runs_end_to_end_on_a_served_file(served, tmp_path):
     assert len(results) == 30
     data = json.loads(results[0].read_text())
     assert data["modalities"] == ["audio"] and data["dataset_source"] == "download"
-    assert {r["modality"] for r in data["records"]} == {"audio", "fused"}
+    assert {r["modality"] for r in data["records"]} == {"audio", "fused", "fused:uniform", "fused:test_accuracy"}
     table2 = (tmp_path / "results/tables/table2_transfer.csv").read_text().splitlines()[0]
     assert "real data (download)" in table2 and "config served" in table2
     figures = {p.name for p in tmp_path.glob("results/figures/*.png")}

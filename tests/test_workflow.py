@@ -2,6 +2,7 @@
 shared run (tests/conftest.py), the slow ones make runs of their own."""
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -9,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import ROOT, SHARED_RUN_CONFIGS, planned_jobs, run_snakemake
+from conftest import ROOT, SHARED_RUN_CONFIGS, load_config, planned_jobs, run_snakemake
 
 # The tiny smoke-test config shipped with the workflow (also used by the scripts).
 TINY = yaml.safe_load((ROOT / "config" / "tiny.yaml").read_text())
@@ -33,9 +34,16 @@ def test_shared_run_produces_every_output(shared_run):
     assert conds == {(c, k) for c in ("mlp", "svm") for k in ("baseline1", "baseline2", "tl", "kema", "kema_aligned")}
     # the tiny grid's 5 objects are not the released folds' 15: seeded splits, said in the log
     assert data["protocol"]["object_splits_used"] == "seeded"
-    log = (shared_run / "logs/transfer_projection/aug" / f"{res[0].stem}.log").read_text()
+    log = (shared_run / "logs/align_projection/aug" / f"{res[0].stem}.log").read_text()
     assert "the released splits cannot apply" in log
-    assert {r["modality"] for r in data["records"]} == {"audio", "effort", "force", "fused"}
+    modalities = {"audio", "effort", "force", "fused", "fused:uniform", "fused:test_accuracy"}
+    assert {r["modality"] for r in data["records"]} == modalities
+    # every fusion rule's fused records
+    assert {r["modality"] for r in data["records"] if "fusion" in r} == {
+        "fused",
+        "fused:uniform",
+        "fused:test_accuracy",
+    }
     assert len(data["splits"]) == 1 and all(len(s["novel"]) == 2 for s in data["splits"])
     rec = json.loads((shared_run / "results/recognition/metal-scissor/2-stirring-slow.json").read_text())
     assert 0.0 <= rec["accuracy"] <= 1.0
@@ -43,17 +51,48 @@ def test_shared_run_produces_every_output(shared_run):
     tables = {p.name for p in shared_run.glob("results/tables/*")}
     assert {
         f"{t}.{ext}"
-        for t in ("table1_recognition", "table2_transfer", "table3_delta", "ablations")
+        for t in ("table1_recognition", "table2_transfer", "table3_delta", "ablations", "fusion")
         for ext in ("csv", "md", "tex")
-    } | {"delta_matrix.csv"} == tables
+    } | {"delta_matrix.csv", "transfer_summary.csv"} == tables
     assert {p.name for p in shared_run.glob("results/figures/*.png")} == {
         "fig2_illustrative.png",
         "fig3_context_map.png",
         "features.png",
     }
-    # every job wrote its log
-    assert any(shared_run.glob("logs/transfer_projection/aug/*.log"))
-    assert "TL epoch" in next(shared_run.glob("logs/transfer_projection/aug/*.log")).read_text()
+    # the latent rows each alignment job cached; every job wrote its log
+    assert len(sorted(shared_run.glob("results/latent/aug/*__*.npz"))) == 12
+    assert "TL epoch" in next(shared_run.glob("logs/align_projection/aug/*.log")).read_text()
+    assert "classified in" in next(shared_run.glob("logs/classify_projection/*.log")).read_text()
+
+
+def test_the_transfer_tables_and_fig3_come_from_the_transfer_summary(shared_run):
+    from tooltransfer import tables
+    from tooltransfer.variants import resolve
+
+    path = shared_run / "results/tables/transfer_summary.csv"
+    assert path.read_text().startswith("# provenance: SIMULATED data")
+    summary = tables.read_summary(path)
+    # 12 projections × 2 classifiers × 5 conditions × 1 repeat × 6 modalities (3 fused, one per rule)
+    assert len(summary) == 12 * 2 * 5 * 6
+    assert summary.accuracy.between(0.0, 1.0).all()  # fractions, not percent
+    assert dict(zip(summary.modality, summary.fusion)) == {
+        "audio": "", "effort": "", "force": "",
+        "fused": "train_accuracy", "fused:uniform": "uniform", "fused:test_accuracy": "test_accuracy",
+    }  # fmt: skip
+    data = json.loads(next(shared_run.glob("results/transfer/aug/*__*.json")).read_text())
+    mine = summary[(summary.source == data["source"]) & (summary.target == data["target"])]
+    key = ["classifier", "condition", "modality", "repeat"]
+    got = {tuple(r[k] for k in key): r["accuracy"] for r in mine.to_dict("records")}
+    assert got == {tuple(r[k] for k in key): r["accuracy"] for r in data["records"]}
+    # the rendered tables are the summary's, as the step renders them
+    cfg = resolve(load_config(*(yaml.safe_load(p.read_text()) for p in SHARED_RUN_CONFIGS)))
+    for name, table in tables.transfer_tables(summary, ddof=cfg["tables"]["std_ddof"]).items():
+        md = (shared_run / f"results/tables/{name}.md").read_text()
+        provenance = md.rstrip("\n").splitlines()[-1].strip("*")
+        assert md == tables.to_markdown(table, tables.default_caption(table), provenance), name
+    # in the DAG: a new summary remakes the transfer tables and Fig. 3, and nothing else
+    jobs = planned_jobs(run_snakemake(shared_run, "-n", "--forcerun", "summarize_transfer"))
+    assert jobs == {"summarize_transfer": 1, "make_transfer_tables": 1, "fig3_context_map": 1, "all": 1}, jobs
 
 
 def test_nothing_to_do_after_a_complete_run(shared_run):
@@ -66,7 +105,8 @@ def test_command_line_overrides_equal_to_the_config_change_nothing(shared_run):
     res = run_snakemake(shared_run, "-n", "--config", "protocol={repeats: 1}", "tl={epochs: 3, lr: 1.0e-4}")
     assert planned_jobs(res) == {}, res.stdout[-2000:]
     res = run_snakemake(shared_run, "-n", "--config", "tl={epochs: 4}")
-    assert planned_jobs(res)["transfer_projection"] == 12, res.stdout[-2000:]
+    jobs = planned_jobs(res)
+    assert jobs["align_projection"] == 12 and jobs["classify_projection"] == 12, jobs
 
 
 @pytest.fixture(scope="module")
@@ -114,7 +154,7 @@ def test_changing_one_contexts_raw_file_reruns_only_that_context(shared_run, raw
         }
         jobs = planned_jobs(run_snakemake(workdir, "-n", "transfer", configfiles=configs))
         # one featurization; the raw run made no projection yet, so all 12 are planned
-        assert jobs == {"featurize": 1, "transfer_projection": 12, "transfer": 1}, jobs
+        assert jobs == {"featurize": 1, "align_projection": 12, "classify_projection": 12, "transfer": 1}, jobs
     finally:
         wav.write_bytes(original)  # the shared run's recordings as they were
 
@@ -129,17 +169,129 @@ def test_a_feature_override_reruns_only_that_context(shared_run, tmp_path):
 
 
 def test_one_projection_can_be_rebuilt_alone(shared_run):
-    out = shared_run / "results/transfer/aug/metal-scissor_2-stirring-slow__plastic-spoon_2-stirring-slow.json"
-    before = out.read_bytes()
-    out.unlink()
+    name = "metal-scissor_2-stirring-slow__plastic-spoon_2-stirring-slow"
+    files = [shared_run / f"results/transfer/aug/{name}.json", shared_run / f"results/latent/aug/{name}.npz"]
+    before = [p.read_bytes() for p in files]
+    for p in files:
+        p.unlink()
     try:
         run_snakemake(
-            shared_run, "--cores", "1", str(out.relative_to(shared_run)), "--allowed-rules", "transfer_projection"
+            shared_run,
+            "--cores",
+            "1",
+            str(files[0].relative_to(shared_run)),
+            "--allowed-rules",
+            "align_projection",
+            "classify_projection",
         )
-        assert out.read_bytes() == before  # deterministic: same config and seed, same bytes
+        # deterministic: same config and seed, same bytes
+        assert [p.read_bytes() for p in files] == before
     finally:
-        if not out.exists():
-            out.write_bytes(before)
+        for p, b in zip(files, before):
+            if not p.exists():
+                p.write_bytes(b)
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        {"mlp": {"epochs": 7}},
+        {"classifiers": ["mlp", "svm", "knn"]},
+        {"fusion": ["train_accuracy"]},
+        {"svm": {"C": 2.0}},
+    ],
+)
+def test_classifier_changes_rerun_classification_and_no_alignment(shared_run, tmp_path, change):
+    changed = write_config(tmp_path, change, "changed.yaml")
+    jobs = planned_jobs(run_snakemake(shared_run, "-n", configfiles=(*SHARED_RUN_CONFIGS, changed)))
+    assert jobs.get("classify_projection") == 12, jobs
+    assert not {"align_projection", "illustrative_latents", "featurize"} & set(jobs), jobs
+
+
+@pytest.mark.slow
+def test_the_shared_object_curve_is_its_own_target(shared_run):
+    from tooltransfer.tables import read_csv
+
+    # not part of `all`: the complete run planned none of it
+    assert not (shared_run / "results/curve").exists()
+    jobs = planned_jobs(run_snakemake(shared_run, "-n", "curve"))
+    # the default: Fig. 2's projection and one cross-tool projection, 1..3 shared objects (tiny)
+    assert jobs == {"align_curve": 6, "classify_curve": 6, "make_curve": 1, "curve": 1}, jobs
+    made = [shared_run / "results/curve", shared_run / "results/tables/curve.csv"]
+    made += [shared_run / f"results/figures/curve.{ext}" for ext in ("png", "pdf")]
+    try:
+        run_snakemake(shared_run, "--cores", "2", "curve")
+        curve = read_csv(shared_run / "results/tables/curve.csv")
+        assert sorted(set(curve.n_shared)) == [1, 2, 3]
+        assert set(curve.task) == {"cross_tool", "cross_behavior"} and (curve.n_projections == 1).all()
+        assert {"baseline1", "baseline2", "tl", "kema"} <= set(curve.condition)
+        # the baselines do not depend on the alignment: one value for every count
+        b1 = curve[curve.condition == "baseline1"].groupby("task").mean_percent.nunique()
+        assert (b1 == 1).all()
+        one = json.loads(next(shared_run.glob("results/curve/transfer/aug/1/*.json")).read_text())
+        assert one["n_shared"] == 1 and all(len(s["shared"]) == 1 for s in one["splits"])
+        assert (shared_run / "results/figures/curve.png").stat().st_size > 0
+    finally:  # the shared run as it was
+        shutil.rmtree(made[0], ignore_errors=True)
+        for p in made[1:]:
+            p.unlink(missing_ok=True)
+
+
+MS_GROUP = {
+    "target": "plastic-spoon_2-stirring-slow",
+    "sources": ["metal-scissor_2-stirring-slow", "plastic-spoon_3-stirring-fast"],
+}
+MS_JOBS = {"align_multi_source", "classify_multi_source", "make_multi_source_table"}
+
+
+def test_multi_source_jobs_are_planned_only_with_the_task(tmp_path):
+    def dry(config, *args, check=True):
+        configs = (write_config(tmp_path, config, "multi.yaml"),)
+        return run_snakemake(tmp_path, "-n", *args, configfiles=configs, check=check)
+
+    # the tiny 2 x 2 grid: a same_tool group would have one source, so the default plans none
+    res = dry(TINY)
+    assert not MS_JOBS & set(planned_jobs(res)) and "no target of this run has two or more sources" in res.stderr
+    jobs = planned_jobs(dry(dict(TINY, multi_source={"groups": [MS_GROUP]})))
+    assert {k: jobs.get(k) for k in MS_JOBS} == dict.fromkeys(MS_JOBS, 1), jobs
+    # task off: nothing planned, and a group the run could not use is not checked
+    off = {"groups": [{"target": "wooden-fork_6-poke", "sources": ["metal-scissor_6-poke", "plastic-spoon_6-poke"]}]}
+    jobs = planned_jobs(dry(dict(TINY, multi_source=off, tasks=["cross_tool", "all_pairs"])))
+    assert not MS_JOBS & set(jobs) and jobs["align_projection"] == 24, jobs
+    assert planned_jobs(dry(dict(TINY, multi_source=off, tasks=["cross_tool", "all_pairs"]), "multi_source")) == {
+        "multi_source": 1
+    }
+    # task on: that group is refused with one line naming the key
+    res = dry(dict(TINY, multi_source=off), check=False)
+    assert res.returncode != 0
+    assert "multi_source.groups[0]: wooden-fork_6-poke is not one of the run's contexts" in res.stdout + res.stderr
+
+
+@pytest.mark.slow
+def test_multi_source_group_runs_and_is_compared_with_its_sources(shared_run, tmp_path):
+    from tooltransfer.tables import read_csv
+
+    configs = (*SHARED_RUN_CONFIGS, write_config(tmp_path, {"multi_source": {"groups": [MS_GROUP]}}, "multi.yaml"))
+    made = [shared_run / "results/multi_source"]
+    made += [shared_run / f"results/tables/multi_source.{ext}" for ext in ("csv", "md", "tex")]
+    try:
+        # the single-source projections of the complete run are reused: no other job
+        jobs = planned_jobs(run_snakemake(shared_run, "-n", "multi_source", configfiles=configs))
+        assert jobs == {**dict.fromkeys(MS_JOBS, 1), "multi_source": 1}, jobs
+        run_snakemake(shared_run, "--cores", "2", "multi_source", configfiles=configs)
+        path = shared_run / "results/multi_source/aug/explicit/plastic-spoon_2-stirring-slow.json"
+        res = json.loads(path.read_text())
+        assert res["group"] == "explicit" and res["sources"] == MS_GROUP["sources"]
+        assert res["source"] == "+".join(MS_GROUP["sources"]) and res["task"] == "other"
+        assert {r["condition"] for r in res["records"]} == {"baseline1", "baseline2", "tl"}
+        table = read_csv(shared_run / "results/tables/multi_source.csv")
+        assert len(table) == 1 and table.loc[0, "n_sources"] == 2
+        assert table.loc[0, "best_source"] in MS_GROUP["sources"]
+        assert (shared_run / "results/tables/multi_source.md").read_text().count("SIMULATED") == 1
+    finally:  # the shared run as it was
+        shutil.rmtree(made[0], ignore_errors=True)
+        for p in made[1:]:
+            p.unlink(missing_ok=True)
 
 
 def test_lint_is_clean_and_rules_are_snakefmt_formatted():
@@ -157,7 +309,8 @@ def test_paper_config_plans_the_full_protocol_quickly(tmp_path):
     res = run_snakemake(tmp_path, "-n", configfiles=(ROOT / "config" / "paper.yaml",))
     elapsed = time.perf_counter() - t0
     jobs = planned_jobs(res)
-    assert jobs["transfer_projection"] == 1740 and jobs["featurize"] == 30, jobs
+    assert jobs["align_projection"] == 1740 and jobs["classify_projection"] == 870, jobs
+    assert jobs["featurize"] == 30, jobs
     print(f"paper dry run: {elapsed:.1f} s")  # recorded, not asserted (timings are noisy here)
 
 
@@ -186,7 +339,7 @@ def test_features_source_runs_exactly_what_the_file_holds(tmp_path):
     )
     configs = (write_config(tmp_path, cfg, "features.yaml"),)
     jobs = planned_jobs(run_snakemake(tmp_path, "-n", "transfer", configfiles=configs))
-    assert jobs == {"import_features": 1, "transfer_projection": 4, "transfer": 1}, jobs
+    assert jobs == {"import_features": 1, "align_projection": 4, "classify_projection": 2, "transfer": 1}, jobs
     run_snakemake(tmp_path, "--cores", "2", "transfer", configfiles=configs)
     out = sorted(p.name for p in tmp_path.glob("results/transfer/aug/*.json"))
     assert out == [
@@ -195,4 +348,4 @@ def test_features_source_runs_exactly_what_the_file_holds(tmp_path):
     ]
     data = json.loads((tmp_path / "results/transfer/aug" / out[0]).read_text())
     assert data["modalities"] == ["audio"] and data["dataset_source"] == "features"
-    assert {r["modality"] for r in data["records"]} == {"audio", "fused"}
+    assert {r["modality"] for r in data["records"]} == {"audio", "fused", "fused:uniform", "fused:test_accuracy"}

@@ -45,7 +45,7 @@ slurm-delete-logfiles-older-than: 10
 # Wait up to 60 s for outputs written on a compute node to appear on the shared file system.
 latency-wait: 60
 # Go on with the independent jobs when one fails (a failed projection does not stop the
-# other 1,739); the run still ends with an error and lists what failed.
+# other 869); the run still ends with an error and lists what failed.
 keep-going: true
 # Resubmit a failed job once (a node lost mid-job); a job that fails twice stays failed.
 retries: 1
@@ -68,14 +68,28 @@ default-resources:
 
 # Per-rule resources on top of the rule's own.
 set-resources:
-  # The projection jobs train the TL encoders: one GPU for each job (for each group job: its
+  # The alignment jobs train the TL encoders: one GPU for each job (for each group job: its
   # members share the GPU; tl.device auto uses CUDA where a job sees a GPU). gres is the
   # plugin's GRES syntax (-> --gres=gpu:1); a string, it is requested once per group job,
   # where an integer `gpu: 1` would be added up over a group's parallel members. For a GPU
   # model, write gres: "gpu:a100:1" (or gpu_model: "a100" -> --gpus=a100:1).
   # The rules' integer `gpu` resource (config resources.gpu) is set to 0 here for the same
   # reason: the GPU is asked for by gres alone.
-  transfer_projection:
+  align_projection:
+    slurm_partition: "gpu"
+    gres: "gpu:1"
+    gpu: 0
+  # The classification jobs (their MLPs use the group's GPU where there is one).
+  classify_projection:
+    slurm_partition: "gpu"
+    gres: "gpu:1"
+    gpu: 0
+  # A multi-source group's jobs, as a projection's.
+  align_multi_source:
+    slurm_partition: "gpu"
+    gres: "gpu:1"
+    gpu: 0
+  classify_multi_source:
     slurm_partition: "gpu"
     gres: "gpu:1"
     gpu: 0
@@ -84,10 +98,10 @@ set-resources:
     gpu: 0
 
 # Job granularity: bundle many small jobs into one submission each (Snakemake groups).
-# The paper config plans 1,818 jobs; without groups that is 1,818 sbatch calls, each job
+# The paper config plans 2,689 jobs; without groups that is 2,689 sbatch calls, each job
 # waiting in the queue and starting Snakemake (parsing the workflow, importing torch) for
 # itself. With these groups it is 71 submissions (6 data, 6 recognition, 58 transfer, 1
-# summary), the tiny config 6 instead of 42 (dry-run counts; timings in docs/cluster.md).
+# summary), the tiny config 6 instead of 55 (dry-run counts; timings in docs/cluster.md).
 groups:
   # Per tool: its simulator job and the featurization of its behaviors (connected jobs).
   simulate_tool: data
@@ -95,22 +109,31 @@ groups:
   # Per tool: recognition of each of its contexts and their fusion over behaviors.
   recognize_context: recognition
   recognize_all_behaviors: recognition
-  # The projection jobs, bundled 30 to a submission (group-components below).
-  transfer_projection: transfer
+  # A projection's alignment jobs (one per setting) and its classification job, bundled by
+  # the projection (group-components below).
+  align_projection: transfer
+  classify_projection: transfer
+  # A multi-source group's alignment and classification jobs likewise (task multi_source).
+  align_multi_source: transfer
+  classify_multi_source: transfer
   # Tables, figures and the archive: short jobs at the end, one submission.
   illustrative_latents: summary
   fig2_illustrative: summary
   features_figure: summary
   make_table1: summary
+  summarize_transfer: summary
   make_transfer_tables: summary
   fig3_context_map: summary
   make_archive: summary
+  make_multi_source_table: summary
 group-components:
-  # 30 independent projection jobs per group job: 1,740 -> 58 submissions; with cores 10
-  # each runs them 10 side by side (3 layers), asking for 10 CPUs, one GPU, 10 x 2,000 MB
-  # (the rule's mem_mb) and 3 x 45 min (its runtime; a paper-scale projection takes about
-  # 14 min on one CPU thread, so a group about 45 min on CPUs).
-  transfer: 30
-  # The summary jobs form up to 5 unconnected pieces (Table I; the transfer tables and
-  # Fig. 3; Fig. 2; the features figure; the archive): all in one submission.
-  summary: 5
+  # 15 projections per group job, each its 2 alignment jobs and its classification job:
+  # 870 projections -> 58 submissions. With cores 10 each runs 10 jobs side by side, asking for
+  # 10 CPUs, one GPU, 10 x 2,000 MB (the rules' mem_mb) and, as Snakemake adds up a group's
+  # layers, 3 x 45 min (30 alignment jobs) + 2 x 30 min (15 classification jobs) = 195 min
+  # (docs/cluster.md). 30 per group would halve the submissions but ask for 6 h.
+  transfer: 15
+  # The summary jobs form up to 6 unconnected pieces (Table I; the transfer summary, the
+  # transfer tables and Fig. 3; Fig. 2; the features figure; the archive; the multi-source
+  # table): all in one submission.
+  summary: 6

@@ -22,7 +22,8 @@ $defs:
       time_bins: {$ref: "#/$defs/posint"}
       freq_bins: {$ref: "#/$defs/posint"}
 required: [dataset, simulation, contexts, features, protocol, tasks, methods, classifiers,
-           settings, tl, kema, mlp, svm, tables, recognition, figures, resources, bench]
+           fusion, settings, tl, kema, mlp, svm, knn, dt, rf, ab, gn, tables, curve,
+           multi_source, recognition, figures, resources, bench]
 properties:
   dataset:
     type: object
@@ -108,7 +109,7 @@ properties:
     type: array
     minItems: 1
     uniqueItems: true
-    items: {enum: [cross_tool, cross_behavior, all_pairs]}
+    items: {enum: [cross_tool, cross_behavior, all_pairs, multi_source]}
   methods:
     type: array
     minItems: 1
@@ -118,7 +119,13 @@ properties:
     type: array
     minItems: 1
     uniqueItems: true
-    items: {enum: [mlp, svm]}
+    items: {enum: [mlp, svm, svm-lin, knn, dt, rf, ab, gn]}
+  fusion:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {enum: [train_accuracy, uniform, test_accuracy]}
+    contains: {const: train_accuracy}
   settings:
     type: array
     minItems: 1
@@ -183,6 +190,73 @@ properties:
     required: [std_ddof]
     properties:
       std_ddof: {enum: [0, 1, null]}
+  knn:
+    type: object
+    additionalProperties: false
+    required: [n_neighbors]
+    properties:
+      n_neighbors: {$ref: "#/$defs/posint"}
+  dt:
+    type: object
+    additionalProperties: false
+    required: [max_depth]
+    properties:
+      max_depth: {anyOf: [{type: "null"}, {$ref: "#/$defs/posint"}]}
+  rf:
+    type: object
+    additionalProperties: false
+    required: [n_estimators, max_depth]
+    properties:
+      n_estimators: {$ref: "#/$defs/posint"}
+      max_depth: {anyOf: [{type: "null"}, {$ref: "#/$defs/posint"}]}
+  ab:
+    type: object
+    additionalProperties: false
+    required: [n_estimators, learning_rate]
+    properties:
+      n_estimators: {$ref: "#/$defs/posint"}
+      learning_rate: {type: number, exclusiveMinimum: 0}
+  gn:
+    type: object
+    additionalProperties: false
+    required: [var_smoothing]
+    properties:
+      var_smoothing: {type: number, minimum: 0}
+  curve:
+    type: object
+    additionalProperties: false
+    required: [projections, counts, setting, classifier]
+    properties:
+      projections:
+        type: [array, "null"]
+        minItems: 1
+        items:
+          anyOf:
+            - {enum: [cross_tool, cross_behavior]}
+            - {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/$defs/context"}}
+      counts: {type: [array, "null"], minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/posint"}}
+      setting: {enum: [aug, noaug]}
+      classifier: {enum: [mlp, svm, svm-lin, knn, dt, rf, ab, gn]}
+  multi_source:
+    type: object
+    additionalProperties: false
+    required: [groups, targets, settings, classifier]
+    properties:
+      groups:
+        type: array
+        minItems: 1
+        items:
+          anyOf:
+            - {enum: [same_tool, same_behavior]}
+            - type: object
+              additionalProperties: false
+              required: [target, sources]
+              properties:
+                target: {$ref: "#/$defs/context"}
+                sources: {type: array, minItems: 2, uniqueItems: true, items: {$ref: "#/$defs/context"}}
+      targets: {type: [array, "null"], minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/context"}}
+      settings: {type: array, minItems: 1, uniqueItems: true, items: {enum: [aug, noaug]}}
+      classifier: {enum: [mlp, svm, svm-lin, knn, dt, rf, ab, gn]}
   recognition:
     type: object
     additionalProperties: false

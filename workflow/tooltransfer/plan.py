@@ -48,10 +48,13 @@ class Plan:
     left_out: tuple = ()  # configured contexts and modalities that the data do not hold
 
     def projections(self, tasks) -> list[tuple[str, str]]:
-        """Unique (source, target) pairs over the requested tasks, available contexts only."""
+        """Unique (source, target) pairs over the requested tasks, available contexts only (the
+        multi-source task plans groups, not projections: :func:`tooltransfer.multi_source.plan_groups`)."""
         ctx = set(self.contexts)
         out = {}
         for task in tasks:
+            if task == vocabulary.MULTI_SOURCE_TASK:
+                continue
             for p in vocabulary.projections(task, self.tools, self.behaviors):
                 if p[0] in ctx and p[1] in ctx:
                     out[p] = None
@@ -263,3 +266,69 @@ def check_raw_data(plan: Plan, config: dict, root: str) -> None:
 def _raw_has_context(root: str, tool: str, behavior: str) -> bool:
     trials = Path(root, f"ur5_{tool}").glob("*/trial-*")
     return any((trial / behavior).is_dir() for trial in trials)
+
+
+# What each transfer step reads of the config: a step's jobs rerun when these parts change, and
+# only then (an alignment job never sees the classifiers' settings).
+_CLASSIFY_ONLY = ("transfer_rows", "augment_baselines", "augment_transfer")
+
+
+def align_config(config: dict) -> dict:
+    """The config an alignment job (TL encoders, KEMA, the illustrative latents) reads."""
+    protocol = {k: v for k, v in config["protocol"].items() if k not in _CLASSIFY_ONLY}
+    kema = {k: v for k, v in config["kema"].items() if k != "variants"}
+    return {"protocol": protocol, "tl": dict(config["tl"]), "kema": kema, "methods": list(config["methods"])}
+
+
+def classify_config(config: dict) -> dict:
+    """The config a classification job (every classifier, condition and fusion rule) reads."""
+    out = {
+        "protocol": dict(config["protocol"]),
+        "methods": list(config["methods"]),
+        "classifiers": list(config["classifiers"]),
+        "fusion": list(config["fusion"]),
+        "kema": {"variants": list(config["kema"].get("variants", []))},
+        "tl": {"device": config["tl"]["device"]},
+    }
+    from .classify import SECTIONS
+
+    out.update({s: dict(config[s]) for s in SECTIONS})
+    return out
+
+
+def curve_plan(plan: Plan, config: dict) -> tuple[list[tuple[str, str]], list[int]]:
+    """The shared-object curve's projections and counts (config ``curve``).
+
+    ``projections``: task names expand to that task's projections of the run's grid; a pair
+    must be of two of the run's contexts. null: the Fig. 2 projection and the first
+    cross-tool projection into its target, those of them that the run has. ``counts``: null
+    is 1, 2, …, ``protocol.shared_objects``. ConfigError naming the key on a value the run
+    cannot use.
+    """
+    curve = config["curve"]
+    n_shared = config["protocol"]["shared_objects"]
+    counts = list(curve["counts"] or range(1, n_shared + 1))
+    too_many = [n for n in counts if n > n_shared]
+    if too_many:
+        raise ConfigError(f"curve.counts: {too_many} exceed protocol.shared_objects = {n_shared}")
+    out = {}
+    if curve["projections"] is None:
+        fig = config["figures"]
+        pair = (fig["illustrative_source"], fig["illustrative_target"])
+        if all(c in plan.contexts for c in pair):
+            out[pair] = None
+        into = [p for p in plan.projections(["cross_tool"]) if p[1] == pair[1]]
+        out.update(dict.fromkeys(into[:1]))
+        return list(out), counts
+    for i, item in enumerate(curve["projections"]):
+        if isinstance(item, str):
+            out.update(dict.fromkeys(plan.projections([item])))
+            continue
+        source, target = item
+        missing = [c for c in (source, target) if c not in plan.contexts]
+        if missing:
+            raise ConfigError(f"curve.projections[{i}]: {missing[0]} is not one of the run's contexts")
+        if source == target:
+            raise ConfigError(f"curve.projections[{i}]: source and target are both {source}")
+        out[(source, target)] = None
+    return list(out), counts

@@ -208,19 +208,37 @@ def recognize_all_behaviors(*, folds, json, tool, objects, dataset_source, log):
 
 
 # ---------------------------------------------------------------- transfer
-def transfer(
-    source_features, target_features, source, target, setting, config, modalities, source_kind, output, threads, log
+def align(
+    *,
+    source_features,
+    target_features,
+    latent,
+    source,
+    target,
+    setting,
+    config,
+    modalities,
+    threads,
+    log,
+    n_shared=None,
 ):
-    """Every repeat, method, classifier and condition of one projection in one setting."""
+    """The latent rows of one projection in one setting (TL encoders and KEMA), as one npz ``latent``.
+
+    ``source``/``target``: the contexts; ``config``: the alignment's part of the config
+    (:func:`tooltransfer.plan.align_config`); ``n_shared``: align with only the first n shared
+    objects of each repeat (the curve's wildcard).
+    """
+    if n_shared is not None:
+        n_shared = int(n_shared)
     from .io.store import load_context
-    from .protocol import ProtocolParams, run_projection
+    from .protocol import ProtocolParams, align_projection
 
     params = ProtocolParams.from_config(config)
     src, tgt = load_context(source_features), load_context(target_features)
     mods = [m for m in modalities if m in src.X and m in tgt.X]
     t0 = time.perf_counter()
     with limited_threads(threads):
-        res = run_projection(
+        latents = align_projection(
             src,
             tgt,
             source=source,
@@ -228,44 +246,151 @@ def transfer(
             setting=setting,
             modalities=mods,
             methods=config["methods"],
-            classifiers=config["classifiers"],
             params=params,
+            n_shared=n_shared,
             log=log.info,
         )
-    res["dataset_source"] = source_kind
-    res["params"] = {k: config[k] for k in ("protocol", "tl", "kema", "mlp", "svm")}
-    write_json(output, res)  # no timings inside: same config and seed give the same bytes
-    fused = {}
-    for r in res["records"]:
-        if r["modality"] == "fused" and r["classifier"] == config["classifiers"][0]:
-            fused.setdefault(r["condition"], []).append(r["accuracy"])
-    # mean ± std over repeats with np.std's ddof 0, as the authors' harness reports a projection
-    summary = ", ".join(f"{c} {100 * np.mean(v):.1f} ± {100 * np.std(v):.1f} %" for c, v in fused.items())
+    latents.meta["config"] = {k: config[k] for k in ("protocol", "tl", "kema")}
+    write_npz(latent, **latents.to_arrays())
     log.info(
-        f"{source} -> {target} [{setting}, protocol {params.variant}] done in "
-        f"{time.perf_counter() - t0:.1f} s: {summary} (fused {config['classifiers'][0].upper()}, "
-        f"mean ± std over {params.repeats} repeats, ddof 0)"
+        f"{source} -> {target} [{setting}] aligned in {time.perf_counter() - t0:.1f} s: "
+        f"{len(latents.train)} latent training sets, {len(latents.test)} latent test sets"
     )
 
 
-def illustrative(source_features, target_features, figure, config, output, threads, log):
-    """Latent features of the illustrative projection (Fig. 2)."""
+def classify(
+    *,
+    latent,
+    source_features,
+    target_features,
+    transfer,
+    source,
+    target,
+    config,
+    modalities,
+    dataset_source,
+    threads,
+    log,
+    settings=None,
+    setting=None,
+    n_shared=None,
+):
+    """Every classifier, condition and fusion rule of one projection, one result file per setting.
+
+    ``latent`` / ``transfer``: the latent files and result files, one per setting of ``settings``
+    (or of the one ``setting``, as the curve's wildcard gives it); ``config``: the
+    classification's part of the config (:func:`tooltransfer.plan.classify_config`);
+    ``n_shared``: the curve's count, only named in the log (the latents carry it).
+    """
     from .io.store import load_context
-    from .protocol import ProtocolParams, illustrative_latents
+
+    src, tgt = load_context(source_features), load_context(target_features)
+    _classify_latents(
+        src,
+        tgt,
+        latent=latent,
+        transfer=transfer,
+        source=source,
+        target=target,
+        settings=list(settings) if settings is not None else [setting],
+        config=config,
+        modalities=modalities,
+        dataset_source=dataset_source,
+        threads=threads,
+        log=log,
+        note="" if n_shared is None else f", first {n_shared} shared objects",
+    )
+
+
+def _classify_latents(
+    src,
+    tgt,
+    *,
+    latent,
+    transfer,
+    source,
+    target,
+    settings,
+    config,
+    modalities,
+    dataset_source,
+    threads,
+    log,
+    note="",
+    extra=None,
+):
+    """:func:`classify` of loaded features (``src``: one source context, or a group's sources
+    pooled); ``note``: added to the log line; ``extra``: fields added to every result file."""
+    from .classify import SECTIONS
+    from .latent import Latents
+    from .protocol import ProtocolParams, classify_projection
 
     params = ProtocolParams.from_config(config)
+    first = config["classifiers"][0]
+    for setting, latent_path, output in zip(settings, latent, transfer, strict=True):
+        latents = Latents.from_arrays(read_npz(latent_path), where=str(latent_path))
+        meta = latents.meta
+        if (meta["source"], meta["target"], meta["setting"]) != (source, target, setting):
+            raise ValueError(
+                f"{latent_path}: latents of {meta['source']} -> {meta['target']} [{meta['setting']}], "
+                f"not of {source} -> {target} [{setting}]"
+            )
+        missing = [m for m in meta["modalities"] if m not in modalities]
+        if missing:
+            raise ValueError(f"{latent_path}: modality {missing[0]} is not one of the run's {list(modalities)}")
+        t0 = time.perf_counter()
+        with limited_threads(threads):
+            res = classify_projection(
+                src,
+                tgt,
+                latents,
+                classifiers=config["classifiers"],
+                params=params,
+                fusion=config["fusion"],
+                log=log.info,
+            )
+        res["dataset_source"] = dataset_source
+        aligned = meta["config"]
+        res["params"] = {
+            "protocol": config["protocol"],
+            "tl": aligned["tl"],
+            "kema": {**aligned["kema"], **config["kema"]},
+            **{k: config[k] for k in SECTIONS},
+        }
+        res.update(extra or {})
+        write_json(output, res)  # no timings inside: same config and seed give the same bytes
+        fused = {}
+        for r in res["records"]:
+            if r["modality"] == "fused" and r["classifier"] == first:
+                fused.setdefault(r["condition"], []).append(r["accuracy"])
+        # mean ± std over repeats with np.std's ddof 0, as the authors' harness reports a projection
+        summary = ", ".join(f"{c} {100 * np.mean(v):.1f} ± {100 * np.std(v):.1f} %" for c, v in fused.items())
+        log.info(
+            f"{source} -> {target} [{setting}{note}, protocol {params.variant}] classified in "
+            f"{time.perf_counter() - t0:.1f} s: {summary} (fused {first.upper()}, mean ± std over "
+            f"{len(res['splits'])} repeats, ddof 0)"
+        )
+
+
+def illustrative_latents(*, source_features, target_features, illustrative, figure, config, setting, threads, log):
+    """Latent features of the illustrative projection (Fig. 2) in ``setting``, as one npz ``illustrative``."""
+    from . import protocol
+    from .io.store import load_context
+
+    params = protocol.ProtocolParams.from_config(config)
     with limited_threads(threads):
-        res = illustrative_latents(
+        res = protocol.illustrative_latents(
             load_context(source_features),
             load_context(target_features),
             source=figure["illustrative_source"],
             target=figure["illustrative_target"],
             modality=figure["illustrative_modality"],
             params=params,
+            setting=setting,
             log=log.info,
         )
     write_npz(
-        output,
+        illustrative,
         **{
             k: (np.asarray(v).astype(str) if k.endswith("object") or isinstance(v, (str, list)) else v)
             for k, v in res.items()
@@ -274,19 +399,91 @@ def illustrative(source_features, target_features, figure, config, output, threa
     log.info(f"illustrative latents of {res['source']} -> {res['target']} ({res['modality']}) written")
 
 
+# ---------------------------------------------------------------- multi-source transfer
+def _load_group(source_features, target_features):
+    """The sources' and the target's features, and the sources pooled over their common rows."""
+    from .io.store import load_context
+    from .multi_source import group_rows, pool_contexts
+
+    srcs, tgt = [load_context(p) for p in source_features], load_context(target_features)
+    return srcs, tgt, pool_contexts(srcs, *group_rows(srcs, tgt), names=[str(p) for p in source_features])
+
+
+def align_multi_source(
+    *, source_features, target_features, sources, target, group, setting, config, modalities, latent, threads, log
+):
+    """The TL latent rows of one multi-source group in one setting (:func:`tooltransfer.multi_source.align_group`)."""
+    from .multi_source import align_group
+    from .protocol import ProtocolParams
+
+    srcs, tgt, pooled = _load_group(source_features, target_features)
+    mods = [m for m in modalities if m in pooled.X and m in tgt.X]
+    t0 = time.perf_counter()
+    with limited_threads(threads):
+        latents = align_group(
+            srcs,
+            tgt,
+            sources=sources,
+            target=target,
+            setting=setting,
+            modalities=mods,
+            params=ProtocolParams.from_config(config),
+            log=log.info,
+        )
+    latents.meta.update(group=group, config={k: config[k] for k in ("protocol", "tl", "kema")})
+    write_npz(latent, **latents.to_arrays())
+    log.info(
+        f"{group} group of {target} [{setting}]: {len(sources)} sources aligned in {time.perf_counter() - t0:.1f} s"
+    )
+
+
+def classify_multi_source(
+    *,
+    latent,
+    source_features,
+    target_features,
+    sources,
+    target,
+    group,
+    settings,
+    config,
+    modalities,
+    dataset_source,
+    results,
+    threads,
+    log,
+):
+    """Every classifier and condition of one multi-source group, one result file per setting
+    (baseline 2 trains on every source's rows; see :func:`classify`)."""
+    from .multi_source import group_id
+
+    _, tgt, pooled = _load_group(source_features, target_features)
+    extra = {"group": group, "sources": list(sources)}
+    _classify_latents(
+        pooled,
+        tgt,
+        latent=latent,
+        transfer=results,
+        source=group_id(sources),
+        target=target,
+        settings=settings,
+        config=config,
+        modalities=modalities,
+        dataset_source=dataset_source,
+        threads=threads,
+        log=log,
+        extra=extra,
+    )
+
+
 # ---------------------------------------------------------------- tables and figures
-def _write_tables(built: dict, outdir, line: str):
+def _write_tables(built: dict, paths: dict, line: str):
+    """Write each table of ``built`` to its (csv, md, tex) ``paths[name]``, labelled ``tab:<name>``."""
     from . import tables
 
     for name, table in built.items():
-        tables.write_table(
-            table,
-            csv=Path(outdir) / f"{name}.csv",
-            markdown=Path(outdir) / f"{name}.md",
-            latex=Path(outdir) / f"{name}.tex",
-            label=f"tab:{name}",
-            provenance=line,
-        )
+        csv, md, tex = paths[name]
+        tables.write_table(table, csv=csv, markdown=md, latex=tex, label=f"tab:{name}", provenance=line)
 
 
 def make_table1(
@@ -304,19 +501,43 @@ def make_table1(
     from .provenance import describe
 
     table = tables.table1(tables.read_recognition(recognition), tables.read_recognition(all_behaviors))
-    tables.write_table(
-        table,
-        csv=table1_recognition_csv,
-        markdown=table1_recognition_md,
-        latex=table1_recognition_tex,
-        label="tab:table1_recognition",
-        provenance=describe(provenance),
-    )
+    paths = {"table1_recognition": (table1_recognition_csv, table1_recognition_md, table1_recognition_tex)}
+    _write_tables({"table1_recognition": table}, paths, describe(provenance))
     log.info(f"Table I from {len(recognition)} contexts and {len(all_behaviors)} tools")
 
 
-def make_transfer_tables(transfer_paths, contexts, provenance, outdir, log, std_ddof=1):
-    """Tables II and III, the ablations and the AΔ matrix from the per-projection result files.
+def summarize_transfer(*, transfer, summary, provenance, log):
+    """The transfer summary ``summary`` (one tidy CSV, fractions) of the per-projection result files ``transfer``."""
+    from . import tables
+    from .provenance import describe
+
+    frame = tables.transfer_summary(tables.load_transfer_records(transfer))
+    tables.write_summary(summary, frame, describe(provenance))
+    log.info(f"transfer summary of {len(transfer)} projection files: {len(frame)} rows")
+
+
+def make_transfer_tables(
+    *,
+    summary,
+    table2_transfer_csv,
+    table2_transfer_md,
+    table2_transfer_tex,
+    table3_delta_csv,
+    table3_delta_md,
+    table3_delta_tex,
+    ablations_csv,
+    ablations_md,
+    ablations_tex,
+    fusion_csv,
+    fusion_md,
+    fusion_tex,
+    delta_matrix_csv,
+    contexts,
+    provenance,
+    std_ddof,
+    log,
+):
+    """Tables II and III, the ablations, the fusion rules and the AΔ matrix from the transfer summary.
 
     ``std_ddof`` is the ddof of every ± (a std over projections).
     """
@@ -324,15 +545,58 @@ def make_transfer_tables(transfer_paths, contexts, provenance, outdir, log, std_
     from .provenance import describe
 
     line = describe(provenance)
-    summary = tables.projection_summary(tables.load_transfer_records(transfer_paths, modalities=["fused"]))
-    built = {
-        "table2_transfer": tables.table2(summary, ddof=std_ddof),
-        "table3_delta": tables.table3(summary, ddof=std_ddof),
-        "ablations": tables.ablations(summary, ddof=std_ddof),
+    frame = tables.read_summary(summary)
+    built = tables.transfer_tables(frame, ddof=std_ddof)
+    paths = {
+        "table2_transfer": (table2_transfer_csv, table2_transfer_md, table2_transfer_tex),
+        "table3_delta": (table3_delta_csv, table3_delta_md, table3_delta_tex),
+        "ablations": (ablations_csv, ablations_md, ablations_tex),
+        "fusion": (fusion_csv, fusion_md, fusion_tex),
     }
-    _write_tables(built, outdir, line)
-    tables.write_csv(Path(outdir) / "delta_matrix.csv", tables.delta_matrix(summary, list(contexts)), line)
-    log.info(f"tables from {len(transfer_paths)} projection files: {', '.join(built)} + delta_matrix ({line})")
+    _write_tables(built, paths, line)
+    matrix = tables.delta_matrix(tables.projection_summary(frame), list(contexts))
+    tables.write_csv(delta_matrix_csv, matrix, line)
+    log.info(f"tables from the summary's {len(frame)} rows: {', '.join(built)} + delta_matrix ({line})")
+
+
+def make_curve(*, curve, csv, png, pdf, provenance, log):
+    """The shared-object curve (``csv`` and figure) from its per-count, per-projection result files ``curve``."""
+    from . import figures, tables
+    from .provenance import describe
+
+    line = describe(provenance)
+    records = tables.load_transfer_records(curve, modalities=["fused"], fields=("n_shared",))
+    summary = tables.curve_summary(records)
+    tables.write_csv(csv, summary, line)
+    figures.save_figure(figures.curve_figure(summary, footer=line), png, pdf)
+    log.info(
+        f"shared-object curve from {len(curve)} result files: counts "
+        f"{sorted(set(summary['n_shared']))}, tasks {sorted(set(summary['task']))}"
+    )
+
+
+def make_multi_source_table(
+    *, multi, single, multi_source_csv, multi_source_md, multi_source_tex, provenance, classifier, log
+):
+    """The multi-source table from the groups' result files and their sources' single-source ones."""
+    from . import fuse, tables
+    from .provenance import describe
+
+    line = describe(provenance)
+    table = tables.multi_source_table(
+        tables.load_transfer_records(multi, modalities=[fuse.FUSED], fields=("group",)),
+        tables.load_transfer_records(single, modalities=[fuse.FUSED]),
+        classifier=classifier,
+    )
+    tables.write_table(
+        table,
+        csv=multi_source_csv,
+        markdown=multi_source_md,
+        latex=multi_source_tex,
+        label="tab:multi_source",
+        provenance=line,
+    )
+    log.info(f"multi-source table from {len(multi)} group files and {len(single)} single-source files ({line})")
 
 
 def fig2_illustrative(*, illustrative, png, pdf, n_objects, provenance, log):
@@ -360,14 +624,12 @@ def fig2_illustrative(*, illustrative, png, pdf, n_objects, provenance, log):
     log.info(f"Fig. 2 written to {png} and {pdf}")
 
 
-def fig3_context_map(*, delta, png, pdf, contexts, provenance, log):
-    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the matrix read back from its tidy CSV ``delta``)."""
+def fig3_context_map(*, summary, png, pdf, contexts, provenance, log):
+    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the AΔ matrix of the transfer summary ``summary``)."""
     from . import figures, tables
     from .provenance import describe
 
-    long = tables.read_csv(delta)
-    matrix = long.pivot(index="source", columns="target", values="delta_percent") / 100.0
-    matrix = matrix.reindex(index=list(contexts), columns=list(contexts))
+    matrix = tables.delta_matrix(tables.projection_summary(tables.read_summary(summary)), list(contexts))
     figures.save_figure(figures.fig3_context_map(matrix, footer=describe(provenance)), png, pdf)
     log.info(f"Fig. 3 written to {png} and {pdf} ({matrix.shape[0]} contexts)")
 

@@ -1,0 +1,6 @@
+"""Snakemake script of rule align_curve."""
+
+from tooltransfer import steps
+from tooltransfer.smk import run_step
+
+run_step(snakemake, steps.align)  # noqa: F821
