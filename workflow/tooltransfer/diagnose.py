@@ -75,27 +75,17 @@ def kema_correlations(source_data, target_data, *, source, target, setting, moda
     alignment (learnt on the shared classes) of the aligned variant.
     """
     from . import kema
-    from .protocol import common_rows, repeat_sets
-    from .splits import object_splits_used, projection_splits, stable_seed
+    from .protocol import alignment_sets, projection_split_plan
+    from .splits import stable_seed
 
-    objects, trials = common_rows(source_data, target_data)
-    kind, _ = object_splits_used(params.object_splits, objects, params.shared_objects, params.repeats)
-    splits = projection_splits(
-        source,
-        target,
-        objects,
-        trials,
-        repeats=params.repeats,
-        n_shared=params.shared_objects,
-        n_folds=params.folds,
-        seed=params.seed,
-        object_splits=kind,
+    objects, trials, splits, _ = projection_split_plan(
+        source_data, target_data, source=source, target=target, params=params
     )
     width = params.kema.get("n_components", 100)
     out = {"shared": [], "novel": [], "novel_aligned": []}
     for r, sp in enumerate(splits):
         for m in modalities:
-            st = repeat_sets(
+            st = alignment_sets(
                 source_data,
                 target_data,
                 sp,

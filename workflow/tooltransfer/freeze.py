@@ -15,8 +15,8 @@ from itertools import product
 
 import numpy as np
 
-from .protocol import ProtocolParams, common_rows, repeat_sets
-from .splits import object_splits_used, projection_splits, stable_seed
+from .protocol import ProtocolParams, alignment_sets, projection_split_plan
+from .splits import stable_seed
 from .threads import limited_threads
 from .triplet import fit_triplet_encoders
 
@@ -31,22 +31,12 @@ def projection_tl_job(
 ) -> dict:
     """The TL training of one projection job, as the protocol sets it up (same rows, same
     augmentation and encoder seeds): ``fit_triplet_encoders``' first five arguments by name."""
-    objects, trials = common_rows(source_data, target_data)
-    kind, _ = object_splits_used(params.object_splits, objects, params.shared_objects, params.repeats)
-    splits = projection_splits(
-        source,
-        target,
-        objects,
-        trials,
-        repeats=params.repeats,
-        n_shared=params.shared_objects,
-        n_folds=params.folds,
-        seed=params.seed,
-        object_splits=kind,
+    objects, trials, splits, _ = projection_split_plan(
+        source_data, target_data, source=source, target=target, params=params
     )
     job = {"X_source": [], "y_source": [], "X_target": [], "y_target": [], "seeds": []}
     for r, m in product(range(len(splits)), modalities):
-        sets = repeat_sets(
+        sets = alignment_sets(
             source_data,
             target_data,
             splits[r],
