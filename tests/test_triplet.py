@@ -329,12 +329,12 @@ def test_resolve_update():
     from tooltransfer.stacked import COMPILE_MIN_UPDATES, resolve_update
 
     bf16, fp32 = torch.bfloat16, torch.float32
-    assert resolve_update("auto", "cpu", bf16, COMPILE_MIN_UPDATES) == "compiled"
+    assert resolve_update("auto", "cpu", bf16, COMPILE_MIN_UPDATES, compiler=True) == "compiled"
     assert resolve_update("auto", "cpu", bf16, COMPILE_MIN_UPDATES / 2) == "eager"
     assert resolve_update("auto", "cpu", fp32, 1e15) == "eager"
     assert resolve_update("auto", "cuda", bf16, 1e15) == "eager"
     assert resolve_update("eager", "cpu", bf16, 1e15) == "eager"
-    assert resolve_update("compiled", "cpu", bf16, 1) == "compiled"
+    assert resolve_update("compiled", "cpu", bf16, 1, compiler=True) == "compiled"
     with pytest.raises(ValueError, match="update: 'compiled' needs the bf16"):
         resolve_update("compiled", "cpu", fp32, 1e15)
     assert resolve_update("auto", "cpu", bf16, 1e15, compiler=False) == "eager"
@@ -348,6 +348,52 @@ def test_cpp_compiler_detection(monkeypatch):
     monkeypatch.setenv("PATH", "/nonexistent")
     monkeypatch.delenv("CXX", raising=False)
     assert cpp_compiler_available() is False
+    from tooltransfer.stacked import COMPILE_MIN_UPDATES, resolve_update
+
+    # detected where it decides: without a compiler a large bf16 job stays eager, "compiled" is refused
+    assert resolve_update("auto", "cpu", torch.bfloat16, COMPILE_MIN_UPDATES) == "eager"
+    with pytest.raises(ValueError, match="update: 'compiled' needs a C[+][+] compiler"):
+        resolve_update("compiled", "cpu", torch.bfloat16, 1)
+
+
+def test_resolve_update_asks_for_the_compiler_only_where_it_decides(monkeypatch):
+    import tooltransfer.stacked as stacked
+
+    asked = []
+    monkeypatch.setattr(stacked, "cpp_compiler_available", lambda: asked.append(1) or True)
+    bf16 = torch.bfloat16
+    assert stacked.resolve_update("auto", "cpu", bf16, stacked.COMPILE_MIN_UPDATES / 2) == "eager"
+    assert stacked.resolve_update("auto", "cpu", torch.float32, 1e15) == "eager"
+    assert stacked.resolve_update("eager", "cpu", bf16, 1e15) == "eager"
+    assert asked == []
+    assert stacked.resolve_update("auto", "cpu", bf16, stacked.COMPILE_MIN_UPDATES) == "compiled"
+    assert asked == [1]
+
+
+def test_flat_adam_is_fused_torch_adam_bitwise():
+    """Known answer: torch.optim.Adam(fused=True), step for step, on the same gradients."""
+    from tooltransfer.stacked import FlatAdam
+
+    gen = torch.Generator().manual_seed(1)
+    n, lr = 5000, 1e-4
+    p = torch.randn(n, generator=gen)
+    ref = p.clone()
+    p.grad, ref.grad = torch.zeros(n), torch.zeros(n)
+    ours = FlatAdam(p, lr=lr, betas=(0.9, 0.999), eps=1e-8)
+    theirs = torch.optim.Adam([ref], lr=lr, betas=(0.9, 0.999), eps=1e-8, fused=True)
+    for t in range(40):
+        scale = 10.0 ** torch.empty(n).uniform_(-8, 0, generator=gen)
+        g = torch.randn(n, generator=gen) * scale
+        if t >= 30:  # zero gradients: Adam keeps moving on its moments
+            g.zero_()
+        p.grad.copy_(g)
+        ref.grad.copy_(g)
+        ours.step()
+        theirs.step()
+        assert torch.equal(p, ref), t
+    state = theirs.state[ref]
+    assert torch.equal(ours.exp_avg, state["exp_avg"]) and torch.equal(ours.exp_avg_sq, state["exp_avg_sq"])
+    assert ours.t == int(state["step"]) == 40
 
 
 @pytest.mark.parametrize("compiled", [False, pytest.param(True, marks=needs_compiler)])

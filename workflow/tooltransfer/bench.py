@@ -24,7 +24,7 @@ import torch
 
 from .classify import standardizer
 from .device import cpu_has_bf16, select_device, select_precision
-from .stacked import StackedMLP, cpp_compiler_available, init_mlp, mlp_params, resolve_update
+from .stacked import StackedMLP, init_mlp, mlp_params, resolve_update
 from .threads import limited_threads
 from .triplet import fit_triplet_encoders, triplet_schedule
 
@@ -425,7 +425,7 @@ def _tl_throughput(
     dims = [d, *HIDDEN, LATENT]
     n_params = mlp_params(dims)
     n_updates = n_encoders * epochs * steps_per_epoch * n_params
-    update = resolve_update(update, dev.type, dtype, n_updates, compiler=cpp_compiler_available())
+    update = resolve_update(update, dev.type, dtype, n_updates)
 
     # ---- naive: one encoder at a time, fp32; median epoch time, first (warm-up) epoch dropped
     naive_epochs = []

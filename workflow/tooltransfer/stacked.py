@@ -9,8 +9,8 @@ tensors and applied with ``torch.baddbmm``; forward and backward passes are writ
 Mixed precision: master weights and Adam's state are float32; with a bf16 compute dtype the
 matmuls run on bf16 copies of the weights (float32 accumulation inside the kernel, as under
 ``torch.autocast``) and give bf16 gradients. The update is either *eager* — the gradients are
-cast to float32, one ``torch.optim.Adam`` (fused kernel where available) updates the flat float32
-parameter buffer and the weights are cast to bf16 again (three passes over the parameters) — or
+cast to float32, Adam's fused kernel (:class:`FlatAdam`; ``torch.optim.Adam`` where a device has
+none) updates the flat float32 parameter buffer and the weights are cast to bf16 again (three passes over the parameters) — or
 *compiled* (bf16 on CPU): one ``torch.compile``-generated loop reads the bf16 gradient, updates
 parameter and moments and writes the bf16 copy in a single pass (same arithmetic as
 ``torch.optim.Adam``; 28 instead of 40 bytes per parameter and one pass instead of three, half
@@ -55,13 +55,14 @@ def cpp_compiler_available() -> bool:
 
 
 def resolve_update(
-    preference: str, device_type: str, dtype: torch.dtype, n_updates: float, *, compiler: bool = True
+    preference: str, device_type: str, dtype: torch.dtype, n_updates: float, *, compiler: bool | None = None
 ) -> str:
     """ "eager" or "compiled" for ``preference`` ("auto" | "eager" | "compiled").
 
     The compiled update exists for a bf16 compute dtype on CPU with a C++ ``compiler``; "auto"
     picks it there when the training makes at least :data:`COMPILE_MIN_UPDATES` parameter
-    updates (``n_updates``).
+    updates (``n_updates``). ``compiler`` None: :func:`cpp_compiler_available`, asked only where
+    the answer matters (it imports torch's compiler, about 1.5 s).
     """
     if preference not in UPDATES:
         raise ValueError(f"update: {preference!r} is not one of {', '.join(UPDATES)}")
@@ -71,13 +72,16 @@ def resolve_update(
             "update: 'compiled' needs the bf16 compute dtype on CPU "
             f"(got {str(dtype).removeprefix('torch.')} on {device_type})"
         )
+    wanted = preference == "compiled" or (preference == "auto" and possible and n_updates >= COMPILE_MIN_UPDATES)
+    if wanted and compiler is None:
+        compiler = cpp_compiler_available()
     if preference == "compiled" and not compiler:
         raise ValueError(
             "update: 'compiled' needs a C++ compiler for torch.compile and none was "
             "found (install g++, or set tl.update to auto or eager)"
         )
     if preference == "auto":
-        return "compiled" if possible and compiler and n_updates >= COMPILE_MIN_UPDATES else "eager"
+        return "compiled" if wanted and compiler else "eager"
     return preference
 
 
@@ -93,6 +97,53 @@ def adam_update(
     denom = (v.sqrt() / bias_correction2_sqrt).add_(eps)
     p.sub_(step_size * m / denom)
     p_compute.copy_(p)
+
+
+class FlatAdam:
+    """``torch.optim.Adam(fused=True)`` over one float32 tensor ``p`` (gradient ``p.grad``): the
+    same fused kernel with the same arguments and state, so bitwise the same steps.
+
+    Why not the optimizer class itself: its first use in a process imports ``torch._dynamo``
+    (about 1.5 s), a cost every short workflow job paid although it never compiles anything.
+    """
+
+    def __init__(self, p: torch.Tensor, *, lr: float, betas=(0.9, 0.999), eps: float = 1e-8):
+        self.p, self.lr, self.betas, self.eps = p, lr, tuple(betas), eps
+        self.exp_avg = torch.zeros_like(p, memory_format=torch.preserve_format)
+        self.exp_avg_sq = torch.zeros_like(p, memory_format=torch.preserve_format)
+        # the fused optimizer's step counter: a float32 0-d tensor on the parameter's device
+        self.step_count = torch.zeros((), dtype=torch.float32, device=p.device)
+
+    @staticmethod
+    def supports(device: torch.device) -> bool:
+        """Whether this torch has the fused kernel for ``device``."""
+        return hasattr(torch, "_fused_adam_") and torch.device(device).type in ("cpu", "cuda")
+
+    @property
+    def t(self) -> int:
+        """Steps taken."""
+        return int(self.step_count)
+
+    def step(self) -> None:
+        """One Adam step of ``p`` from ``p.grad``."""
+        torch._foreach_add_([self.step_count], 1)
+        torch._fused_adam_(
+            [self.p],
+            [self.p.grad],
+            [self.exp_avg],
+            [self.exp_avg_sq],
+            [],
+            [self.step_count],
+            amsgrad=False,
+            lr=self.lr,
+            beta1=self.betas[0],
+            beta2=self.betas[1],
+            weight_decay=0.0,
+            eps=self.eps,
+            maximize=False,
+            grad_scale=None,
+            found_inf=None,
+        )
 
 
 #: :func:`adam_drift_ulps`' bound is multiplied by this; it covers the few roundings of any
@@ -230,9 +281,9 @@ class StackedMLP:
         else:  # bf16 weight gradients, cast into G after the backward pass
             self._Gc = torch.empty(self._n_w, dtype=dtype, device=self.device)
             self.Gw, _ = self._views(self._Gc, w_shapes, [])
-        try:
-            self.opt = torch.optim.Adam([self.P], lr=lr, betas=self.BETAS, eps=self.EPS, fused=True)
-        except (RuntimeError, ValueError):  # a device without the fused kernel
+        if FlatAdam.supports(self.device):
+            self.opt = FlatAdam(self.P, lr=lr, betas=self.BETAS, eps=self.EPS)
+        else:  # a device without the fused kernel
             self.opt = torch.optim.Adam([self.P], lr=lr, betas=self.BETAS, eps=self.EPS)
 
     @staticmethod
@@ -342,6 +393,8 @@ class StackedMLP:
         """``(m, v, step)``: Adam's flat float32 moments and its step count (None before a step)."""
         if self.opt is None:
             return (self.m, self.v, self.t) if self.t else None
+        if isinstance(self.opt, FlatAdam):
+            return (self.opt.exp_avg, self.opt.exp_avg_sq, int(self.opt.t)) if self.opt.t else None
         state = self.opt.state.get(self.P)
         if not state:
             return None

@@ -27,7 +27,7 @@ import torch
 
 from .classify import standardizer
 from .device import select_device, select_precision
-from .stacked import StackedMLP, cpp_compiler_available, init_mlp, mlp_apply, mlp_params, resolve_update
+from .stacked import StackedMLP, init_mlp, mlp_apply, mlp_params, resolve_update
 
 STANDARDIZE = ("pooled", "per_context", "none")
 EARLY_EXIT = ("never", "exact")
@@ -270,7 +270,7 @@ def fit_triplet_encoders(
         lr=lr,
         device=dev,
         dtype=dtype,
-        update=resolve_update(update, dev.type, dtype, n_updates, compiler=cpp_compiler_available()),
+        update=resolve_update(update, dev.type, dtype, n_updates),
     )
 
     schedules = [
