@@ -307,15 +307,12 @@ def test_a_job_left_running_by_a_killed_snakemake_cannot_replace_a_later_result(
     _wait_for(lambda: not locks.run_processes(token), 300, "the orphaned job to end")
     # the old-config latents did not replace the new ones, nor did anything change the result
     assert (work / RACE_LATENT).read_bytes() == latent and (work / RACE_TARGET).read_bytes() == result
-    # the orphaned alignment jobs (the projection's two settings) each refused to replace their file
-    name = Path(RACE_LATENT).with_suffix(".log").name
-    refused = [
-        f"{Path(RACE_LATENT).parent.parent}/{log.parent.name}/{Path(RACE_LATENT).name}: not replaced: this job "
-        f"belongs to the Snakemake run pid {first.pid}, which has been superseded by the run pid " in log.read_text()
-        for log in (work / "logs" / "align_projection").glob(f"*/{name}")
-        if "not replaced" in log.read_text()
-    ]
-    assert refused and all(refused), refused
+    # the orphaned alignment job refused to replace its file
+    log = (work / "logs" / "align_projection" / Path(RACE_LATENT).with_suffix(".log").name).read_text()
+    assert (
+        f"{RACE_LATENT}: not replaced: this job belongs to the Snakemake run pid {first.pid}, which has been "
+        "superseded by the run pid " in log
+    ), log[-2000:]
     assert not [p for p in (work / "results").rglob(".*")]  # its temporary was removed
     rc, out = _race_snakemake(work, 4, RACE_TARGET, "-n")
     assert rc == 0 and "Nothing to be done" in out, out[-2000:]

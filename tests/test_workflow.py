@@ -34,7 +34,7 @@ def test_shared_run_produces_every_output(shared_run):
     assert conds == {(c, k) for c in ("mlp", "svm") for k in ("baseline1", "baseline2", "tl", "kema", "kema_aligned")}
     # the tiny grid's 5 objects are not the released folds' 15: seeded splits, said in the log
     assert data["protocol"]["object_splits_used"] == "seeded"
-    log = (shared_run / "logs/align_projection/aug" / f"{res[0].stem}.log").read_text()
+    log = (shared_run / "logs/align_projection" / f"{res[0].stem}.log").read_text()
     assert "the released splits cannot apply" in log
     modalities = {"audio", "effort", "force", "fused", "fused:uniform", "fused:test_accuracy"}
     assert {r["modality"] for r in data["records"]} == modalities
@@ -61,7 +61,7 @@ def test_shared_run_produces_every_output(shared_run):
     }
     # the latent rows each alignment job cached; every job wrote its log
     assert len(sorted(shared_run.glob("results/latent/aug/*__*.npz"))) == 12
-    assert "TL epoch" in next(shared_run.glob("logs/align_projection/aug/*.log")).read_text()
+    assert "TL epoch" in next(shared_run.glob("logs/align_projection/*.log")).read_text()
     assert "classified in" in next(shared_run.glob("logs/classify_projection/*.log")).read_text()
 
 
@@ -257,7 +257,7 @@ def test_multi_source_jobs_are_planned_only_with_the_task(tmp_path):
     # task off: nothing planned, and a group the run could not use is not checked
     off = {"groups": [{"target": "wooden-fork_6-poke", "sources": ["metal-scissor_6-poke", "plastic-spoon_6-poke"]}]}
     jobs = planned_jobs(dry(dict(TINY, multi_source=off, tasks=["cross_tool", "all_pairs"])))
-    assert not MS_JOBS & set(jobs) and jobs["align_projection"] == 24, jobs
+    assert not MS_JOBS & set(jobs) and jobs["align_projection"] == 12, jobs
     assert planned_jobs(dry(dict(TINY, multi_source=off, tasks=["cross_tool", "all_pairs"]), "multi_source")) == {
         "multi_source": 1
     }
@@ -309,7 +309,7 @@ def test_paper_config_plans_the_full_protocol_quickly(tmp_path):
     res = run_snakemake(tmp_path, "-n", configfiles=(ROOT / "config" / "paper.yaml",))
     elapsed = time.perf_counter() - t0
     jobs = planned_jobs(res)
-    assert jobs["align_projection"] == 1740 and jobs["classify_projection"] == 870, jobs
+    assert jobs["align_projection"] == 870 and jobs["classify_projection"] == 870, jobs
     assert jobs["featurize"] == 30, jobs
     print(f"paper dry run: {elapsed:.1f} s")  # recorded, not asserted (timings are noisy here)
 

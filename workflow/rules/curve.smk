@@ -8,7 +8,7 @@ rule align_curve:
         source_features=lambda wildcards: features_path(wildcards.source),
         target_features=lambda wildcards: features_path(wildcards.target),
     output:
-        latent="results/curve/latent/{setting}/{n_shared}/{source}__{target}.npz",
+        latent=["results/curve/latent/{setting}/{n_shared}/{source}__{target}.npz"],
     log:
         "logs/align_curve/{setting}/{n_shared}/{source}__{target}.log",
     benchmark:

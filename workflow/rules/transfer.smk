@@ -1,9 +1,11 @@
-# Transfer, split at the latent rows: per projection and setting, one alignment job trains the
-# TL encoders (all repeats × modalities as one stack) and runs KEMA, and writes the projected
-# rows the classifiers need (results/latent/); per projection, one classification job reads
-# them (every setting) with the features (for the baselines), fits every classifier of every
-# condition and fuses the modalities. Classifier and fusion settings are parameters of the
-# classification rule only, so changing them reruns no alignment.
+# Transfer, split at the latent rows: per projection, one alignment job trains the TL encoders
+# (all repeats × modalities of a setting as one stack) and runs KEMA, setting after setting, and
+# writes the projected rows the classifiers need (results/latent/{setting}/); per projection,
+# one classification job reads them (every setting) with the features (for the baselines), fits
+# every classifier of every condition and fuses the modalities. Classifier and fusion settings
+# are parameters of the classification rule only, so changing them reruns no alignment.
+# One job per projection, not per projection and setting: each job start imports torch and
+# loads both contexts (about 2 s, a fifth of a default-run alignment; docs/performance.md).
 # mem_mb and runtime are sized from a paper-scale measurement (docs/performance.md), runtime
 # with a margin for slower cluster CPUs.
 
@@ -13,20 +15,24 @@ rule align_projection:
         source_features=lambda wildcards: features_path(wildcards.source),
         target_features=lambda wildcards: features_path(wildcards.target),
     output:
-        latent="results/latent/{setting}/{source}__{target}.npz",
+        latent=expand(
+            "results/latent/{setting}/{{source}}__{{target}}.npz",
+            setting=config["settings"],
+        ),
     log:
-        "logs/align_projection/{setting}/{source}__{target}.log",
+        "logs/align_projection/{source}__{target}.log",
     benchmark:
-        "benchmarks/align_projection/{setting}/{source}__{target}.tsv"
+        "benchmarks/align_projection/{source}__{target}.tsv"
     conda:
         "../../envs/tooltransfer.yaml"
     threads: config["resources"]["threads"]
     resources:
         mem_mb=2000,
-        runtime=45,
+        runtime=70,
         gpu=config["resources"]["gpu"],
     params:
         config=lambda wildcards: ALIGN_CONFIG,
+        settings=config["settings"],
         modalities=MODALITIES,
     script:
         "../scripts/align_projection.py"

@@ -215,15 +215,18 @@ def align(
     latent,
     source,
     target,
-    setting,
     config,
     modalities,
     threads,
     log,
+    settings=None,
+    setting=None,
     n_shared=None,
 ):
-    """The latent rows of one projection in one setting (TL encoders and KEMA), as one npz ``latent``.
+    """The latent rows of one projection (TL encoders and KEMA), one npz per setting.
 
+    ``latent``: the latent files, one per setting of ``settings`` (or of the one ``setting``, as
+    the curve's wildcard gives it), each aligned on its own as if in a job of its own;
     ``source``/``target``: the contexts; ``config``: the alignment's part of the config
     (:func:`tooltransfer.plan.align_config`); ``n_shared``: align with only the first n shared
     objects of each repeat (the curve's wildcard).
@@ -236,26 +239,28 @@ def align(
     params = ProtocolParams.from_config(config)
     src, tgt = load_context(source_features), load_context(target_features)
     mods = [m for m in modalities if m in src.X and m in tgt.X]
-    t0 = time.perf_counter()
-    with limited_threads(threads):
-        latents = align_projection(
-            src,
-            tgt,
-            source=source,
-            target=target,
-            setting=setting,
-            modalities=mods,
-            methods=config["methods"],
-            params=params,
-            n_shared=n_shared,
-            log=log.info,
+    settings = list(settings) if settings is not None else [setting]
+    for setting_, latent_path in zip(settings, [latent] if isinstance(latent, str) else latent, strict=True):
+        t0 = time.perf_counter()
+        with limited_threads(threads):
+            latents = align_projection(
+                src,
+                tgt,
+                source=source,
+                target=target,
+                setting=setting_,
+                modalities=mods,
+                methods=config["methods"],
+                params=params,
+                n_shared=n_shared,
+                log=log.info,
+            )
+        latents.meta["config"] = {k: config[k] for k in ("protocol", "tl", "kema")}
+        write_npz(latent_path, **latents.to_arrays())
+        log.info(
+            f"{source} -> {target} [{setting_}] aligned in {time.perf_counter() - t0:.1f} s: "
+            f"{len(latents.train)} latent training sets, {len(latents.test)} latent test sets"
         )
-    latents.meta["config"] = {k: config[k] for k in ("protocol", "tl", "kema")}
-    write_npz(latent, **latents.to_arrays())
-    log.info(
-        f"{source} -> {target} [{setting}] aligned in {time.perf_counter() - t0:.1f} s: "
-        f"{len(latents.train)} latent training sets, {len(latents.test)} latent test sets"
-    )
 
 
 def classify(
