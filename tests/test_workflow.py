@@ -339,7 +339,7 @@ def test_features_source_runs_exactly_what_the_file_holds(tmp_path):
     )
     configs = (write_config(tmp_path, cfg, "features.yaml"),)
     jobs = planned_jobs(run_snakemake(tmp_path, "-n", "transfer", configfiles=configs))
-    assert jobs == {"import_features": 1, "align_projection": 4, "classify_projection": 2, "transfer": 1}, jobs
+    assert jobs == {"import_features": 1, "align_projection": 2, "classify_projection": 2, "transfer": 1}, jobs
     run_snakemake(tmp_path, "--cores", "2", "transfer", configfiles=configs)
     out = sorted(p.name for p in tmp_path.glob("results/transfer/aug/*.json"))
     assert out == [
