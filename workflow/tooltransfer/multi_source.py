@@ -31,6 +31,7 @@ from .protocol import (
     alignment_sets,
     classifier_sets,
     latent_meta,
+    log_splits,
     projection_split_plan,
     tl_latents,
 )
@@ -188,10 +189,7 @@ def align_group(
         st["align_source"] = _stack(per_source[r, m])
         sets[r, m] = st | classifier_sets(pooled, target_data, splits[r], m, objects=objects)
     name = f"{gid} -> {target} [{setting}, {len(sources)} sources]"
-    for r, sp in enumerate(splits):
-        where = f"released fold {sp.object_fold}" if sp.object_fold is not None else "seeded"
-        log(f"{name} repeat {r + 1}/{len(splits)}: objects {where}, novel {', '.join(sp.novel)}; "
-            f"test trials {', '.join(map(str, sp.test_trials))}")  # fmt: skip
+    log_splits(name, splits, log)
     out = Latents({})
     tl_latents(out, sets, novel_ids, source=gid, target=target, name=name, params=params, log=log)
     drawn = ["input"] if setting == "aug" and params.augment_trials else []

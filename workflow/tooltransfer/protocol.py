@@ -367,12 +367,7 @@ def align_projection(
         for r, m in entries
     }
     name = f"{source} -> {target} [{setting}]"
-    for r, sp in enumerate(splits):
-        where = f"released fold {sp.object_fold}" if sp.object_fold is not None else "seeded"
-        log(
-            f"{name} repeat {r + 1}/{len(splits)}: objects {where}, shared {len(sp.shared)}, novel "
-            f"{', '.join(sp.novel)}; test trials {', '.join(map(str, sp.test_trials))}"
-        )
+    log_splits(name, splits, log)
 
     out = Latents({})
     if "tl" in methods:
@@ -408,6 +403,16 @@ def align_projection(
         for r in range(len(splits))
     ]
     return out
+
+
+def log_splits(name, splits, log) -> None:
+    """One log line per repeat: where its objects come from, its novel objects, its test trials."""
+    for r, sp in enumerate(splits):
+        where = f"released fold {sp.object_fold}" if sp.object_fold is not None else "seeded"
+        log(
+            f"{name} repeat {r + 1}/{len(splits)}: objects {where}, shared {len(sp.shared)}, novel "
+            f"{', '.join(sp.novel)}; test trials {', '.join(map(str, sp.test_trials))}"
+        )
 
 
 def latent_meta(source, target, setting, modalities, methods, objects, trials, splits, kind, params) -> dict:

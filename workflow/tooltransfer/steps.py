@@ -208,6 +208,16 @@ def recognize_all_behaviors(*, folds, json, tool, objects, dataset_source, log):
 
 
 # ---------------------------------------------------------------- transfer
+def _settings(settings, setting) -> list:
+    """The settings of a transfer job: its ``settings`` param, or the one ``setting`` wildcard."""
+    return list(settings) if settings is not None else [setting]
+
+
+def _aligned_config(config) -> dict:
+    """The config sections a latent file records of its alignment."""
+    return {k: config[k] for k in ("protocol", "tl", "kema")}
+
+
 def align(
     *,
     source_features,
@@ -239,8 +249,7 @@ def align(
     params = ProtocolParams.from_config(config)
     src, tgt = load_context(source_features), load_context(target_features)
     mods = [m for m in modalities if m in src.X and m in tgt.X]
-    settings = list(settings) if settings is not None else [setting]
-    for setting_, latent_path in zip(settings, [latent] if isinstance(latent, str) else latent, strict=True):
+    for setting_, latent_path in zip(_settings(settings, setting), latent, strict=True):
         t0 = time.perf_counter()
         with limited_threads(threads):
             latents = align_projection(
@@ -255,7 +264,7 @@ def align(
                 n_shared=n_shared,
                 log=log.info,
             )
-        latents.meta["config"] = {k: config[k] for k in ("protocol", "tl", "kema")}
+        latents.meta["config"] = _aligned_config(config)
         write_npz(latent_path, **latents.to_arrays())
         log.info(
             f"{source} -> {target} [{setting_}] aligned in {time.perf_counter() - t0:.1f} s: "
@@ -297,7 +306,7 @@ def classify(
         transfer=transfer,
         source=source,
         target=target,
-        settings=list(settings) if settings is not None else [setting],
+        settings=_settings(settings, setting),
         config=config,
         modalities=modalities,
         dataset_source=dataset_source,
@@ -435,7 +444,7 @@ def align_multi_source(
             params=ProtocolParams.from_config(config),
             log=log.info,
         )
-    latents.meta.update(group=group, config={k: config[k] for k in ("protocol", "tl", "kema")})
+    latents.meta.update(group=group, config=_aligned_config(config))
     write_npz(latent, **latents.to_arrays())
     log.info(
         f"{group} group of {target} [{setting}]: {len(sources)} sources aligned in {time.perf_counter() - t0:.1f} s"
