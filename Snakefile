@@ -1,7 +1,10 @@
 # tooltransfer: cross-tool and cross-behavior perceptual knowledge transfer (Tatiya et al.).
 # Thin entry point: configuration, validation, one rule file per stage, and the targets.
+import os
+
 from snakemake.utils import min_version
 
+from tooltransfer import arithmetic
 from tooltransfer.io.locks import begin_run, claim as claim_lock
 from tooltransfer.overrides import typed_config
 from tooltransfer.plan import validate_config
@@ -24,6 +27,11 @@ validate_config(config)
 # Decisions left null take protocol.variant's value (tooltransfer/variants.py); rules, result
 # files and the config hash of the provenance line all see the resolved values.
 config.update(resolve_variant(config))
+# The arithmetic (workflow/tooltransfer/arithmetic.py): tl.device/precision resolved for it,
+# and its library pins in the environment that every job inherits (a cluster job re-reads
+# this file, so it sets them there too).
+config["tl"] = arithmetic.resolve_tl(config["arithmetic"], config["tl"])
+os.environ.update(arithmetic.environment(config["arithmetic"]))
 
 
 # Once this run executes, jobs of an earlier (killed) run can no longer replace its outputs.

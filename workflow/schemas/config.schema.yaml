@@ -21,10 +21,11 @@ $defs:
       n_mels: {$ref: "#/$defs/posint"}
       time_bins: {$ref: "#/$defs/posint"}
       freq_bins: {$ref: "#/$defs/posint"}
-required: [dataset, simulation, contexts, features, protocol, tasks, methods, classifiers,
+required: [arithmetic, dataset, simulation, contexts, features, protocol, tasks, methods, classifiers,
            fusion, settings, tl, kema, mlp, svm, knn, dt, rf, ab, gn, tables, curve,
            multi_source, recognition, figures, resources, bench]
 properties:
+  arithmetic: {enum: [reproducible, fast]}
   dataset:
     type: object
     additionalProperties: false

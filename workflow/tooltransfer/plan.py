@@ -277,7 +277,13 @@ def align_config(config: dict) -> dict:
     """The config an alignment job (TL encoders, KEMA, the illustrative latents) reads."""
     protocol = {k: v for k, v in config["protocol"].items() if k not in _CLASSIFY_ONLY}
     kema = {k: v for k, v in config["kema"].items() if k != "variants"}
-    return {"protocol": protocol, "tl": dict(config["tl"]), "kema": kema, "methods": list(config["methods"])}
+    return {
+        "protocol": protocol,
+        "tl": dict(config["tl"]),
+        "kema": kema,
+        "methods": list(config["methods"]),
+        "arithmetic": config["arithmetic"],
+    }
 
 
 def classify_config(config: dict) -> dict:
@@ -289,6 +295,7 @@ def classify_config(config: dict) -> dict:
         "fusion": list(config["fusion"]),
         "kema": {"variants": list(config["kema"].get("variants", []))},
         "tl": {"device": config["tl"]["device"]},
+        "arithmetic": config["arithmetic"],
     }
     from .classify import SECTIONS
 

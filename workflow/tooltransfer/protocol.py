@@ -370,8 +370,9 @@ def align_projection(
     log_splits(name, splits, log)
 
     out = Latents({})
+    tl_run = None
     if "tl" in methods:
-        tl_latents(out, sets, novel_ids, source=source, target=target, name=name, params=params, log=log)
+        tl_run = tl_latents(out, sets, novel_ids, source=source, target=target, name=name, params=params, log=log)
     if "kema" in methods:
         log(f"{name}: {len(entries)} KEMA alignments")
         for r, m in entries:
@@ -395,6 +396,7 @@ def align_projection(
     first = modalities[0]
     drawn = ["input"] if setting == "aug" and params.augment_trials else []
     out.meta = latent_meta(source, target, setting, modalities, methods, objects, trials, splits, kind, params)
+    out.meta["tl_run"] = tl_run
     out.meta["alignment_rows"] = [
         {
             "alignment_source": sets[r, first]["align_source"].composition(objects, drawn),
@@ -432,11 +434,12 @@ def latent_meta(source, target, setting, modalities, methods, objects, trials, s
     }
 
 
-def tl_latents(out: Latents, sets: dict, novel_ids, *, source, target, name, params: ProtocolParams, log) -> None:
+def tl_latents(out: Latents, sets: dict, novel_ids, *, source, target, name, params: ProtocolParams, log) -> dict:
     """Train the TL encoders of every ``(repeat, modality)`` of ``sets`` together and put their
     latent rows into ``out``: the projection of the source's novel-object alignment rows
     (``novel_ids[repeat]``) and of the target's test rows. Encoder seeds derive from
-    ``source`` and ``target`` (a multi-source group passes its id as ``source``)."""
+    ``source`` and ``target`` (a multi-source group passes its id as ``source``). Returns
+    where and how they trained (:meth:`tooltransfer.triplet.TripletEncoders.arithmetic`)."""
     entries = list(sets)
     epochs = params.tl.get("epochs", "?")
     n_r, n_m = len({r for r, _ in entries}), len({m for _, m in entries})
@@ -458,6 +461,7 @@ def tl_latents(out: Latents, sets: dict, novel_ids, *, source, target, name, par
         src = a.take(np.isin(a.y, novel_ids[r]))
         out.train["tl", r, m] = (enc.transform(i, src.X, "source"), src.y, src.trial)
         out.test["tl", r, m] = enc.transform(i, sets[r, m]["target_test"].X, "target")
+    return enc.arithmetic()
 
 
 def classify_projection(
@@ -690,6 +694,7 @@ def illustrative_latents(
         "target_object": target_data.object,
         "latent_source": enc.transform(0, source_data.X[modality], "source"),
         "latent_target": enc.transform(0, target_data.X[modality], "target"),
+        "tl_run": enc.arithmetic(),
     }
 
 

@@ -71,7 +71,8 @@ def make_provenance(
 
 def describe(prov: dict) -> str:
     """One line, e.g. ``"SIMULATED data · config default (3f2a1b…) · 10 repeats · seed 0 ·
-    protocol released"``; decisions set against the variant follow it in parentheses."""
+    protocol released · arithmetic reproducible (fp32, AVX2)"``; decisions set against the
+    variant follow it in parentheses; the arithmetic, where ``prov`` names one, ends it."""
     missing = [k for k in ("dataset_source", "config_name", "config_sha256") if k not in prov]
     if missing:
         raise ValueError(f"provenance: missing key(s) {', '.join(missing)}")
@@ -91,6 +92,8 @@ def describe(prov: dict) -> str:
         parts.append(f"protocol {prov['variant']}" + (f" ({', '.join(changed)})" if changed else ""))
     if prov.get("left_out"):
         parts.append(f"not in the data: {', '.join(prov['left_out'])}")
+    if prov.get("arithmetic"):
+        parts.append(f"arithmetic {prov['arithmetic']}")
     return " · ".join(parts)
 
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import inspect
 
-from . import runlog
+from . import arithmetic, runlog
 
 SECTIONS = ("input", "output", "params", "wildcards")
 
@@ -55,7 +55,8 @@ def run_step(smk, step):
     if len(smk.log) != 1:
         raise SystemExit(f"ERROR: rule {getattr(smk, 'rule', '?')}: one log file expected, got {len(smk.log)}")
     try:
+        arithmetic.check_job()
         kwargs = step_kwargs(smk, step)
-    except ValueError as err:
+    except (ValueError, RuntimeError) as err:
         raise SystemExit(f"ERROR: {err}") from None
     return runlog.run_logged(smk.log[0], step, **kwargs)

@@ -6,6 +6,7 @@ also be run (and tested) without Snakemake.
 
 from __future__ import annotations
 
+import json
 import shutil
 import tarfile
 import time
@@ -14,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import vocabulary
+from . import arithmetic, vocabulary
 from .io.results import read_npz, write_json, write_npz
 from .threads import limited_threads
 
@@ -125,6 +126,7 @@ def import_features(*, pickle, features, contexts, objects, modalities, folds, l
 # ---------------------------------------------------------------- recognition (Table I)
 def recognize_context(*, features, json, folds, tool, behavior, config, modalities, dataset_source, threads, log):
     """Table I accuracy of one context; the folds' probabilities for the all-behaviors fusion."""
+    from .device import select_device
     from .io.store import load_context
     from .protocol import ProtocolParams
     from .protocol import recognize_context as recognize
@@ -154,6 +156,7 @@ def recognize_context(*, features, json, folds, tool, behavior, config, modaliti
             "objects": res["objects"],
             "records": res["records"],
             "accuracy": res["accuracy"],
+            **arithmetic.record(device=select_device(config["tl"]["device"]).type, threads=threads),
         },
     )
     log.info(
@@ -218,6 +221,11 @@ def _aligned_config(config) -> dict:
     return {k: config[k] for k in ("protocol", "tl", "kema")}
 
 
+def _record_arithmetic(meta: dict, threads) -> None:
+    """Replace a latent file's ``tl_run`` (where its TL trained, if it has TL) by its arithmetic record."""
+    meta.update(arithmetic.record(**(meta.pop("tl_run", None) or {}), threads=threads))
+
+
 def align(
     *,
     source_features,
@@ -265,6 +273,7 @@ def align(
                 log=log.info,
             )
         latents.meta["config"] = _aligned_config(config)
+        _record_arithmetic(latents.meta, threads)
         write_npz(latent_path, **latents.to_arrays())
         log.info(
             f"{source} -> {target} [{setting_}] aligned in {time.perf_counter() - t0:.1f} s: "
@@ -371,6 +380,8 @@ def _classify_latents(
             "kema": {**aligned["kema"], **config["kema"]},
             **{k: config[k] for k in SECTIONS},
         }
+        res["arithmetic"] = meta.get("arithmetic")
+        res["machine"] = {"align": meta.get("machine"), "classify": arithmetic.record(threads=threads)["machine"]}
         res.update(extra or {})
         write_json(output, res)  # no timings inside: same config and seed give the same bytes
         fused = {}
@@ -403,12 +414,14 @@ def illustrative_latents(*, source_features, target_features, illustrative, figu
             setting=setting,
             log=log.info,
         )
+    rec = arithmetic.record(**res.pop("tl_run"), threads=threads)
     write_npz(
         illustrative,
         **{
             k: (np.asarray(v).astype(str) if k.endswith("object") or isinstance(v, (str, list)) else v)
             for k, v in res.items()
         },
+        **{k: np.array(json.dumps(v, sort_keys=True)) for k, v in rec.items()},
     )
     log.info(f"illustrative latents of {res['source']} -> {res['target']} ({res['modality']}) written")
 
@@ -445,6 +458,7 @@ def align_multi_source(
             log=log.info,
         )
     latents.meta.update(group=group, config=_aligned_config(config))
+    _record_arithmetic(latents.meta, threads)
     write_npz(latent, **latents.to_arrays())
     log.info(
         f"{group} group of {target} [{setting}]: {len(sources)} sources aligned in {time.perf_counter() - t0:.1f} s"
@@ -491,6 +505,24 @@ def classify_multi_source(
 
 
 # ---------------------------------------------------------------- tables and figures
+def _provenance_line(provenance: dict, entries) -> str:
+    """The provenance line of a table or figure made from the ``(file, arithmetic entry)`` pairs
+    ``entries``: the run's provenance and their one arithmetic (two arithmetics are refused)."""
+    from .provenance import describe
+
+    return describe({**provenance, "arithmetic": arithmetic.label(arithmetic.common(entries))})
+
+
+def _tapped(paths, entries: list):
+    """``(path, result dict)`` of each result file, appending its ``(path, arithmetic entry)`` to ``entries``."""
+    from .tables import read_json
+
+    for p in paths:
+        data = read_json(p)
+        entries.append((p, data.get("arithmetic")))
+        yield p, data
+
+
 def _write_tables(built: dict, paths: dict, line: str):
     """Write each table of ``built`` to its (csv, md, tex) ``paths[name]``, labelled ``tab:<name>``."""
     from . import tables
@@ -512,21 +544,22 @@ def make_table1(
 ):
     """Table I (recognition per context, and per tool over all behaviors) as CSV, Markdown and LaTeX."""
     from . import tables
-    from .provenance import describe
 
-    table = tables.table1(tables.read_recognition(recognition), tables.read_recognition(all_behaviors))
+    contexts = tables.read_recognition(recognition)
+    table = tables.table1(contexts, tables.read_recognition(all_behaviors))
     paths = {"table1_recognition": (table1_recognition_csv, table1_recognition_md, table1_recognition_tex)}
-    _write_tables({"table1_recognition": table}, paths, describe(provenance))
+    line = _provenance_line(provenance, [(p, d.get("arithmetic")) for p, d in zip(recognition, contexts)])
+    _write_tables({"table1_recognition": table}, paths, line)
     log.info(f"Table I from {len(recognition)} contexts and {len(all_behaviors)} tools")
 
 
 def summarize_transfer(*, transfer, summary, provenance, log):
     """The transfer summary ``summary`` (one tidy CSV, fractions) of the per-projection result files ``transfer``."""
     from . import tables
-    from .provenance import describe
 
-    frame = tables.transfer_summary(tables.load_transfer_records(transfer))
-    tables.write_summary(summary, frame, describe(provenance))
+    entries = []
+    frame = tables.transfer_summary(tables.records_frame(_tapped(transfer, entries)))
+    tables.write_summary(summary, frame, _provenance_line(provenance, entries))
     log.info(f"transfer summary of {len(transfer)} projection files: {len(frame)} rows")
 
 
@@ -547,18 +580,16 @@ def make_transfer_tables(
     fusion_tex,
     delta_matrix_csv,
     contexts,
-    provenance,
     std_ddof,
     log,
 ):
     """Tables II and III, the ablations, the fusion rules and the AΔ matrix from the transfer summary.
 
-    ``std_ddof`` is the ddof of every ± (a std over projections).
+    ``std_ddof`` is the ddof of every ± (a std over projections); the provenance line is the summary's.
     """
     from . import tables
-    from .provenance import describe
 
-    line = describe(provenance)
+    line = tables.read_provenance_line(summary)
     frame = tables.read_summary(summary)
     built = tables.transfer_tables(frame, ddof=std_ddof)
     paths = {
@@ -576,10 +607,10 @@ def make_transfer_tables(
 def make_curve(*, curve, csv, png, pdf, provenance, log):
     """The shared-object curve (``csv`` and figure) from its per-count, per-projection result files ``curve``."""
     from . import figures, tables
-    from .provenance import describe
 
-    line = describe(provenance)
-    records = tables.load_transfer_records(curve, modalities=["fused"], fields=("n_shared",))
+    entries = []
+    records = tables.records_frame(_tapped(curve, entries), modalities=["fused"], fields=("n_shared",))
+    line = _provenance_line(provenance, entries)
     summary = tables.curve_summary(records)
     tables.write_csv(csv, summary, line)
     figures.save_figure(figures.curve_figure(summary, footer=line), png, pdf)
@@ -594,14 +625,14 @@ def make_multi_source_table(
 ):
     """The multi-source table from the groups' result files and their sources' single-source ones."""
     from . import fuse, tables
-    from .provenance import describe
 
-    line = describe(provenance)
+    entries = []
     table = tables.multi_source_table(
-        tables.load_transfer_records(multi, modalities=[fuse.FUSED], fields=("group",)),
-        tables.load_transfer_records(single, modalities=[fuse.FUSED]),
+        tables.records_frame(_tapped(multi, entries), modalities=[fuse.FUSED], fields=("group",)),
+        tables.records_frame(_tapped(single, entries), modalities=[fuse.FUSED]),
         classifier=classifier,
     )
+    line = _provenance_line(provenance, entries)
     tables.write_table(
         table,
         csv=multi_source_csv,
@@ -616,9 +647,11 @@ def make_multi_source_table(
 def fig2_illustrative(*, illustrative, png, pdf, n_objects, provenance, log):
     """Fig. 2: original source, original target and shared latent features in 2-D."""
     from . import figures
-    from .provenance import describe
 
     d = figures.read_illustrative(illustrative)
+    if "arithmetic" not in d:
+        raise ValueError(f"{illustrative}: no 'arithmetic' entry (made before the arithmetic was recorded: rerun it)")
+    line = _provenance_line(provenance, [(illustrative, json.loads(str(d["arithmetic"])))])
     fig = figures.fig2_illustrative(
         d["source_X"],
         d["source_object"],
@@ -632,19 +665,20 @@ def fig2_illustrative(*, illustrative, png, pdf, n_objects, provenance, log):
             f"(B) {figures.context_title(str(d['target']), sep=' ')}",
             f"(C) shared latent space ({d['modality']})",
         ),
-        footer=describe(provenance),
+        footer=line,
     )
     figures.save_figure(fig, png, pdf)
     log.info(f"Fig. 2 written to {png} and {pdf}")
 
 
-def fig3_context_map(*, summary, png, pdf, contexts, provenance, log):
-    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the AΔ matrix of the transfer summary ``summary``)."""
+def fig3_context_map(*, summary, png, pdf, contexts, log):
+    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the AΔ matrix of the transfer summary ``summary``;
+    its provenance line)."""
     from . import figures, tables
-    from .provenance import describe
 
     matrix = tables.delta_matrix(tables.projection_summary(tables.read_summary(summary)), list(contexts))
-    figures.save_figure(figures.fig3_context_map(matrix, footer=describe(provenance)), png, pdf)
+    footer = tables.read_provenance_line(summary)
+    figures.save_figure(figures.fig3_context_map(matrix, footer=footer), png, pdf)
     log.info(f"Fig. 3 written to {png} and {pdf} ({matrix.shape[0]} contexts)")
 
 
@@ -658,7 +692,8 @@ def features_figure(*, features, png, pdf, contexts, object_name, provenance, lo
     for letter, (ctx, path) in zip("ABCDEFGH", zip(contexts, features)):
         c = load_context(path)
         panels.append((figures.context_title(ctx, letter), figures.select_example(c.X, c.object, c.trial, object_name)))
-    figures.save_figure(figures.features_figure(panels, footer=describe(provenance)), png, pdf)
+    line = describe({**provenance, "arithmetic": arithmetic.label(arithmetic.record()["arithmetic"])})
+    figures.save_figure(figures.features_figure(panels, footer=line), png, pdf)
     log.info(f"features figure of {object_name} in {', '.join(contexts)} written to {png} and {pdf}")
 
 

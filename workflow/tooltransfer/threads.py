@@ -8,9 +8,15 @@ import functools
 
 @contextlib.contextmanager
 def limited_threads(threads: int | None):
-    """Limit torch and BLAS/OpenMP threads of this process to ``threads`` (``None``: leave them)."""
+    """Limit torch and BLAS/OpenMP threads of this process to ``threads`` (``None``: leave them).
+
+    Under arithmetic ``reproducible`` the BLAS pools get one thread
+    (:func:`tooltransfer.arithmetic.blas_threads`).
+    """
     import torch
     from threadpoolctl import threadpool_limits
+
+    from .arithmetic import blas_threads
 
     if threads is None:
         yield
@@ -18,7 +24,7 @@ def limited_threads(threads: int | None):
     before = torch.get_num_threads()
     torch.set_num_threads(threads)
     try:
-        with threadpool_limits(limits=threads):
+        with threadpool_limits(limits={"blas": blas_threads(threads), "openmp": threads}):
             yield
     finally:
         torch.set_num_threads(before)
@@ -33,5 +39,8 @@ def _blas_controller():
 
 
 def limited_blas_threads(threads: int):
-    """Limit only the BLAS pools to ``threads`` (torch untouched); cheap enough to enter per call."""
-    return _blas_controller().limit(limits=int(threads), user_api="blas")
+    """Limit only the BLAS pools to ``threads`` (torch untouched; one under arithmetic
+    ``reproducible``); cheap enough to enter per call."""
+    from .arithmetic import blas_threads
+
+    return _blas_controller().limit(limits=blas_threads(threads), user_api="blas")

@@ -103,6 +103,11 @@ class TripletEncoders:
     active_fraction: np.ndarray | None = None
     early_exit: str = "never"  # never | exact | "switched off: <why>"
 
+    def arithmetic(self) -> dict:
+        """Where and how the encoders trained: ``device``, ``precision`` (fp32 | bf16), ``update``."""
+        precision = {"float32": "fp32", "bfloat16": "bf16"}.get(str(self.dtype).removeprefix("torch."), str(self.dtype))
+        return {"device": str(self.device), "precision": precision, "update": self.update}
+
     def __len__(self) -> int:
         return len(self.layers)
 

@@ -44,6 +44,19 @@ def write_summary(path, summary: pd.DataFrame, provenance: str | None = None):
     write_csv(path, summary.loc[:, list(SUMMARY_COLUMNS)], provenance)
 
 
+def read_provenance_line(path) -> str:
+    """The provenance line that leads a CSV written by :func:`write_csv` (error names the file)."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            first = fh.readline().rstrip("\n")
+    except OSError as err:
+        raise ValueError(f"{path}: cannot read ({err.strerror})") from None
+    prefix = "# provenance: "
+    if not first.startswith(prefix):
+        raise ValueError(f"{path}: no '# provenance:' first line")
+    return first[len(prefix) :]
+
+
 def read_summary(path) -> pd.DataFrame:
     """The transfer summary written by :func:`write_summary` (accuracies as written, bit for bit)."""
     strings = [c for c in SUMMARY_COLUMNS if c not in ("repeat", "accuracy")]
