@@ -20,7 +20,8 @@ rule recognize_context:
         runtime=30,
     params:
         config=lambda wildcards: {
-            k: config[k] for k in ("protocol", "mlp", "recognition", "tl", "arithmetic")
+            k: config[k]
+            for k in ("protocol", "mlp", "recognition", "tl", "arithmetic")
         },
         modalities=MODALITIES,
         dataset_source=PLAN.source,
