@@ -19,6 +19,7 @@ dependencies:
   - jsonschema=4.26.0
   - pyyaml=6.0.3
   - threadpoolctl=3.8.0
+  - pygments=2.20.0
   - snakemake-minimal=9.27.1
   - pip:
       - torch==2.13.0

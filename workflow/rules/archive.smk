@@ -25,6 +25,8 @@ rule make_archive:
         config=config,
         provenance=PROVENANCE,
         repo=workflow.basedir,
+        configfiles=[str(f) for f in workflow.configfiles],
+        overrides=workflow.config_settings.overwrite_config,
     script:
         "../scripts/make_archive.py"
 

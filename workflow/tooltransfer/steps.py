@@ -698,12 +698,21 @@ def features_figure(*, features, png, pdf, contexts, object_name, provenance, lo
 
 
 # ---------------------------------------------------------------- archive
-def make_archive(*, results, data, archive, config, provenance, repo, log):
-    """The reproducibility archive ``archive`` of a run (results, config, versions, checksums, code version).
+def make_archive(*, results, data, archive, config, provenance, repo, configfiles, overrides, log):
+    """The reproducibility archive ``archive`` of a run (:mod:`tooltransfer.archive`).
 
-    ``data`` are the run's raw-data manifests (simulated) or its input files themselves.
+    ``data`` are the run's raw-data manifests (simulated) or its input files themselves;
+    ``configfiles``/``overrides``: the run's config files and ``--config`` values.
     """
     from .archive import write_archive
+    from .tables import read_json
+
+    kinds = {"transfer": "results/transfer/", "recognition": "results/recognition/"}
+    arith = {}
+    for kind, folder in kinds.items():
+        files = [p for p in results if p.startswith(folder) and p.endswith(".json") and "/all_behaviors/" not in p]
+        if files:
+            arith[kind] = arithmetic.common((p, read_json(p).get("arithmetic")) for p in files)
 
     inputs = []
     for p in data:
@@ -712,7 +721,18 @@ def make_archive(*, results, data, archive, config, provenance, repo, log):
             inputs.extend(line.split("\t")[0] for line in lines)
         inputs.append(p)
     prefix = Path(archive).name.removesuffix(".tar.gz")
-    manifest = write_archive(archive, results, inputs, config, provenance, repo, prefix)
+    manifest = write_archive(
+        archive,
+        results,
+        inputs,
+        config,
+        provenance,
+        repo,
+        prefix,
+        configfiles=configfiles,
+        overrides=overrides,
+        arithmetic=arith,
+    )
     log.info(
         f"archive {archive}: {len(manifest['results'])} result files, {manifest['n_input_files']} "
         f"input checksums, code {manifest['code']}"
