@@ -33,15 +33,9 @@ def select_device(preference: str = "auto") -> torch.device:
 
 def cpu_has_bf16(cpuinfo: str | Path = "/proc/cpuinfo") -> bool:
     """Whether the CPU advertises AMX-BF16 or AVX512-BF16 (False where the file is unreadable)."""
-    try:
-        text = Path(cpuinfo).read_text(errors="replace")
-    except OSError:
-        return False
-    for line in text.splitlines():
-        key, _, value = line.partition(":")
-        if key.strip() == "flags" and any(f in value.split() for f in BF16_CPU_FLAGS):
-            return True
-    return False
+    from .arithmetic import cpu_flags
+
+    return any(f in cpu_flags(cpuinfo) for f in BF16_CPU_FLAGS)
 
 
 def resolve_precision(preference: str, device_type: str, bf16_supported: bool) -> torch.dtype:
