@@ -171,9 +171,11 @@ tl:
   # Encoder input standardisation: pooled (statistics over both contexts' alignment data),
   # per_context, or none.
   standardize: pooled
-  # Device: auto (CUDA when present, else CPU), cpu or cuda.
+  # Device: auto (CUDA when present, else CPU), cpu or cuda. Under arithmetic: reproducible,
+  # auto is the CPU and cuda is refused.
   device: auto
   # Precision: auto (bf16 on CPUs with AMX/AVX512-BF16 and on GPUs, else fp32), fp32 or bf16.
+  # Under arithmetic: reproducible, auto is fp32 and bf16 is refused.
   precision: auto
   # Adam's step: eager (torch.optim.Adam, fused kernel), compiled (bf16 on CPU only: one
   # torch.compile'd pass that also writes the bf16 weights, ~1.4x faster per step, 4-13 s to

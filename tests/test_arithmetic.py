@@ -28,6 +28,8 @@ OTHER_CPU_KIND = {
     "ONEDNN_MAX_CPU_ISA": "AVX2",
     "OPENBLAS_CORETYPE": "Zen",
 }
+#: the rules whose jobs take config resources.threads threads
+TRAINING_RULES = ("recognize_context", "align_projection", "classify_projection", "illustrative_latents")
 
 
 def test_environment_pins_every_library_under_reproducible_only():
@@ -153,12 +155,13 @@ def test_shared_run_gives_the_reproducible_digests(shared_run):
 def test_another_cpu_kind_and_two_threads_give_the_same_bits(shared_run, tmp_path):
     """The tiny run as a machine of another kind would compute it (no AVX-512 anywhere, Zen's
     OpenBLAS kernels) with two threads per job: every result file as the shared run's."""
-    threads = tmp_path / "threads.yaml"
-    threads.write_text("resources:\n  threads: 2\n")
+    # two threads per job through --set-threads: the config (and so its hash, which every
+    # provenance line names) stays the shared run's
+    two = [f"{rule}=2" for rule in TRAINING_RULES]
     work = tmp_path / "other"
     env = dict(os.environ, **OTHER_CPU_KIND)
     res = subprocess.run(
-        [*snakemake_command(work, *SHARED_RUN_CONFIGS, threads), "--cores", "2"],
+        [*snakemake_command(work, *SHARED_RUN_CONFIGS), "--cores", "2", "--set-threads", *two],
         capture_output=True,
         text=True,
         env={**env, "PYTHONHASHSEED": "0"},

@@ -24,6 +24,7 @@ DOCS = (
     "docs/kema.md",
     "docs/data.md",
     "docs/performance.md",
+    "docs/reproducibility.md",
     "docs/cluster.md",
     "docs/troubleshooting.md",
 )
