@@ -32,18 +32,22 @@ PY
 echo "README install: $install"
 echo "README targets: $targets"
 
-python3 -m venv "$work/venv"
+if [ ! -x "$work/venv/bin/python" ]; then  # (a WORKDIR given twice reuses its venv)
+    python3 -m venv "$work/venv"
+    # shellcheck disable=SC1091
+    source "$work/venv/bin/activate"
+    (cd "$repo" && eval "$install") >"$work/install.log" 2>&1 || { tail -20 "$work/install.log"; exit 1; }
+fi
 # shellcheck disable=SC1091
 source "$work/venv/bin/activate"
-(cd "$repo" && eval "$install") >"$work/install.log" 2>&1 || { tail -20 "$work/install.log"; exit 1; }
 
 run="$work/run"
 mkdir -p "$run"
 for t in $targets; do
     echo "== snakemake $t"
-    python -m snakemake --snakefile "$repo/Snakefile" --directory "$run" --cores 2 \
+    python -m snakemake "$t" --snakefile "$repo/Snakefile" --directory "$run" --cores 2 \
         --configfile "$repo/config/config.yaml" "$repo/config/tiny.yaml" "$repo/tests/readme/targets.yaml" \
-        "$t" >"$work/$t.log" 2>&1 || { echo "target $t failed:"; tail -30 "$work/$t.log"; exit 1; }
+        >"$work/$t.log" 2>&1 || { echo "target $t failed:"; tail -30 "$work/$t.log"; exit 1; }
 done
 test -s "$run/results/report.html"
 # The report of that run rendered in Chromium.
