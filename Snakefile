@@ -26,9 +26,11 @@ validate_config(config)
 config.update(resolve_variant(config))
 
 
-# Once this run executes, jobs of an earlier (killed) run can no longer replace its outputs.
+# Once this run executes, jobs of an earlier (killed) run can no longer replace its outputs,
+# and what a killed download or unpack left is removed (workflow/rules/common.smk).
 onstart:
     begin_run()
+    remove_stale_temporaries()
 
 
 include: "workflow/rules/common.smk"

@@ -31,6 +31,15 @@ dataset:
   # would stretch a cut recording (a 1-sample wav, a 3-row CSV) into full-looking features.
   # 0 accepts any length.
   min_length_fraction: 0.5
+  # Refuse an archive (source raw or download) that would unpack to more than this many
+  # bytes or members. The real raw dataset with its camera frames (JPEGs, not used; see
+  # docs/data.md) holds some 10 million files; a zip bomb is refused before anything is
+  # written. Lower both to what the disk holds.
+  max_unpacked_bytes: 4000000000000
+  max_unpacked_members: 50000000
+  # A download that has not finished after this many seconds is abandoned (a server that
+  # trickles bytes would otherwise keep it going for ever; each read also times out after 60 s).
+  download_deadline_s: 86400
 
 simulation:
   # Seed of the simulator; every recording derives its own stream from it.

@@ -10,6 +10,7 @@ downloads at the end go through to Table I.
 
 import copy
 import hashlib
+import json
 import os
 import pickle
 import re
@@ -25,12 +26,12 @@ import soundfile as sf
 import yaml
 from conftest import ROOT, load_config, merge, serve_folder, snakemake_command
 
-from tooltransfer import provenance, validate, vocabulary
+from tooltransfer import provenance, steps, validate, vocabulary
 from tooltransfer.download import DownloadError, fetch
 from tooltransfer.io import raw, store
 from tooltransfer.io.raw import RawFormatError
 from tooltransfer.io.safe_pickle import UnsafePickleError
-from tooltransfer.plan import ConfigError, make_plan, validate_config
+from tooltransfer.plan import ConfigError, input_fingerprint, make_plan, validate_config
 from tooltransfer.runlog import job_logger
 from tooltransfer.steps import featurize as featurize_step
 
@@ -994,10 +995,17 @@ def test_raw_archive_goes_through_to_table1(simulated, tmp_path, name):
 def test_download_of_a_raw_archive_goes_through_to_table1(served, tmp_path):
     url, sha = served
     work = tmp_path / "work"
+    killed = [work / "resources" / "download" / ".ur5-tools.zip.part", work / "resources" / "raw" / "unpacked.partial"]
+    killed[1].mkdir(parents=True)  # what a killed download and a killed unpack left: removed when the run starts
+    (killed[1] / "ur5_metal-scissor").mkdir()
+    killed[0].parent.mkdir(parents=True)
+    killed[0].write_bytes(b"half")
     rc, out = snakemake(
         work, {**ONE_CONTEXT, "dataset": {"source": "download", "url": url, "sha256": sha, "format": "raw"}}, TABLE1
     )
     assert rc == 0, out[-4000:]
+    assert not any(p.exists() for p in killed)
+    assert "tooltransfer: removed the partial download of resources/download/ur5-tools.zip" in out
     assert_table1(work, "download")
     assert hashlib.sha256((work / "resources" / "download" / "ur5-tools.zip").read_bytes()).hexdigest() == sha
     assert "checksum verified" in (work / "logs" / "download" / "download.log").read_text()
@@ -1027,3 +1035,147 @@ def test_unpacked_archive_is_checked_before_any_featurize_job(simulated, tmp_pat
     line = f"protocol.folds = 5 exceeds the 4 trials of {TOOL}_{FAST} (dataset.path: resources/raw/unpacked)"
     assert f"  ConfigError: {line}" in out.splitlines(), out[-3000:]  # as Snakemake shows an input function's
     assert not (work / "results").exists()  # no featurize job ran
+
+
+# ------------------------------------------------------------------ packaging of a valid dataset
+def _zip_tree(root, path, prefix="", extra=()):
+    """A zip of every file under ``root`` (names prefixed), plus ``extra`` (name, bytes) members."""
+    with zipfile.ZipFile(path, "w") as zf:
+        for p in sorted(root.rglob("*")):
+            if p.is_file():
+                zf.write(p, prefix + str(p.relative_to(root)))
+        for name, data in extra:
+            zf.writestr(name, data)
+    return path
+
+
+def _unpack(archive, dest, **bounds):
+    from tooltransfer.io.unpack import unpack_archive
+
+    return unpack_archive(archive, dest, **{"max_members": 10**6, "max_bytes": 10**10, **bounds})
+
+
+@pytest.mark.parametrize("wrapper", ["ur5_tool_dataset/", "ur5-tools/inner/", ""])
+def test_archive_inside_wrapping_folders_unpacks(simulated, tmp_path, wrapper):
+    archive = _zip_tree(simulated, tmp_path / "ur5.zip", prefix=wrapper)
+    dest = _unpack(archive, tmp_path / "unpacked")
+    assert sorted(p.name for p in dest.iterdir()) == [f"ur5_{TOOL}"]
+    assert not (tmp_path / "unpacked.partial").exists()
+
+
+def test_desktop_zip_with_archiver_cruft_unpacks(simulated, tmp_path):
+    cruft = [
+        ("__MACOSX/ur5-tools/._ur5_metal-scissor", b"\0\5\26\7"),
+        ("ur5-tools/.DS_Store", b"Bud1"),
+        (f"ur5-tools/ur5_{TOOL}/.DS_Store", b"Bud1"),
+        (f"ur5-tools/ur5_{TOOL}/salt/.DS_Store", b"Bud1"),
+    ]
+    archive = _zip_tree(simulated, tmp_path / "ur5.zip", prefix="ur5-tools/", extra=cruft)
+    dest = _unpack(archive, tmp_path / "unpacked")
+    assert [p.name for p in dest.iterdir()] == [f"ur5_{TOOL}"]
+    assert not [p for p in dest.rglob("*") if p.name in (".DS_Store", "__MACOSX") or p.name.startswith("._")]
+    assert len(raw.scan_context(dest, TOOL, FAST)) == len(OBJECTS) * TRIALS
+
+
+def test_raw_folder_inside_a_wrapping_folder_plans(data, tmp_path):
+    outer = tmp_path / "download" / "ur5_tool_dataset"
+    outer.mkdir(parents=True)
+    data.rename(outer / "inner")
+    (outer.parent / ".DS_Store").write_bytes(b"Bud1")
+    plan = make_plan(_raw_config(outer.parent))
+    assert plan.raw_root == str(outer / "inner") and len(plan.contexts) == 2
+
+
+def test_refused_archive_leaves_nothing(simulated, tmp_path):
+    archive = _zip_tree(simulated, tmp_path / "ur5.zip", prefix="top/", extra=[("top/ur5_metal-spork/x", b"")])
+    dest = tmp_path / "unpacked"
+    with pytest.raises(ValueError) as err:
+        _unpack(archive, dest)
+    assert one_line(err) == (
+        f"{archive}: top/ur5_metal-spork: unknown tool folder (known: {', '.join(vocabulary.TOOLS)})"
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ur5.zip"]
+
+
+@pytest.mark.parametrize("kind", ["zip", "tar"])
+def test_archive_beyond_the_unpacking_bounds_is_refused(simulated, tmp_path, kind):
+    archive = make_archive(simulated, tmp_path / ("ur5.zip" if kind == "zip" else "ur5.tar"))
+    n_files = sum(1 for p in simulated.rglob("*") if p.is_file())
+    size = sum(p.stat().st_size for p in simulated.rglob("*") if p.is_file())
+    dest = tmp_path / "unpacked"
+    with pytest.raises(ValueError) as err:
+        _unpack(archive, dest, max_bytes=size - 1)
+    assert one_line(err) == (
+        f"{archive}: unpacks to {size} bytes, more than dataset.max_unpacked_bytes = {size - 1} allows"
+    )
+    with pytest.raises(ValueError, match=r"members, more than dataset.max_unpacked_members = 10 allows$"):
+        _unpack(archive, dest, max_members=10)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [archive.name]
+    _unpack(archive, dest, max_bytes=size, max_members=n_files + 1000)  # folders count in a tar
+    assert (dest / f"ur5_{TOOL}").is_dir()
+
+
+# ------------------------------------------------------------------ inputs judged by content
+def test_fingerprint_is_cached_while_the_file_is_unchanged(tmp_path):
+    from tooltransfer.io.fingerprint import fingerprint
+
+    path, cache = tmp_path / "dataset.zip", tmp_path / "cache.json"
+    path.write_bytes(b"first archive")
+    assert fingerprint(path, cache) == hashlib.sha256(b"first archive").hexdigest()
+    entries = json.loads(cache.read_text())
+    entries[str(path.resolve())]["sha256"] = "c" * 64  # the cache, not the file, answers now
+    cache.write_text(json.dumps(entries))
+    assert fingerprint(path, cache) == "c" * 64
+    before = path.stat()
+    path.write_bytes(b"other archive")  # same size, content replaced ...
+    os.utime(path, ns=(before.st_atime_ns, before.st_mtime_ns - 10**9))  # ... with an older mtime (cp -p)
+    assert fingerprint(path, cache) == hashlib.sha256(b"other archive").hexdigest()
+    cache.write_text("{not json")  # a broken cache is rebuilt
+    assert fingerprint(path, cache) == hashlib.sha256(b"other archive").hexdigest()
+
+
+def test_a_download_altered_after_verification_is_refused(served, tmp_path):
+    url, sha = served
+    dest = tmp_path / "resources" / "download" / "ur5-tools.zip"
+    fetch(url, sha, dest)
+    dest.write_bytes(dest.read_bytes()[:-1] + b"!")
+    actual = hashlib.sha256(dest.read_bytes()).hexdigest()
+    with pytest.raises(DownloadError) as err:  # the job using it checks it again
+        steps.unpack_raw(
+            archive=dest, raw=tmp_path / "unpacked", max_members=10**6, max_bytes=10**10, sha256=sha, log=None
+        )
+    assert one_line(err) == (
+        f"{dest}: content sha256 {actual} differs from dataset.sha256 {sha} (altered since it was "
+        "downloaded?); delete it to download it again"
+    )
+    assert not (tmp_path / "unpacked").exists()
+    config = load_config(TINY, {"dataset": {"source": "download", "url": url, "sha256": sha}})
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        plan = make_plan(config)
+        with pytest.raises(ConfigError) as err:  # and so does planning
+            input_fingerprint(plan, config, cache=tmp_path / "cache.json")
+    finally:
+        os.chdir(cwd)
+    assert one_line(err) == (
+        f"dataset.sha256: resources/download/ur5-tools.zip has content sha256 {actual}, not {sha} "
+        "(altered since it was downloaded?); delete it to download it again"
+    )
+
+
+@pytest.mark.slow
+def test_an_archive_replaced_with_an_older_mtime_replans(simulated, tmp_path):
+    archive = make_archive(simulated, tmp_path / "ur5-tools.zip")
+    work = tmp_path / "work"
+    overlay = {**ONE_CONTEXT, "dataset": {"source": "raw", "path": str(archive)}}
+    rc, out = snakemake(work, overlay, "resources/raw/unpacked")
+    assert rc == 0, out[-3000:]
+    rc, out = snakemake(work, overlay, "-n", "resources/raw/unpacked")
+    assert rc == 0 and "Nothing to be done" in out, out[-3000:]
+    old = archive.stat()
+    with zipfile.ZipFile(archive, "a") as zf:  # another archive (one more file) ...
+        zf.writestr(f"ur5_{TOOL}/README.txt", "notes")
+    os.utime(archive, ns=(old.st_atime_ns, old.st_mtime_ns - 10**9))  # ... older than the unpacked copy
+    rc, out = snakemake(work, overlay, "-n", "resources/raw/unpacked")
+    assert rc == 0 and "checkpoint unpack_raw:" in out and "Params have changed" in out, out[-3000:]

@@ -90,3 +90,58 @@ def test_http_error_gives_the_offline_message(tmp_path, server):
 def test_bad_hash_argument():
     with pytest.raises(ValueError, match="sha256 must be 64 hex digits, got 'abc'"):
         fetch("http://127.0.0.1:1/x", "abc", "d.bin")
+
+
+@pytest.fixture
+def trickle():
+    """A server that sends its 1000-byte body one byte every 0.2 s."""
+    import threading
+    import time
+    from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+
+    class Slow(BaseHTTPRequestHandler):
+        def do_GET(self):
+            self.send_response(200)
+            self.send_header("Content-Length", "1000")
+            self.end_headers()
+            try:
+                for _ in range(1000):
+                    self.wfile.write(b"x")
+                    self.wfile.flush()
+                    time.sleep(0.2)
+            except OSError:  # the client gave up
+                pass
+
+        def log_message(self, *args):
+            pass
+
+    httpd = ThreadingHTTPServer(("127.0.0.1", 0), Slow)
+    httpd.daemon_threads = True
+    thread = threading.Thread(target=httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
+    thread.start()
+    try:
+        yield f"http://127.0.0.1:{httpd.server_address[1]}/slow.bin"
+    finally:
+        httpd.shutdown()
+        httpd.server_close()
+
+
+def test_a_trickling_download_stops_at_its_deadline(tmp_path, trickle):
+    dest = tmp_path / "dl" / "dataset.bin"
+    with pytest.raises(DownloadError) as err:
+        fetch(trickle, GOOD, dest, timeout=5, deadline=1)  # each read is quick: only the deadline ends it
+    msg = str(err.value)
+    assert msg.startswith(
+        f"could not download {trickle} (not finished within dataset.download_deadline_s = 1 s); download the dataset by hand"
+    ), msg
+    assert list(dest.parent.iterdir()) == []
+
+
+def test_a_killed_downloads_temporary_is_removed(tmp_path):
+    from tooltransfer.download import remove_partial
+
+    dest = tmp_path / "dataset.bin"
+    part = tmp_path / ".dataset.bin.part"
+    part.write_bytes(b"half")  # what a SIGKILL leaves
+    assert remove_partial(dest) and not part.exists()
+    assert not remove_partial(dest)

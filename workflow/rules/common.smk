@@ -10,6 +10,7 @@ from tooltransfer.plan import (
     check_raw_data,
     classify_config,
     curve_plan,
+    input_fingerprint,
     make_plan,
 )
 from tooltransfer.splits import object_splits_used
@@ -17,6 +18,8 @@ from tooltransfer.provenance import config_name_from_paths, make_provenance
 from tooltransfer.validate import left_out_warning, min_recording_seconds
 
 PLAN = make_plan(config)
+# The content fingerprint of an input archive or pickle: a parameter of the jobs reading it.
+INPUT_FINGERPRINT = input_fingerprint(PLAN, config)
 CONTEXTS = PLAN.contexts
 MODALITIES = PLAN.modalities
 PROJECTIONS = PLAN.projections(config["tasks"])
@@ -217,3 +220,23 @@ def bench_context_features(key):
             f"({', '.join(CONTEXTS)})"
         )
     return features_path(context)
+
+
+def remove_stale_temporaries():
+    """Remove what a killed download or unpack left (run once the run holds its lock)."""
+    import shutil
+
+    from tooltransfer.download import remove_partial
+    from tooltransfer.io.unpack import partial_path
+
+    if PLAN.download and remove_partial(PLAN.download):
+        print(
+            f"tooltransfer: removed the partial download of {PLAN.download}",
+            file=sys.stderr,
+        )
+    if PLAN.archive and partial_path(PLAN.raw_root).exists():
+        shutil.rmtree(partial_path(PLAN.raw_root), ignore_errors=True)
+        print(
+            f"tooltransfer: removed the partial unpack {partial_path(PLAN.raw_root)}",
+            file=sys.stderr,
+        )

@@ -48,6 +48,7 @@ if PLAN.download:
         params:
             url=config["dataset"]["url"],
             sha256=config["dataset"]["sha256"],
+            deadline_s=config["dataset"]["download_deadline_s"],
         script:
             "../scripts/download.py"
 
@@ -67,5 +68,12 @@ if PLAN.archive:
         resources:
             mem_mb=1000,
             runtime=60,
+        params:
+            max_members=config["dataset"]["max_unpacked_members"],
+            max_bytes=config["dataset"]["max_unpacked_bytes"],
+            # a download is verified against its checksum whenever it is used
+            sha256=config["dataset"]["sha256"] if PLAN.download else None,
+            # its content's sha256: a changed archive replans, whatever its mtime
+            fingerprint=INPUT_FINGERPRINT,
         script:
             "../scripts/unpack.py"

@@ -51,6 +51,8 @@ else:
             objects=PLAN.objects,
             modalities=MODALITIES,
             folds=config["protocol"]["folds"],
+            sha256=config["dataset"]["sha256"] if PLAN.download else None,
+            fingerprint=INPUT_FINGERPRINT,
         script:
             "../scripts/import_features.py"
 

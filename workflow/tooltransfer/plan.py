@@ -151,7 +151,9 @@ def make_plan(config: dict) -> Plan:
         if not Path(path).exists():
             raise ConfigError(f"dataset.path: {path} does not exist (dataset.source is raw)")
         if Path(path).is_dir():
-            raw_root = path
+            from .io.raw import dataset_root
+
+            raw_root = str(dataset_root(path))  # the ur5_<tool> folders, inside any single wrapping folder
         elif _archive_kind(path):
             archive, raw_root = path, RAW_UNPACKED
         else:
@@ -261,6 +263,33 @@ def check_raw_data(plan: Plan, config: dict, root: str) -> None:
         folds=config["protocol"]["folds"],
         where=f"dataset.path: {root}",
     )
+
+
+FINGERPRINT_CACHE = "resources/fingerprints.json"
+
+
+def input_fingerprint(plan: Plan, config: dict, cache=FINGERPRINT_CACHE) -> str | None:
+    """Content fingerprint (sha256) of the run's input archive or pickle, ``None`` for a folder.
+
+    The jobs reading the file take it as a parameter: any change of content replans them,
+    whatever its modification time (:mod:`tooltransfer.io.fingerprint`). A download not yet
+    fetched has its required ``dataset.sha256``; one on disk whose content differs from it is
+    refused (ConfigError naming the file).
+    """
+    from .io.fingerprint import fingerprint
+
+    path = plan.archive or plan.pickle
+    if path is None:
+        return None
+    if plan.download and not Path(path).exists():
+        return str(config["dataset"]["sha256"]).lower()
+    digest = fingerprint(path, cache)
+    if plan.download and digest != str(config["dataset"]["sha256"]).lower():
+        raise ConfigError(
+            f"dataset.sha256: {path} has content sha256 {digest}, not {config['dataset']['sha256'].lower()} "
+            "(altered since it was downloaded?); delete it to download it again"
+        )
+    return digest
 
 
 def _raw_has_context(root: str, tool: str, behavior: str) -> bool:

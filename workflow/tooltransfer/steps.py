@@ -6,10 +6,7 @@ also be run (and tested) without Snakemake.
 
 from __future__ import annotations
 
-import shutil
-import tarfile
 import time
-import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -34,52 +31,30 @@ def simulate_tool(*, manifest, root, tool, behaviors, objects, trials, seed, len
     )
 
 
-def download(*, dataset, url, sha256, log):
-    """Fetch the dataset file to ``dataset``, verified against its sha256."""
+def download(*, dataset, url, sha256, log, deadline_s=None):
+    """Fetch the dataset file to ``dataset``, verified against its sha256, abandoned after ``deadline_s``."""
     from .download import fetch
 
     log.info(f"downloading {url} -> {dataset}")
-    fetch(url, sha256, Path(dataset))
+    fetch(url, sha256, Path(dataset), deadline=deadline_s)
     log.info("checksum verified")
 
 
-def unpack_raw(*, archive, raw, log):
-    """Unpack a .zip/.tar(.gz) of the raw layout into the folder ``raw`` (refusing unsafe member paths).
-
-    An archive whose top level is one folder holding the ``ur5_<tool>`` folders is unpacked so
-    that ``raw`` holds the ``ur5_<tool>`` folders directly.
+def unpack_raw(*, archive, raw, max_members, max_bytes, log, sha256=None, fingerprint=None):
+    """Unpack a .zip/.tar(.gz) of the raw layout into the folder ``raw``
+    (:func:`tooltransfer.io.unpack.unpack_archive`: its ``ur5_<tool>`` folders found inside any
+    single wrapping folder, archiver cruft left out, at most ``max_members`` members and
+    ``max_bytes`` bytes). ``sha256``: the archive's required checksum (a download), verified
+    first; ``fingerprint``: its content's, as planning saw it (a rerun trigger only).
     """
-    from .io.locks import fenced
+    from .io.unpack import unpack_archive
 
-    dest = Path(raw)
-    tmp = dest.with_name(dest.name + ".partial")
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
-    try:
-        if str(archive).lower().endswith(".zip"):
-            with zipfile.ZipFile(archive) as zf:
-                for name in zf.namelist():
-                    p = Path(name)
-                    if p.is_absolute() or ".." in p.parts:
-                        raise ValueError(f"{archive}: refusing unsafe member path {name!r}")
-                zf.extractall(tmp)
-        else:
-            with tarfile.open(archive) as tf:
-                tf.extractall(tmp, filter="data")
-        top = [p for p in tmp.iterdir() if not p.name.startswith(".")]
-        root = tmp
-        if len(top) == 1 and top[0].is_dir() and not top[0].name.startswith("ur5_"):
-            root = top[0]
-        if not any(p.name.startswith("ur5_") for p in root.iterdir()):
-            raise ValueError(f"{archive}: no ur5_<tool> folders at its top level")
-        with fenced(dest):  # a superseded run's job leaves a later run's folder alone
-            shutil.rmtree(dest, ignore_errors=True)
-            root.rename(dest)
-    except (tarfile.TarError, zipfile.BadZipFile, EOFError) as err:
-        raise ValueError(f"{archive}: not a readable archive ({err})") from None
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    log.info(f"unpacked {archive} into {dest}")
+    if sha256:
+        from .download import verify
+
+        verify(archive, sha256)
+    unpack_archive(archive, raw, max_members=max_members, max_bytes=max_bytes)
+    log.info(f"unpacked {archive} into {raw}")
 
 
 # ---------------------------------------------------------------- features
@@ -103,15 +78,21 @@ def featurize(*, raw, features, root, tool, behavior, objects, modalities, recip
     log.info(f"{tool} {behavior}: {len(trials)} trials -> {dims} in {time.perf_counter() - t0:.1f} s")
 
 
-def import_features(*, pickle, features, contexts, objects, modalities, folds, log):
+def import_features(*, pickle, features, contexts, objects, modalities, folds, log, sha256=None, fingerprint=None):
     """Per-context feature files (``features``, one per context) from a released (or compatible)
     discretized pickle.
 
-    The data are checked as planning checks a local pickle (a downloaded one is first seen here).
+    The data are checked as planning checks a local pickle (a downloaded one is first seen here,
+    and verified against its ``sha256``); ``fingerprint``: the pickle's content sha256 as
+    planning saw it (a rerun trigger only).
     """
     from .io.store import load_discretized, save_context
     from .validate import check_data
 
+    if sha256:
+        from .download import verify
+
+        verify(pickle, sha256)
     data = load_discretized(pickle)
     check_data(data, contexts, objects, modalities, [], folds, str(pickle))
     for context, out in zip(contexts, features):

@@ -59,6 +59,8 @@ WRENCH_FILE = Path("wrench", "wrench.csv")
 TOOL_PREFIX = "ur5_"
 
 _TRIAL_RE = re.compile(r"^trial-(\d+)(?:_.*)?$")
+#: what desktop archivers and file browsers add beside the data: ignored wherever it is found
+CRUFT_NAMES = ("__MACOSX", ".DS_Store", "Thumbs.db", "desktop.ini")
 
 
 class RawFormatError(ValueError):
@@ -358,10 +360,15 @@ class TrialFiles:
     force: Path
 
 
+def is_cruft(name: str) -> bool:
+    """Whether an entry is hidden or an archiver's addition (``__MACOSX``, ``.DS_Store``, ``._x``)."""
+    return name.startswith(".") or name in CRUFT_NAMES
+
+
 def _subdirs(path: Path) -> list[os.DirEntry]:
     try:
         with os.scandir(path) as it:
-            return [e for e in it if not e.name.startswith(".") and e.is_dir()]
+            return [e for e in it if not is_cruft(e.name) and e.is_dir()]
     except FileNotFoundError:
         raise RawFormatError(f"{path}: folder not found") from None
     except NotADirectoryError:
@@ -518,6 +525,30 @@ def check_root(root, tools=None) -> set[str]:
         if tools is None or tool in tools:
             found.update(_object_dirs(root / f"{TOOL_PREFIX}{tool}", None))
     return found
+
+
+def _entries(path: Path) -> list[os.DirEntry]:
+    """The entries of ``path`` that are not :func:`is_cruft` (none for a missing folder)."""
+    try:
+        with os.scandir(path) as it:
+            return [e for e in it if not is_cruft(e.name)]
+    except (FileNotFoundError, NotADirectoryError):
+        return []
+
+
+def dataset_root(path) -> Path:
+    """The folder holding the ``ur5_<tool>`` folders: ``path`` itself, or the folder inside a
+    chain of single wrapping folders (``ur5-tools/``, ``ur5_tool_dataset/``, …; archiver cruft
+    ignored) that holds them. Where no such folder is found, ``path`` (its checks then say why).
+    """
+    path = Path(path)
+    entries = _entries(path)
+    if any(e.name.startswith(TOOL_PREFIX) and e.name[len(TOOL_PREFIX) :] in vocabulary.TOOLS for e in entries):
+        return path
+    if len(entries) != 1 or not entries[0].is_dir():
+        return path
+    inner = dataset_root(entries[0].path)
+    return inner if any(e.name.startswith(TOOL_PREFIX) for e in _entries(inner)) else path
 
 
 def _tool_folders(root: Path) -> list[str]:

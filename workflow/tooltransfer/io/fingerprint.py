@@ -1,0 +1,55 @@
+"""Content fingerprints of input files, cheap where a file is unchanged.
+
+A fingerprint is the sha256 of the file's bytes. It is kept in a small JSON cache keyed by the
+file's path and its ``(device, inode, size, mtime_ns, ctime_ns)``: while all five are unchanged
+the cached digest is returned (one ``stat``); any change, an older modification time set by
+``cp -p`` or ``rsync -a`` included (the kernel sets ``ctime`` on every write and every
+``utime``, and no user can set it back), hashes the file again. The workflow hands the
+fingerprint of its input archive or pickle to the jobs that read it as a parameter, so a
+change of content replans them whatever the file's modification time says.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+from pathlib import Path
+
+from ..archive import sha256_file as file_sha256
+from .atomic import write_text
+
+
+def _stat_key(st: os.stat_result) -> list:
+    return [st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns]
+
+
+def _read_cache(cache: Path) -> dict:
+    with contextlib.suppress(OSError, ValueError):
+        data = json.loads(cache.read_text())
+        if isinstance(data, dict):
+            return data
+    return {}  # missing or unreadable: a cache only, rebuilt
+
+
+def fingerprint(path, cache) -> str:
+    """sha256 of ``path``'s content, from the JSON ``cache`` while the file's stat is unchanged.
+
+    The cache is updated (atomically) when the file was hashed; an unreadable cache is rebuilt.
+    """
+    path = Path(path)
+    cache = Path(cache)
+    key = str(path.resolve())
+    st = os.stat(path)
+    entries = _read_cache(cache)
+    hit = entries.get(key)
+    if isinstance(hit, dict) and hit.get("stat") == _stat_key(st) and isinstance(hit.get("sha256"), str):
+        return hit["sha256"]
+    digest = file_sha256(path)
+    after = os.stat(path)
+    if _stat_key(after) == _stat_key(st):  # not written to while it was hashed
+        entries = _read_cache(cache)  # another run may have added entries meanwhile
+        entries[key] = {"stat": _stat_key(st), "sha256": digest}
+        with contextlib.suppress(OSError):
+            write_text(cache, json.dumps(entries, indent=1, sort_keys=True) + "\n")
+    return digest

@@ -1,0 +1,95 @@
+"""Unpack a .zip/.tar(.gz) of the raw layout into a folder, safely and within bounds.
+
+Unsafe member paths (absolute, ``..``, links out of the folder) are refused; archiver cruft
+(``__MACOSX/``, ``.DS_Store``, ``._*``) is not unpacked; the dataset's root is found inside any
+single wrapping folder (:func:`tooltransfer.io.raw.dataset_root`) and its folder names are
+checked before it replaces the destination, so a refused archive leaves nothing behind.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tarfile
+import zipfile
+from pathlib import Path, PurePosixPath
+
+from .raw import RawFormatError, check_root, dataset_root, is_cruft
+
+
+def partial_path(dest) -> Path:
+    """Where :func:`unpack_archive` unpacks before renaming onto ``dest`` (removed on failure)."""
+    dest = Path(dest)
+    return dest.with_name(dest.name + ".partial")
+
+
+def _is_cruft_member(name: str) -> bool:
+    return any(is_cruft(part) for part in PurePosixPath(name).parts)
+
+
+def _check_bounds(archive, n_members: int, n_bytes: int, max_members: int, max_bytes: int) -> None:
+    if n_members > max_members:
+        raise ValueError(
+            f"{archive}: {n_members} members, more than dataset.max_unpacked_members = {max_members} allows"
+        )
+    if n_bytes > max_bytes:
+        raise ValueError(
+            f"{archive}: unpacks to {n_bytes} bytes, more than dataset.max_unpacked_bytes = {max_bytes} allows"
+        )
+
+
+def _extract_zip(archive, tmp: Path, max_members: int, max_bytes: int) -> None:
+    with zipfile.ZipFile(archive) as zf:
+        members = [m for m in zf.infolist() if not _is_cruft_member(m.filename)]
+        for m in members:
+            p = PurePosixPath(m.filename)
+            if p.is_absolute() or ".." in p.parts or Path(m.filename).is_absolute():
+                raise ValueError(f"{archive}: refusing unsafe member path {m.filename!r}")
+        # a member's declared size bounds what zipfile writes of it
+        _check_bounds(archive, len(members), sum(m.file_size for m in members), max_members, max_bytes)
+        for m in members:
+            zf.extract(m, tmp)
+
+
+def _extract_tar(archive, tmp: Path, max_members: int, max_bytes: int) -> None:
+    with tarfile.open(archive) as tf:
+        members = [m for m in tf.getmembers() if not _is_cruft_member(m.name)]
+        _check_bounds(archive, len(members), sum(m.size for m in members if m.isfile()), max_members, max_bytes)
+        tf.extractall(tmp, members=members, filter="data")
+
+
+def unpack_archive(archive, dest, *, max_members: int, max_bytes: int) -> Path:
+    """Unpack ``archive`` so that ``dest`` holds its ``ur5_<tool>`` folders; returns ``dest``.
+
+    Raises ValueError with one line naming the archive (unreadable, unsafe, beyond the bounds,
+    no ``ur5_<tool>`` folder, an unknown tool or object folder); ``dest`` is then untouched
+    and nothing unpacked is left.
+    """
+    from .locks import fenced
+
+    dest = Path(dest)
+    tmp = partial_path(dest)
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    try:
+        try:
+            if str(archive).lower().endswith(".zip"):
+                _extract_zip(archive, tmp, max_members, max_bytes)
+            else:
+                _extract_tar(archive, tmp, max_members, max_bytes)
+        except (tarfile.TarError, zipfile.BadZipFile, EOFError) as err:
+            raise ValueError(f"{archive}: not a readable archive ({' '.join(str(err).split())})") from None
+        except OSError as err:  # a full disk, a read error: named, not a bare [Errno 28]
+            raise ValueError(f"{archive}: unpacking into {tmp} failed ({err.strerror or err})") from None
+        root = dataset_root(tmp)
+        if not any(p.name.startswith("ur5_") for p in root.iterdir()):
+            raise ValueError(f"{archive}: no ur5_<tool> folder at its top level or inside a single wrapping folder")
+        try:
+            check_root(root)
+        except RawFormatError as err:  # named by the member's path inside the archive
+            raise ValueError(f"{archive}: {str(err).replace(str(tmp) + '/', '')}") from None
+        with fenced(dest):  # a superseded run's job leaves a later run's folder alone
+            shutil.rmtree(dest, ignore_errors=True)
+            root.rename(dest)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return dest
