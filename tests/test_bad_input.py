@@ -1179,3 +1179,52 @@ def test_an_archive_replaced_with_an_older_mtime_replans(simulated, tmp_path):
     os.utime(archive, ns=(old.st_atime_ns, old.st_mtime_ns - 10**9))  # ... older than the unpacked copy
     rc, out = snakemake(work, overlay, "-n", "resources/raw/unpacked")
     assert rc == 0 and "checkpoint unpack_raw:" in out and "Params have changed" in out, out[-3000:]
+
+
+# ------------------------------------------------------------ one recording in two contexts
+def _two_tools(data, how):
+    other = data / "ur5_plastic-spoon"
+    if how == "link":
+        other.symlink_to(data / f"ur5_{TOOL}", target_is_directory=True)
+    else:
+        shutil.copytree(data / f"ur5_{TOOL}", other)
+    return load_config(
+        TINY,
+        {
+            "dataset": {"source": "raw", "path": str(data)},
+            "contexts": {"tools": [TOOL, "plastic-spoon"], "behaviors": [FAST]},
+            "tasks": ["cross_tool"],
+        },
+    )
+
+
+@pytest.mark.parametrize("how", ["link", "copy"])
+def test_a_tool_folder_linked_or_copied_to_another_tools_is_refused(data, how):
+    config = _two_tools(data, how)
+    with pytest.raises(ConfigError) as err:
+        make_plan(config)
+    (first,) = recording(data, "chickpea", 0).parent.parent.glob("trial-0_*")
+    a = first / FAST / raw.AUDIO_FILE
+    b = data / "ur5_plastic-spoon" / a.relative_to(data / f"ur5_{TOOL}")
+    assert one_line(err) == (
+        f"dataset.path: {b}: the same recording as {a} (a {how}): plastic-spoon_{FAST} and {TOOL}_{FAST} "
+        "would hold one recording twice, and a projection between them would align a context with itself"
+    )
+
+
+def test_two_tools_recorded_apart_plan(data):
+    config = _two_tools(data, "copy")
+    for wav in (data / "ur5_plastic-spoon").rglob("audio.wav"):  # recorded apart: other samples
+        samples, sr = raw.read_wav(wav)
+        raw.write_wav(wav, samples[::-1], sr)
+    assert len(make_plan(config).projections(["cross_tool"])) == 2
+
+
+def test_a_features_context_copied_into_another_is_refused(features_pickle, tmp_path):
+    path = _broken_pickle(features_pickle, tmp_path, lambda d: d[FAST].__setitem__(TOOL, copy.deepcopy(d[SLOW][TOOL])))
+    with pytest.raises(ConfigError) as err:
+        make_plan(_features_config(path))
+    assert one_line(err) == (
+        f"{path}: dataset['{FAST}']['{TOOL}'] chickpea trial 0 and dataset['{SLOW}']['{TOOL}'] chickpea trial 0 "
+        "have identical features in every modality (one context's recordings copied into another?)"
+    )

@@ -255,6 +255,8 @@ def check_raw_data(plan: Plan, config: dict, root: str) -> None:
     """The grid checks of a raw dataset at ``root`` (a user's folder, or an archive once unpacked)."""
     from . import validate
 
+    from .io.raw import RawFormatError, check_distinct_contexts
+
     shapes = validate.raw_shapes(root, plan.contexts, plan.modalities, config)
     validate.check_grid(
         shapes,
@@ -263,6 +265,10 @@ def check_raw_data(plan: Plan, config: dict, root: str) -> None:
         folds=config["protocol"]["folds"],
         where=f"dataset.path: {root}",
     )
+    try:  # after the folder-name checks: this one reads some files
+        check_distinct_contexts(root, [vocabulary.split_context(c) for c in plan.contexts], plan.objects)
+    except RawFormatError as err:
+        raise ConfigError(f"dataset.path: {err}") from None
 
 
 FINGERPRINT_CACHE = "resources/fingerprints.json"

@@ -205,16 +205,30 @@ def check_data(data: dict, contexts, objects, modalities, projections, folds: in
         folds=folds,
         where=where,
     )
+    rows: dict = {}  # a row's bytes over every modality -> (its context's key, object, trial)
     for c in contexts:
         tool, behavior = vocabulary.split_context(c)
         cd = data[(tool, behavior)]
         keep = np.isin(cd.object, list(objects))
-        check_features(
-            {m: x[keep] for m, x in cd.X.items() if m in modalities},
-            cd.object[keep],
-            cd.trial[keep],
-            f"{where}: dataset[{behavior!r}][{tool!r}]",
-        )
+        X = {m: x[keep] for m, x in cd.X.items() if m in modalities}
+        key = f"dataset[{behavior!r}][{tool!r}]"
+        check_features(X, cd.object[keep], cd.trial[keep], f"{where}: {key}")
+        _check_rows_distinct(X, cd.object[keep], cd.trial[keep], key, rows, where)
+
+
+def _check_rows_distinct(X: dict, objects, trials, key: str, rows: dict, where: str) -> None:
+    """Refuse a row identical in every modality to a row of another context already in ``rows``."""
+    if not X:
+        return
+    stacked = np.ascontiguousarray(np.hstack([np.asarray(x, dtype=np.float64) for x in X.values()]))
+    shape = tuple(x.shape[1] for x in X.values())
+    for i in range(stacked.shape[0]):
+        first = rows.setdefault((shape, stacked[i].tobytes()), (key, objects[i], int(trials[i])))
+        if first[0] != key:
+            raise ConfigError(
+                f"{where}: {key} {objects[i]} trial {int(trials[i])} and {first[0]} {first[1]} trial {first[2]} "
+                "have identical features in every modality (one context's recordings copied into another?)"
+            )
 
 
 def min_recording_seconds(behavior: str, config: dict) -> float:

@@ -512,6 +512,56 @@ def scan_context(
     return out
 
 
+def _head_digest(path: Path, nbytes: int = 1 << 16) -> bytes:
+    import hashlib
+
+    with open(path, "rb") as fh:
+        return hashlib.sha256(fh.read(nbytes)).digest()
+
+
+def check_distinct_contexts(root, contexts, objects=None) -> None:
+    """Refuse one recording in two contexts: a tool folder linked to another's (the same files)
+    or copied (a wav with the same bytes). Cheap: ``stat`` of every file; only wavs whose size
+    another context's wav shares are read (their first 64 KiB, then whole where those agree).
+
+    ``contexts``: (tool, behavior) pairs; a context that cannot be listed is skipped (its
+    listing says why). Raises :class:`RawFormatError` naming both files.
+    """
+    from .fingerprint import file_sha256
+
+    inodes: dict[tuple[int, int], tuple[str, Path]] = {}
+    by_size: dict[int, list[tuple[str, Path]]] = {}
+    for tool, behavior in contexts:
+        context = vocabulary.context_id(tool, behavior)
+        try:
+            files = scan_context(root, tool, behavior, objects, check_headers=False)
+        except RawFormatError:
+            continue  # reported, as ever, when the context's recordings are listed
+        for tf in files:
+            for f in (tf.audio, tf.effort, tf.force):
+                st = os.stat(f)
+                first = inodes.setdefault((st.st_dev, st.st_ino), (context, f))
+                if first[0] != context:
+                    raise _twin_error(f, context, first, "a link")
+                if f is tf.audio:
+                    by_size.setdefault(st.st_size, []).append((context, f))
+    for group in by_size.values():
+        if len({c for c, _ in group}) < 2:
+            continue
+        seen: dict[bytes, tuple[str, Path]] = {}
+        for context, f in group:
+            first = seen.setdefault(_head_digest(f), (context, f))
+            if first[0] != context and file_sha256(f) == file_sha256(first[1]):
+                raise _twin_error(f, context, first, "a copy")
+
+
+def _twin_error(f: Path, context: str, first: tuple[str, Path], how: str) -> RawFormatError:
+    return RawFormatError(
+        f"{f}: the same recording as {first[1]} ({how}): {context} and {first[0]} would hold one "
+        "recording twice, and a projection between them would align a context with itself"
+    )
+
+
 def check_root(root, tools=None) -> set[str]:
     """Folder names under a raw dataset ``root``, without reading recordings (cheap).
 
