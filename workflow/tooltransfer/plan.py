@@ -254,7 +254,6 @@ def _validate(plan: Plan, config: dict, data) -> None:
 def check_raw_data(plan: Plan, config: dict, root: str) -> None:
     """The grid checks of a raw dataset at ``root`` (a user's folder, or an archive once unpacked)."""
     from . import validate
-
     from .io.raw import RawFormatError, check_distinct_contexts
 
     shapes = validate.raw_shapes(root, plan.contexts, plan.modalities, config)
