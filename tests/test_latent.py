@@ -5,7 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from tooltransfer.io.results import read_npz, write_npz
+from tooltransfer.io.atomic import WriteError
+from tooltransfer.io.results import DIGEST, DigestMismatch, arrays_digest, read_intermediate, read_npz, write_npz
 from tooltransfer.latent import Latents
 
 
@@ -38,3 +39,67 @@ def test_malformed_files_name_the_file():
         )
     with pytest.raises(ValueError, match="unexpected entry 'junk'"):
         Latents.from_arrays({"meta": meta, "junk": np.zeros(1)}, where="f.npz")
+
+
+def _latent_file(path):
+    rng = np.random.default_rng(1)
+    lat = Latents({"source": "a"})
+    lat.train["tl", 0, "audio"] = (rng.normal(size=(6, 3)), np.arange(6) % 2, np.arange(6))
+    lat.test["tl_aligned", 0, "audio"] = rng.normal(size=(4, 3))
+    write_npz(path, **lat.to_arrays())
+    return path
+
+
+def test_a_truncated_latent_file_is_named(tmp_path):
+    path = _latent_file(tmp_path / "l.npz")
+    path.write_bytes(path.read_bytes()[:300])
+    with pytest.raises(ValueError) as err:
+        read_intermediate(path)
+    assert str(err.value).startswith(f"{path}: not a readable .npz file (")
+
+
+def test_latent_rows_altered_after_their_job_are_refused_and_removed(tmp_path):
+    path = _latent_file(tmp_path / "l.npz")
+    arrays = dict(np.load(path))
+    arrays["train__tl__0__audio__X"][2] = np.random.default_rng(9).normal(size=3)  # a valid file, other rows
+    np.savez(path, **arrays)
+    actual = arrays_digest({k: v for k, v in arrays.items() if k != DIGEST})
+    with pytest.raises(DigestMismatch) as err:
+        read_intermediate(path)
+    assert str(err.value) == (
+        f"{path}: content differs from what its job wrote (sha256 {actual}, recorded {arrays[DIGEST]}); "
+        "removed: the next run recomputes it"
+    )
+    assert not path.exists()  # so that the next run plans its alignment again
+    np.savez(path, **{k: v for k, v in arrays.items() if k != DIGEST})
+    with pytest.raises(DigestMismatch, match=r"l.npz: no 'sha256' entry: not written by this workflow's step"):
+        read_intermediate(path)
+
+
+def test_non_finite_latent_rows_name_the_file(tmp_path):
+    path = tmp_path / "l.npz"
+    lat = Latents({"source": "a"})
+    lat.test["tl_aligned", 0, "audio"] = np.array([[0.0, np.nan], [1.0, 2.0]])
+    write_npz(path, **lat.to_arrays())
+    with pytest.raises(ValueError) as err:
+        Latents.from_arrays(read_intermediate(path), where=str(path))
+    assert str(err.value) == f"{path}: test__tl_aligned__0__audio__X: 1 NaN/inf values"
+
+
+def test_a_full_disk_names_the_file(tmp_path):
+    """A write cut short by the system (here a file-size limit, as a full disk or a quota cuts it)."""
+    import resource
+    import signal
+
+    path = tmp_path / "out" / "l.npz"
+    soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+    old = signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (4096, hard))
+    try:
+        with pytest.raises(WriteError) as err:
+            write_npz(path, X=np.zeros((100, 100)))
+    finally:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))
+        signal.signal(signal.SIGXFSZ, old)
+    assert str(err.value) == f"{path}: cannot write (File too large)"
+    assert list(path.parent.iterdir()) == []  # no temporary left

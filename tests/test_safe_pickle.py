@@ -170,3 +170,11 @@ def test_corrupt_and_missing_files_name_the_file(tmp_path):
         safe_load(tmp_path / "nope.bin")
     with pytest.raises(pickle.UnpicklingError, match=r"<pickle stream>: not a readable pickle"):
         safe_load(io.BytesIO(b"garbage"))
+
+
+def test_a_pickle_with_trailing_bytes_is_refused(tmp_path):
+    path = tmp_path / "dataset.bin"
+    path.write_bytes(pickle.dumps({"a": np.zeros(3)}, protocol=4) + b"junk!")
+    with pytest.raises(pickle.UnpicklingError) as err:
+        safe_load(path)
+    assert str(err.value) == f"{path}: not a readable pickle of numpy data (5 bytes after the pickle's end (STOP))"

@@ -592,11 +592,9 @@ def read_illustrative(path) -> dict:
         "source_X", "source_object", "target_X", "target_object", "latent_source",
         "latent_target",
     )  # fmt: skip
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            out = {k: data[k] for k in data.files}
-    except (OSError, ValueError) as err:
-        raise ValueError(f"{path}: cannot read npz ({err})") from None
+    from .io.results import read_npz
+
+    out = read_npz(path)
     missing = [k for k in need if k not in out]
     if missing:
         raise ValueError(f"{path}: missing array(s) {', '.join(missing)}")

@@ -52,6 +52,8 @@ class Latents:
             raise ValueError(f"{where}: latent format {meta.get('format')!r}, expected {FORMAT}")
         train, test = {}, {}
         for name, value in arrays.items():
+            if value.dtype.kind == "f" and not np.isfinite(value).all():
+                raise ValueError(f"{where}: {name}: {int((~np.isfinite(value)).sum())} NaN/inf values")
             parts = name.split(SEP)
             if parts[0] == "train" and len(parts) == 5 and parts[4] == "X":
                 key = (parts[1], int(parts[2]), parts[3])

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from . import vocabulary
-from .io.results import read_npz, write_json, write_npz
+from .io.results import read_intermediate, read_npz, write_json, write_npz
 from .threads import limited_threads
 
 
@@ -323,7 +323,7 @@ def _classify_latents(
     params = ProtocolParams.from_config(config)
     first = config["classifiers"][0]
     for setting, latent_path, output in zip(settings, latent, transfer, strict=True):
-        latents = Latents.from_arrays(read_npz(latent_path), where=str(latent_path))
+        latents = Latents.from_arrays(read_intermediate(latent_path), where=str(latent_path))
         meta = latents.meta
         if (meta["source"], meta["target"], meta["setting"]) != (source, target, setting):
             raise ValueError(

@@ -7,6 +7,7 @@ later run has superseded cannot put its output over the later run's.
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import re
 import tempfile
@@ -46,12 +47,20 @@ def remove_stale_temporaries(path, suffix: str | None = None) -> list[Path]:
     return removed
 
 
+class WriteError(OSError):
+    """Writing an output failed (a full disk, a quota, a size limit); the message names it."""
+
+    def __str__(self) -> str:
+        return str(self.strerror)
+
+
 @contextlib.contextmanager
 def atomic_path(path, suffix: str | None = None):
     """Yield a temporary path beside ``path``; on success rename it onto ``path``.
 
-    On any exception the temporary file is removed and ``path`` is left untouched; the
-    temporaries of an earlier writer of ``path`` that was killed are removed first.
+    On any exception the temporary file is removed and ``path`` is left untouched; a full disk
+    (or quota, size limit, read-only or I/O error) becomes :class:`WriteError` naming ``path``.
+    The temporaries of an earlier writer of ``path`` that was killed are removed first.
     ``suffix`` defaults to that of ``path`` (some writers, e.g. numpy, add one otherwise).
     """
     path = Path(path)
@@ -64,10 +73,22 @@ def atomic_path(path, suffix: str | None = None):
     try:
         yield Path(tmp)
         replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
+    except WriteError:
+        _discard(tmp)
         raise
+    except OSError as err:
+        _discard(tmp)
+        if err.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO, errno.EROFS):
+            raise WriteError(err.errno, f"{path}: cannot write ({err.strerror or err})") from None
+        raise
+    except BaseException:
+        _discard(tmp)
+        raise
+
+
+def _discard(tmp) -> None:
+    with contextlib.suppress(FileNotFoundError):
+        os.unlink(tmp)
 
 
 def replace(src, dst) -> None:

@@ -172,7 +172,8 @@ _PY2_MODULES = {"__builtin__": "builtins"}
 
 class _SafeUnpickler(pickle._Unpickler):  # the pure-Python unpickler: see the module doc
     def __init__(self, data: bytes, name: str):
-        super().__init__(io.BytesIO(data))
+        self.stream = io.BytesIO(data)
+        super().__init__(self.stream)
         self._name = name
         self._size = len(data)
         self._budget = _Budget(len(data))
@@ -245,7 +246,12 @@ def safe_load(fileobj_or_path):
 
 def _load(data: bytes, name: str):
     try:
-        return _SafeUnpickler(data, name).load()
+        unpickler = _SafeUnpickler(data, name)
+        out = unpickler.load()
+        trailing = len(data) - unpickler.stream.tell()
+        if trailing:  # a pickle appended to, or two files joined: not what was written
+            raise pickle.UnpicklingError(f"{trailing} bytes after the pickle's end (STOP)")
+        return out
     except UnsafePickleError as err:
         if str(err).startswith(f"{name}:"):
             raise
