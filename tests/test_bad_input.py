@@ -1228,3 +1228,52 @@ def test_a_features_context_copied_into_another_is_refused(features_pickle, tmp_
         f"{path}: dataset['{FAST}']['{TOOL}'] chickpea trial 0 and dataset['{SLOW}']['{TOOL}'] chickpea trial 0 "
         "have identical features in every modality (one context's recordings copied into another?)"
     )
+
+
+# ------------------------------------------------------------ failures a plan can foresee
+def test_a_task_without_a_projection_is_refused():
+    from tooltransfer.plan import check_tasks
+
+    config = load_config(TINY, {"contexts": {"tools": [TOOL]}, "tasks": ["cross_tool", "cross_behavior"]})
+    plan = make_plan(config)
+    with pytest.raises(ConfigError) as err:
+        check_tasks(plan, config["tasks"])
+    assert one_line(err) == (
+        f"tasks: cross_tool has no projection on this run's contexts ({', '.join(plan.contexts)}): it needs "
+        "two tools recorded in one behavior; remove it from tasks or add contexts"
+    )
+    check_tasks(plan, ["cross_behavior"])
+
+
+@pytest.mark.slow
+def test_workflow_refuses_a_task_without_a_projection_before_any_job(tmp_path):
+    overlay = {"contexts": {"tools": [TOOL]}, "tasks": ["cross_tool"]}
+    rc, out = snakemake(tmp_path, overlay, "-n")
+    assert rc != 0
+    assert "  ConfigError: tasks: cross_tool has no projection on this run's contexts" in out, out[-3000:]
+    rc, out = snakemake(tmp_path, overlay, "-n", TABLE1)  # Table I alone needs no projection
+    assert rc == 0, out[-3000:]
+
+
+def test_figures_the_run_cannot_draw_are_skipped_with_a_note(features_pickle, tmp_path):
+    from tooltransfer.plan import figures_plan
+
+    def one_column(d):
+        for b in (SLOW, FAST):
+            for entry in d[b][TOOL]["audio"].values():
+                entry["X"] = entry["X"][:, :1]  # one value per recording: no time bins
+
+    path = _broken_pickle(features_pickle, tmp_path, one_column)
+    config = load_config(
+        _features_config(path),
+        {"figures": {"features_contexts": [f"{TOOL}_{FAST}"], "illustrative_source": f"plastic-spoon_{SLOW}"}},
+    )
+    contexts, fig2, notes = figures_plan(make_plan(config), config)
+    assert contexts == [] and not fig2
+    assert notes == [
+        f"tooltransfer: note: the features figure is skipped: audio features of {TOOL}_{FAST} have D = 1, "
+        "not time-binned in 10 bins (features.time_bins)",
+        f"tooltransfer: note: Fig. 2 is skipped: figures.illustrative_source plastic-spoon_{SLOW} is not in this run",
+    ]
+    config = load_config(_features_config(features_pickle), {"figures": {"features_contexts": [f"{TOOL}_{FAST}"]}})
+    assert figures_plan(make_plan(config), config)[0] == [f"{TOOL}_{FAST}"]

@@ -8,8 +8,10 @@ from tooltransfer.multi_source import plan_groups
 from tooltransfer.plan import (
     align_config,
     check_raw_data,
+    check_tasks,
     classify_config,
     curve_plan,
+    figures_plan,
     input_fingerprint,
     make_plan,
 )
@@ -145,16 +147,17 @@ _, SPLITS_NOTE = object_splits_used(
 if SPLITS_NOTE:
     print(SPLITS_NOTE, file=sys.stderr)
 
-# The figures' contexts that this run has (a reduced grid or a features file may lack some).
-FEATURE_FIGURE_CONTEXTS = [
-    c for c in config["figures"]["features_contexts"] if c in CONTEXTS
-]
-HAS_ILLUSTRATIVE = (
-    "tl" in config["methods"]
-    and config["figures"]["illustrative_source"] in CONTEXTS
-    and config["figures"]["illustrative_target"] in CONTEXTS
-    and config["figures"]["illustrative_modality"] in MODALITIES
-)
+# The figures' contexts that this run has (a reduced grid or a features file may lack some);
+# a figure the run cannot draw is skipped with a note.
+FEATURE_FIGURE_CONTEXTS, HAS_ILLUSTRATIVE, _figure_notes = figures_plan(PLAN, config)
+for _note in _figure_notes:
+    print(_note, file=sys.stderr)
+
+
+def transfer_results(wildcards):
+    """The transfer result files; a task without a projection is refused (naming tasks)."""
+    check_tasks(PLAN, config["tasks"])
+    return transfer_outputs()
 
 
 def raw_context_files(wildcards):

@@ -25,7 +25,7 @@ rule make_table1:
 
 rule summarize_transfer:
     input:
-        transfer=transfer_outputs(),
+        transfer=transfer_results,
     output:
         summary=report(
             "results/tables/transfer_summary.csv",

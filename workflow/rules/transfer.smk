@@ -95,4 +95,4 @@ rule illustrative_latents:
 
 rule transfer:
     input:
-        transfer_outputs(),
+        transfer_results,

@@ -46,6 +46,7 @@ class Plan:
     objects: list
     contexts: list  # context ids
     left_out: tuple = ()  # configured contexts and modalities that the data do not hold
+    dims: dict | None = None  # context -> modality -> D, where planning knows it
 
     def projections(self, tasks) -> list[tuple[str, str]]:
         """Unique (source, target) pairs over the requested tasks, available contexts only (the
@@ -218,6 +219,14 @@ def make_plan(config: dict) -> Plan:
         left_out,
     )
     _validate(plan, config, data)
+    if data is not None:
+        from .validate import data_shapes
+
+        plan.dims = {c: shape.dims for c, shape in data_shapes(data, contexts, modalities, pickle).items()}
+    elif data_format == "raw":
+        from .validate import recipe_dims
+
+        plan.dims = {c: {m: d[m] for m in modalities} for c, d in recipe_dims(config, contexts).items()}
     return plan
 
 
@@ -328,6 +337,59 @@ def classify_config(config: dict) -> dict:
 
     out.update({s: dict(config[s]) for s in SECTIONS})
     return out
+
+
+_TASK_NEEDS = {
+    "cross_tool": "two tools recorded in one behavior",
+    "cross_behavior": "two behaviors recorded with one tool",
+    "all_pairs": "two contexts",
+}
+
+
+def check_tasks(plan: Plan, tasks) -> None:
+    """Refuse a transfer task with no projection on the run's contexts (ConfigError naming ``tasks``)."""
+    for task in tasks:
+        if task in _TASK_NEEDS and not plan.projections([task]):
+            raise ConfigError(
+                f"tasks: {task} has no projection on this run's contexts ({', '.join(plan.contexts)}): it "
+                f"needs {_TASK_NEEDS[task]}; remove it from tasks or add contexts"
+            )
+
+
+def figures_plan(plan: Plan, config: dict) -> tuple[list, bool, list]:
+    """The features figure's contexts, whether Fig. 2 is drawn, and a note for each figure skipped.
+
+    The features figure shows one object's features as time bins (``features.time_bins``): it is
+    skipped where its object is not in the run or a context's features are not time-binned (a
+    features file with D = 1, or embeddings). Fig. 2 needs TL and its two contexts and modality
+    in the run. (Configured contexts outside the run are left out, as before.)
+    """
+    fig = config["figures"]
+    notes = []
+    contexts = [c for c in fig["features_contexts"] if c in plan.contexts]
+    bins = config["features"]["time_bins"]
+    if contexts and fig["features_object"] not in plan.objects:
+        notes.append(f"figures.features_object {fig['features_object']!r} is not one of this run's objects")
+    for c in contexts:
+        odd = {m: d for m, d in (plan.dims or {}).get(c, {}).items() if d % bins}
+        if odd and not notes:
+            m, d = next(iter(odd.items()))
+            notes.append(f"{m} features of {c} have D = {d}, not time-binned in {bins} bins (features.time_bins)")
+    if notes:
+        notes = [f"tooltransfer: note: the features figure is skipped: {notes[0]}"]
+        contexts = []
+    illustrative = [fig["illustrative_source"], fig["illustrative_target"]]
+    missing = [
+        f"figures.{k} {v}"
+        for k, v in zip(("illustrative_source", "illustrative_target"), illustrative)
+        if v not in plan.contexts
+    ]
+    if fig["illustrative_modality"] not in plan.modalities:
+        missing.append(f"figures.illustrative_modality {fig['illustrative_modality']}")
+    has_fig2 = "tl" in config["methods"] and not missing
+    if "tl" in config["methods"] and missing:
+        notes.append(f"tooltransfer: note: Fig. 2 is skipped: {missing[0]} is not in this run")
+    return contexts, has_fig2, notes
 
 
 def curve_plan(plan: Plan, config: dict) -> tuple[list[tuple[str, str]], list[int]]:
