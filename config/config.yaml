@@ -31,6 +31,9 @@ dataset:
   # would stretch a cut recording (a 1-sample wav, a 3-row CSV) into full-looking features.
   # 0 accepts any length.
   min_length_fraction: 0.5
+  # Refuse a raw recording (its wav) longer than this many times its behavior's length: a
+  # recording that long is not one trial of the behavior (found while listing, from the header).
+  max_length_factor: 5
   # Refuse an archive (source raw or download) that would unpack to more than this many
   # bytes or members. The real raw dataset with its camera frames (JPEGs, not used; see
   # docs/data.md) holds some 10 million files; a zip bomb is refused before anything is

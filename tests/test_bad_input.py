@@ -1277,3 +1277,61 @@ def test_figures_the_run_cannot_draw_are_skipped_with_a_note(features_pickle, tm
     ]
     config = load_config(_features_config(features_pickle), {"figures": {"features_contexts": [f"{TOOL}_{FAST}"]}})
     assert figures_plan(make_plan(config), config)[0] == [f"{TOOL}_{FAST}"]
+
+
+# ------------------------------------------------------------ physically implausible data
+def test_float_wav_far_beyond_full_scale(data, tmp_path):
+    wav = recording(data) / raw.AUDIO_FILE
+    samples, sr = raw.read_wav(wav)
+    sf.write(wav, samples * 1000, sr, subtype="FLOAT", format="WAV")
+    peak = float(np.abs(samples).max()) * 1000
+    fails_featurizing(
+        data,
+        tmp_path,
+        rf"{re.escape(str(wav))}: peak sample {peak:.3g}, far beyond full scale "
+        r"\(a float wav holds samples in \[-1, 1\]; at most 10 accepted\)",
+    )
+    sf.write(wav, samples * 1.5, sr, subtype="FLOAT", format="WAV")  # a little over full scale: a recording
+    featurize(data, tmp_path)
+
+
+def test_recording_many_times_longer_than_its_behavior(data):
+    wav = recording(data) / raw.AUDIO_FILE
+    samples, sr = raw.read_wav(wav)
+    raw.write_wav(wav, np.tile(samples, 6), sr)  # 6 times the simulated stirring-fast
+    config = load_config(TINY)  # simulated lengths: 4 % of the real ones
+    most = validate.max_recording_seconds(FAST, config)
+    assert most == pytest.approx(5 * 20.5 * 0.04)
+    assert validate.max_recording_seconds("5-whisk", load_config({"dataset": {"source": "raw"}})) == 5 * 90.5
+    with pytest.raises(RawFormatError) as err:  # found while listing the recordings, from the header
+        raw.scan_context(data, TOOL, FAST, max_seconds=most)
+    assert one_line(err) == (
+        f"{wav}: {6 * samples.size / sr:.3g} s long, many times longer than its behavior: at most {most:.3g} s "
+        "expected (dataset.max_length_factor)"
+    )
+    raw.scan_context(data, TOOL, FAST, max_seconds=7 * samples.size / sr)
+
+
+def test_features_of_absurd_magnitude_are_refused(features_pickle, tmp_path):
+    path = _broken_pickle(
+        features_pickle, tmp_path, lambda d: d[FAST][TOOL]["force"]["salt"]["X"].__setitem__((2, 1), 1e298)
+    )
+    with pytest.raises(ConfigError) as err:
+        make_plan(_features_config(path))
+    assert one_line(err) == (
+        f"{path}: dataset['{FAST}']['{TOOL}']: force features of salt trial 2 reach 1e+298, beyond any "
+        "sensor's range (at most 1e+06 in magnitude accepted)"
+    )
+
+
+@pytest.mark.parametrize("overrides", [False, True])
+def test_more_frequency_bins_than_mel_bands_is_refused(overrides):
+    recipe = {"freq_bins": 100}
+    features = {"overrides": {f"{TOOL}_{FAST}": recipe}} if overrides else recipe
+    with pytest.raises(ConfigError) as err:
+        make_plan(load_config(TINY, {"features": features, "tasks": ["cross_behavior"]}))
+    key = f"features.overrides.{TOOL}_{FAST}" if overrides else "features"
+    assert one_line(err) == (
+        f"{key}: freq_bins = 100 exceeds n_mels = 60: a frequency bin averages consecutive mel bands, so "
+        "bins beyond the bands would repeat them"
+    )

@@ -17,7 +17,11 @@ from tooltransfer.plan import (
 )
 from tooltransfer.splits import object_splits_used
 from tooltransfer.provenance import config_name_from_paths, make_provenance
-from tooltransfer.validate import left_out_warning, min_recording_seconds
+from tooltransfer.validate import (
+    left_out_warning,
+    max_recording_seconds,
+    min_recording_seconds,
+)
 
 PLAN = make_plan(config)
 # The content fingerprint of an input archive or pickle: a parameter of the jobs reading it.
@@ -123,7 +127,13 @@ def context_files(root, tool, behavior):
     """Every audio/effort/force file of one context of a raw dataset at ``root``."""
     from tooltransfer.io.raw import scan_context
 
-    files = scan_context(root, tool, behavior, PLAN.objects)
+    files = scan_context(
+        root,
+        tool,
+        behavior,
+        PLAN.objects,
+        max_seconds=max_recording_seconds(behavior, config),
+    )
     return [str(p) for tf in files for p in (tf.audio, tf.effort, tf.force)]
 
 

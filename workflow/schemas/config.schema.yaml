@@ -28,7 +28,7 @@ properties:
   dataset:
     type: object
     additionalProperties: false
-    required: [source, path, url, sha256, format, min_length_fraction, max_unpacked_bytes, max_unpacked_members,
+    required: [source, path, url, sha256, format, min_length_fraction, max_length_factor, max_unpacked_bytes, max_unpacked_members,
                download_deadline_s]
     properties:
       source: {enum: [simulated, raw, features, download]}
@@ -40,6 +40,7 @@ properties:
           - {type: string, pattern: "^[0-9a-fA-F]{64}$"}
       format: {enum: [raw, features]}
       min_length_fraction: {type: number, minimum: 0, maximum: 1}
+      max_length_factor: {type: number, minimum: 1}
       max_unpacked_bytes: {type: integer, minimum: 1}
       max_unpacked_members: {type: integer, minimum: 1}
       download_deadline_s: {type: number, exclusiveMinimum: 0}

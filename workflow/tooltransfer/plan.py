@@ -250,6 +250,7 @@ def _validate(plan: Plan, config: dict, data) -> None:
         return
     if plan.data_format != "raw":
         return  # a features download: checked when it is imported
+    validate.check_recipe(config, plan.contexts)
     dims = validate.recipe_dims(config, plan.contexts)
     validate.check_modalities(
         {c: validate.ContextShape({}, {m: dims[c][m] for m in plan.modalities}) for c in plan.contexts},

@@ -20,6 +20,9 @@ from .plan import ConfigError
 
 #: fewest novel objects a projection can have: its transfer classifiers need two classes
 MIN_NOVEL_OBJECTS = 2
+#: features beyond this magnitude are no sensor's (the released ones: log-mel dB within
+#: ±100, currents in A, forces of tens of N); squared in a distance they would overflow
+MAX_FEATURE_MAGNITUDE = 1e6
 
 
 @dataclass(frozen=True)
@@ -135,9 +138,17 @@ def check_kema(config: dict) -> None:
 
 def check_features(X: dict, objects, trials, where: str) -> None:
     """Refuse features with nothing to learn: a modality whose rows are all identical, or two
-    rows (object, trial) identical in every modality (one recording counted twice)."""
+    rows (object, trial) identical in every modality (one recording counted twice); and values
+    beyond :data:`MAX_FEATURE_MAGNITUDE` (no sensor's)."""
     n = len(objects)
     for m, x in X.items():
+        big = np.flatnonzero((np.abs(x) > MAX_FEATURE_MAGNITUDE).any(axis=1)) if x.size else []
+        if len(big):
+            i = int(big[0])
+            raise ConfigError(
+                f"{where}: {m} features of {objects[i]} trial {int(trials[i])} reach {np.abs(x[i]).max():.3g}, "
+                f"beyond any sensor's range (at most {MAX_FEATURE_MAGNITUDE:g} in magnitude accepted)"
+            )
         if n > 1 and (x == x[:1]).all():
             raise ConfigError(
                 f"{where}: {m} features of all {n} recordings are identical (constant: nothing to align or classify)"
@@ -153,6 +164,20 @@ def check_features(X: dict, objects, trials, where: str) -> None:
             f"{where}: {objects[a]} trial {int(trials[a])} and {objects[b]} trial {int(trials[b])} "
             "have identical features in every modality (one recording counted twice?)"
         )
+
+
+def check_recipe(config: dict, contexts) -> None:
+    """Refuse a recipe that repeats its inputs: more audio frequency bins than mel bands."""
+    from .features import context_recipe
+
+    for c in contexts:
+        recipe = context_recipe(config["features"], c)
+        if recipe["freq_bins"] > recipe["n_mels"]:
+            key = "features" if c not in config["features"].get("overrides", {}) else f"features.overrides.{c}"
+            raise ConfigError(
+                f"{key}: freq_bins = {recipe['freq_bins']} exceeds n_mels = {recipe['n_mels']}: a frequency bin "
+                "averages consecutive mel bands, so bins beyond the bands would repeat them"
+            )
 
 
 # ---------------------------------------------------------------- what planning knows of each source
@@ -231,16 +256,25 @@ def _check_rows_distinct(X: dict, objects, trials, key: str, rows: dict, where: 
             )
 
 
-def min_recording_seconds(behavior: str, config: dict) -> float:
-    """Shortest recording of ``behavior`` accepted: ``dataset.min_length_fraction`` of its length.
-
-    The length is the behavior's as the real recordings last, scaled by
-    ``simulation.length_scale`` for simulated data.
-    """
+def behavior_seconds(behavior: str, config: dict) -> float:
+    """How long a recording of ``behavior`` lasts: as the real recordings do, scaled by
+    ``simulation.length_scale`` for simulated data."""
     from .simulate.behaviors import duration_s
 
     scale = config["simulation"]["length_scale"] if config["dataset"]["source"] == "simulated" else 1.0
-    return config["dataset"]["min_length_fraction"] * duration_s(behavior, scale)
+    return duration_s(behavior, scale)
+
+
+def min_recording_seconds(behavior: str, config: dict) -> float:
+    """Shortest recording of ``behavior`` accepted: ``dataset.min_length_fraction`` of its
+    :func:`behavior_seconds`."""
+    return config["dataset"]["min_length_fraction"] * behavior_seconds(behavior, config)
+
+
+def max_recording_seconds(behavior: str, config: dict) -> float:
+    """Longest recording of ``behavior`` accepted: ``dataset.max_length_factor`` times its
+    :func:`behavior_seconds`."""
+    return config["dataset"]["max_length_factor"] * behavior_seconds(behavior, config)
 
 
 def left_out_warning(plan, config: dict) -> str:

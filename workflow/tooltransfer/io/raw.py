@@ -104,8 +104,13 @@ def _wav_declared_bytes(path: Path) -> tuple[int, int] | None:
     return None
 
 
-def check_wav_header(path, expected_sr: int | None = 16000) -> None:
-    """The checks of :func:`read_wav` that need only the header (cheap: no samples decoded)."""
+#: a float wav's samples beyond this many times full scale (±1) are not a recording
+MAX_WAV_PEAK = 10.0
+
+
+def check_wav_header(path, expected_sr: int | None = 16000, max_seconds: float | None = None) -> None:
+    """The checks of :func:`read_wav` that need only the header (cheap: no samples decoded);
+    with ``max_seconds``, also a recording longer than that."""
     import soundfile as sf
 
     path = Path(path)
@@ -124,6 +129,11 @@ def check_wav_header(path, expected_sr: int | None = 16000) -> None:
         raise RawFormatError(f"{path}: expected sample rate {expected_sr} Hz, got {info.samplerate} Hz")
     if info.frames == 0:
         raise RawFormatError(f"{path}: empty audio file (0 samples)")
+    if max_seconds is not None and info.frames / info.samplerate > max_seconds:
+        raise RawFormatError(
+            f"{path}: {info.frames / info.samplerate:.3g} s long, many times longer than its behavior: at most "
+            f"{max_seconds:.3g} s expected (dataset.max_length_factor)"
+        )
 
 
 def read_wav(path, expected_sr: int | None = 16000) -> tuple[np.ndarray, int]:
@@ -144,6 +154,12 @@ def read_wav(path, expected_sr: int | None = 16000) -> tuple[np.ndarray, int]:
         raise RawFormatError(f"{path}: empty audio file (0 samples)")
     if not np.isfinite(samples).all():
         raise RawFormatError(f"{path}: {int((~np.isfinite(samples)).sum())} NaN/inf samples")
+    peak = float(np.abs(samples).max())
+    if peak > MAX_WAV_PEAK:
+        raise RawFormatError(
+            f"{path}: peak sample {peak:.3g}, far beyond full scale (a float wav holds samples in [-1, 1]; "
+            f"at most {MAX_WAV_PEAK:g} accepted)"
+        )
     return np.ascontiguousarray(samples.reshape(-1)), int(sr)
 
 
@@ -472,7 +488,13 @@ def tool_trials(root, tool: str, objects=None) -> dict[str, list[int]]:
 
 
 def scan_context(
-    root, tool: str, behavior: str, objects=None, check_headers: bool = True, expected_sr: int | None = 16000
+    root,
+    tool: str,
+    behavior: str,
+    objects=None,
+    check_headers: bool = True,
+    expected_sr: int | None = 16000,
+    max_seconds: float | None = None,
 ) -> list[TrialFiles]:
     """The recordings of one (tool, behavior) context under ``root``, sorted by (object, trial).
 
@@ -481,8 +503,8 @@ def scan_context(
     behavior folders, modality folders or files raise :class:`RawFormatError`, and so does a
     file that is another recording's (a trial folder linked to another trial); so do, with
     ``check_headers``, the faults visible without reading the recordings whole (a wav's
-    header: unreadable, truncated, empty, not mono, not ``expected_sr``; a CSV's header and its
-    last line cut short). The workflow scans while it plans, so these stop it before any job.
+    header: unreadable, truncated, empty, not mono, not ``expected_sr``, longer than
+    ``max_seconds``; a CSV's header and its last line cut short). The workflow scans while it plans, so these stop it before any job.
     """
     root = Path(root)
     if tool not in vocabulary.TOOLS:
@@ -504,7 +526,7 @@ def scan_context(
             for f in files:
                 _check_distinct(f, bdir, seen)
             if check_headers:
-                check_wav_header(files[0], expected_sr)
+                check_wav_header(files[0], expected_sr, max_seconds)
                 check_csv_header(files[1], JOINT_STATES_HEADER)
                 check_csv_header(files[2], WRENCH_HEADER)
             out.append(TrialFiles(obj, trial, *files))
