@@ -1335,3 +1335,34 @@ def test_more_frequency_bins_than_mel_bands_is_refused(overrides):
         f"{key}: freq_bins = 100 exceeds n_mels = 60: a frequency bin averages consecutive mel bands, so "
         "bins beyond the bands would repeat them"
     )
+
+
+# ------------------------------------------------------------ names only one byte apart
+def test_a_tool_folder_in_upper_case_is_refused(data):
+    shutil.copytree(data / f"ur5_{TOOL}", data / f"UR5_{TOOL.upper()}")
+    with pytest.raises(ConfigError) as err:
+        make_plan(_raw_config(data))
+    assert one_line(err) == (
+        f"dataset.path: {data / f'UR5_{TOOL.upper()}'}: a tool folder in other case: tool folders are named "
+        f"in lower case (ur5_{TOOL}, which is also there)"
+    )
+
+
+def test_a_trial_number_in_non_ascii_digits_is_refused(data):
+    tdir = recording(data, "salt", 3).parent
+    odd = tdir.with_name(tdir.name.replace("trial-3", "trial-\u0663"))  # ARABIC-INDIC DIGIT THREE
+    tdir.rename(odd)
+    with pytest.raises(ConfigError) as err:
+        make_plan(_raw_config(data))
+    assert one_line(err) == f"dataset.path: {odd}: not a trial folder 'trial-<N>_<dd-mm-YYYY-HH-MM-SS>'"
+    with pytest.raises(RawFormatError, match="not a trial folder name"):
+        raw.parse_trial_dir(odd.name)
+
+
+def test_logging_settings_are_no_alignment_rerun_trigger():
+    from tooltransfer.plan import align_config
+
+    base = load_config(TINY)
+    chatty = load_config(TINY, {"tl": {"log_every": 7}})
+    assert align_config(chatty) == align_config(base) and "log_every" not in align_config(base)["tl"]
+    assert align_config(load_config(TINY, {"tl": {"epochs": 4}})) != align_config(base)

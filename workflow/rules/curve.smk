@@ -20,6 +20,7 @@ rule align_curve:
         mem_mb=2000,
         runtime=45,
         gpu=config["resources"]["gpu"],
+        log_every=config["tl"]["log_every"],  # logging only: no rerun trigger
     params:
         config=lambda wildcards: ALIGN_CONFIG,
         modalities=MODALITIES,

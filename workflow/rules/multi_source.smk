@@ -23,6 +23,7 @@ rule align_multi_source:
         mem_mb=2000,
         runtime=lambda wildcards: 45 * len(multi_source_group(wildcards).sources),
         gpu=config["resources"]["gpu"],
+        log_every=config["tl"]["log_every"],  # logging only: no rerun trigger
     params:
         config=lambda wildcards: ALIGN_CONFIG,
         modalities=MODALITIES,

@@ -30,6 +30,7 @@ rule align_projection:
         mem_mb=2000,
         runtime=70,
         gpu=config["resources"]["gpu"],
+        log_every=config["tl"]["log_every"],  # logging only: no rerun trigger
     params:
         config=lambda wildcards: ALIGN_CONFIG,
         settings=config["settings"],
@@ -86,6 +87,7 @@ rule illustrative_latents:
         mem_mb=2000,
         runtime=30,
         gpu=config["resources"]["gpu"],
+        log_every=config["tl"]["log_every"],  # logging only: no rerun trigger
     params:
         config=lambda wildcards: ALIGN_CONFIG,
         figure=config["figures"],

@@ -318,10 +318,12 @@ _CLASSIFY_ONLY = ("transfer_rows", "augment_baselines", "augment_transfer")
 
 
 def align_config(config: dict) -> dict:
-    """The config an alignment job (TL encoders, KEMA, the illustrative latents) reads."""
+    """The config an alignment job (TL encoders, KEMA, the illustrative latents) reads
+    (``tl.log_every`` reaches the job as a resource: logging reruns nothing)."""
     protocol = {k: v for k, v in config["protocol"].items() if k not in _CLASSIFY_ONLY}
     kema = {k: v for k, v in config["kema"].items() if k != "variants"}
-    return {"protocol": protocol, "tl": dict(config["tl"]), "kema": kema, "methods": list(config["methods"])}
+    tl = {k: v for k, v in config["tl"].items() if k != "log_every"}  # logging only: a resource of the job
+    return {"protocol": protocol, "tl": tl, "kema": kema, "methods": list(config["methods"])}
 
 
 def classify_config(config: dict) -> dict:

@@ -10,7 +10,8 @@ Decisions:
   keyword, so it is refused with one line naming the rule.
 - A named entry that is a list (``name=[...]`` or an input function) arrives as a list of
   strings, a single file as a string; params arrive as Snakemake resolved them.
-- ``threads`` is passed only to steps that take it (most steps run single-threaded).
+- ``threads`` is passed only to steps that take it (most steps run single-threaded); so are
+  the :data:`LOGGING_RESOURCES` (``log_every``: how often TL training logs its losses).
 """
 
 from __future__ import annotations
@@ -20,6 +21,9 @@ import inspect
 from . import runlog
 
 SECTIONS = ("input", "output", "params", "wildcards")
+#: settings that change only what a job logs, handed to the job as resources (which, unlike
+#: params, are no rerun trigger): changing them reruns nothing
+LOGGING_RESOURCES = ("log_every",)
 
 
 def _entries(section, what: str, rule: str) -> dict:
@@ -42,8 +46,12 @@ def step_kwargs(smk, step) -> dict:
             if name in kwargs:
                 raise ValueError(f"rule {rule}: {what} name {name!r} is also the name of another entry")
             kwargs[name] = value
-    if "threads" in inspect.signature(step).parameters:
+    taken = inspect.signature(step).parameters
+    if "threads" in taken:
         kwargs["threads"] = smk.threads
+    for name in LOGGING_RESOURCES:
+        if name in taken and name in dict(smk.resources.items()):
+            kwargs[name] = getattr(smk.resources, name)
     return kwargs
 
 

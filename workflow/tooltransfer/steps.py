@@ -194,6 +194,11 @@ def _settings(settings, setting) -> list:
     return list(settings) if settings is not None else [setting]
 
 
+def _logging(config, log_every) -> dict:
+    """``config`` with ``tl.log_every`` (the job's resource) where the rule gives it."""
+    return config if log_every is None else {**config, "tl": {**config["tl"], "log_every": int(log_every)}}
+
+
 def _aligned_config(config) -> dict:
     """The config sections a latent file records of its alignment."""
     return {k: config[k] for k in ("protocol", "tl", "kema")}
@@ -213,6 +218,7 @@ def align(
     settings=None,
     setting=None,
     n_shared=None,
+    log_every=None,
 ):
     """The latent rows of one projection (TL encoders and KEMA), one npz per setting.
 
@@ -220,14 +226,14 @@ def align(
     the curve's wildcard gives it), each aligned on its own as if in a job of its own;
     ``source``/``target``: the contexts; ``config``: the alignment's part of the config
     (:func:`tooltransfer.plan.align_config`); ``n_shared``: align with only the first n shared
-    objects of each repeat (the curve's wildcard).
+    objects of each repeat (the curve's wildcard); ``log_every``: ``tl.log_every``, a resource.
     """
     if n_shared is not None:
         n_shared = int(n_shared)
     from .io.store import load_context
     from .protocol import ProtocolParams, align_projection
 
-    params = ProtocolParams.from_config(config)
+    params = ProtocolParams.from_config(_logging(config, log_every))
     src, tgt = load_context(source_features), load_context(target_features)
     mods = [m for m in modalities if m in src.X and m in tgt.X]
     for setting_, latent_path in zip(_settings(settings, setting), latent, strict=True):
@@ -367,12 +373,14 @@ def _classify_latents(
         )
 
 
-def illustrative_latents(*, source_features, target_features, illustrative, figure, config, setting, threads, log):
+def illustrative_latents(
+    *, source_features, target_features, illustrative, figure, config, setting, threads, log, log_every=None
+):
     """Latent features of the illustrative projection (Fig. 2) in ``setting``, as one npz ``illustrative``."""
     from . import protocol
     from .io.store import load_context
 
-    params = protocol.ProtocolParams.from_config(config)
+    params = protocol.ProtocolParams.from_config(_logging(config, log_every))
     with limited_threads(threads):
         res = protocol.illustrative_latents(
             load_context(source_features),
@@ -405,7 +413,19 @@ def _load_group(source_features, target_features):
 
 
 def align_multi_source(
-    *, source_features, target_features, sources, target, group, setting, config, modalities, latent, threads, log
+    *,
+    source_features,
+    target_features,
+    sources,
+    target,
+    group,
+    setting,
+    config,
+    modalities,
+    latent,
+    threads,
+    log,
+    log_every=None,
 ):
     """The TL latent rows of one multi-source group in one setting (:func:`tooltransfer.multi_source.align_group`)."""
     from .multi_source import align_group
@@ -422,7 +442,7 @@ def align_multi_source(
             target=target,
             setting=setting,
             modalities=mods,
-            params=ProtocolParams.from_config(config),
+            params=ProtocolParams.from_config(_logging(config, log_every)),
             log=log.info,
         )
     latents.meta.update(group=group, config=_aligned_config(config))

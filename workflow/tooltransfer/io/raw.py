@@ -58,7 +58,7 @@ JOINT_STATES_FILE = Path("joint_states", "joint_states.csv")
 WRENCH_FILE = Path("wrench", "wrench.csv")
 TOOL_PREFIX = "ur5_"
 
-_TRIAL_RE = re.compile(r"^trial-(\d+)(?:_.*)?$")
+_TRIAL_RE = re.compile(r"^trial-([0-9]+)(?:_.*)?$")  # ASCII digits only (\d would take '٣')
 #: what desktop archivers and file browsers add beside the data: ignored wherever it is found
 CRUFT_NAMES = ("__MACOSX", ".DS_Store", "Thumbs.db", "desktop.ini")
 
@@ -628,6 +628,13 @@ def _tool_folders(root: Path) -> list[str]:
     tools = []
     for e in _subdirs(root):
         if not e.name.startswith(TOOL_PREFIX):
+            folded = e.name.casefold()
+            if folded.startswith(TOOL_PREFIX) and folded[len(TOOL_PREFIX) :] in vocabulary.TOOLS:
+                exact = TOOL_PREFIX + folded[len(TOOL_PREFIX) :]
+                raise RawFormatError(
+                    f"{root / e.name}: a tool folder in other case: tool folders are named in lower case "
+                    f"({exact}{', which is also there' if (root / exact).is_dir() else ''})"
+                )
             continue
         tool = e.name[len(TOOL_PREFIX) :]
         if tool not in vocabulary.TOOLS:
