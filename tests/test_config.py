@@ -211,3 +211,24 @@ def test_the_schema_and_the_wildcards_take_the_dataset_names_from_the_vocabulary
     assert not context.match("golden-spoon_2-stirring-slow") and not context.match("metal-whisk_7-shake")
     common = (ROOT / "workflow" / "rules" / "common.smk").read_text()
     assert "tool=vocabulary.one_of(vocabulary.TOOLS)" in common and "source=vocabulary.CONTEXT_PATTERN" in common
+
+
+def test_the_checks_do_not_import_the_planner():
+    """plan imports validate; validate (and the error they share) never import plan."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, tooltransfer.validate, tooltransfer.multi_source, tooltransfer.errors; "
+        "sys.exit('tooltransfer.plan' in sys.modules)"
+    )
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+    from tooltransfer import errors, plan
+
+    assert plan.ConfigError is errors.ConfigError
+
+
+def test_the_former_layout_alias_is_retired():
+    import importlib.util
+
+    assert importlib.util.find_spec("tooltransfer.layout") is None

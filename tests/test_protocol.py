@@ -7,7 +7,6 @@ import pytest
 
 from tooltransfer import protocol
 from tooltransfer.io.store import ContextData
-from tooltransfer.layout import OBJECTS
 from tooltransfer.protocol import (
     ProtocolParams,
     align_projection,
@@ -18,6 +17,7 @@ from tooltransfer.protocol import (
     run_projection,
 )
 from tooltransfer.splits import Split, released_object_splits
+from tooltransfer.vocabulary import OBJECTS
 
 FAST = dict(
     tl=dict(

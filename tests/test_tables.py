@@ -49,7 +49,7 @@ def result(source, target, setting, accs, classifiers=("mlp",), task=True):
     out = {"source": source, "target": target, "setting": setting, "records": records,
            "modalities": ["audio", "effort", "force"], "provenance": {"dataset_source": "simulated"}}  # fmt: skip
     if task:
-        from tooltransfer.layout import projection_task
+        from tooltransfer.vocabulary import projection_task
 
         out["task"] = projection_task(source, target)
     return out

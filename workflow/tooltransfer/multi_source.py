@@ -22,9 +22,9 @@ from itertools import product
 
 import numpy as np
 
+from .errors import ConfigError
 from .io.store import ContextData
 from .latent import Latents
-from .plan import ConfigError
 from .protocol import (
     ProtocolParams,
     Rows,

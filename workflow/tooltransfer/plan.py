@@ -9,12 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import vocabulary
-
-
-class ConfigError(ValueError):
-    """A config value that the schema accepts but the run cannot use."""
-
+from . import validate, vocabulary
+from .errors import ConfigError
 
 RAW_SIMULATED = "resources/raw/simulated"
 RAW_UNPACKED = "resources/raw/unpacked"
@@ -220,20 +216,14 @@ def make_plan(config: dict) -> Plan:
     )
     _validate(plan, config, data)
     if data is not None:
-        from .validate import data_shapes
-
-        plan.dims = {c: shape.dims for c, shape in data_shapes(data, contexts, modalities, pickle).items()}
+        plan.dims = {c: shape.dims for c, shape in validate.data_shapes(data, contexts, modalities, pickle).items()}
     elif data_format == "raw":
-        from .validate import recipe_dims
-
-        plan.dims = {c: {m: d[m] for m in modalities} for c, d in recipe_dims(config, contexts).items()}
+        plan.dims = {c: {m: d[m] for m in modalities} for c, d in validate.recipe_dims(config, contexts).items()}
     return plan
 
 
 def _validate(plan: Plan, config: dict, data) -> None:
     """Refuse, before any job, what the protocol cannot run on (:mod:`tooltransfer.validate`)."""
-    from . import validate
-
     ds = config["dataset"]
     where = (
         "contexts.objects"
@@ -263,7 +253,6 @@ def _validate(plan: Plan, config: dict, data) -> None:
 
 def check_raw_data(plan: Plan, config: dict, root: str) -> None:
     """The grid checks of a raw dataset at ``root`` (a user's folder, or an archive once unpacked)."""
-    from . import validate
     from .io.raw import RawFormatError, check_distinct_contexts
 
     shapes = validate.raw_shapes(root, plan.contexts, plan.modalities, config)

@@ -18,8 +18,8 @@ import numpy as np
 from . import classify, fuse, kema, triplet, variants
 from .augment import augment
 from .latent import Latents
-from .layout import projection_task
 from .splits import Split, object_splits_used, projection_splits, stable_seed, trial_folds
+from .vocabulary import projection_task
 
 BASELINES = ("baseline1", "baseline2")
 KEMA_VARIANTS = {"faithful": "kema", "aligned": "kema_aligned"}  # variant -> condition

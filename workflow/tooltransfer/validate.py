@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import vocabulary
-from .plan import ConfigError
+from .errors import ConfigError
 
 #: fewest novel objects a projection can have: its transfer classifiers need two classes
 MIN_NOVEL_OBJECTS = 2
