@@ -351,10 +351,12 @@ def test_features_source_runs_exactly_what_the_file_holds(tmp_path):
     assert {r["modality"] for r in data["records"]} == {"audio", "fused", "fused:uniform", "fused:test_accuracy"}
 
 
-def test_logging_changes_rerun_nothing(shared_run, tmp_path):
-    """tl.log_every reaches the alignment jobs as a resource: changing it reruns no job."""
+def test_logging_changes_rerun_no_computation(shared_run, tmp_path):
+    """tl.log_every reaches the alignment jobs as a resource: changing it reruns no alignment,
+    classification or recognition (only what carries the config hash in its provenance line)."""
     logs = sorted((shared_run / "logs" / "align_projection").glob("*.log"))
     assert logs and " TL epoch 2/3: " in logs[0].read_text()  # the tiny config logs every epoch
     changed = write_config(tmp_path, {"tl": {"log_every": 2}}, "changed.yaml")
-    res = run_snakemake(shared_run, "-n", configfiles=(*SHARED_RUN_CONFIGS, changed))
-    assert planned_jobs(res) == {}, res.stdout[-2000:]
+    jobs = planned_jobs(run_snakemake(shared_run, "-n", configfiles=(*SHARED_RUN_CONFIGS, changed)))
+    computing = {"featurize", "recognize_context", "align_projection", "classify_projection", "illustrative_latents"}
+    assert not computing & set(jobs), jobs

@@ -14,6 +14,7 @@ from tooltransfer.plan import (
     figures_plan,
     input_fingerprint,
     make_plan,
+    recognition_config,
 )
 from tooltransfer.splits import object_splits_used
 from tooltransfer.provenance import config_name_from_paths, make_provenance
@@ -32,6 +33,7 @@ PROJECTIONS = PLAN.projections(config["tasks"])
 # The config parts the alignment and classification jobs read (their rerun triggers).
 ALIGN_CONFIG = align_config(config)
 CLASSIFY_CONFIG = classify_config(config)
+RECOGNITION_CONFIG = recognition_config(config)
 # The shared-object curve: its projections, and its classification (one classifier, the
 # default fusion rule).
 CURVE_PROJECTIONS, CURVE_COUNTS = curve_plan(PLAN, config)

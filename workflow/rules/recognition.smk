@@ -19,9 +19,7 @@ rule recognize_context:
         mem_mb=2000,
         runtime=30,
     params:
-        config=lambda wildcards: {
-            k: config[k] for k in ("protocol", "mlp", "recognition", "tl")
-        },
+        config=lambda wildcards: RECOGNITION_CONFIG,
         modalities=MODALITIES,
         dataset_source=PLAN.source,
     script:

@@ -311,8 +311,19 @@ def align_config(config: dict) -> dict:
     (``tl.log_every`` reaches the job as a resource: logging reruns nothing)."""
     protocol = {k: v for k, v in config["protocol"].items() if k not in _CLASSIFY_ONLY}
     kema = {k: v for k, v in config["kema"].items() if k != "variants"}
-    tl = {k: v for k, v in config["tl"].items() if k != "log_every"}  # logging only: a resource of the job
-    return {"protocol": protocol, "tl": tl, "kema": kema, "methods": list(config["methods"])}
+    return {
+        "protocol": protocol,
+        "tl": recognition_config(config)["tl"],
+        "kema": kema,
+        "methods": list(config["methods"]),
+    }
+
+
+def recognition_config(config: dict) -> dict:
+    """The config a recognition job (Table I) reads (``tl.log_every``, logging only, left out)."""
+    out = {k: config[k] for k in ("protocol", "mlp", "recognition")}
+    out["tl"] = {k: v for k, v in config["tl"].items() if k != "log_every"}
+    return out
 
 
 def classify_config(config: dict) -> dict:
