@@ -17,7 +17,6 @@ import os
 from pathlib import Path
 
 from ..archive import sha256_file as file_sha256
-from .atomic import write_text
 
 
 def _stat_key(st: os.stat_result) -> list:
@@ -50,6 +49,23 @@ def fingerprint(path, cache) -> str:
     if _stat_key(after) == _stat_key(st):  # not written to while it was hashed
         entries = _read_cache(cache)  # another run may have added entries meanwhile
         entries[key] = {"stat": _stat_key(st), "sha256": digest}
-        with contextlib.suppress(OSError):
-            write_text(cache, json.dumps(entries, indent=1, sort_keys=True) + "\n")
+        _write_cache(cache, entries)
     return digest
+
+
+def _write_cache(cache: Path, entries: dict) -> None:
+    """Replace the cache (a temporary file renamed: readers see the old or the new one). Not a
+    run's output, so not fenced: a job of any run may update it; a failure only costs a hash."""
+    import tempfile
+
+    with contextlib.suppress(OSError):
+        cache.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{cache.name}.", suffix=".tmp", dir=cache.parent)
+        try:
+            with os.fdopen(fd, "w") as fh:
+                fh.write(json.dumps(entries, indent=1, sort_keys=True) + "\n")
+            os.replace(tmp, cache)
+        except BaseException:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+            raise
