@@ -8,21 +8,32 @@ from tooltransfer.multi_source import plan_groups
 from tooltransfer.plan import (
     align_config,
     check_raw_data,
+    check_tasks,
     classify_config,
     curve_plan,
+    figures_plan,
+    input_fingerprint,
     make_plan,
+    recognition_config,
 )
 from tooltransfer.splits import object_splits_used
 from tooltransfer.provenance import config_name_from_paths, make_provenance
-from tooltransfer.validate import left_out_warning, min_recording_seconds
+from tooltransfer.validate import (
+    left_out_warning,
+    max_recording_seconds,
+    min_recording_seconds,
+)
 
 PLAN = make_plan(config)
+# The content fingerprint of an input archive or pickle: a parameter of the jobs reading it.
+INPUT_FINGERPRINT = input_fingerprint(PLAN, config)
 CONTEXTS = PLAN.contexts
 MODALITIES = PLAN.modalities
 PROJECTIONS = PLAN.projections(config["tasks"])
 # The config parts the alignment and classification jobs read (their rerun triggers).
 ALIGN_CONFIG = align_config(config)
 CLASSIFY_CONFIG = classify_config(config)
+RECOGNITION_CONFIG = recognition_config(config)
 # The shared-object curve: its projections, and its classification (one classifier, the
 # default fusion rule).
 CURVE_PROJECTIONS, CURVE_COUNTS = curve_plan(PLAN, config)
@@ -118,7 +129,13 @@ def context_files(root, tool, behavior):
     """Every audio/effort/force file of one context of a raw dataset at ``root``."""
     from tooltransfer.io.raw import scan_context
 
-    files = scan_context(root, tool, behavior, PLAN.objects)
+    files = scan_context(
+        root,
+        tool,
+        behavior,
+        PLAN.objects,
+        max_seconds=max_recording_seconds(behavior, config),
+    )
     return [str(p) for tf in files for p in (tf.audio, tf.effort, tf.force)]
 
 
@@ -142,16 +159,17 @@ _, SPLITS_NOTE = object_splits_used(
 if SPLITS_NOTE:
     print(SPLITS_NOTE, file=sys.stderr)
 
-# The figures' contexts that this run has (a reduced grid or a features file may lack some).
-FEATURE_FIGURE_CONTEXTS = [
-    c for c in config["figures"]["features_contexts"] if c in CONTEXTS
-]
-HAS_ILLUSTRATIVE = (
-    "tl" in config["methods"]
-    and config["figures"]["illustrative_source"] in CONTEXTS
-    and config["figures"]["illustrative_target"] in CONTEXTS
-    and config["figures"]["illustrative_modality"] in MODALITIES
-)
+# The figures' contexts that this run has (a reduced grid or a features file may lack some);
+# a figure the run cannot draw is skipped with a note.
+FEATURE_FIGURE_CONTEXTS, HAS_ILLUSTRATIVE, _figure_notes = figures_plan(PLAN, config)
+for _note in _figure_notes:
+    print(_note, file=sys.stderr)
+
+
+def transfer_results(wildcards):
+    """The transfer result files; a task without a projection is refused (naming tasks)."""
+    check_tasks(PLAN, config["tasks"])
+    return transfer_outputs()
 
 
 def raw_context_files(wildcards):
@@ -217,3 +235,23 @@ def bench_context_features(key):
             f"({', '.join(CONTEXTS)})"
         )
     return features_path(context)
+
+
+def remove_stale_temporaries():
+    """Remove what a killed download or unpack left (run once the run holds its lock)."""
+    import shutil
+
+    from tooltransfer.download import remove_partial
+    from tooltransfer.io.unpack import partial_path
+
+    if PLAN.download and remove_partial(PLAN.download):
+        print(
+            f"tooltransfer: removed the partial download of {PLAN.download}",
+            file=sys.stderr,
+        )
+    if PLAN.archive and partial_path(PLAN.raw_root).exists():
+        shutil.rmtree(partial_path(PLAN.raw_root), ignore_errors=True)
+        print(
+            f"tooltransfer: removed the partial unpack {partial_path(PLAN.raw_root)}",
+            file=sys.stderr,
+        )

@@ -3,7 +3,9 @@
 A file's digest is the sha256 of its bytes, except that the ``machine`` entry a result JSON
 file or a latent npz records (the CPU model, its ISA level, the job's threads:
 :mod:`tooltransfer.arithmetic`) is left out: two machines that computed the same bits differ
-only there. Arrays of an npz enter with their name, dtype and shape.
+only there. Arrays of an npz enter with their name, dtype and shape; its write digest
+(:data:`tooltransfer.io.results.DIGEST`, a function of the other entries, the machine's
+included) is left out with it.
 """
 
 from __future__ import annotations
@@ -13,6 +15,8 @@ import json
 from pathlib import Path
 
 import numpy as np
+
+from .io.results import DIGEST
 
 #: the results a digest covers (globs under the run's directory)
 RESULT_GLOBS = (
@@ -50,7 +54,7 @@ def canonical_bytes(path) -> bytes:
         out = []
         try:
             with np.load(path, allow_pickle=False) as data:
-                for name in sorted(data.files):
+                for name in sorted(set(data.files) - {DIGEST}):
                     a = data[name]
                     if name == "meta" or name == MACHINE:
                         body = b"" if name == MACHINE else _without_machine(str(a), f"{path}[meta]")

@@ -7,16 +7,13 @@ also be run (and tested) without Snakemake.
 from __future__ import annotations
 
 import json
-import shutil
-import tarfile
 import time
-import zipfile
 from pathlib import Path
 
 import numpy as np
 
 from . import arithmetic, vocabulary
-from .io.results import read_npz, write_json, write_npz
+from .io.results import read_intermediate, read_npz, write_json, write_npz
 from .threads import limited_threads
 
 
@@ -35,52 +32,30 @@ def simulate_tool(*, manifest, root, tool, behaviors, objects, trials, seed, len
     )
 
 
-def download(*, dataset, url, sha256, log):
-    """Fetch the dataset file to ``dataset``, verified against its sha256."""
+def download(*, dataset, url, sha256, log, deadline_s=None):
+    """Fetch the dataset file to ``dataset``, verified against its sha256, abandoned after ``deadline_s``."""
     from .download import fetch
 
     log.info(f"downloading {url} -> {dataset}")
-    fetch(url, sha256, Path(dataset))
+    fetch(url, sha256, Path(dataset), deadline=deadline_s)
     log.info("checksum verified")
 
 
-def unpack_raw(*, archive, raw, log):
-    """Unpack a .zip/.tar(.gz) of the raw layout into the folder ``raw`` (refusing unsafe member paths).
-
-    An archive whose top level is one folder holding the ``ur5_<tool>`` folders is unpacked so
-    that ``raw`` holds the ``ur5_<tool>`` folders directly.
+def unpack_raw(*, archive, raw, max_members, max_bytes, log, sha256=None, fingerprint=None):
+    """Unpack a .zip/.tar(.gz) of the raw layout into the folder ``raw``
+    (:func:`tooltransfer.io.unpack.unpack_archive`: its ``ur5_<tool>`` folders found inside any
+    single wrapping folder, archiver cruft left out, at most ``max_members`` members and
+    ``max_bytes`` bytes). ``sha256``: the archive's required checksum (a download), verified
+    first; ``fingerprint``: its content's, as planning saw it (a rerun trigger only).
     """
-    from .io.locks import fenced
+    from .io.unpack import unpack_archive
 
-    dest = Path(raw)
-    tmp = dest.with_name(dest.name + ".partial")
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
-    try:
-        if str(archive).lower().endswith(".zip"):
-            with zipfile.ZipFile(archive) as zf:
-                for name in zf.namelist():
-                    p = Path(name)
-                    if p.is_absolute() or ".." in p.parts:
-                        raise ValueError(f"{archive}: refusing unsafe member path {name!r}")
-                zf.extractall(tmp)
-        else:
-            with tarfile.open(archive) as tf:
-                tf.extractall(tmp, filter="data")
-        top = [p for p in tmp.iterdir() if not p.name.startswith(".")]
-        root = tmp
-        if len(top) == 1 and top[0].is_dir() and not top[0].name.startswith("ur5_"):
-            root = top[0]
-        if not any(p.name.startswith("ur5_") for p in root.iterdir()):
-            raise ValueError(f"{archive}: no ur5_<tool> folders at its top level")
-        with fenced(dest):  # a superseded run's job leaves a later run's folder alone
-            shutil.rmtree(dest, ignore_errors=True)
-            root.rename(dest)
-    except (tarfile.TarError, zipfile.BadZipFile, EOFError) as err:
-        raise ValueError(f"{archive}: not a readable archive ({err})") from None
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    log.info(f"unpacked {archive} into {dest}")
+    if sha256:
+        from .download import verify
+
+        verify(archive, sha256)
+    unpack_archive(archive, raw, max_members=max_members, max_bytes=max_bytes)
+    log.info(f"unpacked {archive} into {raw}")
 
 
 # ---------------------------------------------------------------- features
@@ -104,15 +79,21 @@ def featurize(*, raw, features, root, tool, behavior, objects, modalities, recip
     log.info(f"{tool} {behavior}: {len(trials)} trials -> {dims} in {time.perf_counter() - t0:.1f} s")
 
 
-def import_features(*, pickle, features, contexts, objects, modalities, folds, log):
+def import_features(*, pickle, features, contexts, objects, modalities, folds, log, sha256=None, fingerprint=None):
     """Per-context feature files (``features``, one per context) from a released (or compatible)
     discretized pickle.
 
-    The data are checked as planning checks a local pickle (a downloaded one is first seen here).
+    The data are checked as planning checks a local pickle (a downloaded one is first seen here,
+    and verified against its ``sha256``); ``fingerprint``: the pickle's content sha256 as
+    planning saw it (a rerun trigger only).
     """
     from .io.store import load_discretized, save_context
     from .validate import check_data
 
+    if sha256:
+        from .download import verify
+
+        verify(pickle, sha256)
     data = load_discretized(pickle)
     check_data(data, contexts, objects, modalities, [], folds, str(pickle))
     for context, out in zip(contexts, features):
@@ -216,6 +197,11 @@ def _settings(settings, setting) -> list:
     return list(settings) if settings is not None else [setting]
 
 
+def _logging(config, log_every) -> dict:
+    """``config`` with ``tl.log_every`` (the job's resource) where the rule gives it."""
+    return config if log_every is None else {**config, "tl": {**config["tl"], "log_every": int(log_every)}}
+
+
 def _aligned_config(config) -> dict:
     """The config sections a latent file records of its alignment."""
     return {k: config[k] for k in ("protocol", "tl", "kema")}
@@ -240,6 +226,7 @@ def align(
     settings=None,
     setting=None,
     n_shared=None,
+    log_every=None,
 ):
     """The latent rows of one projection (TL encoders and KEMA), one npz per setting.
 
@@ -247,14 +234,14 @@ def align(
     the curve's wildcard gives it), each aligned on its own as if in a job of its own;
     ``source``/``target``: the contexts; ``config``: the alignment's part of the config
     (:func:`tooltransfer.plan.align_config`); ``n_shared``: align with only the first n shared
-    objects of each repeat (the curve's wildcard).
+    objects of each repeat (the curve's wildcard); ``log_every``: ``tl.log_every``, a resource.
     """
     if n_shared is not None:
         n_shared = int(n_shared)
     from .io.store import load_context
     from .protocol import ProtocolParams, align_projection
 
-    params = ProtocolParams.from_config(config)
+    params = ProtocolParams.from_config(_logging(config, log_every))
     src, tgt = load_context(source_features), load_context(target_features)
     mods = [m for m in modalities if m in src.X and m in tgt.X]
     for setting_, latent_path in zip(_settings(settings, setting), latent, strict=True):
@@ -351,7 +338,7 @@ def _classify_latents(
     params = ProtocolParams.from_config(config)
     first = config["classifiers"][0]
     for setting, latent_path, output in zip(settings, latent, transfer, strict=True):
-        latents = Latents.from_arrays(read_npz(latent_path), where=str(latent_path))
+        latents = Latents.from_arrays(read_intermediate(latent_path), where=str(latent_path))
         meta = latents.meta
         if (meta["source"], meta["target"], meta["setting"]) != (source, target, setting):
             raise ValueError(
@@ -397,12 +384,14 @@ def _classify_latents(
         )
 
 
-def illustrative_latents(*, source_features, target_features, illustrative, figure, config, setting, threads, log):
+def illustrative_latents(
+    *, source_features, target_features, illustrative, figure, config, setting, threads, log, log_every=None
+):
     """Latent features of the illustrative projection (Fig. 2) in ``setting``, as one npz ``illustrative``."""
     from . import protocol
     from .io.store import load_context
 
-    params = protocol.ProtocolParams.from_config(config)
+    params = protocol.ProtocolParams.from_config(_logging(config, log_every))
     with limited_threads(threads):
         res = protocol.illustrative_latents(
             load_context(source_features),
@@ -437,7 +426,19 @@ def _load_group(source_features, target_features):
 
 
 def align_multi_source(
-    *, source_features, target_features, sources, target, group, setting, config, modalities, latent, threads, log
+    *,
+    source_features,
+    target_features,
+    sources,
+    target,
+    group,
+    setting,
+    config,
+    modalities,
+    latent,
+    threads,
+    log,
+    log_every=None,
 ):
     """The TL latent rows of one multi-source group in one setting (:func:`tooltransfer.multi_source.align_group`)."""
     from .multi_source import align_group
@@ -454,7 +455,7 @@ def align_multi_source(
             target=target,
             setting=setting,
             modalities=mods,
-            params=ProtocolParams.from_config(config),
+            params=ProtocolParams.from_config(_logging(config, log_every)),
             log=log.info,
         )
     latents.meta.update(group=group, config=_aligned_config(config))

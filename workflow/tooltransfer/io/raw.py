@@ -58,7 +58,9 @@ JOINT_STATES_FILE = Path("joint_states", "joint_states.csv")
 WRENCH_FILE = Path("wrench", "wrench.csv")
 TOOL_PREFIX = "ur5_"
 
-_TRIAL_RE = re.compile(r"^trial-(\d+)(?:_.*)?$")
+_TRIAL_RE = re.compile(r"^trial-([0-9]+)(?:_.*)?$")  # ASCII digits only (\d would take '٣')
+#: what desktop archivers and file browsers add beside the data: ignored wherever it is found
+CRUFT_NAMES = ("__MACOSX", ".DS_Store", "Thumbs.db", "desktop.ini")
 
 
 class RawFormatError(ValueError):
@@ -102,8 +104,13 @@ def _wav_declared_bytes(path: Path) -> tuple[int, int] | None:
     return None
 
 
-def check_wav_header(path, expected_sr: int | None = 16000) -> None:
-    """The checks of :func:`read_wav` that need only the header (cheap: no samples decoded)."""
+#: a float wav's samples beyond this many times full scale (±1) are not a recording
+MAX_WAV_PEAK = 10.0
+
+
+def check_wav_header(path, expected_sr: int | None = 16000, max_seconds: float | None = None) -> None:
+    """The checks of :func:`read_wav` that need only the header (cheap: no samples decoded);
+    with ``max_seconds``, also a recording longer than that."""
     import soundfile as sf
 
     path = Path(path)
@@ -122,6 +129,11 @@ def check_wav_header(path, expected_sr: int | None = 16000) -> None:
         raise RawFormatError(f"{path}: expected sample rate {expected_sr} Hz, got {info.samplerate} Hz")
     if info.frames == 0:
         raise RawFormatError(f"{path}: empty audio file (0 samples)")
+    if max_seconds is not None and info.frames / info.samplerate > max_seconds:
+        raise RawFormatError(
+            f"{path}: {info.frames / info.samplerate:.3g} s long, many times longer than its behavior: at most "
+            f"{max_seconds:.3g} s expected (dataset.max_length_factor)"
+        )
 
 
 def read_wav(path, expected_sr: int | None = 16000) -> tuple[np.ndarray, int]:
@@ -142,6 +154,12 @@ def read_wav(path, expected_sr: int | None = 16000) -> tuple[np.ndarray, int]:
         raise RawFormatError(f"{path}: empty audio file (0 samples)")
     if not np.isfinite(samples).all():
         raise RawFormatError(f"{path}: {int((~np.isfinite(samples)).sum())} NaN/inf samples")
+    peak = float(np.abs(samples).max())
+    if peak > MAX_WAV_PEAK:
+        raise RawFormatError(
+            f"{path}: peak sample {peak:.3g}, far beyond full scale (a float wav holds samples in [-1, 1]; "
+            f"at most {MAX_WAV_PEAK:g} accepted)"
+        )
     return np.ascontiguousarray(samples.reshape(-1)), int(sr)
 
 
@@ -358,10 +376,15 @@ class TrialFiles:
     force: Path
 
 
+def is_cruft(name: str) -> bool:
+    """Whether an entry is hidden or an archiver's addition (``__MACOSX``, ``.DS_Store``, ``._x``)."""
+    return name.startswith(".") or name in CRUFT_NAMES
+
+
 def _subdirs(path: Path) -> list[os.DirEntry]:
     try:
         with os.scandir(path) as it:
-            return [e for e in it if not e.name.startswith(".") and e.is_dir()]
+            return [e for e in it if not is_cruft(e.name) and e.is_dir()]
     except FileNotFoundError:
         raise RawFormatError(f"{path}: folder not found") from None
     except NotADirectoryError:
@@ -465,7 +488,13 @@ def tool_trials(root, tool: str, objects=None) -> dict[str, list[int]]:
 
 
 def scan_context(
-    root, tool: str, behavior: str, objects=None, check_headers: bool = True, expected_sr: int | None = 16000
+    root,
+    tool: str,
+    behavior: str,
+    objects=None,
+    check_headers: bool = True,
+    expected_sr: int | None = 16000,
+    max_seconds: float | None = None,
 ) -> list[TrialFiles]:
     """The recordings of one (tool, behavior) context under ``root``, sorted by (object, trial).
 
@@ -474,8 +503,8 @@ def scan_context(
     behavior folders, modality folders or files raise :class:`RawFormatError`, and so does a
     file that is another recording's (a trial folder linked to another trial); so do, with
     ``check_headers``, the faults visible without reading the recordings whole (a wav's
-    header: unreadable, truncated, empty, not mono, not ``expected_sr``; a CSV's header and its
-    last line cut short). The workflow scans while it plans, so these stop it before any job.
+    header: unreadable, truncated, empty, not mono, not ``expected_sr``, longer than
+    ``max_seconds``; a CSV's header and its last line cut short). The workflow scans while it plans, so these stop it before any job.
     """
     root = Path(root)
     if tool not in vocabulary.TOOLS:
@@ -497,12 +526,62 @@ def scan_context(
             for f in files:
                 _check_distinct(f, bdir, seen)
             if check_headers:
-                check_wav_header(files[0], expected_sr)
+                check_wav_header(files[0], expected_sr, max_seconds)
                 check_csv_header(files[1], JOINT_STATES_HEADER)
                 check_csv_header(files[2], WRENCH_HEADER)
             out.append(TrialFiles(obj, trial, *files))
     _check_trial_sets(tool_dir, per_object)
     return out
+
+
+def _head_digest(path: Path, nbytes: int = 1 << 16) -> bytes:
+    import hashlib
+
+    with open(path, "rb") as fh:
+        return hashlib.sha256(fh.read(nbytes)).digest()
+
+
+def check_distinct_contexts(root, contexts, objects=None) -> None:
+    """Refuse one recording in two contexts: a tool folder linked to another's (the same files)
+    or copied (a wav with the same bytes). Cheap: ``stat`` of every file; only wavs whose size
+    another context's wav shares are read (their first 64 KiB, then whole where those agree).
+
+    ``contexts``: (tool, behavior) pairs; a context that cannot be listed is skipped (its
+    listing says why). Raises :class:`RawFormatError` naming both files.
+    """
+    from .fingerprint import file_sha256
+
+    inodes: dict[tuple[int, int], tuple[str, Path]] = {}
+    by_size: dict[int, list[tuple[str, Path]]] = {}
+    for tool, behavior in contexts:
+        context = vocabulary.context_id(tool, behavior)
+        try:
+            files = scan_context(root, tool, behavior, objects, check_headers=False)
+        except RawFormatError:
+            continue  # reported, as ever, when the context's recordings are listed
+        for tf in files:
+            for f in (tf.audio, tf.effort, tf.force):
+                st = os.stat(f)
+                first = inodes.setdefault((st.st_dev, st.st_ino), (context, f))
+                if first[0] != context:
+                    raise _twin_error(f, context, first, "a link")
+                if f is tf.audio:
+                    by_size.setdefault(st.st_size, []).append((context, f))
+    for group in by_size.values():
+        if len({c for c, _ in group}) < 2:
+            continue
+        seen: dict[bytes, tuple[str, Path]] = {}
+        for context, f in group:
+            first = seen.setdefault(_head_digest(f), (context, f))
+            if first[0] != context and file_sha256(f) == file_sha256(first[1]):
+                raise _twin_error(f, context, first, "a copy")
+
+
+def _twin_error(f: Path, context: str, first: tuple[str, Path], how: str) -> RawFormatError:
+    return RawFormatError(
+        f"{f}: the same recording as {first[1]} ({how}): {context} and {first[0]} would hold one "
+        "recording twice, and a projection between them would align a context with itself"
+    )
 
 
 def check_root(root, tools=None) -> set[str]:
@@ -520,11 +599,42 @@ def check_root(root, tools=None) -> set[str]:
     return found
 
 
+def _entries(path: Path) -> list[os.DirEntry]:
+    """The entries of ``path`` that are not :func:`is_cruft` (none for a missing folder)."""
+    try:
+        with os.scandir(path) as it:
+            return [e for e in it if not is_cruft(e.name)]
+    except (FileNotFoundError, NotADirectoryError):
+        return []
+
+
+def dataset_root(path) -> Path:
+    """The folder holding the ``ur5_<tool>`` folders: ``path`` itself, or the folder inside a
+    chain of single wrapping folders (``ur5-tools/``, ``ur5_tool_dataset/``, …; archiver cruft
+    ignored) that holds them. Where no such folder is found, ``path`` (its checks then say why).
+    """
+    path = Path(path)
+    entries = _entries(path)
+    if any(e.name.startswith(TOOL_PREFIX) and e.name[len(TOOL_PREFIX) :] in vocabulary.TOOLS for e in entries):
+        return path
+    if len(entries) != 1 or not entries[0].is_dir():
+        return path
+    inner = dataset_root(entries[0].path)
+    return inner if any(e.name.startswith(TOOL_PREFIX) for e in _entries(inner)) else path
+
+
 def _tool_folders(root: Path) -> list[str]:
     """Tools of the ``ur5_<tool>`` folders under ``root``; an unknown tool raises RawFormatError."""
     tools = []
     for e in _subdirs(root):
         if not e.name.startswith(TOOL_PREFIX):
+            folded = e.name.casefold()
+            if folded.startswith(TOOL_PREFIX) and folded[len(TOOL_PREFIX) :] in vocabulary.TOOLS:
+                exact = TOOL_PREFIX + folded[len(TOOL_PREFIX) :]
+                raise RawFormatError(
+                    f"{root / e.name}: a tool folder in other case: tool folders are named in lower case "
+                    f"({exact}{', which is also there' if (root / exact).is_dir() else ''})"
+                )
             continue
         tool = e.name[len(TOOL_PREFIX) :]
         if tool not in vocabulary.TOOLS:
