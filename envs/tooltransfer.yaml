@@ -15,7 +15,7 @@ dependencies:
   - scikit-learn=1.9.1
   - matplotlib=3.11.2
   - seaborn=0.13.2
-  - pooch=1.9.0
+  - requests=2.34.2
   - jsonschema=4.26.0
   - pyyaml=6.0.3
   - threadpoolctl=3.8.0
