@@ -48,6 +48,7 @@ rule fig3_context_map:
         runtime=10,
     params:
         contexts=CONTEXTS,
+        provenance=PROVENANCE,
     script:
         "../scripts/fig3_context_map.py"
 

@@ -72,6 +72,7 @@ rule make_transfer_tables:
         runtime=20,
     params:
         contexts=CONTEXTS,
+        provenance=PROVENANCE,
         std_ddof=config["tables"]["std_ddof"],
     script:
         "../scripts/make_transfer_tables.py"

@@ -581,12 +581,15 @@ def make_transfer_tables(
     fusion_tex,
     delta_matrix_csv,
     contexts,
+    provenance,
     std_ddof,
     log,
 ):
     """Tables II and III, the ablations, the fusion rules and the AΔ matrix from the transfer summary.
 
-    ``std_ddof`` is the ddof of every ± (a std over projections); the provenance line is the summary's.
+    ``std_ddof`` is the ddof of every ± (a std over projections). The provenance line is the
+    summary's (it names the arithmetic of the results); ``provenance``, the run's, is what the
+    report's captions read.
     """
     from . import tables
 
@@ -672,9 +675,9 @@ def fig2_illustrative(*, illustrative, png, pdf, n_objects, provenance, log):
     log.info(f"Fig. 2 written to {png} and {pdf}")
 
 
-def fig3_context_map(*, summary, png, pdf, contexts, log):
-    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the AΔ matrix of the transfer summary ``summary``;
-    its provenance line)."""
+def fig3_context_map(*, summary, png, pdf, contexts, provenance, log):
+    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the AΔ matrix of the transfer summary ``summary``),
+    with the summary's provenance line (``provenance``, the run's, is what the report's caption reads)."""
     from . import figures, tables
 
     matrix = tables.delta_matrix(tables.projection_summary(tables.read_summary(summary)), list(contexts))
