@@ -115,7 +115,7 @@ def test_each_transfer_step_reads_only_its_part_of_the_config():
 
     config = load_config()
     align = align_config(config)
-    assert set(align) == {"protocol", "tl", "kema", "methods"}
+    assert set(align) == {"protocol", "tl", "kema", "methods", "arithmetic"}
     assert not {"transfer_rows", "augment_baselines", "augment_transfer"} & set(align["protocol"])
     assert "variants" not in align["kema"]
     cls = classify_config(config)

@@ -13,14 +13,14 @@ repo="$(cd "$(dirname "$0")/../.." && pwd)"
 work="${1:-$(mktemp -d)}"
 mkdir -p "$work"
 
-install=$(python3 - "$repo/README.md" <<'PY'
+install=$(python3 - "${repo}/README.md" <<'PY'
 import re, sys
 text = open(sys.argv[1], encoding="utf-8").read()
 block = re.search(r"```bash\n(pip install[^\n]*)\n```", text).group(1)
 print(block.split("&& snakemake")[0].strip().rstrip("&").strip())
 PY
 )
-targets=$(python3 - "$repo/README.md" <<'PY'
+targets=$(python3 - "${repo}/README.md" <<'PY'
 import re, sys
 text = " ".join(open(sys.argv[1], encoding="utf-8").read().split())
 line = re.search(r"Named targets: `snakemake --cores 2 ([^`]*)`(.*?)Every table caption", text)

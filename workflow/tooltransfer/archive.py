@@ -9,7 +9,7 @@ Layout under the archive's one top folder:
 * ``run/config/<name>``: every config file the run was given, in order, by its original name;
   ``run/overrides.json``: its ``--config`` values;
 * ``config.resolved.json``, ``packages.txt``, ``inputs.sha256``, ``MANIFEST.json`` (provenance,
-  arithmetic, code version, config files, overrides) and ``RERUN.md`` (the commands).
+  arithmetic, code version, config files, overrides) and ``<archive>/RERUN.md`` (the commands).
 
 :func:`tooltransfer.rerun` reruns an unpacked archive and compares its tables and figures.
 """
@@ -108,7 +108,8 @@ def config_arguments(overrides: dict) -> list[str]:
 
 
 def rerun_text(prefix: str, configs: list[str], overrides: dict) -> str:
-    """RERUN.md: how to rerun the unpacked archive ``prefix`` and compare its tables and figures."""
+    """The archive's ``<archive>/RERUN.md``: how to rerun the unpacked archive ``prefix`` and
+    compare its tables and figures."""
     command = ["snakemake", "--cores", "2", "--snakefile", "source/Snakefile", "--configfile", *configs]
     if overrides:
         command += ["--config", *config_arguments(overrides)]
