@@ -7,6 +7,8 @@ The file itself cannot be fetched from the test machines: the tests serve a file
 
 import hashlib
 import json
+import shutil
+import subprocess
 import warnings
 from pathlib import Path
 
@@ -124,5 +126,67 @@ def test_preset_runs_end_to_end_on_a_served_file(served, tmp_path):
     assert {r["modality"] for r in data["records"]} == {"audio", "fused", "fused:uniform", "fused:test_accuracy"}
     table2 = (tmp_path / "results/tables/table2_transfer.csv").read_text().splitlines()[0]
     assert "real data (download)" in table2 and "config served" in table2
+    figures = {p.name for p in tmp_path.glob("results/figures/*.png")}
+    assert figures == {"fig2_illustrative.png", "fig3_context_map.png"}
+
+
+# The development split carried in the repository: config/real_audio_dev.yaml.
+DEV_PRESET = ROOT / "config" / "real_audio_dev.yaml"
+DEV_FILE = "resources/real/real_audio_dev.bin"
+DEV_SHA256 = "2cd365e834fad16ed9c2e77c56ff6600fa99575044114b44d3e1976898a03f4d"
+DEV_TOOLS = ("metal-whisk", "plastic-knife", "wooden-chopstick")
+
+
+def test_dev_split_is_tracked_with_the_checksum_docs_data_gives():
+    path = ROOT / DEV_FILE
+    assert hashlib.sha256(path.read_bytes()).hexdigest() == DEV_SHA256
+    assert DEV_SHA256 in (ROOT / "docs" / "data.md").read_text()
+    tracked = subprocess.run(["git", "ls-files", "--error-unmatch", DEV_FILE], cwd=ROOT, capture_output=True)
+    ignored = subprocess.run(["git", "check-ignore", "-q", DEV_FILE], cwd=ROOT)
+    assert ignored.returncode == 1, f"{DEV_FILE} is hidden by .gitignore"
+    assert tracked.returncode == 0, f"{DEV_FILE} is not tracked"
+    contexts = load_discretized(path)
+    assert sorted(contexts) == [(t, BEHAVIOR) for t in DEV_TOOLS]
+    data = contexts[("plastic-knife", BEHAVIOR)]
+    assert data.X["audio"].shape == (15 * 10, DIM) and data.object.tolist() == [
+        o for o in vocabulary.OBJECTS for _ in range(10)
+    ]
+
+
+def test_dev_preset_reads_the_tracked_file_and_plans_the_six_cross_tool_projections():
+    config = load_config(yaml.safe_load(DEV_PRESET.read_text()))
+    validate_config(config)
+    assert (config["dataset"]["source"], config["dataset"]["path"]) == ("features", DEV_FILE)
+    plan = make_plan(config)
+    assert plan.download is None and plan.pickle == DEV_FILE
+    assert plan.contexts == [vocabulary.context_id(t, BEHAVIOR) for t in DEV_TOOLS]
+    assert plan.modalities == ["audio"] and plan.objects == list(vocabulary.OBJECTS)
+    assert len(plan.projections(config["tasks"])) == 3 * 2
+    assert config["protocol"]["repeats"] == 10 and config["tl"]["epochs"] == 500  # the paper's
+
+
+@pytest.mark.slow
+def test_dev_preset_runs_end_to_end_on_the_tracked_file(tmp_path):
+    """The preset as shipped on the real development split, reduced: one repeat, one setting,
+    3 encoder epochs, 20 MLP epochs."""
+    (tmp_path / DEV_FILE).parent.mkdir(parents=True)
+    shutil.copyfile(ROOT / DEV_FILE, tmp_path / DEV_FILE)  # the preset's path is relative to the run
+    overlay = Path(tmp_path, "reduced.yaml")
+    overlay.write_text(
+        yaml.safe_dump({"protocol": {"repeats": 1}, "settings": ["aug"], "tl": {"epochs": 3}, "mlp": {"epochs": 20}})
+    )
+    run_snakemake(tmp_path, "--cores", "2", configfiles=(DEV_PRESET, overlay))
+    results = sorted(tmp_path.glob("results/transfer/aug/*__*.json"))
+    assert [p.stem for p in results] == [
+        f"{s}_{BEHAVIOR}__{t}_{BEHAVIOR}" for s in DEV_TOOLS for t in DEV_TOOLS if s != t
+    ]
+    data = json.loads(results[0].read_text())
+    assert data["modalities"] == ["audio"] and data["dataset_source"] == "features"
+    assert data["splits"][0]["object_fold"] == 0  # the released folds apply: all 15 objects
+    fused = [r for r in data["records"] if r["modality"] == "fused" and r["classifier"] == "mlp"]
+    assert {r["condition"] for r in fused} == {"baseline1", "baseline2", "tl", "kema", "kema_aligned"}
+    assert all(0.0 <= r["accuracy"] <= 1.0 for r in fused)
+    table2 = (tmp_path / "results/tables/table2_transfer.csv").read_text().splitlines()[0]
+    assert "real data (features)" in table2 and "config reduced" in table2  # the last config file names it
     figures = {p.name for p in tmp_path.glob("results/figures/*.png")}
     assert figures == {"fig2_illustrative.png", "fig3_context_map.png"}
