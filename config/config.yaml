@@ -232,6 +232,17 @@ tables:
   # (equalized). The transfer jobs' logs give each projection's mean ± std over its repeats
   # with ddof 0.
   std_ddof: null
+  # Chance-level conditions. Chance = 1 / the number of novel objects (5: 20 %). A condition
+  # (classifier, setting, task, baseline or method) is marked "not distinguishable from chance"
+  # (§ in Tables II, III, the ablations and the fusion table; flag "chance" in their CSVs) and
+  # logged as a warning when its mean accuracy over projections is not above chance by a
+  # one-sided t-test over the projections' repeat-means at this level: mean − t(1 − α, n − 1) ·
+  # s / √n ≤ chance (s the sample std; a single projection: its accuracy ≤ chance). Decided so
+  # because the projections are the tables' units (every ± is over them) and a projection's
+  # repeats share its contexts' trials, so pooled test predictions are not independent
+  # draws; one-sided, as a condition below chance is no result either. An AΔ (and "transfer
+  # beats baseline 1") against such a baseline is marked not meaningful (‡, "not_meaningful").
+  chance_alpha: 0.05
 
 # The harness's other classifiers (scikit-learn, seeded; defaults = the harness's settings, i.e.
 # scikit-learn 1.2's defaults where it set none).

@@ -273,6 +273,91 @@ def test_render_a_hand_made_table2_exactly():
     assert tables.to_latex(t2, "Mean accuracy, 50%", "tab:t2", "the provenance") == HAND_T2_TEX
 
 
+# ----------------------------------------------------------------------------- chance level
+def test_at_chance_is_a_one_sided_t_test_over_projections():
+    values = pd.Series([0.25, 0.35, 0.3])  # mean 0.3, s 0.05: lower bound 0.3 - 2.919986 * 0.05 / sqrt(3)
+    assert not tables.at_chance(values, 0.215) and tables.at_chance(values, 0.216)
+    assert tables.at_chance(values, 0.216, alpha=0.05) and not tables.at_chance(values, 0.216, alpha=0.2)
+    assert tables.at_chance(pd.Series([0.2, 0.2]), 0.2) and not tables.at_chance(pd.Series([0.3, 0.3]), 0.2)
+    assert tables.at_chance(pd.Series([0.1, 0.1, 0.15]), 0.2)  # below chance is no result either
+    assert tables.at_chance(pd.Series([0.25]), 0.25) and not tables.at_chance(pd.Series([0.375]), 0.25)
+    assert not tables.at_chance(values, None) and not tables.at_chance(pd.Series([], dtype=float), 0.2)
+
+
+# per cross-tool projection (4 novel objects: chance 0.25): baseline 1 and KEMA at chance
+CHANCE = {
+    (MS_SS, MW_SS): {"baseline1": (.25, .25), "baseline2": (.5, .5), "tl": (.5, .5), "kema": (.25, .25)},
+    (MW_SS, MS_SS): {"baseline1": (.125, .375), "baseline2": (.625, .625), "tl": (.5, .5), "kema": (.25, .25)},
+    (MS_P, MW_P): {"baseline1": (.25, .375), "baseline2": (.75, .75), "tl": (.625, .625), "kema": (.25, .25)},
+}  # fmt: skip
+
+
+def chance_summary() -> pd.DataFrame:
+    rows = [
+        (s, t, "aug", "cross_tool", r, "mlp", cond, modality, fusion, acc)
+        for (s, t), accs in CHANCE.items()
+        for cond, values in accs.items()
+        for r, acc in enumerate(values)
+        for modality, fusion in (("fused", "train_accuracy"), ("fused:uniform", "uniform"))
+    ]
+    return pd.DataFrame(rows, columns=list(tables.SUMMARY_COLUMNS))
+
+
+def test_chance_level_conditions_are_marked_in_every_transfer_table(tmp_path):
+    built = tables.transfer_tables(chance_summary(), ddof=0, chance=0.25, alpha=0.05)
+    t2 = built["table2_transfer"].set_index("method")
+    assert t2.loc["tl", ["baseline1_chance", "baseline2_chance", "transfer_chance"]].tolist() == [True, False, False]
+    assert t2.loc["kema", "transfer_chance"]
+    md = tables.to_markdown(built["table2_transfer"], "caption", "the provenance")
+    lines = {line.split(" | ")[0].lstrip("| "): line for line in md.splitlines() if line.startswith("| ")}
+    assert lines["Baseline 1 Mean Accuracy"].count("% §") == 2  # both methods' columns
+    assert "§" not in lines["Baseline 2 Mean Accuracy"]
+    assert lines["Transfer Mean Accuracy"].split(" | ")[1].endswith("% §")  # KEMA
+    assert lines["Transfer Mean Accuracy"].split(" | ")[2] == "54.2 ± 5.9% |"  # TL
+    assert lines["Baseline 1 Mean AΔ"].count("‡") == 2 and "‡" not in lines["Baseline 2 Mean AΔ"]
+    assert lines["Transfer beats baseline 1 (projections)"].count("/ 3 ‡") == 2
+    assert "§ Not distinguishable from chance (25.0 % = 1 / the novel objects)" in md
+    assert "‡ Against a chance-level baseline: not meaningful." in md
+    assert md.index("‡ Against") < md.index("*the provenance*")
+    tex = tables.to_latex(built["table2_transfer"], "caption", "tab:t2", "the provenance")
+    assert r"\pm$" in tex and r"\% \S{}" in tex and r"\ddag{} Against" in tex
+    # the ablations: the same marks; Table III: the stirring-slow group's baseline 1 is at chance
+    ab = tables.to_markdown(built["ablations"])
+    assert ab.count("% §") == 3 and ab.count(" ‡") == 2 + 2  # AΔ vs baseline 1 and the counts
+    t3 = built["table3_delta"].set_index("group")
+    assert t3["baseline_chance"].to_dict() == {"2-stirring-slow": True, "6-poke": False}  # one projection: 31.25 %
+    md3 = tables.to_markdown(built["table3_delta"])
+    assert md3.count("% ‡") == 1 and "its AΔ is not meaningful" in md3
+    # the fusion table: every rule's rows
+    ft = built["fusion"].set_index("fusion")
+    assert ft["baseline1_chance"].all() and ft["kema_chance"].all() and not ft["tl_chance"].any()
+    assert tables.to_markdown(built["fusion"]).count("% §") == 4
+    # the CSVs: a flag per cell
+    for name, table in built.items():
+        path = tmp_path / f"{name}.csv"
+        tables.write_csv(path, table, "p")
+        back = tables.read_csv(path)
+        assert set(back["flag"]) <= {"", "chance", "not_meaningful"}, name
+    long = tables.to_long(built["table2_transfer"]).set_index(["method", "quantity", "statistic"])["flag"]
+    assert long["tl", "baseline1", "mean"] == "chance" and long["tl", "transfer", "mean"] == ""
+    assert long["tl", "delta_b1", "std"] == "not_meaningful" and long["tl", "beats_b1", "count"] == "not_meaningful"
+    assert long["tl", "delta_b2", "mean"] == "" and long["kema", "transfer", "mean"] == "chance"
+    # the warnings: classifier, setting, task, condition, projection count; a baseline once
+    assert tables.chance_conditions(built["ablations"], built["fusion"]) == [
+        "mlp, aug, cross_tool: baseline1 27.1 % is not distinguishable from chance (25.0 %) over 3 projections",
+        "mlp, aug, cross_tool: kema 25.0 % is not distinguishable from chance (25.0 %) over 3 projections",
+        "mlp, aug, cross_tool, fusion uniform: baseline1 27.1 % is not distinguishable from chance (25.0 %) "
+        "over 3 projections",
+        "mlp, aug, cross_tool, fusion uniform: kema 25.0 % is not distinguishable from chance (25.0 %) over 3 projections",
+    ]
+
+
+def test_no_chance_given_marks_nothing():
+    built = tables.transfer_tables(chance_summary(), ddof=0)
+    assert not any("§" in tables.to_markdown(t) or "‡" in tables.to_markdown(t) for t in built.values())
+    assert tables.chance_conditions(built["ablations"], built["fusion"]) == []
+
+
 # ----------------------------------------------------------------------------- aggregation
 def test_projection_summary_means_and_deltas(summary):
     assert len(summary) == 8
@@ -776,3 +861,24 @@ def test_table1_default_caption_names_no_fixed_counts():
     caption = tables.default_caption(t1)
     assert caption.startswith("Recognition accuracy (%)")
     assert "15" not in caption and "5-fold" not in caption
+
+
+def test_the_tables_step_marks_and_warns_of_chance_level_conditions(tmp_path, caplog):
+    import logging
+
+    from tooltransfer import steps
+
+    summary = tmp_path / "transfer_summary.csv"
+    tables.write_summary(summary, chance_summary(), "the provenance")
+    names = {f"{t}_{ext}": tmp_path / f"{t}.{ext}" for t in tables.TRANSFER_TABLES for ext in ("csv", "md", "tex")}
+    log = logging.getLogger("test_chance_step")
+    prov = provenance.make_provenance({"protocol": {"repeats": 2, "seed": 0}}, "default", "features")
+    with caplog.at_level(logging.WARNING, logger="test_chance_step"):
+        steps.make_transfer_tables(
+            summary=summary, **names, delta_matrix_csv=tmp_path / "dm.csv", contexts=[MS_SS, MW_SS, MS_P, MW_P],
+            provenance=prov, std_ddof=0, n_novel=4, chance_alpha=0.05, log=log,
+        )  # fmt: skip
+    warned = [r.getMessage() for r in caplog.records if r.levelno == logging.WARNING]
+    assert len(warned) == 4 and warned[0].startswith("mlp, aug, cross_tool: baseline1 27.1 %")
+    assert "% §" in names["table2_transfer_md"].read_text() and r"\S{}" in names["ablations_tex"].read_text()
+    assert "not_meaningful" in names["table3_delta_csv"].read_text()

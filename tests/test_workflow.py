@@ -86,7 +86,11 @@ def test_the_transfer_tables_and_fig3_come_from_the_transfer_summary(shared_run)
     assert got == {tuple(r[k] for k in key): r["accuracy"] for r in data["records"]}
     # the rendered tables are the summary's, as the step renders them
     cfg = resolve(load_config(*(yaml.safe_load(p.read_text()) for p in SHARED_RUN_CONFIGS)))
-    for name, table in tables.transfer_tables(summary, ddof=cfg["tables"]["std_ddof"]).items():
+    n_novel = len(cfg["contexts"]["objects"]) - cfg["protocol"]["shared_objects"]
+    built = tables.transfer_tables(
+        summary, ddof=cfg["tables"]["std_ddof"], chance=1 / n_novel, alpha=cfg["tables"]["chance_alpha"]
+    )
+    for name, table in built.items():
         md = (shared_run / f"results/tables/{name}.md").read_text()
         provenance = md.rstrip("\n").splitlines()[-1].strip("*")
         assert md == tables.to_markdown(table, tables.default_caption(table), provenance), name

@@ -74,6 +74,8 @@ rule make_transfer_tables:
         contexts=CONTEXTS,
         provenance=PROVENANCE,
         std_ddof=config["tables"]["std_ddof"],
+        n_novel=len(PLAN.objects) - config["protocol"]["shared_objects"],
+        chance_alpha=config["tables"]["chance_alpha"],
     script:
         "../scripts/make_transfer_tables.py"
 

@@ -187,9 +187,10 @@ properties:
   tables:
     type: object
     additionalProperties: false
-    required: [std_ddof]
+    required: [std_ddof, chance_alpha]
     properties:
       std_ddof: {enum: [0, 1, null]}
+      chance_alpha: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
   knn:
     type: object
     additionalProperties: false

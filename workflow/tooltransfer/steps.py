@@ -549,18 +549,23 @@ def make_transfer_tables(
     contexts,
     provenance,
     std_ddof,
+    n_novel,
+    chance_alpha,
     log,
 ):
     """Tables II and III, the ablations, the fusion rules and the AΔ matrix from the transfer summary.
 
-    ``std_ddof`` is the ddof of every ± (a std over projections).
+    ``std_ddof`` is the ddof of every ± (a std over projections); a condition not above chance
+    (1 / ``n_novel``) at level ``chance_alpha`` is marked in the tables and logged as a warning.
     """
     from . import tables
     from .provenance import describe
 
     line = describe(provenance)
     frame = tables.read_summary(summary)
-    built = tables.transfer_tables(frame, ddof=std_ddof)
+    built = tables.transfer_tables(frame, ddof=std_ddof, chance=1.0 / n_novel, alpha=chance_alpha)
+    for warning in tables.chance_conditions(built["ablations"], built["fusion"]):
+        log.warning(warning)
     paths = {
         "table2_transfer": (table2_transfer_csv, table2_transfer_md, table2_transfer_tex),
         "table3_delta": (table3_delta_csv, table3_delta_md, table3_delta_tex),

@@ -10,6 +10,8 @@ from .aggregate import (
     QUANTITIES,
     TRANSFER_TABLES,
     ablations,
+    at_chance,
+    chance_conditions,
     curve_summary,
     delta_matrix,
     fusion_summary,
@@ -65,7 +67,7 @@ __all__ = [
     "METHOD_LABELS", "SETTING_LABELS", "TASK_LABELS", "Display",
     "records_frame", "transfer_summary", "load_transfer_records", "read_json", "read_recognition",
     "read_summary", "write_summary", "projection_summary", "fusion_summary", "fusion_table",
-    "curve_summary", "table1", "table2", "table3", "ablations", "delta_matrix", "transfer_tables",
+    "curve_summary", "at_chance", "chance_conditions", "table1", "table2", "table3", "ablations", "delta_matrix", "transfer_tables",
     "main_setting", "mean_std", "multi_source_table", "to_markdown", "to_latex", "to_long", "default_caption",
     "context_short_label", "write_markdown", "write_latex", "write_csv", "read_csv", "write_table",
 ]  # fmt: skip

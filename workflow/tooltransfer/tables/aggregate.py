@@ -19,6 +19,10 @@ Decisions:
 * "Transfer beats baseline 1" counts projections whose mean transfer accuracy is strictly
   above their mean baseline-1 accuracy.
 * The fusion table shows the run's main setting: aug where the run has it.
+* Chance level (``chance`` = 1 / the number of novel objects, ``alpha`` = ``tables.chance_alpha``):
+  a condition's accuracy is "at chance" (``<q>_chance``) when its mean over projections is not
+  above chance by a one-sided t-test over the projections' repeat-means (:func:`at_chance`);
+  an AΔ against a baseline at chance is not meaningful. ``chance=None`` flags nothing.
 """
 
 from __future__ import annotations
@@ -36,6 +40,8 @@ from .summary import ALL_METHODS, BASELINES, CONDITIONS, METHODS, RECORD_COLUMNS
 SUMMARY_KEYS = ["setting", "classifier", "source", "target", "task"]
 #: per-(method, task) quantities of Table II, in display order
 QUANTITIES = ("baseline1", "baseline2", "transfer", "delta_b1", "delta_b2")
+#: the accuracies among them, each tested against chance (``<q>_chance``)
+ACCURACIES = QUANTITIES[:3]
 ALL_BEHAVIORS_ROW = "All behaviors"
 #: the transfer tables of :func:`transfer_tables`, by output name
 TRANSFER_TABLES = ("table2_transfer", "table3_delta", "ablations", "fusion")
@@ -48,6 +54,27 @@ def mean_std(values: pd.Series, ddof: int) -> tuple[float, float]:
         float(v.mean()) if len(v) else math.nan,
         float(v.std(ddof=ddof)) if len(v) > ddof else math.nan,
     )
+
+
+def at_chance(values: pd.Series, chance: float | None, alpha: float = 0.05) -> bool:
+    """Whether the mean of ``values`` (one accuracy per projection) is not above ``chance`` by a
+    one-sided t-test at level ``alpha``: mean − t(1 − alpha, n − 1) · s / √n ≤ chance, s the
+    sample std (ddof 1). One value: at chance unless above it (nothing to test against);
+    none, or ``chance`` None: False."""
+    v = values.dropna()
+    if chance is None or v.empty:
+        return False
+    mean = float(v.mean())
+    if len(v) < 2:
+        return mean <= chance
+    from scipy.stats import t
+
+    lower = mean - float(t.ppf(1.0 - alpha, len(v) - 1)) * float(v.std(ddof=1)) / math.sqrt(len(v))
+    return bool(lower <= chance)
+
+
+def _chance_attrs(chance, alpha) -> dict:
+    return {"chance": chance, "chance_alpha": alpha}
 
 
 def _delta_col(baseline: str, method: str) -> str:
@@ -103,12 +130,15 @@ def table2(
     methods=METHODS,
     tasks=TRANSFER_TASKS,
     ddof: int = 1,
+    chance: float | None = None,
+    alpha: float = 0.05,
 ) -> pd.DataFrame:
     """Table II: one row per (method, task) present.
 
-    Columns: method, task, n_projections, n_beats_b1 (transfer > baseline 1, strictly) and
+    Columns: method, task, n_projections, n_beats_b1 (transfer > baseline 1, strictly),
     ``<q>_mean`` / ``<q>_std`` over projections (fractions) for q in baseline1, baseline2,
-    transfer, delta_b1 (baseline 1 − transfer), delta_b2.
+    transfer, delta_b1 (baseline 1 − transfer), delta_b2, and ``<q>_chance`` for q in
+    baseline1, baseline2, transfer (:func:`at_chance`).
     """
     sub = _select(summary, setting, classifier)
     rows = []
@@ -134,16 +164,21 @@ def table2(
             }
             for q in QUANTITIES:
                 row[f"{q}_mean"], row[f"{q}_std"] = mean_std(values[q], ddof)
+            for q in ACCURACIES:
+                row[f"{q}_chance"] = at_chance(values[q], chance, alpha)
             rows.append(row)
     columns = ["method", "task", "n_projections", "n_beats_b1"] + [
         f"{q}_{s}" for q in QUANTITIES for s in ("mean", "std")
     ]
+    columns += [f"{q}_chance" for q in ACCURACIES]
     out = pd.DataFrame(rows, columns=columns)
-    out.attrs.update(table="table2", setting=setting, classifier=classifier, ddof=ddof)
+    out.attrs.update(table="table2", setting=setting, classifier=classifier, ddof=ddof, **_chance_attrs(chance, alpha))
     return out
 
 
-def ablations(summary: pd.DataFrame, ddof: int = 1, methods=ALL_METHODS) -> pd.DataFrame:
+def ablations(
+    summary: pd.DataFrame, ddof: int = 1, methods=ALL_METHODS, chance: float | None = None, alpha: float = 0.05
+) -> pd.DataFrame:
     """Table II for every (classifier, setting) present, stacked (classifiers in registry order),
     for every method of ``methods`` present (KEMA's sign-aligned variant included)."""
     present = set(zip(summary["classifier"], summary["setting"]))
@@ -151,14 +186,14 @@ def ablations(summary: pd.DataFrame, ddof: int = 1, methods=ALL_METHODS) -> pd.D
     for c in _ordered(summary["classifier"], CLASSIFIERS):
         for s in SETTINGS:
             if (c, s) in present:
-                t = table2(summary, setting=s, classifier=c, methods=methods, ddof=ddof)
+                t = table2(summary, setting=s, classifier=c, methods=methods, ddof=ddof, chance=chance, alpha=alpha)
                 t.insert(0, "setting", s)
                 t.insert(0, "classifier", c)
                 parts.append(t)
     if not parts:
         raise ValueError(f"summary: none of {CLASSIFIERS} × {SETTINGS} present")
     out = pd.concat(parts, ignore_index=True)
-    out.attrs = {"table": "ablations", "ddof": ddof}
+    out.attrs = {"table": "ablations", "ddof": ddof, **_chance_attrs(chance, alpha)}
     return out
 
 
@@ -184,12 +219,19 @@ def fusion_summary(df: pd.DataFrame, rules=fuse.RULES) -> pd.DataFrame:
     return out
 
 
-def fusion_table(fsummary: pd.DataFrame, setting: str = "aug", tasks=TRANSFER_TASKS, ddof: int = 1) -> pd.DataFrame:
+def fusion_table(
+    fsummary: pd.DataFrame,
+    setting: str = "aug",
+    tasks=TRANSFER_TASKS,
+    ddof: int = 1,
+    chance: float | None = None,
+    alpha: float = 0.05,
+) -> pd.DataFrame:
     """Each classifier's fused accuracy under each fusion rule, per task (one setting).
 
     One row per (classifier, fusion, task) present: ``optimistic`` (the rule looks at the test
-    labels), ``n_projections`` and ``<condition>_mean`` / ``_std`` over projections for
-    baseline 1, baseline 2 and each method.
+    labels), ``n_projections``, ``<condition>_mean`` / ``_std`` over projections for
+    baseline 1, baseline 2 and each method, and ``<condition>_chance`` (:func:`at_chance`).
     """
     sub = fsummary[fsummary["setting"] == setting]
     if sub.empty:
@@ -212,12 +254,13 @@ def fusion_table(fsummary: pd.DataFrame, setting: str = "aug", tasks=TRANSFER_TA
                 for cond in conds:
                     v = proj[cond] if cond in proj.columns else pd.Series(dtype=float)
                     row[f"{cond}_mean"], row[f"{cond}_std"] = mean_std(v, ddof)
+                    row[f"{cond}_chance"] = at_chance(v, chance, alpha)
                 rows.append(row)
     columns = ["classifier", "fusion", "optimistic", "task", "n_projections"] + [
-        f"{c}_{s}" for c in conds for s in ("mean", "std")
+        f"{c}_{s}" for c in conds for s in ("mean", "std", "chance")
     ]
     out = pd.DataFrame(rows, columns=columns)
-    out.attrs.update(table="fusion", setting=setting, ddof=ddof)
+    out.attrs.update(table="fusion", setting=setting, ddof=ddof, **_chance_attrs(chance, alpha))
     return out
 
 
@@ -260,11 +303,15 @@ def table3(
     method: str = "tl",
     baseline: str = "baseline1",
     ddof: int = 1,
+    chance: float | None = None,
+    alpha: float = 0.05,
 ) -> pd.DataFrame:
     """Table III: mean ± std AΔ (baseline − method) per behavior over the cross-tool
     projections and per tool over the cross-behavior projections.
 
-    Columns: task, group (behavior or tool folder name), label, n_projections, mean, std.
+    Columns: task, group (behavior or tool folder name), label, n_projections, mean, std and
+    ``baseline_chance``: the baseline at chance over the group's projections (:func:`at_chance`;
+    its AΔ is then not meaningful).
     """
     sub = _select(summary, setting, classifier)
     col = _delta_col(baseline, method)
@@ -287,12 +334,13 @@ def table3(
                     "n_projections": int((group == g).sum()),
                     "mean": mean,
                     "std": std,
+                    "baseline_chance": at_chance(proj.loc[group == g, baseline], chance, alpha),
                 }
             )
-    out = pd.DataFrame(rows, columns=["task", "group", "label", "n_projections", "mean", "std"])
+    out = pd.DataFrame(rows, columns=["task", "group", "label", "n_projections", "mean", "std", "baseline_chance"])
     out.attrs.update(
         table="table3", setting=setting, classifier=classifier, method=method, baseline=baseline,
-        ddof=ddof,
+        ddof=ddof, **_chance_attrs(chance, alpha),
     )  # fmt: skip
     return out
 
@@ -386,16 +434,58 @@ def main_setting(summary: pd.DataFrame) -> str:
     return "aug" if "aug" in settings else sorted(settings)[0]
 
 
-def transfer_tables(summary: pd.DataFrame, ddof: int = 1) -> dict[str, pd.DataFrame]:
+def transfer_tables(
+    summary: pd.DataFrame, ddof: int = 1, chance: float | None = None, alpha: float = 0.05
+) -> dict[str, pd.DataFrame]:
     """Table II, Table III, the ablations and the fusion table of a transfer summary,
-    by :data:`TRANSFER_TABLES` name."""
+    by :data:`TRANSFER_TABLES` name; ``chance`` and ``alpha`` flag chance-level conditions."""
     projections = projection_summary(summary)
+    flags = {"ddof": ddof, "chance": chance, "alpha": alpha}
     return {
-        "table2_transfer": table2(projections, ddof=ddof),
-        "table3_delta": table3(projections, ddof=ddof),
-        "ablations": ablations(projections, ddof=ddof),
-        "fusion": fusion_table(fusion_summary(summary), setting=main_setting(summary), ddof=ddof),
+        "table2_transfer": table2(projections, **flags),
+        "table3_delta": table3(projections, **flags),
+        "ablations": ablations(projections, **flags),
+        "fusion": fusion_table(fusion_summary(summary), setting=main_setting(summary), **flags),
     }
+
+
+def chance_conditions(ablations_table: pd.DataFrame, fusion: pd.DataFrame | None = None) -> list[str]:
+    """One line per condition at chance in the ablations (every classifier, setting, task and
+    condition; a baseline once) and in the fusion table's other rules: classifier, setting,
+    task, condition, its mean and the projection count."""
+    chance = ablations_table.attrs.get("chance")
+    lines: dict[tuple, str] = {}
+
+    def add(key, where, cond, mean, n):
+        lines.setdefault(
+            key,
+            f"{where}: {cond} {100 * mean:.1f} % is not distinguishable from chance "
+            f"({100 * chance:.1f} %) over {n} projection{'s' if n != 1 else ''}",
+        )
+
+    for r in ablations_table.to_dict("records"):
+        where = f"{r['classifier']}, {r['setting']}, {r['task']}"
+        for q in ACCURACIES:
+            if r[f"{q}_chance"]:
+                cond = r["method"] if q == "transfer" else q
+                add(
+                    (r["classifier"], r["setting"], r["task"], cond, ""),
+                    where,
+                    cond,
+                    r[f"{q}_mean"],
+                    r["n_projections"],
+                )
+    if fusion is not None:
+        conds = [c.removesuffix("_chance") for c in fusion.columns if c.endswith("_chance")]
+        for r in fusion.to_dict("records"):
+            if r["fusion"] == fuse.DEFAULT_RULE:
+                continue  # the ablations' rows
+            where = f"{r['classifier']}, {fusion.attrs.get('setting')}, {r['task']}, fusion {r['fusion']}"
+            for cond in conds:
+                if r[f"{cond}_chance"]:
+                    key = (r["classifier"], fusion.attrs.get("setting"), r["task"], cond, r["fusion"])
+                    add(key, where, cond, r[f"{cond}_mean"], r["n_projections"])
+    return list(lines.values())
 
 
 MULTI_SOURCE_VALUES = (

@@ -91,8 +91,12 @@ def write_csv(path, table, provenance: str | None = None, kind=None):
 
 
 def read_csv(path) -> pd.DataFrame:
-    """Read a CSV written by :func:`write_csv` (its ``#`` comment line skipped)."""
-    return pd.read_csv(path, comment="#")
+    """Read a CSV written by :func:`write_csv` (its ``#`` comment line skipped; an empty
+    ``flag`` is ``""``)."""
+    df = pd.read_csv(path, comment="#")
+    if "flag" in df.columns:
+        df["flag"] = df["flag"].astype(object).where(df["flag"].notna(), "").astype(str)
+    return df
 
 
 def write_table(

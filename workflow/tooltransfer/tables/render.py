@@ -26,6 +26,8 @@ FUSION_LABELS = {
     "test_accuracy": "test accuracy †",
 }  # † optimistic (fuse.OPTIMISTIC)
 SETTING_LABELS = {"aug": "aug", "noaug": "no aug"}
+#: marks of a chance-level accuracy and of an AΔ against a chance-level baseline
+CHANCE_MARK, NOT_MEANINGFUL_MARK = "§", "‡"
 
 
 # ----------------------------------------------------------------------------- labels
@@ -55,6 +57,7 @@ class Display:
     n_label_cols: int = 1
     bold: set = field(default_factory=set)  # (row, col) of cells to set in bold
     align: str | None = None  # one of "l"/"c"/"r" per column; default: labels l, others c
+    notes: tuple[str, ...] = ()  # footnotes (plain text): below the table, or ending the caption
 
     @property
     def n_cols(self) -> int:
@@ -72,7 +75,7 @@ _TEX_ESCAPES = {
     "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}",
     "Δ": r"$\Delta$", "±": r"$\pm$", "·": r"$\cdot$", "…": r"\ldots{}", "↑": r"$\uparrow$",
     "↓": r"$\downarrow$", "→": r"$\rightarrow$", "×": r"$\times$", "–": "--", "—": "---",
-    "≥": r"$\geq$", "≤": r"$\leq$", "−": "$-$",
+    "≥": r"$\geq$", "≤": r"$\leq$", "−": "$-$", "§": r"\S{}", "‡": r"\ddag{}",
 }  # fmt: skip
 
 
@@ -108,6 +111,24 @@ def _label(text: str, target: str) -> str:
     return text if target == "md" else _tex(text)
 
 
+def _marked(text: str, mark: str, on, target: str) -> str:
+    """``text`` followed by ``mark`` when ``on``."""
+    return f"{text} {_label(mark, target)}" if on else text
+
+
+def _chance_notes(table: pd.DataFrame, chance_marked: bool, delta_marked: bool) -> tuple[str, ...]:
+    """The footnotes of the marks a table uses."""
+    a, notes = table.attrs, []
+    if chance_marked:
+        notes.append(
+            f"{CHANCE_MARK} Not distinguishable from chance ({_pct(a['chance'], 1)} % = 1 / the novel objects): "
+            f"the mean over projections is not above it by a one-sided t-test at α = {a['chance_alpha']:g}."
+        )
+    if delta_marked:
+        notes.append(f"{NOT_MEANINGFUL_MARK} Against a chance-level baseline: not meaningful.")
+    return tuple(notes)
+
+
 _T2_ROWS = (
     ("baseline1", "Baseline 1 Mean Accuracy"),
     ("baseline2", "Baseline 2 Mean Accuracy"),
@@ -122,17 +143,27 @@ def _t2_block(t2: pd.DataFrame, cols, target: str):
     """Body rows (labels + cells) of one Table II block over the (method, task) columns."""
     by = {(r.method, r.task): r for r in t2.itertuples(index=False)}
     na = _na(target)
-    rows, bold = [], set()
+    rows, bold, marks = [], set(), set()
     for i, (q, label) in enumerate(_T2_ROWS):
         cells = []
         for key in cols:
             r = by.get(key)
             if r is None:
                 cells.append(na)
-            elif q == "beats":
-                cells.append(f"{r.n_beats_b1} / {r.n_projections}")
+                continue
+            # a chance-level accuracy is marked; an AΔ (or the count) against such a baseline too
+            against = _AGAINST.get("beats_b1" if q == "beats" else q)
+            if against:
+                mark, on = NOT_MEANINGFUL_MARK, getattr(r, f"{against}_chance", False)
             else:
-                cells.append(_pm(getattr(r, f"{q}_mean"), getattr(r, f"{q}_std"), target))
+                mark, on = CHANCE_MARK, getattr(r, f"{q}_chance", False)
+            if on:
+                marks.add(mark)
+            if q == "beats":
+                text = f"{r.n_beats_b1} / {r.n_projections}"
+            else:
+                text = _pm(getattr(r, f"{q}_mean"), getattr(r, f"{q}_std"), target)
+            cells.append(_marked(text, mark, on, target))
         if q.startswith("delta"):  # bold the method with the lowest mean AΔ for each task
             for task in {t for _, t in cols}:
                 cand = [
@@ -143,7 +174,7 @@ def _t2_block(t2: pd.DataFrame, cols, target: str):
                 if len(cand) > 1:
                     bold.add((i, min(cand)[1]))
         rows.append((_label(label, target), cells))
-    return rows, bold
+    return rows, bold, marks
 
 
 def _t2_columns(t2: pd.DataFrame) -> list[tuple[str, str]]:
@@ -163,23 +194,26 @@ def _t2_header(cols, label_header: list[str], target: str):
 
 def _display_table2(t2: pd.DataFrame, target: str) -> Display:
     cols = _t2_columns(t2)
-    block, bold = _t2_block(t2, cols, target)
+    block, bold, marks = _t2_block(t2, cols, target)
     rows = [[label] + cells for label, cells in block]
     bold = {(i, j + 1) for i, j in bold}
-    return Display(_t2_header(cols, [""], target), rows, (2, 4), 1, bold)
+    notes = _chance_notes(t2, CHANCE_MARK in marks, NOT_MEANINGFUL_MARK in marks)
+    return Display(_t2_header(cols, [""], target), rows, (2, 4), 1, bold, notes=notes)
 
 
 def _display_ablations(ab: pd.DataFrame, target: str) -> Display:
     cols = _t2_columns(ab)
-    rows, rules, bold = [], [], set()
+    rows, rules, bold, marks = [], [], set(), set()
     for (c, s), part in ab.groupby(["classifier", "setting"], sort=False):
-        block, b = _t2_block(part, cols, target)
+        block, b, m = _t2_block(part, cols, target)
+        marks |= m
         name = f"{CLASSIFIER_LABELS.get(c, c)}, {SETTING_LABELS.get(s, s)}"
         bold |= {(len(rows) + i, j + 2) for i, j in b}
         for i, (label, cells) in enumerate(block):
             rows.append([_label(name, target) if i == 0 else "", label] + cells)
         rules.append(len(rows) - 1)
-    return Display(_t2_header(cols, ["Classifier", ""], target), rows, tuple(rules[:-1]), 2, bold)
+    notes = _chance_notes(ab, CHANCE_MARK in marks, NOT_MEANINGFUL_MARK in marks)
+    return Display(_t2_header(cols, ["Classifier", ""], target), rows, tuple(rules[:-1]), 2, bold, notes=notes)
 
 
 def _display_table3(t3: pd.DataFrame, target: str) -> Display:
@@ -191,11 +225,28 @@ def _display_table3(t3: pd.DataFrame, target: str) -> Display:
             continue
         head_top.append((_label(TASK_LABELS[task], target), 2))
         head_bottom += [(_label(group_name, target), 1), (_label("Mean AΔ", target), 1)]
-        columns.append([(_label(r.label, target), _pm(r.mean, r.std, target)) for r in part.itertuples()])
+        columns.append(
+            [
+                (
+                    _label(r.label, target),
+                    _marked(
+                        _pm(r.mean, r.std, target), NOT_MEANINGFUL_MARK, getattr(r, "baseline_chance", False), target
+                    ),
+                )
+                for r in part.itertuples()
+            ]
+        )
     rows = []
     for parts in zip_longest(*columns, fillvalue=(na, na)):
         rows.append([x for pair in parts for x in pair])
-    return Display([head_top, head_bottom], rows, (), 0, align="lc" * len(columns))
+    marked = "baseline_chance" in t3.columns and bool(t3["baseline_chance"].any())
+    notes = (
+        (f"{NOT_MEANINGFUL_MARK} The baseline is not distinguishable from chance over the group's projections "
+         f"({_pct(t3.attrs['chance'], 1)} %, one-sided t-test at α = {t3.attrs['chance_alpha']:g}): "
+         "its AΔ is not meaningful.",)
+        if marked else ()
+    )  # fmt: skip
+    return Display([head_top, head_bottom], rows, (), 0, align="lc" * len(columns), notes=notes)
 
 
 def _display_table1(t1: pd.DataFrame, target: str) -> Display:
@@ -245,7 +296,7 @@ def _display_fusion(ft: pd.DataFrame, target: str) -> Display:
     bottom = [(_label("Classifier", target), 1), (_label("Fusion", target), 1)]
     bottom += [(_label(_CONDITION_LABELS.get(c, c), target), 1) for _ in tasks for c in conds]
     by = {(r.classifier, r.fusion, r.task): r for r in ft.itertuples(index=False)}
-    rows, rules = [], []
+    rows, rules, marked = [], [], False
     for c in dict.fromkeys(ft["classifier"]):
         rule_names = list(dict.fromkeys(ft.loc[ft["classifier"] == c, "fusion"]))
         for i, rule in enumerate(rule_names):
@@ -253,13 +304,17 @@ def _display_fusion(ft: pd.DataFrame, target: str) -> Display:
             for t in tasks:
                 r = by.get((c, rule, t))
                 for cond in conds:
-                    cells.append(
-                        na if r is None else _pm(getattr(r, f"{cond}_mean"), getattr(r, f"{cond}_std"), target)
-                    )
+                    if r is None:
+                        cells.append(na)
+                        continue
+                    on = bool(getattr(r, f"{cond}_chance", False))
+                    marked |= on
+                    text = _pm(getattr(r, f"{cond}_mean"), getattr(r, f"{cond}_std"), target)
+                    cells.append(_marked(text, CHANCE_MARK, on, target))
             name = CLASSIFIER_LABELS.get(c, c) if i == 0 else ""
             rows.append([_label(name, target), _label(FUSION_LABELS.get(rule, rule), target)] + cells)
         rules.append(len(rows) - 1)
-    return Display([top, bottom], rows, tuple(rules[:-1]), 2)
+    return Display([top, bottom], rows, tuple(rules[:-1]), 2, notes=_chance_notes(ft, marked, False))
 
 
 def _display_multi_source(ms: pd.DataFrame, target: str) -> Display:
@@ -343,6 +398,8 @@ def to_markdown(table, caption: str = "", provenance: str | None = None, kind=No
     for i, row in enumerate(d.rows):
         cells = [f"**{c}**" if (i, j) in d.bold and c else c for j, c in enumerate(row)]
         lines.append("| " + " | ".join(_md_cell(c) for c in cells) + " |")
+    if d.notes:
+        lines += [""] + [f"{n}  " if k < len(d.notes) - 1 else n for k, n in enumerate(d.notes)]
     if provenance:
         lines += ["", f"*{provenance}*"]
     return "\n".join(lines) + "\n"
@@ -362,7 +419,7 @@ def to_latex(
     ``graphicx`` (for ``\\resizebox``).
     """
     d = _display(table, "tex", kind)
-    text = _tex(caption)
+    text = _tex(" ".join([caption, *d.notes]).strip())
     if provenance:
         text = f"{text} ({_tex(provenance)})" if text else _tex(provenance)
     spec = d.column_align
@@ -397,16 +454,30 @@ def to_latex(
 
 
 # ----------------------------------------------------------------------------- tidy frames
+FLAG_CHANCE, FLAG_NOT_MEANINGFUL = "chance", "not_meaningful"
+_AGAINST = {"delta_b1": "baseline1", "delta_b2": "baseline2", "beats_b1": "baseline1"}
+
+
+def _t2_flag(row: dict, quantity: str) -> str:
+    """The tidy CSV's flag of one Table II quantity."""
+    if quantity in _AGAINST:
+        return FLAG_NOT_MEANINGFUL if row.get(f"{_AGAINST[quantity]}_chance") else ""
+    return FLAG_CHANCE if row.get(f"{quantity}_chance") else ""
+
+
 def to_long(table: pd.DataFrame, kind: str | None = None) -> pd.DataFrame:
     """Tidy long frame of a table, one row per cell, numeric values in percent.
 
     * table1: tool, behavior (``"all"`` for the all-behaviors row), accuracy_percent
     * table2 / ablations: [classifier, setting,] method, task, quantity, statistic
-      (mean | std | count), value, unit (percent | projections)
-    * table3: task, group, label, n_projections, mean_percent, std_percent
+      (mean | std | count), value, unit (percent | projections), flag
+    * table3: task, group, label, n_projections, mean_percent, std_percent, flag
     * delta_matrix: source, target, delta_percent (diagonal included, missing omitted)
     * fusion: classifier, fusion, optimistic, task, condition, n_projections, mean_percent,
-      std_percent
+      std_percent, flag
+
+    ``flag``: ``chance`` (an accuracy not distinguishable from chance), ``not_meaningful`` (an
+    AΔ, or the count of projections beating baseline 1, against such a baseline) or empty.
     * multi_source: one row per group and target, its values as ``<value>_percent``
     """
     kind = kind or table.attrs.get("table")
@@ -421,22 +492,25 @@ def to_long(table: pd.DataFrame, kind: str | None = None) -> pd.DataFrame:
         for r in table.to_dict("records"):
             base = {c: r[c] for c in lead + ["method", "task"]}
             for q in QUANTITIES:
+                flag = _t2_flag(r, q)
                 for stat in ("mean", "std"):
                     rows.append(
                         base | {"quantity": q, "statistic": stat,
-                                "value": 100.0 * r[f"{q}_{stat}"], "unit": "percent"}
+                                "value": 100.0 * r[f"{q}_{stat}"], "unit": "percent", "flag": flag}
                     )  # fmt: skip
             for q, col in (("beats_b1", "n_beats_b1"), ("projections", "n_projections")):
                 rows.append(
                     base | {"quantity": q, "statistic": "count", "value": float(r[col]),
-                            "unit": "projections"}
+                            "unit": "projections", "flag": _t2_flag(r, q)}
                 )  # fmt: skip
-        cols = lead + ["method", "task", "quantity", "statistic", "value", "unit"]
+        cols = lead + ["method", "task", "quantity", "statistic", "value", "unit", "flag"]
         return pd.DataFrame(rows, columns=cols)
     if kind == "table3":
         long = table[["task", "group", "label", "n_projections"]].copy()
         long["mean_percent"] = 100.0 * table["mean"]
         long["std_percent"] = 100.0 * table["std"]
+        chance = table["baseline_chance"] if "baseline_chance" in table.columns else pd.Series(False, table.index)
+        long["flag"] = np.where(chance.astype(bool), FLAG_NOT_MEANINGFUL, "")
         return long.reset_index(drop=True)
     if kind == "delta_matrix":
         long = table.stack(future_stack=True).rename("delta_percent").reset_index()
@@ -446,12 +520,13 @@ def to_long(table: pd.DataFrame, kind: str | None = None) -> pd.DataFrame:
         rows = [
             {c: r[c] for c in ("classifier", "fusion", "optimistic", "task", "n_projections")}
             | {"condition": cond, "mean_percent": 100.0 * r[f"{cond}_mean"],
-               "std_percent": 100.0 * r[f"{cond}_std"]}
+               "std_percent": 100.0 * r[f"{cond}_std"],
+               "flag": FLAG_CHANCE if r.get(f"{cond}_chance") else ""}
             for r in table.to_dict("records")
             for cond in _fusion_conditions(table)
         ]  # fmt: skip
         cols = ["classifier", "fusion", "optimistic", "task", "condition", "n_projections",
-                "mean_percent", "std_percent"]  # fmt: skip
+                "mean_percent", "std_percent", "flag"]  # fmt: skip
         return pd.DataFrame(rows, columns=cols).dropna(subset=["mean_percent"]).reset_index(drop=True)
     if kind == "curve":
         long = table[["task", "n_shared", "condition", "n_projections", "n_values"]].copy()
