@@ -96,10 +96,13 @@ protocol:
   # more than 10 repeats) the seeded splits are used and the job log says so.
   object_splits: null
   # Trial folds (5 folds of 2 trials: 8 train / 2 test). Folds are contiguous in trial
-  # order (trials 0-1, 2-3, …); each repeat draws one fold from the seed, shared by its
-  # modalities (the released code draws one per modality, so its fused modalities see
-  # different test trials; not copied).
+  # order (trials 0-1, 2-3, …), drawn from the seed.
   folds: 5
+  # Which draws a fold: per_modality, each modality of a repeat its own (released: the
+  # harness draws one per modality, so its fused modalities are scored on different test
+  # trials of the same objects, row for row); per_repeat, one fold shared by the repeat's
+  # modalities (equalized; the project's protocol before this key).
+  trial_fold: null
   # Augmented trials drawn per object (setting "aug"), per dimension from Normal(mean, std)
   # of that object's rows, in input space, before the alignment.
   augment_trials: 10

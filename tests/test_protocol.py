@@ -11,6 +11,7 @@ from tooltransfer.layout import OBJECTS
 from tooltransfer.protocol import (
     ProtocolParams,
     align_projection,
+    classifier_sets,
     classify_projection,
     fuse_contexts,
     recognize_context,
@@ -112,10 +113,10 @@ def test_every_record_is_there_once(result):
 
 
 def test_known_answers_on_a_rotated_target(result):
-    # the target is the source turned, scaled and shifted: its own classifier is perfect, the
-    # source's raw classifier is at chance (zero-shot), and TL alignment on the shared objects
-    # recovers part of the novel ones
-    assert fused(result, "mlp", "baseline1") == 1.0
+    # the target is the source turned, scaled and shifted: its own classifier is (nearly)
+    # perfect (one audio miss in 20 rows on repeat 1's fold), the source's raw classifier is at
+    # chance (zero-shot), and TL alignment on the shared objects recovers part of the novel ones
+    assert fused(result, "mlp", "baseline1") >= 0.95
     assert fused(result, "mlp", "baseline2") <= 0.3
     assert fused(result, "mlp", "tl") >= fused(result, "mlp", "baseline2") + 0.15
     for r in result["records"]:
@@ -137,17 +138,28 @@ def test_one_repeats_sets_rebuilt_from_the_result_file(results, setting):
     trials = list(range(10))
     assert res["protocol"]["variant"] == "released" and res["protocol"]["object_splits_used"] == "released"
     src, tgt = context(1), context(2, turned)
+    assert any(len({tuple(f["test"]) for f in sp["modality_folds"].values()}) > 1 for sp in res["splits"])
     for r, (sp, rows) in enumerate(zip(res["splits"], res["rows"])):
         shared, novel = map(set, released_object_splits()[r])
         assert sp["object_fold"] == r and set(sp["shared"]) == shared and set(sp["novel"]) == novel
         train_trials, test_trials = sp["train_trials"], set(sp["test_trials"])
         assert len(train_trials) == 8 and len(test_trials) == 2
+        # the harness's trial fold: one per modality; the split's own fields are the first's,
+        # whose rows the file records
+        assert list(sp["modality_folds"]) == res["modalities"] == ["audio", "force"]
+        assert sp["modality_folds"]["audio"] == {"train": sp["train_trials"], "test": sp["test_trials"]}
+        for m, fold in sp["modality_folds"].items():
+            own = classifier_sets(src, tgt, Split.from_dict(sp), m, objects=res["objects"])
+            assert (
+                sorted(set(own["baseline1"].trial)) == fold["train"]
+                and sorted(set(own["target_test"].trial)) == fold["test"]
+            )
 
         rebuilt = repeat_sets(
             src,
             tgt,
-            Split(**sp),
-            "force",
+            Split.from_dict(sp),
+            "audio",
             objects=res["objects"],
             trials=trials,
             setting=setting,

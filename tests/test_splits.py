@@ -110,3 +110,33 @@ def test_a_bad_splits_file_is_refused_naming_it(tmp_path):
     bad.write_text("fold_1: {train: [salt], test: [water]}\n")
     with pytest.raises(ValueError, match="fold_0 is missing"):
         released_object_splits(bad)
+
+
+def test_per_modality_trial_folds_are_drawn_per_repeat_and_modality():
+    from tooltransfer.splits import Split
+
+    trials, mods = list(range(10)), ("audio", "effort", "force")
+    kw = dict(repeats=10, n_shared=10, n_folds=5, seed=0)
+    one = projection_splits("a", "b", OBJECTS, trials, **kw)
+    per = projection_splits("a", "b", OBJECTS, trials, trial_fold="per_modality", modalities=mods, **kw)
+    assert all(s.modality_folds == () for s in one)
+    for a, b in zip(one, per):
+        assert (a.shared, a.novel) == (b.shared, b.novel)  # the objects do not depend on the trial fold
+        assert [m for m, _, _ in b.modality_folds] == list(mods)
+        for m, train, test in b.modality_folds:
+            assert len(test) == 2 and test[1] == test[0] + 1 and test[0] % 2 == 0  # a contiguous fold
+            assert sorted(train + test) == trials
+            assert b.for_modality(m).test_trials == test and b.for_modality(m).modality_folds == ()
+        assert (b.train_trials, b.test_trials) == b.modality_folds[0][1:]  # the first modality's
+        assert Split.from_dict(b.as_dict()) == b and "modality_folds" not in a.as_dict()
+        assert a.for_modality("force") is a
+        with pytest.raises(ValueError, match="no trial fold for modality 'gripper'"):
+            b.for_modality("gripper")
+    # the modalities' folds differ somewhere (15 of 30 draws would agree with one fold by chance)
+    assert any(len({test for _, _, test in b.modality_folds}) > 1 for b in per)
+    again = projection_splits("a", "b", OBJECTS, trials, trial_fold="per_modality", modalities=mods, **kw)
+    assert again == per
+    with pytest.raises(ValueError, match="protocol.trial_fold: 'per_trial' is not one of per_repeat, per_modality"):
+        projection_splits("a", "b", OBJECTS, trials, trial_fold="per_trial", **kw)
+    with pytest.raises(ValueError, match="needs the modalities"):
+        projection_splits("a", "b", OBJECTS, trials, trial_fold="per_modality", **kw)

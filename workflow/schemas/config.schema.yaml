@@ -90,7 +90,7 @@ properties:
   protocol:
     type: object
     additionalProperties: false
-    required: [variant, repeats, seed, shared_objects, object_splits, folds, augment_trials,
+    required: [variant, repeats, seed, shared_objects, object_splits, folds, trial_fold, augment_trials,
                augment_ddof, augment_source, transfer_rows, augment_baselines, augment_transfer]
     properties:
       variant: {enum: [released, equalized]}
@@ -99,6 +99,7 @@ properties:
       shared_objects: {$ref: "#/$defs/posint"}
       object_splits: {enum: [released, seeded, null]}
       folds: {type: integer, minimum: 2}
+      trial_fold: {enum: [per_repeat, per_modality, null]}
       augment_trials: {type: integer, minimum: 0}
       augment_ddof: {enum: [0, 1]}
       augment_source: {enum: [novel, all, null]}

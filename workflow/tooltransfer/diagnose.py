@@ -79,7 +79,7 @@ def kema_correlations(source_data, target_data, *, source, target, setting, moda
     from .splits import stable_seed
 
     objects, trials, splits, _ = projection_split_plan(
-        source_data, target_data, source=source, target=target, params=params
+        source_data, target_data, source=source, target=target, params=params, modalities=modalities
     )
     width = params.kema.get("n_components", 100)
     out = {"shared": [], "novel": [], "novel_aligned": []}
@@ -109,7 +109,7 @@ def kema_correlations(source_data, target_data, *, source, target, setting, moda
                 sigma_mean=params.kema_sigma_mean,
                 **params.kema,
             )
-            test = np.isin(nt.trial, sp.test_trials)
+            test = np.isin(nt.trial, sp.for_modality(m).test_trials)
             signs = kema.sign_alignment(Z1, a.y, Z2, b.y)
             for name, c in (
                 ("shared", kema.class_mean_correlations(Z1, a.y, Z2, b.y)),

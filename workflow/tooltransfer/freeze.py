@@ -32,7 +32,7 @@ def projection_tl_job(
     """The TL training of one projection job, as the protocol sets it up (same rows, same
     augmentation and encoder seeds): ``fit_triplet_encoders``' first five arguments by name."""
     objects, trials, splits, _ = projection_split_plan(
-        source_data, target_data, source=source, target=target, params=params
+        source_data, target_data, source=source, target=target, params=params, modalities=modalities
     )
     job = {"X_source": [], "y_source": [], "X_target": [], "y_target": [], "seeds": []}
     for r, m in product(range(len(splits)), modalities):

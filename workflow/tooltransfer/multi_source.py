@@ -174,7 +174,7 @@ def align_group(
     own = [pool_contexts([d], objects, trials) for d in source_datas]
     pooled = pool_contexts(own, objects, trials, names=sources)
     objects, trials, splits, kind = projection_split_plan(
-        pooled, target_data, source=gid, target=target, params=params, log=log
+        pooled, target_data, source=gid, target=target, params=params, modalities=modalities, log=log
     )
     entries = list(product(range(len(splits)), modalities))
     novel_ids = [[objects.index(o) for o in sp.novel] for sp in splits]

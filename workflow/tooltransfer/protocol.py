@@ -28,6 +28,7 @@ AUGMENTED = -1  # the trial number recorded for an augmented row
 # config (section, key) -> ProtocolParams field, for the decisions a variant sets
 _DECISION_FIELDS = {
     ("protocol", "object_splits"): "object_splits",
+    ("protocol", "trial_fold"): "trial_fold",
     ("protocol", "augment_source"): "augment_source",
     ("protocol", "transfer_rows"): "transfer_rows",
     ("protocol", "augment_baselines"): "augment_baselines",
@@ -52,6 +53,8 @@ class ProtocolParams:
     variant: str = "released"
     #: released (the authors' ten folds, repeat r = fold r) | seeded (drawn per projection)
     object_splits: str = "released"
+    #: per_modality (released: each modality of a repeat draws its own trial fold) | per_repeat
+    trial_fold: str = "per_modality"
     #: source objects augmented in the alignment data: novel (released) | all
     augment_source: str = "novel"
     #: transfer classifier rows: alignment (every source row of the novel objects that entered
@@ -237,8 +240,10 @@ def classifier_sets(source_data, target_data, split, modality, *, objects) -> di
 
     ``baseline1`` / ``baseline2``: the baselines' training rows (the novel objects' training
     trials in the target / the source); ``source_train``: the source's real training trials of
-    the novel objects; ``target_test``: the target's novel objects' test trials.
+    the novel objects; ``target_test``: the target's novel objects' test trials. The trials are
+    ``modality``'s fold (:meth:`Split.for_modality`).
     """
+    split = split.for_modality(modality)
     ys, yt = _labels(source_data, objects), _labels(target_data, objects)
     novel_s, novel_t = np.isin(source_data.object, split.novel), np.isin(target_data.object, split.novel)
     train_s, train_t = np.isin(source_data.trial, split.train_trials), np.isin(target_data.trial, split.train_trials)
@@ -292,10 +297,13 @@ def _classifier_rows(train: Rows, n_extra, params, source, target, cond, r, m) -
     return train.augmented(n_extra, rng, params.augment_ddof)
 
 
-def projection_split_plan(source_data, target_data, *, source, target, params: ProtocolParams, repeats=None, log=None):
+def projection_split_plan(
+    source_data, target_data, *, source, target, params: ProtocolParams, modalities, repeats=None, log=None
+):
     """Objects and trials common to both contexts, the splits of the projection's repeats and
     the kind of object split used (released folds fall back to seeded ones, logged, where
-    they cannot apply)."""
+    they cannot apply); with ``protocol.trial_fold: per_modality`` a fold per repeat and one of
+    ``modalities``."""
     repeats = params.repeats if repeats is None else repeats
     objects, trials = common_rows(source_data, target_data)
     kind, why = object_splits_used(params.object_splits, objects, params.shared_objects, repeats)
@@ -311,6 +319,8 @@ def projection_split_plan(source_data, target_data, *, source, target, params: P
         n_folds=params.folds,
         seed=params.seed,
         object_splits=kind,
+        trial_fold=params.trial_fold,
+        modalities=tuple(modalities),
     )
     return objects, trials, splits, kind
 
@@ -339,7 +349,7 @@ def align_projection(
     """
     log = log or (lambda msg: None)
     objects, trials, splits, kind = projection_split_plan(
-        source_data, target_data, source=source, target=target, params=params, log=log
+        source_data, target_data, source=source, target=target, params=params, modalities=modalities, log=log
     )
     if n_shared is not None:
         if not 0 < n_shared <= params.shared_objects:
@@ -389,7 +399,7 @@ def align_projection(
             )
             take = np.isin(a.y, novel_ids[r])
             out.train["kema", r, m] = (Z1[take], a.y[take], a.trial[take])
-            test = Z2t[np.isin(novel_t.trial, splits[r].test_trials)]
+            test = Z2t[np.isin(novel_t.trial, splits[r].for_modality(m).test_trials)]
             out.test["kema", r, m] = test
             out.test["kema_aligned", r, m] = test * kema.sign_alignment(Z1, a.y, Z2, b.y)
     first = modalities[0]
@@ -406,12 +416,16 @@ def align_projection(
 
 
 def log_splits(name, splits, log) -> None:
-    """One log line per repeat: where its objects come from, its novel objects, its test trials."""
+    """One log line per repeat: where its objects come from, its novel objects, its test trials
+    (each modality's, where it draws its own)."""
     for r, sp in enumerate(splits):
         where = f"released fold {sp.object_fold}" if sp.object_fold is not None else "seeded"
+        if sp.modality_folds:
+            tests = "; ".join(f"{m} test trials {', '.join(map(str, te))}" for m, _, te in sp.modality_folds)
+        else:
+            tests = f"test trials {', '.join(map(str, sp.test_trials))}"
         log(
-            f"{name} repeat {r + 1}/{len(splits)}: objects {where}, shared {len(sp.shared)}, novel "
-            f"{', '.join(sp.novel)}; test trials {', '.join(map(str, sp.test_trials))}"
+            f"{name} repeat {r + 1}/{len(splits)}: objects {where}, shared {len(sp.shared)}, novel {', '.join(sp.novel)}; {tests}"
         )
 
 
@@ -485,7 +499,7 @@ def classify_projection(
     modalities, methods, objects = meta["modalities"], meta["methods"], meta["objects"]
     if list(common_rows(source_data, target_data)[0]) != list(objects):
         raise ValueError(f"latents of {source} -> {target}: their objects are not those of the features")
-    splits = [Split(**{k: tuple(v) if isinstance(v, list) else v for k, v in sp.items()}) for sp in meta["splits"]]
+    splits = [Split.from_dict(sp) for sp in meta["splits"]]
     if params.transfer_rows not in ("alignment", "train_trials"):
         raise ValueError(f"protocol.transfer_rows: {params.transfer_rows!r} is neither alignment nor train_trials")
     bad = [r for r in fusion if r not in fuse.RULES]
@@ -505,7 +519,7 @@ def classify_projection(
         if from_alignment:
             return rows
         # the real training trials of the novel objects (real rows are never AUGMENTED)
-        return rows.take(np.isin(rows.trial, splits[r].train_trials))
+        return rows.take(np.isin(rows.trial, splits[r].for_modality(m).train_trials))
 
     # every condition of every (repeat, modality), trained together; a method's variants that
     # differ only in their test rows (KEMA's) share one classifier
@@ -546,7 +560,7 @@ def classify_projection(
                 by_key.setdefault((r, cond), []).append(p)
         for rule in fusion:
             for (r, cond), items in by_key.items():
-                y_test = sets[r, modalities[0]]["target_test"].y
+                y_test = _fused_labels(sets, r, modalities)
                 records.append(
                     _record(r, kind_, cond, fuse.fused_modality(rule), _fused_accuracy(items, y_test, rule), None)
                     | {"fusion": rule}
@@ -612,6 +626,16 @@ def run_projection(
     )
 
 
+def _fused_labels(sets, r, modalities) -> np.ndarray:
+    """The test labels of repeat ``r``, the same row for row in every modality (with a fold per
+    modality the rows are other trials of the same objects, in the same order, as the harness fuses them)."""
+    y = sets[r, modalities[0]]["target_test"].y
+    for m in modalities[1:]:
+        if not np.array_equal(sets[r, m]["target_test"].y, y):
+            raise ValueError(f"repeat {r}: the {m} test rows are not those of {modalities[0]} object for object")
+    return y
+
+
 def _tl_progress(name, epoch, epochs, losses, entries) -> str:
     """One progress line of a projection's stacked TL training: the loss overall and per repeat."""
     losses = np.asarray(losses, dtype=np.float64)
@@ -652,6 +676,8 @@ def illustrative_latents(
         n_folds=params.folds,
         seed=params.seed,
         object_splits=kind,
+        trial_fold=params.trial_fold,
+        modalities=(modality,),
     )[0]
     st = repeat_sets(
         source_data,

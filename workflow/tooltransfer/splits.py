@@ -3,13 +3,15 @@
 Every method, classifier, setting and condition of a projection uses the same splits, so that
 their comparisons are paired. The objects come from the authors' ten released folds (repeat r =
 fold r, the same for every projection; ``data/released_object_splits.yaml``) or are drawn per
-projection and repeat from a seed; the trial fold is always drawn from the seed.
+projection and repeat from a seed; the trial fold is always drawn from the seed, once per repeat
+(``per_repeat``: every modality of the repeat sees the same test trials) or once per repeat and
+modality (``per_modality``, as the authors' harness draws it).
 """
 
 from __future__ import annotations
 
 import hashlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -17,6 +19,7 @@ import numpy as np
 
 RELEASED_SPLITS = Path(__file__).resolve().parent / "data" / "released_object_splits.yaml"
 OBJECT_SPLITS = ("released", "seeded")
+TRIAL_FOLDS = ("per_repeat", "per_modality")
 
 
 def stable_seed(*parts) -> int:
@@ -44,9 +47,22 @@ class Split:
     train_trials: tuple[int, ...]
     test_trials: tuple[int, ...]
     object_fold: int | None = None  # the released fold of the objects; None: seeded
+    #: per_modality trial folds: ((modality, train_trials, test_trials), ...); empty: one fold
+    #: (``train_trials`` / ``test_trials``) for every modality. With them, those two fields
+    #: are the first modality's.
+    modality_folds: tuple = ()
+
+    def for_modality(self, modality: str) -> Split:
+        """This split with ``modality``'s own trial fold (itself when it has one fold)."""
+        for m, train, test in self.modality_folds:
+            if m == modality:
+                return replace(self, train_trials=tuple(train), test_trials=tuple(test), modality_folds=())
+        if self.modality_folds:
+            raise ValueError(f"split of repeat {self.repeat}: no trial fold for modality {modality!r}")
+        return self
 
     def as_dict(self) -> dict:
-        return {
+        out = {
             "repeat": self.repeat,
             "seed": self.seed,
             "shared": list(self.shared),
@@ -55,6 +71,18 @@ class Split:
             "test_trials": list(self.test_trials),
             "object_fold": self.object_fold,
         }
+        if self.modality_folds:
+            out["modality_folds"] = {m: {"train": list(tr), "test": list(te)} for m, tr, te in self.modality_folds}
+        return out
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Split:
+        """The split :meth:`as_dict` wrote."""
+        data = dict(data)
+        folds = data.pop("modality_folds", None) or {}
+        kw = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
+        kw["modality_folds"] = tuple((m, tuple(f["train"]), tuple(f["test"])) for m, f in folds.items())
+        return cls(**kw)
 
 
 @lru_cache(maxsize=4)
@@ -120,16 +148,24 @@ def projection_splits(
     n_folds: int,
     seed: int,
     object_splits: str = "seeded",
+    trial_fold: str = "per_repeat",
+    modalities=(),
 ) -> list[Split]:
     """The ``repeats`` splits of projection ``source -> target``.
 
     ``object_splits="released"``: repeat r takes the objects of released fold r (raises if
     :func:`object_splits_problem` objects); ``"seeded"``: drawn from the seed. Either way the
     trial fold is drawn from the seed, after the same object permutation, so both kinds of
-    split give a repeat the same trial fold.
+    split give a repeat the same trial fold. ``trial_fold="per_modality"``: each of
+    ``modalities`` draws its own fold instead (seeded by repeat and modality), recorded in
+    :attr:`Split.modality_folds`.
     """
     if object_splits not in OBJECT_SPLITS:
         raise ValueError(f"protocol.object_splits: {object_splits!r} is not one of {', '.join(OBJECT_SPLITS)}")
+    if trial_fold not in TRIAL_FOLDS:
+        raise ValueError(f"protocol.trial_fold: {trial_fold!r} is not one of {', '.join(TRIAL_FOLDS)}")
+    if trial_fold == "per_modality" and not modalities:
+        raise ValueError("protocol.trial_fold = per_modality needs the modalities to draw a fold for")
     objects = list(objects)
     if object_splits == "released":
         problem = object_splits_problem(objects, n_shared, repeats)
@@ -156,6 +192,21 @@ def projection_splits(
         shared = sorted(shared, key=objects.index)
         novel = sorted(novel, key=objects.index)
         test = folds[int(rng.integers(len(folds)))]
+        per_modality = ()
+        if trial_fold == "per_modality":
+            per_modality = tuple(
+                (m, *_fold(all_trials, folds, stable_seed("trial-fold", seed, source, target, r, m)))
+                for m in modalities
+            )
+            test = np.asarray(per_modality[0][2])
         train = np.setdiff1d(all_trials, test)
-        out.append(Split(r, s, tuple(shared), tuple(novel), tuple(map(int, train)), tuple(map(int, test)), fold))
+        out.append(
+            Split(r, s, tuple(shared), tuple(novel), tuple(map(int, train)), tuple(map(int, test)), fold, per_modality)
+        )
     return out
+
+
+def _fold(all_trials, folds, seed) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """(train, test) trials of one fold drawn from ``seed``."""
+    test = folds[int(np.random.default_rng(seed).integers(len(folds)))]
+    return tuple(map(int, np.setdiff1d(all_trials, test))), tuple(map(int, test))

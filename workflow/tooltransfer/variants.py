@@ -1,14 +1,16 @@
 """Named protocol variants: one switch, ``protocol.variant``, sets every evaluation decision.
 
 * ``released`` reproduces the evaluation code that the paper's authors released: the fixed
-  object splits, augmentation of the alignment data only (the source's novel objects and the
-  target's shared objects), the transfer classifier trained on every source row of the novel
-  objects that entered the alignment, unaugmented baselines, an SVM on raw inputs whose fusion
-  weight is read from ``argmax(predict_proba)``, KEMA's width over distinct pairs, np.std. The
-  MLP's code was never released: it too gets raw inputs, a decision measured on the default run.
-* ``equalized`` is the project's earlier protocol: seeded splits, every classifier's training
-  set augmented from its own 8 trials (the transfer one in latent space), standardised
-  classifier inputs, KEMA's width over the full distance matrix, sample std.
+  object splits, a trial fold drawn per modality, augmentation of the alignment data only
+  (the source's novel objects and the target's shared objects), the transfer classifier
+  trained on every source row of the novel objects that entered the alignment, unaugmented
+  baselines, an SVM on raw inputs whose fusion weight is read from ``argmax(predict_proba)``,
+  KEMA's width over distinct pairs, np.std. The MLP's code was never released: it too gets
+  raw inputs, a decision measured on the default run.
+* ``equalized`` is the project's earlier protocol: seeded splits, one trial fold per repeat,
+  every classifier's training set augmented from its own 8 trials (the transfer one in latent
+  space), standardised classifier inputs, KEMA's width over the full distance matrix, sample
+  std.
 
 A key left ``null`` in the config takes the variant's value; a value given overrides it.
 Nothing here imports numpy or torch: the workflow resolves the config at parse time.
@@ -23,6 +25,7 @@ VARIANTS = ("released", "equalized")
 #: (section, key) -> value under each variant, in the order of VARIANTS
 DECISIONS = {
     ("protocol", "object_splits"): ("released", "seeded"),
+    ("protocol", "trial_fold"): ("per_modality", "per_repeat"),
     ("protocol", "augment_source"): ("novel", "all"),
     ("protocol", "transfer_rows"): ("alignment", "train_trials"),
     ("protocol", "augment_baselines"): (False, True),
