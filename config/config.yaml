@@ -74,8 +74,10 @@ features:
 
 protocol:
   # Which evaluation protocol sets the decisions below that are left null (docs/protocol.md):
-  #   released  — the authors' released evaluation code (transfer_robot_knowledge.py and
-  #               utils.py of their repository), the code behind the paper's KEMA numbers;
+  #   released  — the authors' 2023 KEMA/SVM evaluation code (transfer_robot_knowledge.py
+  #               and utils.py of their repository), plus the paper's MLP (its code was never
+  #               released) and TL as the paper's text describes it (the released code has
+  #               none); docs/protocol.md;
   #   equalized — the project's earlier protocol: every classifier's training set augmented
   #               from its own 8 trials (the transfer one in latent space), seeded splits,
   #               standardised classifier inputs. Kept as a named variant for comparison.

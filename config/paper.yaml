@@ -19,7 +19,9 @@ contexts:
 tasks: [cross_tool, cross_behavior, all_pairs]
 
 protocol:
-  # Ten seeded repeats per projection.
+  # Ten repeats per projection: under protocol.variant released, repeat r takes fold r of the
+  # authors' ten fixed object splits (seeded splits only under equalized or where they cannot
+  # apply); each repeat's trial folds are drawn from protocol.seed.
   repeats: 10
 
 tl:

@@ -29,7 +29,7 @@ contexts:
 tasks: [cross_tool]
 
 protocol:
-  # Ten seeded repeats per projection, as in the paper.
+  # Ten repeats per projection, as in the paper (released object splits: folds 0-9).
   repeats: 10
 
 tl:
