@@ -161,8 +161,16 @@ tl:
   # (the triplet loss of the default grid is below 0.002 by epoch 50; config/paper.yaml: 500).
   epochs: 50
   batch_size: 32
-  # Redraw the triplet set every epoch (default: drawn once per training).
+  # Redraw the triplet set every epoch (default: drawn once per training; the paper: "we
+  # construct a dataset of triplets … and we optimize the triplet loss function over it").
   redraw_each_epoch: false
+  # How an anchor's positive (another row of its object) and negative (a row of another object)
+  # are drawn; the paper: "either from the same source context … or from the target context",
+  # "we randomly sample a single example". rows: uniformly over the candidate rows of both
+  # contexts (so each context in proportion to its rows); contexts: the source or the target
+  # with probability 1/2 each (the source alone where the target holds none, as for a novel
+  # object's positive), then a uniform row of it.
+  pair_draw: rows
   # One encoder per context instead of one shared by both (same modality, same D).
   per_context: false
   # Encoder input standardisation: pooled (statistics over both contexts' alignment data),

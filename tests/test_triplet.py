@@ -44,6 +44,32 @@ def test_draw_triplets_is_uniform_over_candidates():
     assert p[0] in (1, 3)
 
 
+def test_draw_by_context_picks_each_context_half_the_time_where_both_hold_a_candidate():
+    # stacked rows: source 0-2 (object 0), 3-4 (object 1); target 5 (object 0), 6-7 (object 2).
+    # Anchor 0: positives 1, 2 (source) and 5 (target) drawn 1/4, 1/4, 1/2 (rows: 1/3 each);
+    # negatives 3, 4 (source) and 6, 7 (target), 1/4 each. Anchor 3: object 1 is not in the
+    # target, so its positive is the source's row 4 every time.
+    ys, yt = np.array([0, 0, 0, 1, 1]), np.array([0, 2, 2])
+    rng = np.random.default_rng(3)
+    draws = [triplet.draw_triplets(ys, yt, rng, "contexts") for _ in range(4000)]
+    p0 = np.array([d[1][0] for d in draws])
+    n0 = np.array([d[2][0] for d in draws])
+    assert set(p0) == {1, 2, 5} and abs(np.mean(p0 == 5) - 0.5) < 0.04 and abs(np.mean(p0 == 1) - 0.25) < 0.04
+    assert set(n0) == {3, 4, 6, 7} and abs(np.mean(n0 <= 4) - 0.5) < 0.04 and abs(np.mean(n0 == 6) - 0.25) < 0.04
+    assert {d[1][3] for d in draws} == {4}
+    y = np.concatenate([ys, yt])
+    for a, p, n in draws[:50]:
+        assert np.all(y[p] == ys) and np.all(p != a) and np.all(y[n] != ys)
+    # the default draw is unchanged by the new argument
+    t1 = triplet.draw_triplets(ys, yt, np.random.default_rng(7))
+    t2 = triplet.draw_triplets(ys, yt, np.random.default_rng(7), "rows")
+    assert all(np.array_equal(u, v) for u, v in zip(t1, t2))
+    with pytest.raises(ValueError, match="tl.pair_draw: 'x' is not one of rows, contexts"):
+        triplet.draw_triplets(ys, yt, rng, "x")
+    with pytest.raises(ValueError, match="has a single row"):
+        triplet.draw_triplets(np.array([0, 1, 1]), np.array([1]), rng, "contexts")
+
+
 def test_draw_triplets_is_deterministic_for_the_rng():
     ys, yt = np.repeat(np.arange(5), 4), np.repeat(np.arange(2), 4)
     t1 = triplet.draw_triplets(ys, yt, np.random.default_rng(7))

@@ -135,7 +135,7 @@ properties:
   tl:
     type: object
     additionalProperties: false
-    required: [hidden, latent_dim, margin, lr, epochs, batch_size, redraw_each_epoch,
+    required: [hidden, latent_dim, margin, lr, epochs, batch_size, redraw_each_epoch, pair_draw,
                per_context, standardize, device, precision, update, early_exit, log_every]
     properties:
       hidden: {type: array, minItems: 1, items: {$ref: "#/$defs/posint"}}
@@ -145,6 +145,7 @@ properties:
       epochs: {$ref: "#/$defs/posint"}
       batch_size: {$ref: "#/$defs/posint"}
       redraw_each_epoch: {type: boolean}
+      pair_draw: {enum: [rows, contexts]}
       per_context: {type: boolean}
       standardize: {enum: [pooled, per_context, none]}
       device: {enum: [auto, cpu, cuda]}

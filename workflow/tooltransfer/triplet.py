@@ -30,6 +30,9 @@ from .device import select_device, select_precision
 from .stacked import StackedMLP, init_mlp, mlp_apply, mlp_params, resolve_update
 
 STANDARDIZE = ("pooled", "per_context", "none")
+#: how a positive / negative is drawn: rows (uniform over the rows of both contexts) | contexts
+#: (a context first, each with probability 1/2 where both hold a candidate, then a row of it)
+PAIR_DRAWS = ("rows", "contexts")
 EARLY_EXIT = ("never", "exact")
 #: the two sides of a projection, each with its own input layer and standardisation
 SIDES = ("source", "target")
@@ -37,13 +40,21 @@ SIDES = ("source", "target")
 PAIRWISE_EPS = 1e-6
 
 
-def draw_triplets(y_source, y_target, rng: np.random.Generator):
+def draw_triplets(y_source, y_target, rng: np.random.Generator, pair_draw: str = "rows"):
     """One triplet per source row, as index arrays into the stacked rows ``[source; target]``.
 
-    Anchor ``i`` is source row ``i``; its positive is a uniformly random *other* row of the same
-    object and its negative a uniformly random row of a different object, both drawn from either
-    context. Returns ``(anchor, positive, negative)`` int arrays of length ``len(y_source)``.
+    Anchor ``i`` is source row ``i``; its positive is a random *other* row of the same object and
+    its negative a random row of a different object, both from either context: ``pair_draw``
+    ``rows``, uniformly over the rows of both contexts (a context is picked in proportion to its
+    candidate rows); ``contexts``, the source or the target with probability 1/2 each (the
+    source alone where the target holds no candidate, e.g. a novel object's positive), then a
+    uniform row of that context. Returns ``(anchor, positive, negative)`` int arrays of length
+    ``len(y_source)``.
     """
+    if pair_draw not in PAIR_DRAWS:
+        raise ValueError(f"tl.pair_draw: {pair_draw!r} is not one of {', '.join(PAIR_DRAWS)}")
+    if pair_draw == "contexts":
+        return _draw_by_context(y_source, y_target, rng)
     y_s, y_t = np.asarray(y_source), np.asarray(y_target)
     if y_s.ndim != 1 or y_t.ndim != 1 or len(y_s) == 0:
         raise ValueError("y_source/y_target: need non-empty 1-D label arrays")
@@ -70,17 +81,55 @@ def draw_triplets(y_source, y_target, rng: np.random.Generator):
     return np.arange(n_s), positive, negative
 
 
-def triplet_schedule(y_source, y_target, seed: int, epochs: int, *, redraw_each_epoch: bool = False):
+def _pick(y, classes, rng, same: bool, exclude=None) -> np.ndarray:
+    """Per entry of ``classes``, a uniformly random index into ``y`` of that class (``same``) or of
+    another class, never ``exclude[k]``; -1 where there is none."""
+    y = np.asarray(y)
+    out = np.full(len(classes), -1, dtype=np.int64)
+    for k, c in enumerate(classes):
+        cand = np.flatnonzero((y == c) == same)
+        if exclude is not None:
+            cand = cand[cand != exclude[k]]
+        if len(cand):
+            out[k] = cand[rng.integers(len(cand))]
+    return out
+
+
+def _draw_by_context(y_source, y_target, rng):
+    """:func:`draw_triplets` with ``pair_draw="contexts"``."""
+    y_s, y_t = np.asarray(y_source), np.asarray(y_target)
+    if y_s.ndim != 1 or y_t.ndim != 1 or len(y_s) == 0:
+        raise ValueError("y_source/y_target: need non-empty 1-D label arrays")
+    n_s = len(y_s)
+    anchors = np.arange(n_s)
+    picked = []
+    for same in (True, False):
+        from_s = _pick(y_s, y_s, rng, same, exclude=anchors if same else None)
+        from_t = _pick(y_t, y_s, rng, same)
+        take_t = rng.random(n_s) < 0.5
+        take_t = (take_t & (from_t >= 0)) | (from_s < 0)
+        choice = np.where(take_t, n_s + from_t, from_s)
+        if np.any(choice < 0) or np.any(take_t & (from_t < 0)):
+            what = "a single row, so it has no positive" if same else "no other object, so there is no negative"
+            raise ValueError(f"y_source/y_target: object {y_s[int(np.argmax(choice < 0))]!r} has {what}")
+        picked.append(choice)
+    return anchors, picked[0], picked[1]
+
+
+def triplet_schedule(
+    y_source, y_target, seed: int, epochs: int, *, redraw_each_epoch: bool = False, pair_draw: str = "rows"
+):
     """Yield, per epoch, the ``(n_source, 3)`` triplets (A, P, N) in that epoch's batch order.
 
-    The triplet set is drawn once (or every epoch with ``redraw_each_epoch``), then each epoch
-    takes a fresh permutation; everything comes from ``numpy.random.default_rng(seed)``.
+    The triplet set is drawn once (or every epoch with ``redraw_each_epoch``; positives and
+    negatives as ``pair_draw`` says, :func:`draw_triplets`), then each epoch takes a fresh
+    permutation; everything comes from ``numpy.random.default_rng(seed)``.
     """
     rng = np.random.default_rng(seed)
-    triplets = np.stack(draw_triplets(y_source, y_target, rng), axis=1)
+    triplets = np.stack(draw_triplets(y_source, y_target, rng, pair_draw), axis=1)
     for epoch in range(epochs):
         if redraw_each_epoch and epoch > 0:
-            triplets = np.stack(draw_triplets(y_source, y_target, rng), axis=1)
+            triplets = np.stack(draw_triplets(y_source, y_target, rng, pair_draw), axis=1)
         yield triplets[rng.permutation(len(triplets))]
 
 
@@ -205,6 +254,7 @@ def fit_triplet_encoders(
     epochs: int = 500,
     batch_size: int = 32,
     redraw_each_epoch: bool = False,
+    pair_draw: str = "rows",
     per_context: bool = False,
     standardize: str = "pooled",
     device: str = "auto",
@@ -221,7 +271,7 @@ def fit_triplet_encoders(
     ``X_target[e]``; every entry has the same row counts, input widths may differ. The encoder is
     ``D -> hidden... -> latent_dim`` (ReLU between), one shared by both contexts or, with
     ``per_context``, one per context (each row goes through its own context's encoder).
-    Triplets from :func:`triplet_schedule`; mini-batches of ``batch_size`` triplets (last partial
+    Triplets from :func:`triplet_schedule` (``pair_draw``); mini-batches of ``batch_size`` triplets (last partial
     batch kept); Adam; inputs standardised ``pooled`` | ``per_context`` | ``none``. ``update``:
     Adam's step ``eager`` | ``compiled`` | ``auto`` (:func:`tooltransfer.stacked.resolve_update`).
     ``early_exit``: ``never`` | ``exact`` (module doc; no effect with ``redraw_each_epoch``).
@@ -274,7 +324,8 @@ def fit_triplet_encoders(
     )
 
     schedules = [
-        triplet_schedule(ys[e], yt[e], seeds[e], epochs, redraw_each_epoch=redraw_each_epoch) for e in range(E)
+        triplet_schedule(ys[e], yt[e], seeds[e], epochs, redraw_each_epoch=redraw_each_epoch, pair_draw=pair_draw)
+        for e in range(E)
     ]
     rows = torch.arange(E, device=dev)[:, None]
 
