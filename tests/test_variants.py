@@ -36,6 +36,8 @@ def test_equalized_selects_the_earlier_protocol_and_a_set_key_overrides_it():
     assert eq["protocol"]["augment_baselines"] and eq["protocol"]["augment_transfer"]
     assert eq["mlp"]["standardize"] and eq["svm"]["standardize"] and eq["svm"]["train_accuracy"] == "predict"
     assert eq["kema"]["sigma_mean"] == "matrix" and eq["tables"]["std_ddof"] == 1
+    assert eq["protocol"]["trial_fold"] == "per_repeat"  # the earlier protocol: one fold per repeat
+    assert variants.resolve(load_config())["protocol"]["trial_fold"] == "per_modality"  # the harness's
     mixed = variants.resolve(load_config({"protocol": {"transfer_rows": "train_trials"}, "tables": {"std_ddof": 1}}))
     assert mixed["protocol"]["transfer_rows"] == "train_trials" and mixed["protocol"]["object_splits"] == "released"
     assert variants.overrides(mixed) == ["protocol.transfer_rows=train_trials", "tables.std_ddof=1"]
