@@ -31,6 +31,18 @@ dataset:
   # would stretch a cut recording (a 1-sample wav, a 3-row CSV) into full-looking features.
   # 0 accepts any length.
   min_length_fraction: 0.5
+  # Refuse a raw recording (its wav) longer than this many times its behavior's length: a
+  # recording that long is not one trial of the behavior (found while listing, from the header).
+  max_length_factor: 5
+  # Refuse an archive (source raw or download) that would unpack to more than this many
+  # bytes or members. The real raw dataset with its camera frames (JPEGs, not used; see
+  # docs/data.md) holds some 10 million files; a zip bomb is refused before anything is
+  # written. Lower both to what the disk holds.
+  max_unpacked_bytes: 4000000000000
+  max_unpacked_members: 50000000
+  # A download that has not finished after this many seconds is abandoned (a server that
+  # trickles bytes would otherwise keep it going for ever; each read also times out after 60 s).
+  download_deadline_s: 86400
 
 simulation:
   # Seed of the simulator; every recording derives its own stream from it.
@@ -149,6 +161,14 @@ fusion: [train_accuracy, uniform, test_accuracy]
 # Settings: aug (augmented alignment and classifier training sets; the main setting) and noaug.
 settings: [aug, noaug]
 
+# Arithmetic of every job: reproducible (the same latent files, results, tables and figures,
+# bit for bit, on every x86-64 CPU with AVX2 — Intel or AMD, with or without AVX-512/AMX — on
+# any number of threads: TL in float32 on the CPU, each library pinned to its AVX2 kernels,
+# numpy/scipy's BLAS on one thread) or fast (each library's fastest kernels for the machine:
+# bf16 TL on CPUs with AMX/AVX512-BF16 and on GPUs, CUDA when present; the bits depend on the
+# machine). Not in the paper, which names no arithmetic. docs/reproducibility.md.
+arithmetic: reproducible
+
 tl:
   # Encoder hidden layers (ReLU between) and latent size: D -> 1000 -> 500 -> 250 -> 125.
   hidden: [1000, 500, 250]
@@ -176,9 +196,11 @@ tl:
   # Encoder input standardisation: pooled (statistics over both contexts' alignment data),
   # per_context, or none.
   standardize: pooled
-  # Device: auto (CUDA when present, else CPU), cpu or cuda.
+  # Device: auto (CUDA when present, else CPU), cpu or cuda. Under arithmetic: reproducible,
+  # auto is the CPU and cuda is refused.
   device: auto
   # Precision: auto (bf16 on CPUs with AMX/AVX512-BF16 and on GPUs, else fp32), fp32 or bf16.
+  # Under arithmetic: reproducible, auto is fp32 and bf16 is refused.
   precision: auto
   # Adam's step: eager (torch.optim.Adam, fused kernel), compiled (bf16 on CPU only: one
   # torch.compile'd pass that also writes the bf16 weights, ~1.4x faster per step, 4-13 s to

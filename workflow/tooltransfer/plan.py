@@ -9,12 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import vocabulary
-
-
-class ConfigError(ValueError):
-    """A config value that the schema accepts but the run cannot use."""
-
+from . import validate, vocabulary
+from .errors import ConfigError
 
 RAW_SIMULATED = "resources/raw/simulated"
 RAW_UNPACKED = "resources/raw/unpacked"
@@ -46,6 +42,7 @@ class Plan:
     objects: list
     contexts: list  # context ids
     left_out: tuple = ()  # configured contexts and modalities that the data do not hold
+    dims: dict | None = None  # context -> modality -> D, where planning knows it
 
     def projections(self, tasks) -> list[tuple[str, str]]:
         """Unique (source, target) pairs over the requested tasks, available contexts only (the
@@ -151,7 +148,9 @@ def make_plan(config: dict) -> Plan:
         if not Path(path).exists():
             raise ConfigError(f"dataset.path: {path} does not exist (dataset.source is raw)")
         if Path(path).is_dir():
-            raw_root = path
+            from .io.raw import dataset_root
+
+            raw_root = str(dataset_root(path))  # the ur5_<tool> folders, inside any single wrapping folder
         elif _archive_kind(path):
             archive, raw_root = path, RAW_UNPACKED
         else:
@@ -216,13 +215,15 @@ def make_plan(config: dict) -> Plan:
         left_out,
     )
     _validate(plan, config, data)
+    if data is not None:
+        plan.dims = {c: shape.dims for c, shape in validate.data_shapes(data, contexts, modalities, pickle).items()}
+    elif data_format == "raw":
+        plan.dims = {c: {m: d[m] for m in modalities} for c, d in validate.recipe_dims(config, contexts).items()}
     return plan
 
 
 def _validate(plan: Plan, config: dict, data) -> None:
     """Refuse, before any job, what the protocol cannot run on (:mod:`tooltransfer.validate`)."""
-    from . import validate
-
     ds = config["dataset"]
     where = (
         "contexts.objects"
@@ -239,6 +240,7 @@ def _validate(plan: Plan, config: dict, data) -> None:
         return
     if plan.data_format != "raw":
         return  # a features download: checked when it is imported
+    validate.check_recipe(config, plan.contexts)
     dims = validate.recipe_dims(config, plan.contexts)
     validate.check_modalities(
         {c: validate.ContextShape({}, {m: dims[c][m] for m in plan.modalities}) for c in plan.contexts},
@@ -251,7 +253,7 @@ def _validate(plan: Plan, config: dict, data) -> None:
 
 def check_raw_data(plan: Plan, config: dict, root: str) -> None:
     """The grid checks of a raw dataset at ``root`` (a user's folder, or an archive once unpacked)."""
-    from . import validate
+    from .io.raw import RawFormatError, check_distinct_contexts
 
     shapes = validate.raw_shapes(root, plan.contexts, plan.modalities, config)
     validate.check_grid(
@@ -261,6 +263,37 @@ def check_raw_data(plan: Plan, config: dict, root: str) -> None:
         folds=config["protocol"]["folds"],
         where=f"dataset.path: {root}",
     )
+    try:  # after the folder-name checks: this one reads some files
+        check_distinct_contexts(root, [vocabulary.split_context(c) for c in plan.contexts], plan.objects)
+    except RawFormatError as err:
+        raise ConfigError(f"dataset.path: {err}") from None
+
+
+FINGERPRINT_CACHE = "resources/fingerprints.json"
+
+
+def input_fingerprint(plan: Plan, config: dict, cache=FINGERPRINT_CACHE) -> str | None:
+    """Content fingerprint (sha256) of the run's input archive or pickle, ``None`` for a folder.
+
+    The jobs reading the file take it as a parameter: any change of content replans them,
+    whatever its modification time (:mod:`tooltransfer.io.fingerprint`). A download not yet
+    fetched has its required ``dataset.sha256``; one on disk whose content differs from it is
+    refused (ConfigError naming the file).
+    """
+    from .io.fingerprint import fingerprint
+
+    path = plan.archive or plan.pickle
+    if path is None:
+        return None
+    if plan.download and not Path(path).exists():
+        return str(config["dataset"]["sha256"]).lower()
+    digest = fingerprint(path, cache)
+    if plan.download and digest != str(config["dataset"]["sha256"]).lower():
+        raise ConfigError(
+            f"dataset.sha256: {path} has content sha256 {digest}, not {config['dataset']['sha256'].lower()} "
+            "(altered since it was downloaded?); delete it to download it again"
+        )
+    return digest
 
 
 def _raw_has_context(root: str, tool: str, behavior: str) -> bool:
@@ -274,10 +307,24 @@ _CLASSIFY_ONLY = ("transfer_rows", "augment_baselines", "augment_transfer")
 
 
 def align_config(config: dict) -> dict:
-    """The config an alignment job (TL encoders, KEMA, the illustrative latents) reads."""
+    """The config an alignment job (TL encoders, KEMA, the illustrative latents) reads
+    (``tl.log_every`` reaches the job as a resource: logging reruns nothing)."""
     protocol = {k: v for k, v in config["protocol"].items() if k not in _CLASSIFY_ONLY}
     kema = {k: v for k, v in config["kema"].items() if k != "variants"}
-    return {"protocol": protocol, "tl": dict(config["tl"]), "kema": kema, "methods": list(config["methods"])}
+    return {
+        "protocol": protocol,
+        "tl": recognition_config(config)["tl"],
+        "kema": kema,
+        "methods": list(config["methods"]),
+        "arithmetic": config["arithmetic"],
+    }
+
+
+def recognition_config(config: dict) -> dict:
+    """The config a recognition job (Table I) reads (``tl.log_every``, logging only, left out)."""
+    out = {k: config[k] for k in ("protocol", "mlp", "recognition", "arithmetic")}
+    out["tl"] = {k: v for k, v in config["tl"].items() if k != "log_every"}
+    return out
 
 
 def classify_config(config: dict) -> dict:
@@ -289,11 +336,65 @@ def classify_config(config: dict) -> dict:
         "fusion": list(config["fusion"]),
         "kema": {"variants": list(config["kema"].get("variants", []))},
         "tl": {"device": config["tl"]["device"]},
+        "arithmetic": config["arithmetic"],
     }
     from .classify import SECTIONS
 
     out.update({s: dict(config[s]) for s in SECTIONS})
     return out
+
+
+_TASK_NEEDS = {
+    "cross_tool": "two tools recorded in one behavior",
+    "cross_behavior": "two behaviors recorded with one tool",
+    "all_pairs": "two contexts",
+}
+
+
+def check_tasks(plan: Plan, tasks) -> None:
+    """Refuse a transfer task with no projection on the run's contexts (ConfigError naming ``tasks``)."""
+    for task in tasks:
+        if task in _TASK_NEEDS and not plan.projections([task]):
+            raise ConfigError(
+                f"tasks: {task} has no projection on this run's contexts ({', '.join(plan.contexts)}): it "
+                f"needs {_TASK_NEEDS[task]}; remove it from tasks or add contexts"
+            )
+
+
+def figures_plan(plan: Plan, config: dict) -> tuple[list, bool, list]:
+    """The features figure's contexts, whether Fig. 2 is drawn, and a note for each figure skipped.
+
+    The features figure shows one object's features as time bins (``features.time_bins``): it is
+    skipped where its object is not in the run or a context's features are not time-binned (a
+    features file with D = 1, or embeddings). Fig. 2 needs TL and its two contexts and modality
+    in the run. (Configured contexts outside the run are left out, as before.)
+    """
+    fig = config["figures"]
+    notes = []
+    contexts = [c for c in fig["features_contexts"] if c in plan.contexts]
+    bins = config["features"]["time_bins"]
+    if contexts and fig["features_object"] not in plan.objects:
+        notes.append(f"figures.features_object {fig['features_object']!r} is not one of this run's objects")
+    for c in contexts:
+        odd = {m: d for m, d in (plan.dims or {}).get(c, {}).items() if d % bins}
+        if odd and not notes:
+            m, d = next(iter(odd.items()))
+            notes.append(f"{m} features of {c} have D = {d}, not time-binned in {bins} bins (features.time_bins)")
+    if notes:
+        notes = [f"tooltransfer: note: the features figure is skipped: {notes[0]}"]
+        contexts = []
+    illustrative = [fig["illustrative_source"], fig["illustrative_target"]]
+    missing = [
+        f"figures.{k} {v}"
+        for k, v in zip(("illustrative_source", "illustrative_target"), illustrative)
+        if v not in plan.contexts
+    ]
+    if fig["illustrative_modality"] not in plan.modalities:
+        missing.append(f"figures.illustrative_modality {fig['illustrative_modality']}")
+    has_fig2 = "tl" in config["methods"] and not missing
+    if "tl" in config["methods"] and missing:
+        notes.append(f"tooltransfer: note: Fig. 2 is skipped: {missing[0]} is not in this run")
+    return contexts, has_fig2, notes
 
 
 def curve_plan(plan: Plan, config: dict) -> tuple[list[tuple[str, str]], list[int]]:

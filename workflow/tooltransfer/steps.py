@@ -6,16 +6,14 @@ also be run (and tested) without Snakemake.
 
 from __future__ import annotations
 
-import shutil
-import tarfile
+import json
 import time
-import zipfile
 from pathlib import Path
 
 import numpy as np
 
-from . import vocabulary
-from .io.results import read_npz, write_json, write_npz
+from . import arithmetic, vocabulary
+from .io.results import read_intermediate, read_npz, write_json, write_npz
 from .threads import limited_threads
 
 
@@ -34,52 +32,30 @@ def simulate_tool(*, manifest, root, tool, behaviors, objects, trials, seed, len
     )
 
 
-def download(*, dataset, url, sha256, log):
-    """Fetch the dataset file to ``dataset``, verified against its sha256."""
+def download(*, dataset, url, sha256, log, deadline_s=None):
+    """Fetch the dataset file to ``dataset``, verified against its sha256, abandoned after ``deadline_s``."""
     from .download import fetch
 
     log.info(f"downloading {url} -> {dataset}")
-    fetch(url, sha256, Path(dataset))
+    fetch(url, sha256, Path(dataset), deadline=deadline_s)
     log.info("checksum verified")
 
 
-def unpack_raw(*, archive, raw, log):
-    """Unpack a .zip/.tar(.gz) of the raw layout into the folder ``raw`` (refusing unsafe member paths).
-
-    An archive whose top level is one folder holding the ``ur5_<tool>`` folders is unpacked so
-    that ``raw`` holds the ``ur5_<tool>`` folders directly.
+def unpack_raw(*, archive, raw, max_members, max_bytes, log, sha256=None, fingerprint=None):
+    """Unpack a .zip/.tar(.gz) of the raw layout into the folder ``raw``
+    (:func:`tooltransfer.io.unpack.unpack_archive`: its ``ur5_<tool>`` folders found inside any
+    single wrapping folder, archiver cruft left out, at most ``max_members`` members and
+    ``max_bytes`` bytes). ``sha256``: the archive's required checksum (a download), verified
+    first; ``fingerprint``: its content's, as planning saw it (a rerun trigger only).
     """
-    from .io.locks import fenced
+    from .io.unpack import unpack_archive
 
-    dest = Path(raw)
-    tmp = dest.with_name(dest.name + ".partial")
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
-    try:
-        if str(archive).lower().endswith(".zip"):
-            with zipfile.ZipFile(archive) as zf:
-                for name in zf.namelist():
-                    p = Path(name)
-                    if p.is_absolute() or ".." in p.parts:
-                        raise ValueError(f"{archive}: refusing unsafe member path {name!r}")
-                zf.extractall(tmp)
-        else:
-            with tarfile.open(archive) as tf:
-                tf.extractall(tmp, filter="data")
-        top = [p for p in tmp.iterdir() if not p.name.startswith(".")]
-        root = tmp
-        if len(top) == 1 and top[0].is_dir() and not top[0].name.startswith("ur5_"):
-            root = top[0]
-        if not any(p.name.startswith("ur5_") for p in root.iterdir()):
-            raise ValueError(f"{archive}: no ur5_<tool> folders at its top level")
-        with fenced(dest):  # a superseded run's job leaves a later run's folder alone
-            shutil.rmtree(dest, ignore_errors=True)
-            root.rename(dest)
-    except (tarfile.TarError, zipfile.BadZipFile, EOFError) as err:
-        raise ValueError(f"{archive}: not a readable archive ({err})") from None
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    log.info(f"unpacked {archive} into {dest}")
+    if sha256:
+        from .download import verify
+
+        verify(archive, sha256)
+    unpack_archive(archive, raw, max_members=max_members, max_bytes=max_bytes)
+    log.info(f"unpacked {archive} into {raw}")
 
 
 # ---------------------------------------------------------------- features
@@ -103,15 +79,21 @@ def featurize(*, raw, features, root, tool, behavior, objects, modalities, recip
     log.info(f"{tool} {behavior}: {len(trials)} trials -> {dims} in {time.perf_counter() - t0:.1f} s")
 
 
-def import_features(*, pickle, features, contexts, objects, modalities, folds, log):
+def import_features(*, pickle, features, contexts, objects, modalities, folds, log, sha256=None, fingerprint=None):
     """Per-context feature files (``features``, one per context) from a released (or compatible)
     discretized pickle.
 
-    The data are checked as planning checks a local pickle (a downloaded one is first seen here).
+    The data are checked as planning checks a local pickle (a downloaded one is first seen here,
+    and verified against its ``sha256``); ``fingerprint``: the pickle's content sha256 as
+    planning saw it (a rerun trigger only).
     """
     from .io.store import load_discretized, save_context
     from .validate import check_data
 
+    if sha256:
+        from .download import verify
+
+        verify(pickle, sha256)
     data = load_discretized(pickle)
     check_data(data, contexts, objects, modalities, [], folds, str(pickle))
     for context, out in zip(contexts, features):
@@ -125,6 +107,7 @@ def import_features(*, pickle, features, contexts, objects, modalities, folds, l
 # ---------------------------------------------------------------- recognition (Table I)
 def recognize_context(*, features, json, folds, tool, behavior, config, modalities, dataset_source, threads, log):
     """Table I accuracy of one context; the folds' probabilities for the all-behaviors fusion."""
+    from .device import select_device
     from .io.store import load_context
     from .protocol import ProtocolParams
     from .protocol import recognize_context as recognize
@@ -154,6 +137,7 @@ def recognize_context(*, features, json, folds, tool, behavior, config, modaliti
             "objects": res["objects"],
             "records": res["records"],
             "accuracy": res["accuracy"],
+            **arithmetic.record(device=select_device(config["tl"]["device"]).type, threads=threads),
         },
     )
     log.info(
@@ -213,9 +197,19 @@ def _settings(settings, setting) -> list:
     return list(settings) if settings is not None else [setting]
 
 
+def _logging(config, log_every) -> dict:
+    """``config`` with ``tl.log_every`` (the job's resource) where the rule gives it."""
+    return config if log_every is None else {**config, "tl": {**config["tl"], "log_every": int(log_every)}}
+
+
 def _aligned_config(config) -> dict:
     """The config sections a latent file records of its alignment."""
     return {k: config[k] for k in ("protocol", "tl", "kema")}
+
+
+def _record_arithmetic(meta: dict, threads) -> None:
+    """Replace a latent file's ``tl_run`` (where its TL trained, if it has TL) by its arithmetic record."""
+    meta.update(arithmetic.record(**(meta.pop("tl_run", None) or {}), threads=threads))
 
 
 def align(
@@ -232,6 +226,7 @@ def align(
     settings=None,
     setting=None,
     n_shared=None,
+    log_every=None,
 ):
     """The latent rows of one projection (TL encoders and KEMA), one npz per setting.
 
@@ -239,14 +234,14 @@ def align(
     the curve's wildcard gives it), each aligned on its own as if in a job of its own;
     ``source``/``target``: the contexts; ``config``: the alignment's part of the config
     (:func:`tooltransfer.plan.align_config`); ``n_shared``: align with only the first n shared
-    objects of each repeat (the curve's wildcard).
+    objects of each repeat (the curve's wildcard); ``log_every``: ``tl.log_every``, a resource.
     """
     if n_shared is not None:
         n_shared = int(n_shared)
     from .io.store import load_context
     from .protocol import ProtocolParams, align_projection
 
-    params = ProtocolParams.from_config(config)
+    params = ProtocolParams.from_config(_logging(config, log_every))
     src, tgt = load_context(source_features), load_context(target_features)
     mods = [m for m in modalities if m in src.X and m in tgt.X]
     for setting_, latent_path in zip(_settings(settings, setting), latent, strict=True):
@@ -265,6 +260,7 @@ def align(
                 log=log.info,
             )
         latents.meta["config"] = _aligned_config(config)
+        _record_arithmetic(latents.meta, threads)
         write_npz(latent_path, **latents.to_arrays())
         log.info(
             f"{source} -> {target} [{setting_}] aligned in {time.perf_counter() - t0:.1f} s: "
@@ -342,7 +338,7 @@ def _classify_latents(
     params = ProtocolParams.from_config(config)
     first = config["classifiers"][0]
     for setting, latent_path, output in zip(settings, latent, transfer, strict=True):
-        latents = Latents.from_arrays(read_npz(latent_path), where=str(latent_path))
+        latents = Latents.from_arrays(read_intermediate(latent_path), where=str(latent_path))
         meta = latents.meta
         if (meta["source"], meta["target"], meta["setting"]) != (source, target, setting):
             raise ValueError(
@@ -371,6 +367,8 @@ def _classify_latents(
             "kema": {**aligned["kema"], **config["kema"]},
             **{k: config[k] for k in SECTIONS},
         }
+        res["arithmetic"] = meta.get("arithmetic")
+        res["machine"] = {"align": meta.get("machine"), "classify": arithmetic.record(threads=threads)["machine"]}
         res.update(extra or {})
         write_json(output, res)  # no timings inside: same config and seed give the same bytes
         fused = {}
@@ -386,12 +384,14 @@ def _classify_latents(
         )
 
 
-def illustrative_latents(*, source_features, target_features, illustrative, figure, config, setting, threads, log):
+def illustrative_latents(
+    *, source_features, target_features, illustrative, figure, config, setting, threads, log, log_every=None
+):
     """Latent features of the illustrative projection (Fig. 2) in ``setting``, as one npz ``illustrative``."""
     from . import protocol
     from .io.store import load_context
 
-    params = protocol.ProtocolParams.from_config(config)
+    params = protocol.ProtocolParams.from_config(_logging(config, log_every))
     with limited_threads(threads):
         res = protocol.illustrative_latents(
             load_context(source_features),
@@ -403,12 +403,14 @@ def illustrative_latents(*, source_features, target_features, illustrative, figu
             setting=setting,
             log=log.info,
         )
+    rec = arithmetic.record(**res.pop("tl_run"), threads=threads)
     write_npz(
         illustrative,
         **{
             k: (np.asarray(v).astype(str) if k.endswith("object") or isinstance(v, (str, list)) else v)
             for k, v in res.items()
         },
+        **{k: np.array(json.dumps(v, sort_keys=True)) for k, v in rec.items()},
     )
     log.info(f"illustrative latents of {res['source']} -> {res['target']} ({res['modality']}) written")
 
@@ -424,7 +426,19 @@ def _load_group(source_features, target_features):
 
 
 def align_multi_source(
-    *, source_features, target_features, sources, target, group, setting, config, modalities, latent, threads, log
+    *,
+    source_features,
+    target_features,
+    sources,
+    target,
+    group,
+    setting,
+    config,
+    modalities,
+    latent,
+    threads,
+    log,
+    log_every=None,
 ):
     """The TL latent rows of one multi-source group in one setting (:func:`tooltransfer.multi_source.align_group`)."""
     from .multi_source import align_group
@@ -441,10 +455,11 @@ def align_multi_source(
             target=target,
             setting=setting,
             modalities=mods,
-            params=ProtocolParams.from_config(config),
+            params=ProtocolParams.from_config(_logging(config, log_every)),
             log=log.info,
         )
     latents.meta.update(group=group, config=_aligned_config(config))
+    _record_arithmetic(latents.meta, threads)
     write_npz(latent, **latents.to_arrays())
     log.info(
         f"{group} group of {target} [{setting}]: {len(sources)} sources aligned in {time.perf_counter() - t0:.1f} s"
@@ -491,6 +506,24 @@ def classify_multi_source(
 
 
 # ---------------------------------------------------------------- tables and figures
+def _provenance_line(provenance: dict, entries) -> str:
+    """The provenance line of a table or figure made from the ``(file, arithmetic entry)`` pairs
+    ``entries``: the run's provenance and their one arithmetic (two arithmetics are refused)."""
+    from .provenance import describe
+
+    return describe({**provenance, "arithmetic": arithmetic.label(arithmetic.common(entries))})
+
+
+def _tapped(paths, entries: list):
+    """``(path, result dict)`` of each result file, appending its ``(path, arithmetic entry)`` to ``entries``."""
+    from .tables import read_json
+
+    for p in paths:
+        data = read_json(p)
+        entries.append((p, data.get("arithmetic")))
+        yield p, data
+
+
 def _write_tables(built: dict, paths: dict, line: str):
     """Write each table of ``built`` to its (csv, md, tex) ``paths[name]``, labelled ``tab:<name>``."""
     from . import tables
@@ -512,21 +545,22 @@ def make_table1(
 ):
     """Table I (recognition per context, and per tool over all behaviors) as CSV, Markdown and LaTeX."""
     from . import tables
-    from .provenance import describe
 
-    table = tables.table1(tables.read_recognition(recognition), tables.read_recognition(all_behaviors))
+    contexts = tables.read_recognition(recognition)
+    table = tables.table1(contexts, tables.read_recognition(all_behaviors))
     paths = {"table1_recognition": (table1_recognition_csv, table1_recognition_md, table1_recognition_tex)}
-    _write_tables({"table1_recognition": table}, paths, describe(provenance))
+    line = _provenance_line(provenance, [(p, d.get("arithmetic")) for p, d in zip(recognition, contexts)])
+    _write_tables({"table1_recognition": table}, paths, line)
     log.info(f"Table I from {len(recognition)} contexts and {len(all_behaviors)} tools")
 
 
 def summarize_transfer(*, transfer, summary, provenance, log):
     """The transfer summary ``summary`` (one tidy CSV, fractions) of the per-projection result files ``transfer``."""
     from . import tables
-    from .provenance import describe
 
-    frame = tables.transfer_summary(tables.load_transfer_records(transfer))
-    tables.write_summary(summary, frame, describe(provenance))
+    entries = []
+    frame = tables.transfer_summary(tables.records_frame(_tapped(transfer, entries)))
+    tables.write_summary(summary, frame, _provenance_line(provenance, entries))
     log.info(f"transfer summary of {len(transfer)} projection files: {len(frame)} rows")
 
 
@@ -557,11 +591,12 @@ def make_transfer_tables(
 
     ``std_ddof`` is the ddof of every ± (a std over projections); a condition not above chance
     (1 / ``n_novel``) at level ``chance_alpha`` is marked in the tables and logged as a warning.
+    The provenance line is the summary's (it names the arithmetic of the results);
+    ``provenance``, the run's, is what the report's captions read.
     """
     from . import tables
-    from .provenance import describe
 
-    line = describe(provenance)
+    line = tables.read_provenance_line(summary)
     frame = tables.read_summary(summary)
     built = tables.transfer_tables(frame, ddof=std_ddof, chance=1.0 / n_novel, alpha=chance_alpha)
     for warning in tables.chance_conditions(built["ablations"], built["fusion"]):
@@ -581,10 +616,10 @@ def make_transfer_tables(
 def make_curve(*, curve, csv, png, pdf, provenance, log):
     """The shared-object curve (``csv`` and figure) from its per-count, per-projection result files ``curve``."""
     from . import figures, tables
-    from .provenance import describe
 
-    line = describe(provenance)
-    records = tables.load_transfer_records(curve, modalities=["fused"], fields=("n_shared",))
+    entries = []
+    records = tables.records_frame(_tapped(curve, entries), modalities=["fused"], fields=("n_shared",))
+    line = _provenance_line(provenance, entries)
     summary = tables.curve_summary(records)
     tables.write_csv(csv, summary, line)
     figures.save_figure(figures.curve_figure(summary, footer=line), png, pdf)
@@ -599,14 +634,14 @@ def make_multi_source_table(
 ):
     """The multi-source table from the groups' result files and their sources' single-source ones."""
     from . import fuse, tables
-    from .provenance import describe
 
-    line = describe(provenance)
+    entries = []
     table = tables.multi_source_table(
-        tables.load_transfer_records(multi, modalities=[fuse.FUSED], fields=("group",)),
-        tables.load_transfer_records(single, modalities=[fuse.FUSED]),
+        tables.records_frame(_tapped(multi, entries), modalities=[fuse.FUSED], fields=("group",)),
+        tables.records_frame(_tapped(single, entries), modalities=[fuse.FUSED]),
         classifier=classifier,
     )
+    line = _provenance_line(provenance, entries)
     tables.write_table(
         table,
         csv=multi_source_csv,
@@ -621,9 +656,11 @@ def make_multi_source_table(
 def fig2_illustrative(*, illustrative, png, pdf, n_objects, provenance, log):
     """Fig. 2: original source, original target and shared latent features in 2-D."""
     from . import figures
-    from .provenance import describe
 
     d = figures.read_illustrative(illustrative)
+    if "arithmetic" not in d:
+        raise ValueError(f"{illustrative}: no 'arithmetic' entry (made before the arithmetic was recorded: rerun it)")
+    line = _provenance_line(provenance, [(illustrative, json.loads(str(d["arithmetic"])))])
     fig = figures.fig2_illustrative(
         d["source_X"],
         d["source_object"],
@@ -637,19 +674,20 @@ def fig2_illustrative(*, illustrative, png, pdf, n_objects, provenance, log):
             f"(B) {figures.context_title(str(d['target']), sep=' ')}",
             f"(C) shared latent space ({d['modality']})",
         ),
-        footer=describe(provenance),
+        footer=line,
     )
     figures.save_figure(fig, png, pdf)
     log.info(f"Fig. 2 written to {png} and {pdf}")
 
 
 def fig3_context_map(*, summary, png, pdf, contexts, provenance, log):
-    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the AΔ matrix of the transfer summary ``summary``)."""
+    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the AΔ matrix of the transfer summary ``summary``),
+    with the summary's provenance line (``provenance``, the run's, is what the report's caption reads)."""
     from . import figures, tables
-    from .provenance import describe
 
     matrix = tables.delta_matrix(tables.projection_summary(tables.read_summary(summary)), list(contexts))
-    figures.save_figure(figures.fig3_context_map(matrix, footer=describe(provenance)), png, pdf)
+    footer = tables.read_provenance_line(summary)
+    figures.save_figure(figures.fig3_context_map(matrix, footer=footer), png, pdf)
     log.info(f"Fig. 3 written to {png} and {pdf} ({matrix.shape[0]} contexts)")
 
 
@@ -663,17 +701,27 @@ def features_figure(*, features, png, pdf, contexts, object_name, provenance, lo
     for letter, (ctx, path) in zip("ABCDEFGH", zip(contexts, features)):
         c = load_context(path)
         panels.append((figures.context_title(ctx, letter), figures.select_example(c.X, c.object, c.trial, object_name)))
-    figures.save_figure(figures.features_figure(panels, footer=describe(provenance)), png, pdf)
+    line = describe({**provenance, "arithmetic": arithmetic.label(arithmetic.record()["arithmetic"])})
+    figures.save_figure(figures.features_figure(panels, footer=line), png, pdf)
     log.info(f"features figure of {object_name} in {', '.join(contexts)} written to {png} and {pdf}")
 
 
 # ---------------------------------------------------------------- archive
-def make_archive(*, results, data, archive, config, provenance, repo, log):
-    """The reproducibility archive ``archive`` of a run (results, config, versions, checksums, code version).
+def make_archive(*, results, data, archive, config, provenance, repo, configfiles, overrides, log):
+    """The reproducibility archive ``archive`` of a run (:mod:`tooltransfer.archive`).
 
-    ``data`` are the run's raw-data manifests (simulated) or its input files themselves.
+    ``data`` are the run's raw-data manifests (simulated) or its input files themselves;
+    ``configfiles``/``overrides``: the run's config files and ``--config`` values.
     """
     from .archive import write_archive
+    from .tables import read_json
+
+    kinds = {"transfer": "results/transfer/", "recognition": "results/recognition/"}
+    arith = {}
+    for kind, folder in kinds.items():
+        files = [p for p in results if p.startswith(folder) and p.endswith(".json") and "/all_behaviors/" not in p]
+        if files:
+            arith[kind] = arithmetic.common((p, read_json(p).get("arithmetic")) for p in files)
 
     inputs = []
     for p in data:
@@ -682,7 +730,18 @@ def make_archive(*, results, data, archive, config, provenance, repo, log):
             inputs.extend(line.split("\t")[0] for line in lines)
         inputs.append(p)
     prefix = Path(archive).name.removesuffix(".tar.gz")
-    manifest = write_archive(archive, results, inputs, config, provenance, repo, prefix)
+    manifest = write_archive(
+        archive,
+        results,
+        inputs,
+        config,
+        provenance,
+        repo,
+        prefix,
+        configfiles=configfiles,
+        overrides=overrides,
+        arithmetic=arith,
+    )
     log.info(
         f"archive {archive}: {len(manifest['results'])} result files, {manifest['n_input_files']} "
         f"input checksums, code {manifest['code']}"
