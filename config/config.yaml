@@ -86,8 +86,10 @@ features:
 
 protocol:
   # Which evaluation protocol sets the decisions below that are left null (docs/protocol.md):
-  #   released  — the authors' released evaluation code (transfer_robot_knowledge.py and
-  #               utils.py of their repository), the code behind the paper's KEMA numbers;
+  #   released  — the authors' 2023 KEMA/SVM evaluation code (transfer_robot_knowledge.py
+  #               and utils.py of their repository), plus the paper's MLP (its code was never
+  #               released) and TL as the paper's text describes it (the released code has
+  #               none); docs/protocol.md;
   #   equalized — the project's earlier protocol: every classifier's training set augmented
   #               from its own 8 trials (the transfer one in latent space), seeded splits,
   #               standardised classifier inputs. Kept as a named variant for comparison.
@@ -108,10 +110,13 @@ protocol:
   # more than 10 repeats) the seeded splits are used and the job log says so.
   object_splits: null
   # Trial folds (5 folds of 2 trials: 8 train / 2 test). Folds are contiguous in trial
-  # order (trials 0-1, 2-3, …); each repeat draws one fold from the seed, shared by its
-  # modalities (the released code draws one per modality, so its fused modalities see
-  # different test trials; not copied).
+  # order (trials 0-1, 2-3, …), drawn from the seed.
   folds: 5
+  # Which draws a fold: per_modality, each modality of a repeat its own (released: the
+  # harness draws one per modality, so its fused modalities are scored on different test
+  # trials of the same objects, row for row); per_repeat, one fold shared by the repeat's
+  # modalities (equalized; the project's protocol before this key).
+  trial_fold: null
   # Augmented trials drawn per object (setting "aug"), per dimension from Normal(mean, std)
   # of that object's rows, in input space, before the alignment.
   augment_trials: 10
@@ -176,8 +181,16 @@ tl:
   # (the triplet loss of the default grid is below 0.002 by epoch 50; config/paper.yaml: 500).
   epochs: 50
   batch_size: 32
-  # Redraw the triplet set every epoch (default: drawn once per training).
+  # Redraw the triplet set every epoch (default: drawn once per training; the paper: "we
+  # construct a dataset of triplets … and we optimize the triplet loss function over it").
   redraw_each_epoch: false
+  # How an anchor's positive (another row of its object) and negative (a row of another object)
+  # are drawn; the paper: "either from the same source context … or from the target context",
+  # "we randomly sample a single example". rows: uniformly over the candidate rows of both
+  # contexts (so each context in proportion to its rows); contexts: the source or the target
+  # with probability 1/2 each (the source alone where the target holds none, as for a novel
+  # object's positive), then a uniform row of it.
+  pair_draw: rows
   # One encoder per context instead of one shared by both (same modality, same D).
   per_context: false
   # Encoder input standardisation: pooled (statistics over both contexts' alignment data),
@@ -254,6 +267,17 @@ tables:
   # (equalized). The transfer jobs' logs give each projection's mean ± std over its repeats
   # with ddof 0.
   std_ddof: null
+  # Chance-level conditions. Chance = 1 / the number of novel objects (5: 20 %). A condition
+  # (classifier, setting, task, baseline or method) is marked "not distinguishable from chance"
+  # (§ in Tables II, III, the ablations and the fusion table; flag "chance" in their CSVs) and
+  # logged as a warning when its mean accuracy over projections is not above chance by a
+  # one-sided t-test over the projections' repeat-means at this level: mean − t(1 − α, n − 1) ·
+  # s / √n ≤ chance (s the sample std; a single projection: its accuracy ≤ chance). Decided so
+  # because the projections are the tables' units (every ± is over them) and a projection's
+  # repeats share its contexts' trials, so pooled test predictions are not independent
+  # draws; one-sided, as a condition below chance is no result either. An AΔ (and "transfer
+  # beats baseline 1") against such a baseline is marked not meaningful (‡, "not_meaningful").
+  chance_alpha: 0.05
 
 # The harness's other classifiers (scikit-learn, seeded; defaults = the harness's settings, i.e.
 # scikit-learn 1.2's defaults where it set none).

@@ -96,7 +96,7 @@ properties:
   protocol:
     type: object
     additionalProperties: false
-    required: [variant, repeats, seed, shared_objects, object_splits, folds, augment_trials,
+    required: [variant, repeats, seed, shared_objects, object_splits, folds, trial_fold, augment_trials,
                augment_ddof, augment_source, transfer_rows, augment_baselines, augment_transfer]
     properties:
       variant: {enum: [released, equalized]}
@@ -105,6 +105,7 @@ properties:
       shared_objects: {$ref: "#/$defs/posint"}
       object_splits: {enum: [released, seeded, null]}
       folds: {type: integer, minimum: 2}
+      trial_fold: {enum: [per_repeat, per_modality, null]}
       augment_trials: {type: integer, minimum: 0}
       augment_ddof: {enum: [0, 1]}
       augment_source: {enum: [novel, all, null]}
@@ -140,7 +141,7 @@ properties:
   tl:
     type: object
     additionalProperties: false
-    required: [hidden, latent_dim, margin, lr, epochs, batch_size, redraw_each_epoch,
+    required: [hidden, latent_dim, margin, lr, epochs, batch_size, redraw_each_epoch, pair_draw,
                per_context, standardize, device, precision, update, early_exit, log_every]
     properties:
       hidden: {type: array, minItems: 1, items: {$ref: "#/$defs/posint"}}
@@ -150,6 +151,7 @@ properties:
       epochs: {$ref: "#/$defs/posint"}
       batch_size: {$ref: "#/$defs/posint"}
       redraw_each_epoch: {type: boolean}
+      pair_draw: {enum: [rows, contexts]}
       per_context: {type: boolean}
       standardize: {enum: [pooled, per_context, none]}
       device: {enum: [auto, cpu, cuda]}
@@ -193,9 +195,10 @@ properties:
   tables:
     type: object
     additionalProperties: false
-    required: [std_ddof]
+    required: [std_ddof, chance_alpha]
     properties:
       std_ddof: {enum: [0, 1, null]}
+      chance_alpha: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
   knn:
     type: object
     additionalProperties: false
