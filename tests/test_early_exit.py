@@ -134,10 +134,35 @@ def test_a_rows_latent_does_not_depend_on_its_batch(dtype):
     np.testing.assert_array_equal(model.forward(x[:, 10:46])[0].numpy(), z[:, 10:46].numpy())
 
 
+@pytest.mark.parametrize("dtype", [torch.float32, torch.bfloat16])
+def test_the_run_time_check_passes_at_paper_size_under_the_default_protocol(dtype):
+    """The check the exit runs at its first freeze, on a paper-size job's stack (30 encoders
+    100 -> 1000 -> 500 -> 250 -> 125) with the default protocol's 200 anchors in batches of 32:
+    every batch has 96 rows, the last one padded, and the check holds (the exit applies)."""
+    gen = torch.Generator().manual_seed(0)
+    E, n_rows = 30, 400
+    model = StackedMLP(
+        [init_mlp(gen, [100, 1000, 500, 250, 125]) for _ in range(E)], lr=1e-4, device="cpu", dtype=dtype
+    )
+    X = torch.randn(E, n_rows, 100, generator=gen).to(dtype)
+    rng = np.random.default_rng(0)
+    T = torch.from_numpy(np.stack([rng.integers(0, n_rows, (200, 3)) for _ in range(E)]))
+    rows = torch.arange(E)[:, None]
+
+    def latents(t):
+        z, cache = model.forward(X[rows, t.transpose(1, 2).reshape(E, -1)])
+        return z, cache, None
+
+    batches = triplet.epoch_batches(200, 32)
+    assert batches[-1][1] == 8 and {len(p) for p, _ in batches} == {32}
+    assert triplet._rows_independent(latents, T, batches)
+
+
 # ------------------------------------------------------------------ bitwise equal to full training
 
 
 def stack(seed=0):
+    """Three entries of 30 anchors: batches of 8 end with a padded one (6 triplets + 2 padding)."""
     rng = np.random.default_rng(seed)
     data = [random_contexts(rng, D) for D in (9, 5, 7)]
     return [[d[i] for d in data] for i in range(4)], [1, 2, 3]

@@ -71,6 +71,38 @@ def test_schedule_draws_once_unless_redrawn():
     assert all(sorted(e[:, 0]) == list(range(len(ys))) for e in once + redraw)
 
 
+def test_epoch_batches_have_one_shape():
+    """Known answer: the default protocol's 200 anchors in batches of 32 are six full batches
+    and a seventh with the last 8 triplets completed by the epoch's first 24."""
+    batches = triplet.epoch_batches(200, 32)
+    assert [n for _, n in batches] == [32] * 6 + [8]
+    assert all(len(pos) == 32 for pos, _ in batches)
+    np.testing.assert_array_equal(batches[0][0], np.arange(32))
+    np.testing.assert_array_equal(batches[-1][0], np.r_[192:200, 0:24])
+    assert [(p.tolist(), n) for p, n in triplet.epoch_batches(5, 32)] == [([0, 1, 2, 3, 4], 5)]
+    assert [n for _, n in triplet.epoch_batches(64, 32)] == [32, 32]
+
+
+def test_padding_triplets_enter_neither_loss_nor_gradient():
+    """The padded batch's loss, gradient and count are those of its real triplets alone; the
+    padding's rows get exactly zero gradient."""
+    gen = torch.Generator().manual_seed(3)
+    b, n_valid = 8, 3
+    z = torch.randn(2, 3 * b, 5, generator=gen)
+    z[:, 2 * b + n_valid :] = z[:, n_valid:b]  # padding triplets with positive hinges: A == N
+    real = torch.cat([z[:, k * b : k * b + n_valid] for k in range(3)], dim=1)
+    loss, grad, count = triplet.triplet_loss_and_grad(z.clone(), b, 1.0, n_valid)
+    loss_r, grad_r, count_r = triplet.triplet_loss_and_grad(real.clone(), n_valid, 1.0)
+    np.testing.assert_allclose(loss.numpy(), loss_r.numpy(), rtol=1e-6)
+    assert torch.equal(count, count_r)
+    for k in range(3):
+        assert torch.equal(grad[:, k * b : k * b + n_valid], grad_r[:, k * n_valid : (k + 1) * n_valid])
+        assert torch.all(grad[:, k * b + n_valid : (k + 1) * b] == 0)
+    full_loss, _, full_count = triplet.triplet_loss_and_grad(z.clone(), b, 1.0)
+    assert torch.all(full_count > count)  # the padding would have counted (and changed the loss)
+    assert not torch.allclose(full_loss, loss)
+
+
 # ------------------------------------------------------------------ training equals the naive model
 
 

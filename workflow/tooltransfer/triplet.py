@@ -14,7 +14,8 @@ same weights in every remaining epoch, so every remaining step repeats the same 
 an entry is *frozen*; once all entries are, training stops, and the exported weights, latent
 features and losses are bitwise those of the full training. The one property of the kernels this
 relies on, that a row's latent does not depend on the other rows of its batch or its position in
-it, is checked at the first freeze (the exit is switched off where it fails), and a frozen entry
+it (every batch has one shape, :func:`epoch_batches`, so no shape-specific kernel path enters), is
+checked at the first freeze (the exit is switched off where it fails), and a frozen entry
 that shows a non-negative hinge again also switches it off.
 """
 
@@ -170,25 +171,45 @@ def _check_inputs(X_source, y_source, X_target, y_target, seeds):
     return Xs, ys, Xt, yt
 
 
-def triplet_loss_and_grad(z: torch.Tensor, b: int, margin: float):
+def triplet_loss_and_grad(z: torch.Tensor, b: int, margin: float, n_valid: int | None = None):
     """Per-entry mean triplet margin loss of latents ``z`` (K, 3b, L) = [A; P; N], d(loss)/dz and
     per entry the number of triplets whose hinge is not strictly negative (those get gradient).
 
-    Same as ``torch.nn.TripletMarginLoss(margin)`` (Euclidean, eps 1e-6 inside the distance).
+    Same as ``torch.nn.TripletMarginLoss(margin)`` (Euclidean, eps 1e-6 inside the distance) over
+    the first ``n_valid`` triplets (default all ``b``); the others are padding: they enter neither
+    the loss, its mean, the gradient (exactly zero rows) nor the count.
     """
+    n_valid = b if n_valid is None else n_valid
     a, p, n = z[:, :b], z[:, b : 2 * b], z[:, 2 * b :]
     dp = a - p + PAIRWISE_EPS
     dn = a - n + PAIRWISE_EPS
     d_ap = torch.linalg.vector_norm(dp, dim=-1, keepdim=True)
     d_an = torch.linalg.vector_norm(dn, dim=-1, keepdim=True)
-    hinge = d_ap - d_an + margin
+    hinge = (d_ap - d_an + margin)[:, :n_valid]
     loss = hinge.clamp_min(0).mean(dim=1).squeeze(-1)
-    c = (hinge >= 0).to(z.dtype).div_(b)  # clamp_min passes the gradient at 0, as torch does
+    c = torch.zeros_like(d_ap)
+    c[:, :n_valid] = (hinge >= 0).to(z.dtype).div_(n_valid)  # clamp_min passes the gradient at 0, as torch does
     tiny = torch.finfo(z.dtype).tiny
     up = dp.div_(d_ap.clamp_min(tiny)).mul_(c)
     un = dn.div_(d_an.clamp_min(tiny)).mul_(c)
     grad = torch.cat([up - un, -up, un], dim=1)
     return loss, grad, (~(hinge < 0)).sum(dim=(1, 2))
+
+
+def epoch_batches(n: int, batch_size: int):
+    """An epoch's batches of ``n`` triplets, all of one shape: ``(positions, n_valid)`` per batch.
+
+    Every batch holds ``min(batch_size, n)`` triplets; the last one, where ``n`` is not a multiple,
+    takes its ``n_valid`` remaining triplets and is completed with the epoch's first ones as
+    padding (masked in :func:`triplet_loss_and_grad`), so that no row's latent depends on a
+    batch shape that occurs only once per epoch.
+    """
+    b = min(batch_size, n)
+    out = []
+    for start in range(0, n, b):
+        stop = min(start + b, n)
+        out.append((np.r_[start:stop, 0 : b - (stop - start)], stop - start))
+    return out
 
 
 def fit_triplet_encoders(
@@ -221,8 +242,8 @@ def fit_triplet_encoders(
     ``X_target[e]``; every entry has the same row counts, input widths may differ. The encoder is
     ``D -> hidden... -> latent_dim`` (ReLU between), one shared by both contexts or, with
     ``per_context``, one per context (each row goes through its own context's encoder).
-    Triplets from :func:`triplet_schedule`; mini-batches of ``batch_size`` triplets (last partial
-    batch kept); Adam; inputs standardised ``pooled`` | ``per_context`` | ``none``. ``update``:
+    Triplets from :func:`triplet_schedule`; mini-batches of ``batch_size`` triplets, all of one
+    shape (:func:`epoch_batches`: the last partial batch kept, padded with masked triplets); Adam; inputs standardised ``pooled`` | ``per_context`` | ``none``. ``update``:
     Adam's step ``eager`` | ``compiled`` | ``auto`` (:func:`tooltransfer.stacked.resolve_update`).
     ``early_exit``: ``never`` | ``exact`` (module doc; no effect with ``redraw_each_epoch``).
     ``progress(epoch, losses)`` is called every ``log_every`` epochs and after the last epoch
@@ -263,7 +284,8 @@ def fit_triplet_encoders(
         if per_context:
             layers_tgt.append(init_mlp(gen, dims))
     n_entries = len(layers_src) + len(layers_tgt)
-    steps = -(-n_s // batch_size)
+    batches = epoch_batches(n_s, batch_size)
+    steps = len(batches)
     n_updates = n_entries * epochs * steps * mlp_params([D[0], *hidden, latent_dim])
     model = StackedMLP(
         layers_src + layers_tgt,
@@ -305,11 +327,11 @@ def fit_triplet_encoders(
             active = torch.zeros(E, dtype=torch.int64, device=dev)
             before = model.P.clone() if epoch_end is not None else None
             n_batches = 0
-            for start in range(0, n_s, batch_size):
-                t = T[:, start : start + batch_size]
+            for positions, n_valid in batches:
+                t = T[:, positions]
                 b = t.shape[1]
                 z, cache, is_t = latents(t)
-                loss, grad, n_active = triplet_loss_and_grad(z, b, margin)
+                loss, grad, n_active = triplet_loss_and_grad(z, b, margin, n_valid)
                 if per_context:
                     grad = torch.cat([grad.masked_fill(is_t, 0.0), grad.masked_fill(~is_t, 0.0)], dim=0)
                 # the loss depends on latent differences only: with one shared encoder the output
@@ -328,7 +350,7 @@ def fit_triplet_encoders(
                     active.cpu().numpy(),
                     remaining,
                     exit_mode,
-                    lambda T=T: _rows_independent(latents, T, batch_size),
+                    lambda T=T: _rows_independent(latents, T, batches),
                     exact_drift=epoch_end is not None,
                 )
                 if epoch_end is not None:
@@ -436,16 +458,19 @@ class _FreezeTracker:
         return mode
 
 
-def _rows_independent(latents, T, batch_size) -> bool:
-    """Whether the latents of a batch's rows are bitwise the same in reverse order and, where the
-    epoch ends with a partial batch, in a batch of that size."""
-    t = T[:, :batch_size]
+def _rows_independent(latents, T, batches) -> bool:
+    """Whether the latents of the first batch's rows are bitwise the same in reverse order and,
+    where the epoch ends with a padded batch, at their padding positions in that batch."""
+    t = T[:, batches[0][0]]
     b = t.shape[1]
     z = latents(t)[0].clone()
     zr = latents(t.flip(1))[0].clone()
     same = all(torch.equal(zr[:, k * b : (k + 1) * b].flip(1), z[:, k * b : (k + 1) * b]) for k in range(3))
-    tail = T.shape[1] % batch_size
-    if same and tail:
-        zt = latents(t[:, :tail])[0].clone()
-        same = all(torch.equal(zt[:, k * tail : (k + 1) * tail], z[:, k * b : k * b + tail]) for k in range(3))
+    positions, n_valid = batches[-1]
+    if same and n_valid < b:
+        zl = latents(T[:, positions])[0].clone()
+        pad = b - n_valid
+        same = all(
+            torch.equal(zl[:, k * b + n_valid : (k + 1) * b], z[:, k * b : k * b + pad]) for k in range(3)
+        )
     return same
