@@ -344,8 +344,9 @@ bench:
   threads: 2
   # Exact early exit (results/benchmarks/early_exit.json): one paper-size projection job on
   # this run's features (`repeats` x the modalities encoders, setting aug, `epochs` epochs, the
-  # tl settings above) trained with tl.early_exit never and exact at each thread count in
-  # `threads`: wall time, epochs trained, bitwise equality, load average. source and target
+  # tl settings above) trained with tl.early_exit never and exact in each of `precisions` at
+  # each thread count in `threads`: wall and CPU time, epochs trained, bitwise equality (weights,
+  # latents, logged losses), the paper's TL in CPU-hours, load average. source and target
   # must be contexts of this run.
   early_exit:
     source: metal-scissor_3-stirring-fast
@@ -355,3 +356,6 @@ bench:
     epochs: 500
     # Thread counts, one-thread jobs (the workflow's layout, resources.threads) first.
     threads: [1, 2]
+    # tl.precision values to train in, each at every thread count (bf16 is left out, and the
+    # JSON says so, where the device has no fast bf16).
+    precisions: [fp32, bf16]

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from tooltransfer.bench import ncm_transfer_accuracy, synthetic_projection, tl_throughput
+from tooltransfer.device import cpu_has_bf16
 from tooltransfer.stacked import cpp_compiler_available
 
 
@@ -192,19 +193,61 @@ def test_freeze_profile_and_early_exit_benchmark_report_json():
         "y_target": [yt, yt],
         "seeds": [1, 2],
     }
-    tl = dict(hidden=(16,), latent_dim=4, epochs=300, batch_size=8, lr=1e-2, precision="bf16")
-    prof = freeze_profile(job, **tl)
+    tl = dict(hidden=(16,), latent_dim=4, epochs=300, batch_size=8, lr=1e-2, log_every=50)
+    prof = freeze_profile(job, **tl, precision="bf16")
     json.dumps(prof)
     assert prof["epochs"] == 300 and np.array(prof["active_fraction"]).shape == (300, 2)
     assert all(0 < f < 300 for f in prof["frozen_after"])
     assert all(c <= f for c, f in zip(prof["last_epoch_with_a_change"], prof["frozen_after"]))
-    r = early_exit_benchmark(job, threads=(1,), **tl)
+    r = early_exit_benchmark(job, threads=(1,), precisions=("fp32", "bf16"), **tl)
     json.dumps(r)
-    run = r["runs"][0]
-    assert run["bitwise_equal"] == {"weights": True, "latent_features": True, "final_loss": True}
-    assert run["frozen_after"] == prof["frozen_after"]  # the profile predicts the exit
-    assert run["epochs_trained"] == max(prof["frozen_after"]) and run["early_exit"] == "exact"
-    assert len(run["full"]["load_average_before_after"]) == 2 and run["full"]["wall_s"] > 0
-    assert run["full"]["cpu_s"] > 0 and run["paper_cpu_hours_full"] > 0
-    ratio = run["paper_cpu_hours_exact_if_every_job_stops_alike"] / run["paper_cpu_hours_full"]
-    assert ratio == pytest.approx(run["exact"]["cpu_s"] / run["full"]["cpu_s"])
+    bf16 = cpu_has_bf16()
+    assert [run["precision"] for run in r["runs"]] == ["fp32", "bf16"][: 1 + bf16]
+    assert ("bf16" in r["precisions_left_out"]) == (not bf16)
+    for run in r["runs"]:
+        assert run["bitwise_equal"] == {
+            "weights": True,
+            "latent_features": True,
+            "final_loss": True,
+            "logged_losses": True,
+        }
+        assert run["early_exit"] == "exact" and run["epochs_trained"] == max(run["frozen_after"]) < 300
+        assert run["full"]["logged_epochs_wall_cpu_s"][-1][0] == 300
+        assert run["exact"]["logged_epochs_wall_cpu_s"][-1][0] == run["epochs_trained"]
+        assert len(run["full"]["load_average_before_after"]) == 2 and run["full"]["wall_s"] > 0
+        assert run["full"]["cpu_s"] > 0 and run["paper_cpu_hours_full"] > 0
+        ratio = run["paper_cpu_hours_exact_if_every_job_stops_alike"] / run["paper_cpu_hours_full"]
+        assert ratio == pytest.approx(run["exact_over_full_cpu"])
+    run = r["runs"][-1]
+    assert run["dtype"] == ("bfloat16" if bf16 else "float32")
+    if bf16:
+        assert run["frozen_after"] == prof["frozen_after"]  # the profile (bf16) predicts the exit
+
+
+@pytest.mark.slow
+def test_benchmark_early_exit_rule_at_reduced_size(tmp_path):
+    """`snakemake bench`'s early-exit rule end to end on the tiny grid's features (one repeat,
+    tiny encoders, 40 epochs): every precision at 1 and 2 threads, never and exact, bitwise
+    equal (that the exit skips epochs is tested in test_freeze_profile_and_early_exit_benchmark_report_json)."""
+    from conftest import ROOT, run_snakemake
+
+    overlay = tmp_path / "bench.yaml"
+    overlay.write_text(
+        "bench: {early_exit: {repeats: 1, epochs: 40, threads: [1, 2], precisions: [fp32, bf16]}}\n"
+    )
+    run_snakemake(
+        tmp_path,
+        "--cores",
+        "2",
+        "results/benchmarks/early_exit.json",
+        configfiles=(ROOT / "config" / "tiny.yaml", overlay),
+    )
+    r = json.loads((tmp_path / "results/benchmarks/early_exit.json").read_text())
+    bf16 = cpu_has_bf16()
+    assert [(x["precision"], x["threads"]) for x in r["runs"]] == [
+        (p, n) for p in ["fp32", "bf16"][: 1 + bf16] for n in (1, 2)
+    ]
+    for run in r["runs"]:
+        assert all(run["bitwise_equal"].values()) and run["epochs"] == 40
+        assert run["early_exit"] == "exact" and 0 < run["epochs_trained"] <= 40
+    assert (tmp_path / "logs/benchmark/early_exit.log").read_text().count("bitwise equal") == len(r["runs"])

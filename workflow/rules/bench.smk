@@ -31,7 +31,7 @@ rule benchmark_early_exit:
     threads: max(config["bench"]["early_exit"]["threads"])
     resources:
         mem_mb=4000,
-        runtime=120,
+        runtime=240,
     params:
         bench=config["bench"]["early_exit"],
         config=lambda wildcards: {k: config[k] for k in ("protocol", "tl")},

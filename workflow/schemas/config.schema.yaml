@@ -292,10 +292,11 @@ properties:
       early_exit:
         type: object
         additionalProperties: false
-        required: [source, target, repeats, epochs, threads]
+        required: [source, target, repeats, epochs, threads, precisions]
         properties:
           source: {$ref: "#/$defs/context"}
           target: {$ref: "#/$defs/context"}
           repeats: {$ref: "#/$defs/posint"}
           epochs: {$ref: "#/$defs/posint"}
           threads: {type: array, minItems: 1, items: {$ref: "#/$defs/posint"}}
+          precisions: {type: array, minItems: 1, uniqueItems: true, items: {enum: [fp32, bf16]}}

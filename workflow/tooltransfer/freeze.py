@@ -3,8 +3,9 @@
 ``freeze_profile`` trains a job's encoders in full and records, per epoch and encoder, the
 fraction of triplets with a non-negative hinge, the fixed-point bound of Adam's remaining moves
 in float32 spacings and how many parameters changed; ``early_exit_benchmark`` times the same
-training with ``tl.early_exit`` never and exact, checks that weights and latent features are
-bitwise equal, and records the load average beside each timing.
+training with ``tl.early_exit`` never and exact in each precision and at each thread count,
+checks that weights, latent features and logged losses are bitwise equal, and records the load
+average beside each timing.
 """
 
 from __future__ import annotations
@@ -15,10 +16,11 @@ from itertools import product
 
 import numpy as np
 
+from .device import cpu_has_bf16, device_bf16_supported, select_device
 from .protocol import ProtocolParams, alignment_sets, projection_split_plan
 from .splits import stable_seed
 from .threads import limited_threads
-from .triplet import fit_triplet_encoders
+from .triplet import epoch_batches, fit_triplet_encoders
 
 #: the paper's TL training: 870 projections x 2 settings x 10 repeats x 3 modalities encoders,
 #: 500 epochs of 7 (aug: 150 real source rows + 10 drawn for each of the 5 novel objects = 200
@@ -101,81 +103,108 @@ def _latents(enc, job) -> list[np.ndarray]:
 
 
 def _timed(job, threads, tl):
+    """``job`` trained under ``tl`` on ``threads`` threads: the encoders and the timing, with the
+    wall and CPU seconds at every logged epoch (``(epoch, wall_s, cpu_s)`` since the start)."""
+    marks = []
     with limited_threads(threads):
         load = os.getloadavg()
         t0, c0 = time.perf_counter(), time.process_time()
-        enc = fit_triplet_encoders(**job, **tl)
+        enc = fit_triplet_encoders(
+            **job,
+            **tl,
+            progress=lambda epoch, losses: marks.append((epoch, time.perf_counter() - t0, time.process_time() - c0)),
+        )
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         return enc, {
             "threads": threads,
             "wall_s": wall,
             "cpu_s": cpu,
+            "logged_epochs_wall_cpu_s": marks,
             "load_average_before_after": [load[0], os.getloadavg()[0]],
         }
 
 
-def early_exit_benchmark(job: dict, threads=(1, 2), log=None, **tl) -> dict:
-    """``job`` trained with ``early_exit`` never and exact at each thread count in ``threads``:
-    wall and CPU time (all threads of the process), epochs trained, whether the exported weights
-    and the latent features of every alignment row are bitwise equal, the load average before
-    and after each timing, and the paper's TL training (:data:`PAPER_ENCODER_STEPS`) in
-    CPU-hours at the measured CPU time per encoder-step, in full and as if every job stopped
-    after the same share of its epochs. ``log(message)`` gets a line after each training.
+def bitwise_equal(a, b, job) -> dict:
+    """Whether two trainings of ``job`` exported bitwise the same weights, latent features of every
+    alignment row, final loss and logged losses (epochs and values)."""
+    return {
+        "weights": all(
+            np.array_equal(x, y)
+            for e in range(len(a))
+            for c in ("source", "target")
+            for la, lb in zip(a.layers[e][c], b.layers[e][c])
+            for x, y in zip(la, lb)
+        ),
+        "latent_features": all(np.array_equal(x, y) for x, y in zip(_latents(a, job), _latents(b, job))),
+        "final_loss": bool(np.array_equal(a.final_loss, b.final_loss)),
+        "logged_losses": [e for e, _ in a.history] == [e for e, _ in b.history]
+        and all(np.array_equal(x, y) for (_, x), (_, y) in zip(a.history, b.history)),
+    }
+
+
+def early_exit_benchmark(job: dict, threads=(1, 2), precisions=("fp32", "bf16"), log=None, **tl) -> dict:
+    """``job`` trained with ``early_exit`` never and exact in each precision of ``precisions``
+    (``tl.precision`` values; bf16 is left out, and said so, where the device lacks fast bf16)
+    at each thread count in ``threads``: wall and CPU time (all threads of the process), epochs
+    trained, whether the two trainings are bitwise equal (:func:`bitwise_equal`), the load
+    average before and after each timing, and the paper's TL training
+    (:data:`PAPER_ENCODER_STEPS`) in CPU-hours at the measured CPU time per encoder-step, in full
+    and as if every job stopped after the same share of its epochs. ``log(message)`` gets a line
+    after each training.
     """
     log = log or (lambda message: None)
     epochs = tl["epochs"]
-    steps = epochs * -(-len(job["y_source"][0]) // tl["batch_size"]) * len(job["seeds"])
-    runs = []
-    for n in threads:
-        full, t_full = _timed(job, n, {**tl, "early_exit": "never"})
-        log(
-            f"{n} threads, early exit never: {t_full['wall_s']:.1f} s wall, {t_full['cpu_s']:.1f} s CPU, "
-            f"load {t_full['load_average_before_after'][0]:.2f} -> {t_full['load_average_before_after'][1]:.2f}"
-        )
-        fast, t_fast = _timed(job, n, {**tl, "early_exit": "exact"})
-        log(
-            f"{n} threads, early exit exact: {t_fast['wall_s']:.1f} s wall, {t_fast['cpu_s']:.1f} s CPU, "
-            f"load {t_fast['load_average_before_after'][0]:.2f} -> {t_fast['load_average_before_after'][1]:.2f}; "
-            + fast.early_exit_summary()
-        )
-        weights_equal = all(
-            np.array_equal(a, b)
-            for e in range(len(full))
-            for c in ("source", "target")
-            for la, lb in zip(full.layers[e][c], fast.layers[e][c])
-            for a, b in zip(la, lb)
-        )
-        latents_equal = all(np.array_equal(a, b) for a, b in zip(_latents(full, job), _latents(fast, job)))
-        cpu_h = PAPER_ENCODER_STEPS * t_full["cpu_s"] / steps / 3600
-        runs.append(
-            {
-                "threads": n,
-                "full": t_full,
-                "exact": t_fast,
-                "epochs": epochs,
-                "epochs_trained": fast.epochs_run,
-                "early_exit": fast.early_exit,
-                "frozen_after": fast.frozen_after.tolist(),
-                "active_fraction_last_epoch": fast.active_fraction.tolist(),
-                "bitwise_equal": {
-                    "weights": weights_equal,
-                    "latent_features": latents_equal,
-                    "final_loss": bool(np.array_equal(full.final_loss, fast.final_loss)),
-                },
-                "speedup_wall": t_full["wall_s"] / t_fast["wall_s"],
-                "speedup_cpu": t_full["cpu_s"] / t_fast["cpu_s"],
-                "ms_per_encoder_step_full": {
-                    "wall": 1e3 * t_full["wall_s"] / steps,
-                    "cpu": 1e3 * t_full["cpu_s"] / steps,
-                },
-                "paper_cpu_hours_full": cpu_h,
-                "paper_cpu_hours_exact_if_every_job_stops_alike": cpu_h * t_fast["cpu_s"] / t_full["cpu_s"],
-            }
-        )
+    dev = select_device(tl.get("device", "auto"))
+    steps = epochs * len(epoch_batches(len(job["y_source"][0]), tl["batch_size"])) * len(job["seeds"])
+    runs, left_out = [], {}
+    for precision in precisions:
+        if precision == "bf16" and not device_bf16_supported(dev):
+            left_out[precision] = f"no fast bf16 on {dev}"
+            log(f"precision {precision} left out: {left_out[precision]}")
+            continue
+        for n in threads:
+            timed = {}
+            for mode in ("never", "exact"):
+                enc, t = _timed(job, n, {**tl, "precision": precision, "early_exit": mode})
+                timed[mode] = (enc, t)
+                log(
+                    f"{precision}, {n} threads, early exit {mode}: {t['wall_s']:.1f} s wall, "
+                    f"{t['cpu_s']:.1f} s CPU, load {t['load_average_before_after'][0]:.2f} -> "
+                    f"{t['load_average_before_after'][1]:.2f}; " + enc.early_exit_summary()
+                )
+            (full, t_full), (fast, t_fast) = timed["never"], timed["exact"]
+            cpu_h = PAPER_ENCODER_STEPS * t_full["cpu_s"] / steps / 3600
+            runs.append(
+                {
+                    "precision": precision,
+                    "dtype": fast.dtype,
+                    "update": fast.update,
+                    "threads": n,
+                    "full": t_full,
+                    "exact": t_fast,
+                    "epochs": epochs,
+                    "epochs_trained": fast.epochs_run,
+                    "early_exit": fast.early_exit,
+                    "frozen_after": fast.frozen_after.tolist(),
+                    "active_fraction_last_epoch": fast.active_fraction.tolist(),
+                    "bitwise_equal": bitwise_equal(full, fast, job),
+                    "exact_over_full_wall": t_fast["wall_s"] / t_full["wall_s"],
+                    "exact_over_full_cpu": t_fast["cpu_s"] / t_full["cpu_s"],
+                    "ms_per_encoder_step_full": {
+                        "wall": 1e3 * t_full["wall_s"] / steps,
+                        "cpu": 1e3 * t_full["cpu_s"] / steps,
+                    },
+                    "paper_cpu_hours_full": cpu_h,
+                    "paper_cpu_hours_exact_if_every_job_stops_alike": cpu_h * t_fast["cpu_s"] / t_full["cpu_s"],
+                }
+            )
     return {
+        "device": str(dev),
+        "cpu_bf16_flags": cpu_has_bf16(),
         "encoders": len(job["seeds"]),
         "source_rows": len(job["y_source"][0]),
         "target_rows": len(job["y_target"][0]),
         "dims": sorted({x.shape[1] for x in job["X_source"]}),
+        "precisions_left_out": left_out,
         "runs": runs,
     }

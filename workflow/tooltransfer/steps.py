@@ -700,23 +700,26 @@ def benchmark_early_exit(*, source, target, result, bench, config, modalities, l
         src, tgt, source=bench["source"], target=bench["target"], modalities=mods, params=params, setting="aug"
     )
     log.info(
-        "%s -> %s [aug]: %d encoders, %d epochs, trained with the early exit never and exact at %s threads",
+        "%s -> %s [aug]: %d encoders, %d epochs, trained with the early exit never and exact in %s at %s threads",
         bench["source"],
         bench["target"],
         len(job["seeds"]),
         tl["epochs"],
+        "/".join(bench["precisions"]),
         "/".join(map(str, bench["threads"])),
     )
-    res = early_exit_benchmark(job, threads=bench["threads"], log=log.info, **tl)
+    res = early_exit_benchmark(job, threads=bench["threads"], precisions=bench["precisions"], log=log.info, **tl)
     for r in res["runs"]:
         log.info(
-            "%d threads: %.1f s -> %.1f s wall (%.1f -> %.1f CPU-s), %d of %d epochs trained, "
+            "%s, %d threads: %.1f s -> %.1f s wall (%.1f -> %.1f CPU-s, x%.3f), %d of %d epochs trained, "
             "bitwise equal %s, load %.2f/%.2f",
+            r["precision"],
             r["threads"],
             r["full"]["wall_s"],
             r["exact"]["wall_s"],
             r["full"]["cpu_s"],
             r["exact"]["cpu_s"],
+            r["exact_over_full_cpu"],
             r["epochs_trained"],
             r["epochs"],
             r["bitwise_equal"],
