@@ -198,6 +198,12 @@ def early_exit_benchmark(job: dict, threads=(1, 2), precisions=("fp32", "bf16"),
                     "paper_cpu_hours_exact_if_every_job_stops_alike": cpu_h * t_fast["cpu_s"] / t_full["cpu_s"],
                 }
             )
+            r = runs[-1]
+            log(
+                f"{precision}, {n} threads: exact/never CPU {r['exact_over_full_cpu']:.3f}, wall "
+                f"{r['exact_over_full_wall']:.3f}; {r['epochs_trained']} of {epochs} epochs trained; "
+                f"bitwise equal {r['bitwise_equal']}; paper TL {cpu_h:.0f} CPU-h in full"
+            )
     return {
         "device": str(dev),
         "cpu_bf16_flags": cpu_has_bf16(),

@@ -470,7 +470,5 @@ def _rows_independent(latents, T, batches) -> bool:
     if same and n_valid < b:
         zl = latents(T[:, positions])[0].clone()
         pad = b - n_valid
-        same = all(
-            torch.equal(zl[:, k * b + n_valid : (k + 1) * b], z[:, k * b : k * b + pad]) for k in range(3)
-        )
+        same = all(torch.equal(zl[:, k * b + n_valid : (k + 1) * b], z[:, k * b : k * b + pad]) for k in range(3))
     return same
