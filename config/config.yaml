@@ -155,6 +155,9 @@ tl:
   # Reduced: the paper trains 500 epochs; 50 keep the default run near 10 minutes on 2 cores
   # (the triplet loss of the default grid is below 0.002 by epoch 50; config/paper.yaml: 500).
   epochs: 50
+  # Every batch has this many triplets (or all, if fewer): the epoch's last partial batch is
+  # completed with masked padding triplets outside the loss, its mean and the gradient, so that
+  # the exact early exit's row-invariance holds (docs/performance.md, "Exact early exit").
   batch_size: 32
   # Redraw the triplet set every epoch (default: drawn once per training).
   redraw_each_epoch: false

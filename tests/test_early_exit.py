@@ -134,11 +134,13 @@ def test_a_rows_latent_does_not_depend_on_its_batch(dtype):
     np.testing.assert_array_equal(model.forward(x[:, 10:46])[0].numpy(), z[:, 10:46].numpy())
 
 
-@pytest.mark.parametrize("dtype", [torch.float32, torch.bfloat16])
-def test_the_run_time_check_passes_at_paper_size_under_the_default_protocol(dtype):
+@pytest.mark.parametrize(
+    "dtype, anchors, tail", [(torch.float32, 200, 8), (torch.bfloat16, 200, 8), (torch.bfloat16, 150, 22)]
+)
+def test_the_run_time_check_passes_at_paper_size_under_the_default_protocol(dtype, anchors, tail):
     """The check the exit runs at its first freeze, on a paper-size job's stack (30 encoders
-    100 -> 1000 -> 500 -> 250 -> 125) with the default protocol's 200 anchors in batches of 32:
-    every batch has 96 rows, the last one padded, and the check holds (the exit applies)."""
+    100 -> 1000 -> 500 -> 250 -> 125) with the default protocol's anchors (aug 200, noaug 150) in
+    batches of 32: every batch has 96 rows, the last one padded, and the check holds."""
     gen = torch.Generator().manual_seed(0)
     E, n_rows = 30, 400
     model = StackedMLP(
@@ -146,15 +148,15 @@ def test_the_run_time_check_passes_at_paper_size_under_the_default_protocol(dtyp
     )
     X = torch.randn(E, n_rows, 100, generator=gen).to(dtype)
     rng = np.random.default_rng(0)
-    T = torch.from_numpy(np.stack([rng.integers(0, n_rows, (200, 3)) for _ in range(E)]))
+    T = torch.from_numpy(np.stack([rng.integers(0, n_rows, (anchors, 3)) for _ in range(E)]))
     rows = torch.arange(E)[:, None]
 
     def latents(t):
         z, cache = model.forward(X[rows, t.transpose(1, 2).reshape(E, -1)])
         return z, cache, None
 
-    batches = triplet.epoch_batches(200, 32)
-    assert batches[-1][1] == 8 and {len(p) for p, _ in batches} == {32}
+    batches = triplet.epoch_batches(anchors, 32)
+    assert batches[-1][1] == tail and {len(p) for p, _ in batches} == {32}
     assert triplet._rows_independent(latents, T, batches)
 
 
