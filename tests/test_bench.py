@@ -232,9 +232,7 @@ def test_benchmark_early_exit_rule_at_reduced_size(tmp_path):
     from conftest import ROOT, run_snakemake
 
     overlay = tmp_path / "bench.yaml"
-    overlay.write_text(
-        "bench: {early_exit: {repeats: 1, epochs: 40, threads: [1, 2], precisions: [fp32, bf16]}}\n"
-    )
+    overlay.write_text("bench: {early_exit: {repeats: 1, epochs: 40, threads: [1, 2], precisions: [fp32, bf16]}}\n")
     run_snakemake(
         tmp_path,
         "--cores",
