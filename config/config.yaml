@@ -180,6 +180,9 @@ tl:
   # Reduced: the paper trains 500 epochs; 50 keep the default run near 10 minutes on 2 cores
   # (the triplet loss of the default grid is below 0.002 by epoch 50; config/paper.yaml: 500).
   epochs: 50
+  # Every batch has this many triplets (or all, if fewer): the epoch's last partial batch is
+  # completed with masked padding triplets outside the loss, its mean and the gradient, so that
+  # the exact early exit's row-invariance holds (docs/performance.md, "Exact early exit").
   batch_size: 32
   # Redraw the triplet set every epoch (default: drawn once per training; the paper: "we
   # construct a dataset of triplets … and we optimize the triplet loss function over it").
@@ -390,8 +393,9 @@ bench:
   threads: 2
   # Exact early exit (results/benchmarks/early_exit.json): one paper-size projection job on
   # this run's features (`repeats` x the modalities encoders, setting aug, `epochs` epochs, the
-  # tl settings above) trained with tl.early_exit never and exact at each thread count in
-  # `threads`: wall time, epochs trained, bitwise equality, load average. source and target
+  # tl settings above) trained with tl.early_exit never and exact in each of `precisions` at
+  # each thread count in `threads`: wall and CPU time, epochs trained, bitwise equality (weights,
+  # latents, logged losses), the paper's TL in CPU-hours, load average. source and target
   # must be contexts of this run.
   early_exit:
     source: metal-scissor_3-stirring-fast
@@ -401,3 +405,6 @@ bench:
     epochs: 500
     # Thread counts, one-thread jobs (the workflow's layout, resources.threads) first.
     threads: [1, 2]
+    # tl.precision values to train in, each at every thread count (bf16 is left out, and the
+    # JSON says so, where the device has no fast bf16).
+    precisions: [fp32, bf16]
