@@ -406,5 +406,6 @@ bench:
     # Thread counts, one-thread jobs (the workflow's layout, resources.threads) first.
     threads: [1, 2]
     # tl.precision values to train in, each at every thread count (bf16 is left out, and the
-    # JSON says so, where the device has no fast bf16).
+    # JSON says so, where the device has no fast bf16, and under arithmetic: reproducible, whose
+    # pins hold bf16 to AVX2: `--config arithmetic=fast` benchmarks it).
     precisions: [fp32, bf16]

@@ -14,6 +14,8 @@ rule benchmark:
         runtime=60,
     params:
         n_encoders=config["bench"]["n_encoders"],
+        device=config["tl"]["device"],
+        precision=config["tl"]["precision"],
     script:
         "../scripts/benchmark.py"
 

@@ -772,7 +772,15 @@ def benchmark_early_exit(*, source, target, result, bench, config, modalities, l
         "/".join(bench["precisions"]),
         "/".join(map(str, bench["threads"])),
     )
-    res = early_exit_benchmark(job, threads=bench["threads"], precisions=bench["precisions"], log=log.info, **tl)
+    precisions, held = list(bench["precisions"]), {}
+    if arithmetic.mode() == "reproducible":  # its pins cap bf16 to AVX2: not the fast arithmetic's speed
+        held = {p: "arithmetic reproducible computes in fp32 (arithmetic: fast benchmarks bf16)" for p in precisions}
+        held.pop("fp32", None)
+        precisions = [p for p in precisions if p not in held]
+        for p, why in held.items():
+            log.info("precision %s left out: %s", p, why)
+    res = early_exit_benchmark(job, threads=bench["threads"], precisions=precisions, log=log.info, **tl)
+    res["precisions_left_out"] = {**held, **res["precisions_left_out"]}
     for r in res["runs"]:
         log.info(
             "%s, %d threads: %.1f s -> %.1f s wall (%.1f -> %.1f CPU-s, x%.3f), %d of %d epochs trained, "
@@ -798,17 +806,19 @@ def benchmark_early_exit(*, source, target, result, bench, config, modalities, l
             "setting": "aug",
             "tl": {k: (list(v) if isinstance(v, tuple) else v) for k, v in tl.items()},
             **res,
+            **arithmetic.record(device=tl.get("device", "cpu"), threads=max(bench["threads"])),
         },
     )
 
 
-def benchmark(*, result, n_encoders, threads, log):
-    """TL throughput (naive loop vs stacked model) and KEMA time at paper size, as one JSON."""
+def benchmark(*, result, n_encoders, threads, device, precision, log):
+    """TL throughput (naive loop vs stacked model) and KEMA time at paper size, as one JSON
+    (``device``/``precision``: the run's ``tl`` values, as the arithmetic resolved them)."""
     from .bench import tl_throughput
     from .kema import kema_timing
 
     log.info("training %d paper-size encoders the naive way and stacked (%d threads)", n_encoders, threads)
-    tl = tl_throughput(n_encoders=n_encoders, threads=threads)
+    tl = tl_throughput(n_encoders=n_encoders, threads=threads, device=device, precision=precision)
     log.info(
         "TL: naive %.1f s/encoder, stacked %.1f s/encoder (%s): %.2fx",
         tl["naive"]["s_per_encoder"],
@@ -818,4 +828,4 @@ def benchmark(*, result, n_encoders, threads, log):
     )
     km = kema_timing(blas_threads=1)
     log.info("KEMA at paper size: %.3f s per call (median of %d)", km["median_s"], km["repeats"])
-    write_json(result, {"tl_throughput": tl, "kema": km})
+    write_json(result, {"tl_throughput": tl, "kema": km, **arithmetic.record(device=device, threads=threads)})
