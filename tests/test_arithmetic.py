@@ -37,6 +37,7 @@ def test_environment_pins_every_library_under_reproducible_only():
     assert env[arithmetic.MODE_VARIABLE] == "reproducible"
     assert {k: env[k] for k in arithmetic.PINS} == arithmetic.PINS
     assert set(arithmetic.PINS) == {"MKL_CBWR", "ATEN_CPU_CAPABILITY", "ONEDNN_MAX_CPU_ISA", "OPENBLAS_CORETYPE"}
+    assert {k: env[k] for k in arithmetic.ONE_THREAD} == {k: "1" for k in arithmetic.ONE_THREAD}
     assert arithmetic.environment("fast") == {arithmetic.MODE_VARIABLE: "fast"}
     with pytest.raises(ValueError, match="config arithmetic: 'exact' is not one of reproducible, fast"):
         arithmetic.environment("exact")
@@ -87,16 +88,18 @@ def test_tables_refuse_result_files_of_two_arithmetics():
         arithmetic.common([("x.json", a), ("old.json", None)])
 
 
-def test_reproducible_jobs_give_blas_one_thread():
+def test_reproducible_jobs_compute_on_one_thread():
+    """A two-thread job computes on one under reproducible (torch's and OpenBLAS's pools), on two under fast."""
     code = (
-        "import numpy\nfrom threadpoolctl import threadpool_info\nfrom tooltransfer.threads import limited_threads\n"
+        "import numpy, torch\nfrom threadpoolctl import threadpool_info\nfrom tooltransfer.threads import limited_threads\n"
         "with limited_threads(2):\n"
-        "    print(sorted({(i['user_api'], i['num_threads']) for i in threadpool_info()}))\n"
+        "    print(torch.get_num_threads(), sorted({(i['user_api'], i['num_threads']) for i in threadpool_info()}))\n"
     )
-    for mode, blas in (("reproducible", 1), ("fast", 2)):
-        env = dict(os.environ, **arithmetic.environment(mode))
+    for mode, n in (("reproducible", 1), ("fast", 2)):
+        env = {k: v for k, v in os.environ.items() if k not in arithmetic.ONE_THREAD}
+        env.update(arithmetic.environment(mode))
         out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-        assert f"('blas', {blas})" in out.stdout, (mode, out.stdout)
+        assert out.stdout.startswith(f"{n} ") and f"('blas', {n})" in out.stdout, (mode, out.stdout)
 
 
 def test_digests_leave_out_the_machine_only(tmp_path):
@@ -171,7 +174,7 @@ def test_another_cpu_kind_and_two_threads_give_the_same_bits(shared_run, tmp_pat
     diffs = digests.differences(expected, digests.digests(work))
     assert not diffs, diffs[:5]
     some = json.loads(next((work / "results" / "transfer").glob("*/*.json")).read_text())
-    assert some["machine"]["align"]["threads"] == 2
+    assert some["machine"]["align"]["threads"] == 1  # given two, computed on one
 
 
 def write_digests(workdir) -> None:

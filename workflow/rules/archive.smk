@@ -26,7 +26,7 @@ rule make_archive:
         provenance=PROVENANCE,
         repo=workflow.basedir,
         configfiles=[str(f) for f in workflow.configfiles],
-        overrides=workflow.config_settings.overwrite_config,
+        overrides=dict(workflow.config_settings.config),
     script:
         "../scripts/make_archive.py"
 

@@ -5,8 +5,8 @@ Two modes (config ``arithmetic``):
 * ``reproducible`` (default): the same bits on every x86-64 CPU with AVX2, Intel or AMD, with
   or without AVX-512/AMX, on any number of threads. TL trains in float32 on the CPU, and each
   numerical library runs the code path :data:`PINS` names (its AVX2 kernels) instead of the
-  best one of the machine at hand; numpy/scipy's BLAS runs on one thread (OpenBLAS's
-  multi-threaded products round differently from its one-threaded ones).
+  best one of the machine at hand; every job computes on one thread (:func:`job_threads`:
+  torch's and OpenBLAS's multi-threaded kernels round differently for some shapes).
 * ``fast``: every library picks its fastest kernels for the machine (bf16 TL on CPUs with
   AMX/AVX512-BF16 and on GPUs, CUDA when present): faster, and machine-dependent bits.
 
@@ -17,7 +17,8 @@ job re-reads the Snakefile) inherits them. A job checks them at its start (:func
 A file's record has two parts: ``arithmetic`` (what decides the bits: mode, device, precision,
 Adam update, code path, the libraries' versions; equal on every machine under
 ``reproducible``) and ``machine`` (the CPU model, its best ISA level, the job's threads: what
-differs from one machine to the next without changing a bit under ``reproducible``).
+differs from one machine to the next without changing a bit under ``reproducible``; threads:
+those the job computed on).
 """
 
 from __future__ import annotations
@@ -64,10 +65,16 @@ def check_mode(mode: str) -> str:
     return mode
 
 
+#: the thread pools' sizes under ``reproducible`` for the code that no job limits itself
+#: (figures, features): one thread, whatever the machine's cores
+ONE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
 def environment(mode: str) -> dict[str, str]:
-    """The environment variables every job of a ``mode`` run gets: the mode, and the pins under ``reproducible``."""
+    """The environment variables every job of a ``mode`` run gets: the mode, and the pins and
+    one-thread pools under ``reproducible``."""
     check_mode(mode)
-    return {MODE_VARIABLE: mode, **(PINS if mode == "reproducible" else {})}
+    return {MODE_VARIABLE: mode, **({**PINS, **ONE_THREAD} if mode == "reproducible" else {})}
 
 
 def resolve_tl(mode: str, tl: dict) -> dict:
@@ -94,8 +101,10 @@ def mode() -> str:
     return value if value in MODES else "fast"
 
 
-def blas_threads(threads: int) -> int:
-    """The threads numpy/scipy's BLAS may use in a job of ``threads`` threads (1 under ``reproducible``)."""
+def job_threads(threads: int) -> int:
+    """The threads a job of ``threads`` threads computes on: 1 under ``reproducible`` (torch's
+    multi-threaded kernels round differently for some shapes, e.g. a single encoder's training,
+    and OpenBLAS's multi-threaded products do too), else ``threads``."""
     return 1 if mode() == "reproducible" else int(threads)
 
 
@@ -185,7 +194,7 @@ def record(*, device: str = "cpu", precision: str = "fp32", update: str | None =
     }
     if arith["mode"] == "reproducible":
         arith["pins"] = dict(PINS)
-    machine = {"cpu": cpu_model(), "isa": isa_level(cpu_flags()), "threads": int(threads)}
+    machine = {"cpu": cpu_model(), "isa": isa_level(cpu_flags()), "threads": job_threads(threads)}
     return {"arithmetic": arith, "machine": machine}
 
 

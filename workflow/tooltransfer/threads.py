@@ -10,21 +10,22 @@ import functools
 def limited_threads(threads: int | None):
     """Limit torch and BLAS/OpenMP threads of this process to ``threads`` (``None``: leave them).
 
-    Under arithmetic ``reproducible`` the BLAS pools get one thread
-    (:func:`tooltransfer.arithmetic.blas_threads`).
+    Under arithmetic ``reproducible`` every pool gets one thread
+    (:func:`tooltransfer.arithmetic.job_threads`).
     """
     import torch
     from threadpoolctl import threadpool_limits
 
-    from .arithmetic import blas_threads
+    from .arithmetic import job_threads
 
     if threads is None:
         yield
         return
+    threads = job_threads(threads)
     before = torch.get_num_threads()
     torch.set_num_threads(threads)
     try:
-        with threadpool_limits(limits={"blas": blas_threads(threads), "openmp": threads}):
+        with threadpool_limits(limits=threads):
             yield
     finally:
         torch.set_num_threads(before)
@@ -41,6 +42,6 @@ def _blas_controller():
 def limited_blas_threads(threads: int):
     """Limit only the BLAS pools to ``threads`` (torch untouched; one under arithmetic
     ``reproducible``); cheap enough to enter per call."""
-    from .arithmetic import blas_threads
+    from .arithmetic import job_threads
 
-    return _blas_controller().limit(limits=blas_threads(threads), user_api="blas")
+    return _blas_controller().limit(limits=job_threads(threads), user_api="blas")
