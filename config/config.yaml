@@ -164,7 +164,7 @@ settings: [aug, noaug]
 # Arithmetic of every job: reproducible (the same latent files, results, tables and figures,
 # bit for bit, on every x86-64 CPU with AVX2 — Intel or AMD, with or without AVX-512/AMX — on
 # any number of threads: TL in float32 on the CPU, each library pinned to its AVX2 kernels,
-# numpy/scipy's BLAS on one thread) or fast (each library's fastest kernels for the machine:
+# every job on one thread) or fast (each library's fastest kernels for the machine:
 # bf16 TL on CPUs with AMX/AVX512-BF16 and on GPUs, CUDA when present; the bits depend on the
 # machine). Not in the paper, which names no arithmetic. docs/reproducibility.md.
 arithmetic: reproducible
