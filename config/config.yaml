@@ -373,7 +373,8 @@ figures:
   features_contexts: [metal-scissor_3-stirring-fast, plastic-spoon_3-stirring-fast, metal-scissor_6-poke]
 
 resources:
-  # Threads of one transfer or recognition job (torch and BLAS). One thread per job and as
+  # Threads of one transfer or recognition job (torch and BLAS; under arithmetic: reproducible
+  # every job computes on one, whatever this says). One thread per job and as
   # many jobs as cores is faster here than two-thread jobs: the stacked models' small
   # matmuls and Adam updates are memory-bound and stall when threads wait on each other.
   threads: 1
