@@ -1232,17 +1232,36 @@ def test_a_features_context_copied_into_another_is_refused(features_pickle, tmp_
 
 # ------------------------------------------------------------ failures a plan can foresee
 def test_a_task_without_a_projection_is_refused():
-    from tooltransfer.plan import check_tasks
+    from tooltransfer.plan import check_tasks, skipped_tasks
 
     config = load_config(TINY, {"contexts": {"tools": [TOOL]}, "tasks": ["cross_tool", "cross_behavior"]})
     plan = make_plan(config)
     with pytest.raises(ConfigError) as err:
-        check_tasks(plan, config["tasks"])
+        check_tasks(plan, config["tasks"], config)
     assert one_line(err) == (
         f"tasks: cross_tool has no projection on this run's contexts ({', '.join(plan.contexts)}): it needs "
         "two tools recorded in one behavior; remove it from tasks or add contexts"
     )
-    check_tasks(plan, ["cross_behavior"])
+    check_tasks(plan, ["cross_behavior"], config)
+    assert skipped_tasks(plan, config["tasks"], config) == []
+
+
+def test_a_task_the_data_leave_without_a_projection_is_skipped_with_a_note():
+    """Configured contexts that have a projection, data that hold one tool: skipped, not refused."""
+    import dataclasses
+
+    from tooltransfer.plan import check_tasks, skipped_tasks
+
+    config = load_config(TINY, {"tasks": ["cross_tool", "cross_behavior"]})
+    full = make_plan(config)
+    plan = dataclasses.replace(full, tools=[TOOL], contexts=[c for c in full.contexts if c.startswith(TOOL + "_")])
+    assert plan.projections(["cross_tool"]) == [] and plan.projections(["cross_behavior"])
+    check_tasks(plan, config["tasks"], config)
+    assert skipped_tasks(plan, config["tasks"], config) == [
+        "tooltransfer: note: task cross_tool is skipped: the data hold no projection for it (it needs two tools "
+        f"recorded in one behavior; the run's contexts: {', '.join(plan.contexts)})"
+    ]
+    assert skipped_tasks(full, config["tasks"], config) == []
 
 
 @pytest.mark.slow

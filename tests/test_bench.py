@@ -227,7 +227,7 @@ def test_freeze_profile_and_early_exit_benchmark_report_json():
 @pytest.mark.slow
 def test_benchmark_early_exit_rule_at_reduced_size(tmp_path):
     """`snakemake bench`'s early-exit rule end to end on the tiny grid's features (one repeat,
-    tiny encoders, 40 epochs): every precision at 1 and 2 threads, never and exact, bitwise
+    tiny encoders, 40 epochs): fp32 (the default arithmetic's) at 1 and 2 threads, never and exact, bitwise
     equal (that the exit skips epochs is tested in test_freeze_profile_and_early_exit_benchmark_report_json)."""
     from conftest import ROOT, run_snakemake
 
@@ -241,10 +241,11 @@ def test_benchmark_early_exit_rule_at_reduced_size(tmp_path):
         configfiles=(ROOT / "config" / "tiny.yaml", overlay),
     )
     r = json.loads((tmp_path / "results/benchmarks/early_exit.json").read_text())
-    bf16 = cpu_has_bf16()
-    assert [(x["precision"], x["threads"]) for x in r["runs"]] == [
-        (p, n) for p in ["fp32", "bf16"][: 1 + bf16] for n in (1, 2)
-    ]
+    # The default arithmetic (reproducible) computes in fp32: bf16 is left out with the reason
+    # (the library-level benchmark of bf16 is test_freeze_profile_and_early_exit_benchmark_report_json).
+    assert r["arithmetic"]["mode"] == "reproducible"
+    assert [(x["precision"], x["threads"]) for x in r["runs"]] == [("fp32", 1), ("fp32", 2)]
+    assert r["precisions_left_out"]["bf16"].startswith("arithmetic reproducible computes in fp32")
     for run in r["runs"]:
         assert all(run["bitwise_equal"].values()) and run["epochs"] == 40
         assert run["early_exit"] == "exact" and 0 < run["epochs_trained"] <= 40

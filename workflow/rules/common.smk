@@ -15,6 +15,7 @@ from tooltransfer.plan import (
     input_fingerprint,
     make_plan,
     recognition_config,
+    skipped_tasks,
 )
 from tooltransfer.splits import object_splits_used
 from tooltransfer.provenance import config_name_from_paths, make_provenance
@@ -164,11 +165,15 @@ if SPLITS_NOTE:
 FEATURE_FIGURE_CONTEXTS, HAS_ILLUSTRATIVE, _figure_notes = figures_plan(PLAN, config)
 for _note in _figure_notes:
     print(_note, file=sys.stderr)
+# A task the data leave without a projection (fewer contexts than configured) is skipped with a
+# note; one the configured contexts cannot serve is refused when the transfers are planned.
+for _note in skipped_tasks(PLAN, config["tasks"], config):
+    print(_note, file=sys.stderr)
 
 
 def transfer_results(wildcards):
     """The transfer result files; a task without a projection is refused (naming tasks)."""
-    check_tasks(PLAN, config["tasks"])
+    check_tasks(PLAN, config["tasks"], config)
     return transfer_outputs()
 
 

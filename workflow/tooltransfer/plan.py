@@ -351,14 +351,36 @@ _TASK_NEEDS = {
 }
 
 
-def check_tasks(plan: Plan, tasks) -> None:
-    """Refuse a transfer task with no projection on the run's contexts (ConfigError naming ``tasks``)."""
+def _tasks_without_projection(plan: Plan, tasks, config: dict):
+    """(task, whether the configured contexts have a projection for it) for each transfer task
+    that has none on the run's contexts."""
+    tools, behaviors = config["contexts"]["tools"], config["contexts"]["behaviors"]
     for task in tasks:
         if task in _TASK_NEEDS and not plan.projections([task]):
+            yield task, bool(vocabulary.projections(task, tools, behaviors))
+
+
+def check_tasks(plan: Plan, tasks, config: dict) -> None:
+    """Refuse a transfer task with no projection on the configured contexts (ConfigError naming
+    ``tasks``)."""
+    for task, configured in _tasks_without_projection(plan, tasks, config):
+        if not configured:
             raise ConfigError(
                 f"tasks: {task} has no projection on this run's contexts ({', '.join(plan.contexts)}): it "
                 f"needs {_TASK_NEEDS[task]}; remove it from tasks or add contexts"
             )
+
+
+def skipped_tasks(plan: Plan, tasks, config: dict) -> list[str]:
+    """A note for each transfer task that the data leave without a projection although the
+    configured contexts have one (a features file or recordings holding fewer contexts): the task
+    is skipped, as the contexts are."""
+    return [
+        f"tooltransfer: note: task {task} is skipped: the data hold no projection for it (it needs "
+        f"{_TASK_NEEDS[task]}; the run's contexts: {', '.join(plan.contexts)})"
+        for task, configured in _tasks_without_projection(plan, tasks, config)
+        if configured
+    ]
 
 
 def figures_plan(plan: Plan, config: dict) -> tuple[list, bool, list]:

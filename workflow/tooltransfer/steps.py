@@ -781,23 +781,6 @@ def benchmark_early_exit(*, source, target, result, bench, config, modalities, l
             log.info("precision %s left out: %s", p, why)
     res = early_exit_benchmark(job, threads=bench["threads"], precisions=precisions, log=log.info, **tl)
     res["precisions_left_out"] = {**held, **res["precisions_left_out"]}
-    for r in res["runs"]:
-        log.info(
-            "%s, %d threads: %.1f s -> %.1f s wall (%.1f -> %.1f CPU-s, x%.3f), %d of %d epochs trained, "
-            "bitwise equal %s, load %.2f/%.2f",
-            r["precision"],
-            r["threads"],
-            r["full"]["wall_s"],
-            r["exact"]["wall_s"],
-            r["full"]["cpu_s"],
-            r["exact"]["cpu_s"],
-            r["exact_over_full_cpu"],
-            r["epochs_trained"],
-            r["epochs"],
-            r["bitwise_equal"],
-            r["full"]["load_average_before_after"][0],
-            r["exact"]["load_average_before_after"][0],
-        )
     write_json(
         result,
         {
