@@ -48,3 +48,15 @@ def test_kema_correlations_of_a_rotated_target():
         assert np.all(np.isfinite(C[:, 0])) and np.all(np.abs(C[np.isfinite(C)]) <= 1 + 1e-12)
     # the first latent dimension orders the shared objects alike in both contexts
     assert np.all(out["shared"][:, 0] > 0.9)
+
+
+def test_diagnose_config_resolves_tl_for_the_arithmetic(tmp_path):
+    """The diagnostics train in the run's arithmetic: under the default (reproducible) TL is fp32
+    on the CPU, as in the workflow's jobs; a fast config keeps ``auto`` for the machine."""
+    assert {k: diagnose.load_config()["tl"][k] for k in ("device", "precision")} == {
+        "device": "cpu",
+        "precision": "fp32",
+    }
+    fast = tmp_path / "fast.yaml"
+    fast.write_text("arithmetic: fast\n")
+    assert diagnose.load_config([fast])["tl"]["precision"] == "auto"

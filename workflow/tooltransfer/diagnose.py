@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
+import os
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -144,9 +146,10 @@ def band_summary(C: np.ndarray, bands=BANDS) -> list[dict]:
 # ----------------------------------------------------------------------------- command line
 def load_config(configfiles=()) -> dict:
     """config/config.yaml with ``configfiles`` merged in (as Snakemake merges them), validated
-    and resolved."""
+    and resolved (the protocol variant's decisions, ``tl`` for the arithmetic), as the workflow's."""
     from snakemake.utils import update_config
 
+    from . import arithmetic
     from .plan import validate_config
     from .variants import resolve
 
@@ -154,7 +157,9 @@ def load_config(configfiles=()) -> dict:
     for f in configfiles:
         update_config(config, yaml.safe_load(Path(f).read_text()) or {})
     validate_config(config)
-    return resolve(config)
+    config = resolve(config)
+    config["tl"] = arithmetic.resolve_tl(config["arithmetic"], config["tl"])
+    return config
 
 
 def _set(config: dict, assignment: str) -> dict:
@@ -241,7 +246,13 @@ def main(argv=None) -> int:  # pragma: no cover - exercised by hand
     args = ap.parse_args(argv)
     config = load_config(args.configfile)
     pairs = _projections(config, args.tasks)
-    with ProcessPoolExecutor(max_workers=args.jobs) as ex:
+    # The workers compute in the config's arithmetic, as the workflow's jobs do: its pins in the
+    # environment of freshly started processes (the libraries read them when they load).
+    from . import arithmetic
+
+    os.environ.update(arithmetic.environment(config["arithmetic"]))
+    spawn = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=args.jobs, mp_context=spawn) as ex:
         if args.command == "compare":
 
             def runs(cfg):
