@@ -91,10 +91,34 @@ def planned_jobs(res) -> dict[str, int]:
     return counts
 
 
+def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist, every test of the shared run goes to one worker (``--dist loadgroup``),
+    so that the tests which change it and put it back never overlap."""
+    for item in items:
+        if "shared_run" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group("shared_run"))
+
+
+def _coordination_dir(tmp_path_factory) -> Path:
+    """The folder all test processes of this session share: the session's base temporary
+    folder, or under pytest-xdist the one above the workers' own."""
+    base = tmp_path_factory.getbasetemp()
+    return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+
+
+def _write_when_done(proc, path: Path) -> None:
+    """Write the shared run's exit status to ``path`` (atomically) once it ends."""
+    rc = proc.wait()
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(str(rc))
+    tmp.replace(path)
+
+
 @pytest.fixture(scope="session", autouse=True)
 def _shared_run_started(request, tmp_path_factory):
     """Starts the shared run before the first test when any selected test needs it, so that
-    it runs beside the unit tests.
+    it runs beside the unit tests; under pytest-xdist the first worker starts it and every
+    worker finds it in the folder they share.
 
     The tests run on one torch/BLAS thread, as the workflow's jobs do: with two threads per
     process, thread pools spinning for a core that another process holds made the protocol
@@ -106,7 +130,13 @@ def _shared_run_started(request, tmp_path_factory):
         if not any("shared_run" in item.fixturenames for item in request.session.items):
             yield None
             return
-        workdir = tmp_path_factory.mktemp("shared_run")
+        shared = _coordination_dir(tmp_path_factory)
+        workdir, done = shared / "shared_run", shared / "shared_run.rc"
+        try:
+            workdir.mkdir()
+        except FileExistsError:  # another worker started it
+            yield workdir, done
+            return
         log = workdir / "snakemake.log"
         env = dict(os.environ, PYTHONHASHSEED="0")
         with open(log, "w") as out:
@@ -117,12 +147,17 @@ def _shared_run_started(request, tmp_path_factory):
                 env=env,
                 start_new_session=True,
             )
+        waiter = threading.Thread(target=_write_when_done, args=(proc, done), daemon=True)
+        waiter.start()
         try:
-            yield workdir, proc, log
+            yield workdir, done
         finally:
+            if os.environ.get("PYTEST_XDIST_WORKER") and not request.session.shouldfail:
+                waiter.join()  # another worker may still need it
             if proc.poll() is None:  # the session ended first (interrupted): stop the run and its jobs
                 os.killpg(proc.pid, signal.SIGTERM)
                 proc.wait()
+            waiter.join()
 
 
 @pytest.fixture(scope="session")
@@ -131,9 +166,15 @@ def shared_run(_shared_run_started):
 
     Tests may read it and dry-run it; a test that changes it puts it back as it was.
     """
-    workdir, proc, log = _shared_run_started
-    if proc.wait() != 0:
-        pytest.fail(f"the shared run failed (exit {proc.returncode}):\n{log.read_text()[-6000:]}")
+    import time
+
+    workdir, done = _shared_run_started
+    while not done.exists():
+        time.sleep(0.5)
+    rc = int(done.read_text())
+    if rc != 0:
+        log = workdir / "snakemake.log"
+        pytest.fail(f"the shared run failed (exit {rc}):\n{log.read_text()[-6000:]}")
     return workdir
 
 
