@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from . import vocabulary
+from . import arithmetic, vocabulary
 
 ROOT = Path(__file__).resolve().parents[2]
 BANDS = ((1, 5), (6, 20), (21, 60), (61, 100))
@@ -149,7 +149,6 @@ def load_config(configfiles=()) -> dict:
     and resolved (the protocol variant's decisions, ``tl`` for the arithmetic), as the workflow's."""
     from snakemake.utils import update_config
 
-    from . import arithmetic
     from .plan import validate_config
     from .variants import resolve
 
@@ -248,8 +247,6 @@ def main(argv=None) -> int:  # pragma: no cover - exercised by hand
     pairs = _projections(config, args.tasks)
     # The workers compute in the config's arithmetic, as the workflow's jobs do: its pins in the
     # environment of freshly started processes (the libraries read them when they load).
-    from . import arithmetic
-
     os.environ.update(arithmetic.environment(config["arithmetic"]))
     spawn = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=args.jobs, mp_context=spawn) as ex:
