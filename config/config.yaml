@@ -196,12 +196,12 @@ tl:
   pair_draw: rows
   # One encoder per context instead of one shared by both (same modality, same D).
   per_context: false
-  # Encoder input standardisation: pooled (statistics over both contexts' alignment data),
-  # per_context, or none. The paper is silent. Measured (docs/protocol.md, "The TL decisions"):
+  # Encoder input standardisation: per_context (each context's rows with the statistics of
+  # its own alignment data), pooled (one set over both contexts' alignment data), or none.
+  # The paper is silent, so the measurement decides (docs/protocol.md, "The TL decisions"):
   # per_context beats pooled on the real development split (+2.0 +- 0.7 points, MLP) and on
-  # the simulated default run (+14.4 +- 2.4); pooled stays until the README's results are
-  # rerun with the new default.
-  standardize: pooled
+  # the simulated default run (+14.4 +- 2.4).
+  standardize: per_context
   # Device: auto (CUDA when present, else CPU), cpu or cuda. Under arithmetic: reproducible,
   # auto is the CPU and cuda is refused.
   device: auto

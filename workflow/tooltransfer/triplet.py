@@ -282,7 +282,7 @@ def fit_triplet_encoders(
     redraw_each_epoch: bool = False,
     pair_draw: str = "rows",
     per_context: bool = False,
-    standardize: str = "pooled",
+    standardize: str = "per_context",
     device: str = "auto",
     precision: str = "auto",
     update: str = "auto",
