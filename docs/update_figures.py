@@ -40,7 +40,8 @@ def run_provenance(results: Path) -> str:
 
 def _shown(path: Path) -> str:
     path = path.resolve()
-    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
+    # a run outside the checkout (a fresh export) is named by the commit alone: no outside path
+    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else "a run outside the checkout"
 
 
 def git_commit() -> str:
@@ -61,11 +62,12 @@ def main(argv=None) -> int:
     missing = [f for f in FIGURES if not (args.results / "figures" / f).is_file()]
     if missing:
         raise SystemExit(f"missing in {args.results / 'figures'}: {', '.join(missing)}")
+    commit = git_commit()  # before the copies make the checkout dirty
     args.dest.mkdir(parents=True, exist_ok=True)
     for name in FIGURES:
         shutil.copyfile(args.results / "figures" / name, args.dest / name)
     (args.dest / "PROVENANCE.txt").write_text(
-        f"{prov}\ncopied from {_shown(args.results)} at commit {git_commit()} by docs/update_figures.py\n",
+        f"{prov}\ncopied from {_shown(args.results)} at commit {commit} by docs/update_figures.py\n",
         encoding="utf-8",
     )
     print(f"copied {', '.join(FIGURES)} to {args.dest} ({prov})")

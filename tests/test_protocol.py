@@ -21,8 +21,19 @@ from tooltransfer.splits import Split, released_object_splits
 from tooltransfer.vocabulary import OBJECTS
 
 FAST = dict(
+    # pooled input statistics: the test target is the source turned by 90 degrees, which one
+    # shared encoder can align only while the two contexts' inputs stay apart (see
+    # test_input_standardisation_decides_what_one_shared_encoder_can_align)
     tl=dict(
-        hidden=(64, 32), latent_dim=16, epochs=30, lr=1e-3, batch_size=32, device="cpu", precision="fp32", log_every=10
+        hidden=(64, 32),
+        latent_dim=16,
+        epochs=30,
+        lr=1e-3,
+        batch_size=32,
+        device="cpu",
+        precision="fp32",
+        log_every=10,
+        standardize="pooled",
     ),
     kema={},
     mlp=dict(mlp_epochs=150, mlp_lr=1e-2),
@@ -121,6 +132,32 @@ def test_known_answers_on_a_rotated_target(result):
     assert fused(result, "mlp", "tl") >= fused(result, "mlp", "baseline2") + 0.15
     for r in result["records"]:
         assert 0.0 <= r["accuracy"] <= 1.0
+
+
+def gained(X):
+    """A target that differs from the source by a sensor gain and offset only."""
+    return 1.5 * X + 20.0
+
+
+@pytest.mark.parametrize(
+    "transform, standardize, low, high",
+    [
+        # per-context statistics lay both contexts over each other: a turned copy then asks one
+        # encoder to map the same inputs two ways, and the novel objects land on wrong ones
+        (turned, "per_context", 0.0, 0.3),
+        # ... while a gain and offset is exactly what they remove: the contexts coincide
+        (gained, "per_context", 0.9, 1.0),
+        # pooled statistics keep the gained target apart from the source: TL must learn the
+        # map, and recovers part of the novel objects
+        (gained, "pooled", 0.4, 0.8),
+    ],
+)
+def test_input_standardisation_decides_what_one_shared_encoder_can_align(transform, standardize, low, high):
+    """Measured here: turned 0.7 pooled (``result``) / 0.1 per context; gained 0.6 / 1.0."""
+    params = ProtocolParams(repeats=2, **dict(FAST, tl=dict(FAST["tl"], standardize=standardize)))
+    res = project(context(1), context(2, transform), params, methods=("tl",), classifiers=("mlp",))
+    assert fused(res, "mlp", "baseline1") >= 0.95
+    assert low <= fused(res, "mlp", "tl") <= high
 
 
 def test_runs_are_deterministic(result):

@@ -328,7 +328,7 @@ def test_transform_standardises_with_the_training_statistics():
     rng = np.random.default_rng(4)
     Xs, ys, Xt, yt = random_contexts(rng, 3)
     kw = dict(hidden=(5,), latent_dim=2, epochs=1, precision="fp32")
-    pooled = triplet.fit_triplet_encoders([Xs], [ys], [Xt], [yt], [1], **kw)
+    pooled = triplet.fit_triplet_encoders([Xs], [ys], [Xt], [yt], [1], standardize="pooled", **kw)
     m, s = pooled.stats[0]["source"]
     np.testing.assert_allclose(m, np.vstack([Xs, Xt]).mean(0))
     np.testing.assert_allclose(s, np.vstack([Xs, Xt]).std(0))

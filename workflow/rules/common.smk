@@ -4,7 +4,6 @@ from pathlib import Path
 
 from tooltransfer import vocabulary
 from tooltransfer.features import context_recipe
-from tooltransfer.multi_source import plan_groups
 from tooltransfer.plan import (
     align_config,
     check_raw_data,
@@ -14,6 +13,7 @@ from tooltransfer.plan import (
     figures_plan,
     input_fingerprint,
     make_plan,
+    plan_groups,
     recognition_config,
     skipped_tasks,
 )

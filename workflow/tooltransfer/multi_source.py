@@ -17,14 +17,13 @@ the sources' feature rows pooled for baseline 2).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from itertools import product
 
 import numpy as np
 
-from .errors import ConfigError
 from .io.store import ContextData
 from .latent import Latents
+from .plan import DERIVED, EXPLICIT, Group, group_id, plan_groups  # noqa: F401 (planning lives in plan)
 from .protocol import (
     ProtocolParams,
     Rows,
@@ -35,83 +34,9 @@ from .protocol import (
     projection_split_plan,
     tl_latents,
 )
-from .vocabulary import GROUP_SEP, split_context
 
-#: groups derived from the run's contexts, and the kind of an explicit ``{target, sources}`` entry
-DERIVED = ("same_tool", "same_behavior")
-EXPLICIT = "explicit"
 #: the alignment methods that extend to several sources
 METHODS = ("tl",)
-
-
-@dataclass(frozen=True)
-class Group:
-    """A target context and the source contexts it learns from."""
-
-    kind: str  # same_tool | same_behavior | explicit
-    target: str
-    sources: tuple[str, ...]
-
-    @property
-    def id(self) -> str:
-        return group_id(self.sources)
-
-
-def group_id(sources) -> str:
-    """The id of a group of ``sources`` (one source: its own id)."""
-    return GROUP_SEP.join(sources)
-
-
-def plan_groups(contexts, multi_source: dict, settings, classifiers) -> tuple[list[Group], str | None]:
-    """The groups of a run (config ``multi_source``), and a line saying why there are none.
-
-    ``same_tool`` / ``same_behavior`` give, for each target of ``targets`` (null: every context
-    of the run), the run's other contexts with the target's tool / behavior; one with fewer than
-    two sources is left out (it is the single-source projection). Explicit entries are taken as
-    they are. ConfigError naming the config key on a value the run cannot use.
-    """
-    contexts = list(contexts)
-    if multi_source["classifier"] not in classifiers:
-        raise ConfigError(
-            f"multi_source.classifier: {multi_source['classifier']} is not one of classifiers {list(classifiers)}"
-        )
-    bad = [s for s in multi_source["settings"] if s not in settings]
-    if bad:
-        raise ConfigError(f"multi_source.settings: {bad[0]} is not one of settings {list(settings)}")
-    targets = multi_source["targets"]
-    for i, t in enumerate(targets or []):
-        if t not in contexts:
-            raise ConfigError(f"multi_source.targets[{i}]: {t} is not one of the run's contexts")
-    targets = contexts if targets is None else list(targets)
-    out, explicit = [], set()
-    for i, entry in enumerate(multi_source["groups"]):
-        if isinstance(entry, str):
-            part = 0 if entry == "same_tool" else 1
-            for t in targets:
-                sources = tuple(
-                    c for c in contexts if c != t and split_context(c)[part] == split_context(t)[part]
-                )  # fmt: skip
-                if len(sources) >= 2:
-                    out.append(Group(entry, t, sources))
-            continue
-        where = f"multi_source.groups[{i}]"
-        target, sources = entry["target"], tuple(entry["sources"])
-        for name in (target, *sources):
-            if name not in contexts:
-                raise ConfigError(f"{where}: {name} is not one of the run's contexts")
-        if target in sources or len(set(sources)) != len(sources):
-            raise ConfigError(f"{where}: sources must be distinct contexts other than the target {target}")
-        if target in explicit:
-            raise ConfigError(f"{where}: a second explicit group for target {target}")
-        explicit.add(target)
-        out.append(Group(EXPLICIT, target, sources))
-    note = None
-    if not out:
-        note = (
-            f"multi_source: no target of this run has two or more sources under groups "
-            f"{multi_source['groups']}; no multi-source jobs"
-        )
-    return out, note
 
 
 def group_rows(source_datas, target_data) -> tuple[list, list]:

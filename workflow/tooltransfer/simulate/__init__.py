@@ -6,16 +6,22 @@ motions (:mod:`.behaviors`) drive a physical-ish signal model (:mod:`.signals`);
 writes recordings in the real dataset's layout and formats.
 """
 
+from importlib import import_module
+
 from tooltransfer.simulate.behaviors import BEHAVIOR_SPECS, duration_s, n_frames
-from tooltransfer.simulate.dataset import (
-    simulate_recording,
-    trial_paths,
-    trial_timestamp,
-    write_recording,
-    write_tool,
-)
 from tooltransfer.simulate.objects import OBJECT_PROPS
 from tooltransfer.simulate.tools import TOOL_PROPS
+
+#: loaded on first use: the signal model imports scipy.signal (about a second), which planning
+#: a run (the Snakefile reads the behaviors' durations) does not need
+_DATASET = ("simulate_recording", "trial_paths", "trial_timestamp", "write_recording", "write_tool")
+
+
+def __getattr__(name):
+    if name in _DATASET:
+        return getattr(import_module("tooltransfer.simulate.dataset"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "BEHAVIOR_SPECS",
