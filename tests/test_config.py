@@ -17,6 +17,12 @@ def test_default_and_paper_configs_are_valid():
     assert len(plan.projections(["cross_tool", "cross_behavior", "all_pairs"])) == 870
 
 
+@pytest.mark.parametrize("name", sorted(p.name for p in (ROOT / "config").glob("*.yaml") if p.name != "config.yaml"))
+def test_every_layered_config_is_valid_over_the_default(name):
+    with open(ROOT / "config" / name) as f:
+        validate_config(load_config(yaml.safe_load(f)))
+
+
 @pytest.mark.parametrize(
     "overlay, key",
     [
