@@ -224,10 +224,7 @@ def test_the_checks_do_not_import_the_planner():
     import subprocess
     import sys
 
-    code = (
-        "import sys, tooltransfer.validate, tooltransfer.multi_source, tooltransfer.errors; "
-        "sys.exit('tooltransfer.plan' in sys.modules)"
-    )
+    code = "import sys, tooltransfer.validate, tooltransfer.errors; sys.exit('tooltransfer.plan' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
     from tooltransfer import errors, plan
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import ROOT, SHARED_RUN_CONFIGS, load_config, planned_jobs, run_snakemake
+from conftest import ROOT, SHARED_RUN_CONFIGS, load_config, planned_jobs, run_snakemake, snakemake_command
 
 # The tiny smoke-test config shipped with the workflow (also used by the scripts).
 TINY = yaml.safe_load((ROOT / "config" / "tiny.yaml").read_text())
@@ -246,6 +246,16 @@ MS_GROUP = {
     "sources": ["metal-scissor_2-stirring-slow", "plastic-spoon_3-stirring-fast"],
 }
 MS_JOBS = {"align_multi_source", "classify_multi_source", "make_multi_source_table"}
+
+
+def test_planning_imports_neither_torch_nor_the_signal_model(tmp_path):
+    """A dry run parses the workflow without torch or scipy.signal (about 2.5 CPU-s per run)."""
+    python, *rest = snakemake_command(tmp_path, ROOT / "config" / "tiny.yaml")
+    res = subprocess.run([python, "-X", "importtime", *rest, "-n", "-q"], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr[-3000:]
+    imported = {line.rsplit("|", 1)[1].strip() for line in res.stderr.splitlines() if line.startswith("import time:")}
+    assert "tooltransfer.plan" in imported  # the workflow was parsed
+    assert not imported & {"torch", "scipy.signal"}
 
 
 def test_multi_source_jobs_are_planned_only_with_the_task(tmp_path):

@@ -6,8 +6,10 @@
 # are parameters of the classification rule only, so changing them reruns no alignment.
 # One job per projection, not per projection and setting: each job start imports torch and
 # loads both contexts (about 2 s, a fifth of a default-run alignment; docs/performance.md).
-# mem_mb and runtime are sized from a paper-scale measurement (docs/performance.md), runtime
-# with a margin for slower cluster CPUs.
+# mem_mb and runtime are sized from a paper-size projection job (docs/performance.md): its
+# alignment peaked at 881 MB and took 6.2 min with the exact early exit (about 21 min of full
+# training without it), its classification 377 MB and 22 s, on one thread; runtime with a
+# margin for slower cluster CPUs and data on which the exit skips nothing.
 
 
 rule align_projection:
@@ -60,8 +62,8 @@ rule classify_projection:
         "../../envs/tooltransfer.yaml"
     threads: config["resources"]["threads"]
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=1000,
+        runtime=10,
         gpu=config["resources"]["gpu"],
     params:
         config=lambda wildcards: CLASSIFY_CONFIG,
