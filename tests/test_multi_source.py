@@ -7,8 +7,8 @@ import pytest
 from test_protocol import FAST, SOURCE, TARGET, context, turned
 
 from tooltransfer import multi_source, tables, triplet
-from tooltransfer.multi_source import Group, align_group, group_rows, plan_groups, pool_contexts
-from tooltransfer.plan import ConfigError
+from tooltransfer.multi_source import align_group, group_rows, pool_contexts
+from tooltransfer.plan import ConfigError, Group, plan_groups
 from tooltransfer.protocol import AUGMENTED, ProtocolParams, align_projection, classify_projection
 from tooltransfer.vocabulary import OBJECTS, projection_task
 

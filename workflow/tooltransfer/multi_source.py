@@ -23,7 +23,7 @@ import numpy as np
 
 from .io.store import ContextData
 from .latent import Latents
-from .plan import DERIVED, EXPLICIT, Group, group_id, plan_groups  # noqa: F401 (planning lives in plan)
+from .plan import group_id
 from .protocol import (
     ProtocolParams,
     Rows,

@@ -11,7 +11,6 @@ from pathlib import Path
 
 from . import validate, vocabulary
 from .errors import ConfigError
-from .vocabulary import GROUP_SEP, split_context
 
 RAW_SIMULATED = "resources/raw/simulated"
 RAW_UNPACKED = "resources/raw/unpacked"
@@ -478,7 +477,7 @@ class Group:
 
 def group_id(sources) -> str:
     """The id of a group of ``sources`` (one source: its own id)."""
-    return GROUP_SEP.join(sources)
+    return vocabulary.GROUP_SEP.join(sources)
 
 
 def plan_groups(contexts, multi_source: dict, settings, classifiers) -> tuple[list[Group], str | None]:
@@ -508,7 +507,7 @@ def plan_groups(contexts, multi_source: dict, settings, classifiers) -> tuple[li
             part = 0 if entry == "same_tool" else 1
             for t in targets:
                 sources = tuple(
-                    c for c in contexts if c != t and split_context(c)[part] == split_context(t)[part]
+                    c for c in contexts if c != t and vocabulary.split_context(c)[part] == vocabulary.split_context(t)[part]
                 )  # fmt: skip
                 if len(sources) >= 2:
                     out.append(Group(entry, t, sources))

@@ -484,7 +484,7 @@ def classify_multi_source(
 ):
     """Every classifier and condition of one multi-source group, one result file per setting
     (baseline 2 trains on every source's rows; see :func:`classify`)."""
-    from .multi_source import group_id
+    from .plan import group_id
 
     _, tgt, pooled = _load_group(source_features, target_features)
     extra = {"group": group, "sources": list(sources)}
