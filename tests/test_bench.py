@@ -212,6 +212,8 @@ def test_freeze_profile_and_early_exit_benchmark_report_json():
             "logged_losses": True,
         }
         assert run["early_exit"] == "exact" and run["epochs_trained"] == max(run["frozen_after"]) < 300
+        assert run["encoder_epochs_trained"] == sum(run["frozen_after"])  # frozen ones left the stack
+        assert run["compaction"] == "frozen encoders leave the stack"
         assert run["full"]["logged_epochs_wall_cpu_s"][-1][0] == 300
         assert run["exact"]["logged_epochs_wall_cpu_s"][-1][0] == run["epochs_trained"]
         assert len(run["full"]["load_average_before_after"]) == 2 and run["full"]["wall_s"] > 0

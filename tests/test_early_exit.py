@@ -4,7 +4,7 @@ training (small encoders, so each training takes about a second)."""
 import numpy as np
 import pytest
 import torch
-from test_triplet import needs_compiler, random_contexts
+from test_triplet import STACK_ARITHMETICS, needs_compiler, random_contexts
 
 from tooltransfer import triplet
 from tooltransfer.stacked import StackedMLP, adam_drift_ulps, adam_update, compiled_adam_update, init_mlp
@@ -205,6 +205,11 @@ def test_exit_is_bitwise_the_full_training(precision, update, per_context):
     np.testing.assert_array_equal(fast.final_loss, 0.0)
     assert_bitwise_equal(full, fast, args)
     assert f"trained {fast.epochs_run} of 300 epochs" in fast.early_exit_summary()
+    # each entry left the stack after the epoch it froze in: it trained exactly those epochs
+    assert fast.compaction == "frozen encoders leave the stack"
+    assert fast.encoder_epochs_run == frozen.sum() < 3 * fast.epochs_run
+    assert full.encoder_epochs_run == 3 * 300
+    assert f"{frozen.sum()} of 900 encoder-epochs trained" in fast.early_exit_summary()
 
 
 def test_exit_never_triggers_while_a_hinge_is_non_negative():
@@ -250,3 +255,44 @@ def test_epoch_end_measures_parameter_changes():
     assert 0 < changed[0, 0] <= n_params - 4 and ulps[0, 0] > 1e3
     assert np.all(changed[-1] == 0) and np.all(ulps[-1] == 0)  # 300 epochs: all frozen
     assert np.all((changed == 0) == (ulps == 0))
+
+
+@STACK_ARITHMETICS
+def test_a_selected_stack_trains_its_entries_bitwise_as_the_whole_stack(dtype, update):
+    """Entries 1 and 3 of five, taken out after 20 steps, then both stacks stepped 30 more times on
+    the same inputs and upstream gradients (every output bias getting one): every weight, bias and
+    moment of those two entries is bitwise the same in both (the flat buffer leaves no parameter
+    to Adam's scalar remainder); the other entries are not in the smaller stack."""
+    gen = torch.Generator().manual_seed(4)
+    dims = [(9, 16, 5), (7, 16, 3), (9, 16, 5), (4, 16, 5), (9, 16, 2)]
+    kw = dict(lr=1e-2, device=torch.device("cpu"), dtype=dtype, update=update, flat_align=triplet.FLAT_ALIGN)
+    big = StackedMLP([init_mlp(gen, d) for d in dims], **kw)
+    assert big.P.numel() % triplet.FLAT_ALIGN == 0
+    x = torch.randn(40, 5, 8, 9, generator=gen)  # 40 steps of (K, rows, in_max)
+    g = torch.randn(40, 5, 8, 5, generator=gen)  # upstream gradients (K, rows, out_max)
+
+    def step(model, entries, s):
+        _, cache = model.forward(x[s][entries].to(dtype))
+        model.backward(g[s][entries], cache)
+        model.step()
+
+    everyone, picked = [0, 1, 2, 3, 4], [1, 3]
+    for s in range(20):
+        step(big, everyone, s)
+    small = big.select(picked)
+    assert small.K == 2 and small.in_dims == [7, 4] and small.out_dims == [3, 5] and small.widths == big.widths
+    for s in range(20, 40):
+        step(big, everyone, s)
+        step(small, picked, s)
+    views = (big._views(t, big._w_shapes, big._b_shapes) for t in (big.P, *big.adam_state()[:2]))
+    small_views = (small._views(t, small._w_shapes, small._b_shapes) for t in (small.P, *small.adam_state()[:2]))
+    for (bw, bb), (sw, sb) in zip(views, small_views):
+        for a, b in zip(bw + bb, sw + sb):
+            assert torch.equal(a[picked], b)
+    assert small.adam_state()[2] == big.adam_state()[2] == 40
+    exported, small_exported = big.export(), small.export()
+    for k, e in enumerate(picked):
+        for (w1, b1), (w2, b2) in zip(exported[e], small_exported[k]):
+            assert w1.tobytes() == w2.tobytes() and b1.tobytes() == b2.tobytes()
+    with pytest.raises(ValueError, match="entries: need indices in 0..4"):
+        big.select([5])

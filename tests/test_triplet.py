@@ -351,7 +351,8 @@ needs_compiler = pytest.mark.skipif(
 )
 
 
-@pytest.mark.parametrize(
+#: the stacked model's arithmetics: compute dtype and Adam update
+STACK_ARITHMETICS = pytest.mark.parametrize(
     "dtype, update",
     [
         (torch.float32, "eager"),
@@ -359,6 +360,9 @@ needs_compiler = pytest.mark.skipif(
         pytest.param(torch.bfloat16, "compiled", marks=needs_compiler),
     ],
 )
+
+
+@STACK_ARITHMETICS
 def test_padding_stays_exactly_zero(dtype, update):
     from tooltransfer.stacked import StackedMLP
 

@@ -249,13 +249,13 @@ MS_JOBS = {"align_multi_source", "classify_multi_source", "make_multi_source_tab
 
 
 def test_planning_imports_neither_torch_nor_the_signal_model(tmp_path):
-    """A dry run parses the workflow without torch or scipy.signal (about 2.5 CPU-s per run)."""
+    """A dry run parses the workflow without torch or scipy (its signal processing or linear algebra)."""
     python, *rest = snakemake_command(tmp_path, ROOT / "config" / "tiny.yaml")
     res = subprocess.run([python, "-X", "importtime", *rest, "-n", "-q"], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr[-3000:]
     imported = {line.rsplit("|", 1)[1].strip() for line in res.stderr.splitlines() if line.startswith("import time:")}
     assert "tooltransfer.plan" in imported  # the workflow was parsed
-    assert not imported & {"torch", "scipy.signal"}
+    assert not imported & {"torch", "scipy.signal", "scipy.linalg"}
 
 
 def test_multi_source_jobs_are_planned_only_with_the_task(tmp_path):

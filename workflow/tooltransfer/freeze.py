@@ -184,6 +184,8 @@ def early_exit_benchmark(job: dict, threads=(1, 2), precisions=("fp32", "bf16"),
                     "exact": t_fast,
                     "epochs": epochs,
                     "epochs_trained": fast.epochs_run,
+                    "encoder_epochs_trained": fast.encoder_epochs_run,
+                    "compaction": fast.compaction,
                     "early_exit": fast.early_exit,
                     "frozen_after": fast.frozen_after.tolist(),
                     "active_fraction_last_epoch": fast.active_fraction.tolist(),
@@ -201,7 +203,8 @@ def early_exit_benchmark(job: dict, threads=(1, 2), precisions=("fp32", "bf16"),
             r = runs[-1]
             log(
                 f"{precision}, {n} threads: exact/never CPU {r['exact_over_full_cpu']:.3f}, wall "
-                f"{r['exact_over_full_wall']:.3f}; {r['epochs_trained']} of {epochs} epochs trained; "
+                f"{r['exact_over_full_wall']:.3f}; {r['epochs_trained']} of {epochs} epochs trained "
+                f"({r['encoder_epochs_trained']} of {epochs * len(job['seeds'])} encoder-epochs); "
                 f"bitwise equal {r['bitwise_equal']}; paper TL {cpu_h:.0f} CPU-h in full"
             )
     return {

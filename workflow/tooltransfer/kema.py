@@ -54,6 +54,7 @@ import scipy.linalg
 from scipy.spatial.distance import cdist, pdist, squareform
 
 from .threads import limited_blas_threads
+from .validate import KEMA_MIN_ROWS
 
 __all__ = ["kema", "kema_timing", "matlab_rank", "sign_alignment", "class_mean_correlations"]
 
@@ -286,7 +287,7 @@ def kema(
     n_components: int = 100,
     align_signs: bool = False,
     sigma_mean: str = "pairs",
-    min_rows: int = 11,
+    min_rows: int = KEMA_MIN_ROWS,
     rng=None,
     return_info: bool = False,
     blas_threads: int | None = 1,

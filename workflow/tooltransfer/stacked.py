@@ -210,13 +210,26 @@ class StackedMLP:
     ``layers[k]`` is entry ``k``'s list of ``(weight (out, in), bias (out,))`` float32 tensors
     (``nn.Linear`` layout, e.g. from :func:`init_mlp`); every entry has the same number of layers
     and the same hidden widths, the first ``in`` and last ``out`` may differ between entries.
+    ``flat_align``: the flat parameter buffer's length is rounded up to a multiple of it (zeros
+    that no entry owns): a multiple of every vector width leaves no parameter to the scalar
+    remainder loop of Adam's fused kernel, which rounds differently, so each parameter's update
+    is then the same whatever the other entries of the stack (:meth:`select`).
     """
 
     #: Adam's defaults (``torch.optim.Adam``), used by both updates
     BETAS = (0.9, 0.999)
     EPS = 1e-8
 
-    def __init__(self, layers, *, lr: float, device: torch.device, dtype: torch.dtype, update: str = "eager"):
+    def __init__(
+        self,
+        layers,
+        *,
+        lr: float,
+        device: torch.device,
+        dtype: torch.dtype,
+        update: str = "eager",
+        flat_align: int = 1,
+    ):
         if not layers:
             raise ValueError("layers: no entry to stack")
         n_layers = len(layers[0])
@@ -243,6 +256,10 @@ class StackedMLP:
         b_shapes = [(K, widths[i + 1], 1) for i in range(n_layers)]
         self._n_w = sum(math.prod(s) for s in w_shapes)
         n_all = self._n_w + sum(math.prod(s) for s in b_shapes)
+        if flat_align < 1:
+            raise ValueError(f"flat_align: {flat_align} is not a positive length")
+        self.flat_align = int(flat_align)
+        n_all = -(-n_all // self.flat_align) * self.flat_align  # zeros after the last bias
         host = torch.zeros(n_all)
         hw, hb = self._views(host, w_shapes, b_shapes)
         for k, ls in enumerate(layers):
@@ -389,6 +406,10 @@ class StackedMLP:
             eps=self.EPS,
         )
 
+    def gradient_views(self) -> list[torch.Tensor]:
+        """The last :meth:`backward`'s gradients, per layer weights then biases, each (K, ...)."""
+        return [*self.Gw, *self.Gb_bias]
+
     def adam_state(self):
         """``(m, v, step)``: Adam's flat float32 moments and its step count (None before a step)."""
         if self.opt is None:
@@ -438,12 +459,49 @@ class StackedMLP:
             stop_at=stop_at,
         )
 
-    def export(self) -> list[list[tuple[np.ndarray, np.ndarray]]]:
-        """Per entry, its unpadded layers as ``(weight (in, out), bias (out,))`` float32 arrays."""
+    def select(self, entries) -> StackedMLP:
+        """A stack of ``entries`` only (indices, in that order) with their parameters, Adam state
+        and step count: the same widths (padding included) and ``flat_align``, so each entry's
+        kernels see the shapes they saw here (eager Adam, or the compiled update)."""
+        entries = [int(k) for k in entries]
+        if not entries or min(entries) < 0 or max(entries) >= self.K:
+            raise ValueError(f"entries: need indices in 0..{self.K - 1}, got {entries}")
+        if self.opt is not None and not isinstance(self.opt, FlatAdam):
+            raise ValueError("select: needs the fused Adam of FlatAdam or the compiled update")
+        padded = [[(self.W[i][k].cpu(), self.b[i][k, :, 0].cpu()) for i in range(self.n_layers)] for k in entries]
+        new = StackedMLP(
+            padded, lr=self.lr, device=self.device, dtype=self.dtype, update=self.update, flat_align=self.flat_align
+        )
+        new.in_dims = [self.in_dims[k] for k in entries]
+        new.out_dims = [self.out_dims[k] for k in entries]
+        state = self.adam_state()
+        if state is not None:
+            m, v, step = state
+            m_new, v_new, _ = new._adam_buffers()
+            for src, dst in ((m, m_new), (v, v_new)):
+                old_w, old_b = self._views(src, self._w_shapes, self._b_shapes)
+                new_w, new_b = new._views(dst, new._w_shapes, new._b_shapes)
+                for a, b in zip(old_w + old_b, new_w + new_b):
+                    b.copy_(a[entries])
+            if new.opt is not None:
+                new.opt.step_count.copy_(self.opt.step_count)
+            else:
+                new.t = step
+        return new
+
+    def _adam_buffers(self):
+        """Adam's flat moments (allocated before the first step) and its step count."""
+        if self.opt is None:
+            return self.m, self.v, self.t
+        return self.opt.exp_avg, self.opt.exp_avg_sq, self.opt.t
+
+    def export(self, entries=None) -> list[list[tuple[np.ndarray, np.ndarray]]]:
+        """Per entry (all, or the indices ``entries``), its unpadded layers as
+        ``(weight (in, out), bias (out,))`` float32 arrays."""
         W = [w.detach().cpu().numpy() for w in self.W]
         b = [v.detach().cpu().numpy() for v in self.b]
         out = []
-        for k in range(self.K):
+        for k in range(self.K) if entries is None else entries:
             ls = []
             for i in range(self.n_layers):
                 inp = self.in_dims[k] if i == 0 else self.widths[i]

@@ -17,6 +17,17 @@ relies on, that a row's latent does not depend on the other rows of its batch or
 it (every batch has one shape, :func:`epoch_batches`, so no shape-specific kernel path enters), is
 checked at the first freeze (the exit is switched off where it fails), and a frozen entry
 that shows a non-negative hinge again also switches it off.
+
+A frozen entry also leaves the stack at the end of the epoch it froze in: the others go on in
+a smaller stack (:meth:`tooltransfer.stacked.StackedMLP.select`), its weights are exported as
+they are (bitwise those it would end with). That relies on a second property, that an entry's
+arithmetic does not depend on the other entries of its stack: the batched matrix products
+compute each entry alone, and Adam's update is elementwise with no parameter in its kernel's
+scalar remainder (:data:`FLAT_ALIGN`). It is checked at every such step on one batch (latents
+and gradients of the remaining entries bitwise equal in both stacks; rows independent of their
+batch in the smaller one); where it fails, frozen entries stay in the stack to its end. An
+entry that left is no longer watched for a non-negative hinge (the first check stays). An
+``epoch_end`` hook watches every entry every epoch, so its stack keeps them all.
 """
 
 from __future__ import annotations
@@ -39,6 +50,10 @@ EARLY_EXIT = ("never", "exact")
 SIDES = ("source", "target")
 #: ``torch.nn.functional.pairwise_distance``'s default eps, added to the difference
 PAIRWISE_EPS = 1e-6
+#: the TL stack's flat parameter buffer is a multiple of this many floats (64: every CPU and GPU
+#: vector width), so that no parameter's Adam update depends on the stack's size
+#: (:class:`tooltransfer.stacked.StackedMLP`'s ``flat_align``)
+FLAT_ALIGN = 64
 
 
 def draw_triplets(y_source, y_target, rng: np.random.Generator, pair_draw: str = "rows"):
@@ -152,6 +167,10 @@ class TripletEncoders:
     #: (None where neither the early exit nor an epoch_end hook watched the hinges)
     active_fraction: np.ndarray | None = None
     early_exit: str = "never"  # never | exact | "switched off: <why>"
+    #: encoder-epochs trained (entries frozen under the exact exit leave the stack, so it is less
+    #: than len(self) * epochs_run where they froze at different epochs)
+    encoder_epochs_run: int = 0
+    compaction: str = ""  # whether frozen encoders left the stack (and why not)
 
     def arithmetic(self) -> dict:
         """Where and how the encoders trained: ``device``, ``precision`` (fp32 | bf16), ``update``."""
@@ -171,7 +190,8 @@ class TripletEncoders:
             f"early exit exact: {int(np.sum(f > 0))}/{len(f)} encoders frozen, after epochs "
             + " ".join(str(int(v)) if v else "-" for v in f)
             + f"; trained {self.epochs_run} of {self.epochs} epochs, {skipped} skipped for each "
-            f"encoder ({skipped * len(f)} encoder-epochs)"
+            f"encoder ({skipped * len(f)} encoder-epochs); {self.compaction}: "
+            f"{self.encoder_epochs_run} of {self.epochs * len(f)} encoder-epochs trained"
         )
 
     def transform(self, e: int, X, side: str = "source") -> np.ndarray:
@@ -343,78 +363,70 @@ def fit_triplet_encoders(
     batches = epoch_batches(n_s, batch_size)
     steps = len(batches)
     n_updates = n_entries * epochs * steps * mlp_params([D[0], *hidden, latent_dim])
-    model = StackedMLP(
+    first = StackedMLP(
         layers_src + layers_tgt,
         lr=lr,
         device=dev,
         dtype=dtype,
         update=resolve_update(update, dev.type, dtype, n_updates),
+        flat_align=FLAT_ALIGN,
     )
 
     schedules = [
         triplet_schedule(ys[e], yt[e], seeds[e], epochs, redraw_each_epoch=redraw_each_epoch, pair_draw=pair_draw)
         for e in range(E)
     ]
-    rows = torch.arange(E, device=dev)[:, None]
-
-    def latents(t):
-        """The training's forward pass of triplets ``t`` (E, b, 3): (z, cache, is_target)."""
-        b = t.shape[1]
-        idx = t.transpose(1, 2).reshape(E, 3 * b)  # [anchors, positives, negatives]
-        x = X_dev[rows, idx]
-        if per_context:
-            x = torch.cat([x, x], dim=0)
-        z, cache = model.forward(x)
-        is_t = None
-        if per_context:
-            is_t = (idx >= n_s).unsqueeze(-1)
-            z = torch.where(is_t, z[E:], z[:E])
-        return z, cache, is_t
+    # the stack alone holds the model: a stack left behind is freed with its buffers
+    stack = _Stack(first, X_dev, np.arange(E), per_context, n_s)
+    del first
 
     exit_mode = early_exit
     if exit_mode == "exact" and redraw_each_epoch:
         exit_mode = "switched off: the triplets are redrawn every epoch"
     watch = exit_mode == "exact" or epoch_end is not None
-    freeze = _FreezeTracker(model, E, per_context)
-    history, last, epochs_run = [], None, epochs
+    # an epoch_end hook measures every entry in every epoch: its stack keeps them all
+    compact = exit_mode == "exact" and epoch_end is None
+    compaction = "frozen encoders leave the stack" if compact else "every encoder trains to the stack's end"
+    freeze = _FreezeTracker(stack, E, per_context)
+    left = {}  # entry -> its exported layers, for the entries that left the stack frozen
+    history, last, epochs_run, encoder_epochs = [], None, epochs, 0
     with torch.no_grad():
         for epoch in range(1, epochs + 1):
-            T = torch.from_numpy(np.stack([next(s) for s in schedules])).to(dev)  # (E, n_s, 3)
-            loss_sum = torch.zeros(E, device=dev)
-            active = torch.zeros(E, dtype=torch.int64, device=dev)
-            before = model.P.clone() if epoch_end is not None else None
+            live = stack.live
+            T = torch.from_numpy(np.stack([next(schedules[e]) for e in live])).to(dev)  # (E', n_s, 3)
+            loss_live = torch.zeros(len(live), device=dev)
+            active_live = torch.zeros(len(live), dtype=torch.int64, device=dev)
+            before = stack.model.P.clone() if epoch_end is not None else None
             n_batches = 0
             for positions, n_valid in batches:
                 t = T[:, positions]
-                b = t.shape[1]
-                z, cache, is_t = latents(t)
-                loss, grad, n_active = triplet_loss_and_grad(z, b, margin, n_valid)
-                if per_context:
-                    grad = torch.cat([grad.masked_fill(is_t, 0.0), grad.masked_fill(~is_t, 0.0)], dim=0)
-                # the loss depends on latent differences only: with one shared encoder the output
-                # bias gradient is exactly zero (rounding noise dropped, see StackedMLP.backward)
-                model.backward(grad, cache, output_bias_grad=per_context)
-                model.step()
-                loss_sum += loss
+                loss, n_active = stack.train_batch(t, margin, n_valid)
+                loss_live += loss
                 if watch:
-                    active += n_active
+                    active_live += n_active
                 n_batches += 1
+            encoder_epochs += len(live)
+            # entries that left the stack frozen: every hinge negative, so loss 0 and none active
+            loss_sum = torch.zeros(E, device=dev)
+            loss_sum[torch.from_numpy(live).to(dev)] = loss_live
+            active = np.zeros(E, dtype=np.int64)
+            active[live] = active_live.cpu().numpy()
             stop = False
             if exit_mode == "exact" or epoch_end is not None:
                 remaining = (epochs - epoch) * steps
                 exit_mode = freeze.end_epoch(
                     epoch,
-                    active.cpu().numpy(),
+                    active,
                     remaining,
                     exit_mode,
-                    lambda T=T: _rows_independent(latents, T, batches),
+                    lambda T=T, stack=stack: _rows_independent(stack.latents, T, batches),
                     exact_drift=epoch_end is not None,
                 )
                 if epoch_end is not None:
                     epoch_end(
                         epoch,
                         {
-                            "active_fraction": active.cpu().numpy() / n_s,
+                            "active_fraction": active / n_s,
                             "drift_ulps": freeze.drift.copy(),
                             **freeze.changes(before),
                             "frozen": freeze.frozen_after > 0,
@@ -434,9 +446,19 @@ def fit_triplet_encoders(
                 last = np.zeros(E)
                 history += [(e, last.copy()) for e in range(epoch + 1, epochs + 1) if e % log_every == 0 or e == epochs]
                 break
+            if compact and exit_mode == "exact" and epoch < epochs:
+                keep = live[freeze.frozen_after[live] == 0]
+                if len(keep) < len(live):
+                    smaller, why = stack.without_frozen(keep, T, batches, margin)
+                    if smaller is None:
+                        compact = False
+                        compaction = f"frozen encoders kept in the stack: {why}"
+                    else:
+                        left.update(stack.exported(np.setdiff1d(live, keep)))
+                        stack = freeze.stack = smaller
 
-    exported = model.export()
-    layers = [{"source": exported[e], "target": exported[E + e] if per_context else exported[e]} for e in range(E)]
+    left.update(stack.exported(stack.live))
+    layers = [left[e] for e in range(E)]
     return TripletEncoders(
         layers=layers,
         stats=stats,
@@ -444,24 +466,113 @@ def fit_triplet_encoders(
         history=history,
         device=str(dev),
         dtype=str(dtype).removeprefix("torch."),
-        update=model.update,
+        update=stack.model.update,
         frozen_after=freeze.frozen_after.copy(),
         epochs=epochs,
         epochs_run=epochs_run,
         early_exit=exit_mode,
-        active_fraction=active.cpu().numpy() / n_s if watch else None,
+        encoder_epochs_run=encoder_epochs,
+        compaction=compaction,
+        active_fraction=active / n_s if watch else None,
     )
 
 
-class _FreezeTracker:
-    """Which entries of a stacked TL training are frozen (module doc), epoch by epoch."""
+class _Stack:
+    """The entries of a TL training still in its stacked model: their global indices ``live``
+    (ascending), the model (with ``per_context``, ``live``'s source encoders then their target
+    encoders) and their rows ``X`` (E', rows, D_max)."""
 
-    def __init__(self, model: StackedMLP, E: int, per_context: bool):
-        self.model, self.E, self.per_context = model, E, per_context
+    def __init__(self, model: StackedMLP, X: torch.Tensor, live: np.ndarray, per_context: bool, n_s: int):
+        self.model, self.X, self.live, self.per_context, self.n_s = model, X, np.asarray(live), per_context, n_s
+        self.rows = torch.arange(len(live), device=X.device)[:, None]
+
+    def members(self, positions) -> list[int]:
+        """The model's entries of the stack's entries at ``positions``."""
+        positions = [int(k) for k in positions]
+        return positions + ([k + len(self.live) for k in positions] if self.per_context else [])
+
+    def latents(self, t):
+        """The training's forward pass of triplets ``t`` (E', b, 3): (z, cache, is_target)."""
+        E, b = len(self.live), t.shape[1]
+        idx = t.transpose(1, 2).reshape(E, 3 * b)  # [anchors, positives, negatives]
+        x = self.X[self.rows, idx]
+        if self.per_context:
+            x = torch.cat([x, x], dim=0)
+        z, cache = self.model.forward(x)
+        is_t = None
+        if self.per_context:
+            is_t = (idx >= self.n_s).unsqueeze(-1)
+            z = torch.where(is_t, z[E:], z[:E])
+        return z, cache, is_t
+
+    def gradients(self, t, margin: float, n_valid: int):
+        """Forward and backward pass of triplets ``t``: per entry its loss and count of
+        non-negative hinges, the latents; the gradients in the model's buffer."""
+        z, cache, is_t = self.latents(t)
+        loss, grad, n_active = triplet_loss_and_grad(z, t.shape[1], margin, n_valid)
+        if self.per_context:
+            grad = torch.cat([grad.masked_fill(is_t, 0.0), grad.masked_fill(~is_t, 0.0)], dim=0)
+        # the loss depends on latent differences only: with one shared encoder the output bias
+        # gradient is exactly zero (rounding noise dropped, see StackedMLP.backward)
+        self.model.backward(grad, cache, output_bias_grad=self.per_context)
+        return loss, n_active, z
+
+    def train_batch(self, t, margin: float, n_valid: int):
+        """One Adam step on triplets ``t``; per entry its loss and count of non-negative hinges."""
+        loss, n_active, _ = self.gradients(t, margin, n_valid)
+        self.model.step()
+        return loss, n_active
+
+    def exported(self, entries) -> dict:
+        """Entry (global index, one of ``live``) -> its exported ``{"source", "target"}`` layers."""
+        pos = np.searchsorted(self.live, entries)
+        members = self.members(pos)
+        out = dict(zip(members, self.model.export(members)))
+        E = len(self.live)
+        return {
+            int(e): {"source": out[k], "target": out[E + k] if self.per_context else out[k]}
+            for e, k in zip(entries, (int(k) for k in pos))
+        }
+
+    def without_frozen(self, keep, T, batches, margin: float):
+        """The stack of the entries ``keep`` only, and None; or None and why not, where this
+        device's kernels would not train them bitwise as this stack does: one batch's latents
+        and gradients of those entries differ between the two stacks, or a row's latent
+        depends on its batch in the smaller one."""
+        pos = np.searchsorted(self.live, keep)
+        try:
+            smaller = _Stack(self.model.select(self.members(pos)), self.X[pos], keep, self.per_context, self.n_s)
+        except ValueError as err:  # a device without the fused Adam (torch.optim.Adam)
+            return None, str(err)
+        positions, n_valid = batches[0]
+        t = T[:, positions]
+        _, _, z = self.gradients(t, margin, n_valid)
+        _, _, z_small = smaller.gradients(t[pos], margin, n_valid)
+        same = torch.equal(z[pos], z_small)
+        members = self.members(pos)
+        for big, small in zip(self.model.gradient_views(), smaller.model.gradient_views()):
+            same = same and torch.equal(big[members], small)
+        if not same:
+            return None, "a smaller stack computes other latents or gradients on this device"
+        if not _rows_independent(smaller.latents, T[pos], batches):
+            return None, "a row's latent depends on its batch in a smaller stack on this device"
+        return smaller, None
+
+
+class _FreezeTracker:
+    """Which entries of a stacked TL training are frozen (module doc), epoch by epoch; ``stack``
+    (:class:`_Stack`) holds the entries still training."""
+
+    def __init__(self, stack: _Stack, E: int, per_context: bool):
+        self.stack, self.E, self.per_context = stack, E, per_context
         self.frozen_after = np.zeros(E, dtype=np.int64)
         self.fixed = np.zeros(E, dtype=bool)  # drift bound below 0.5 at the end of the last epoch
         self.drift = np.full(E, np.inf)
         self.rows_checked = False
+
+    @property
+    def model(self) -> StackedMLP:
+        return self.stack.model
 
     def combine(self, per_model_entry: np.ndarray, how=np.maximum) -> np.ndarray:
         """Per training entry from per stacked entry (the two encoders of a per-context entry)."""
@@ -470,7 +581,7 @@ class _FreezeTracker:
 
     def changes(self, before: torch.Tensor) -> dict:
         """Per entry: how many parameters differ from ``before`` and the largest change in float32
-        spacings at the old value (toward zero; 2**-149 at 0)."""
+        spacings at the old value (toward zero; 2**-149 at 0); every entry must be in the stack."""
 
         def ulps(p, q):
             a = q.abs()
@@ -506,8 +617,8 @@ class _FreezeTracker:
                 self.frozen_after[:] = 0
         want = np.flatnonzero(quiet & (self.frozen_after == 0))  # where a freeze could follow
         self.drift = np.full(self.E, np.inf)
-        if len(want):
-            members = list(want) + ([int(e) + self.E for e in want] if self.per_context else [])
+        if len(want):  # (entries not yet frozen are all in the stack)
+            members = self.stack.members(np.searchsorted(self.stack.live, want))
             # only "< 0.5 or not" decides; the exact maximum only for an epoch_end hook
             d = self.model.drift_ulps(remaining, members, stop_at=None if exact_drift else 0.5)
             self.drift[want] = np.maximum(d[: len(want)], d[len(want) :]) if self.per_context else d

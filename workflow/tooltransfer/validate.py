@@ -10,7 +10,6 @@ naming the file or config key.
 
 from __future__ import annotations
 
-import inspect
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +22,9 @@ MIN_NOVEL_OBJECTS = 2
 #: features beyond this magnitude are no sensor's (the released ones: log-mel dB within
 #: ±100, currents in A, forces of tens of N); squared in a distance they would overflow
 MAX_FEATURE_MAGNITUDE = 1e6
+#: KEMA pads a domain of fewer rows to this many (:func:`tooltransfer.kema.kema`'s ``min_rows``, as
+#: the authors' code does); here so that checking a config does not import scipy's linear algebra
+KEMA_MIN_ROWS = 11
 
 
 @dataclass(frozen=True)
@@ -125,9 +127,7 @@ def check_kema(config: dict) -> None:
     """``kema.k`` within what KEMA's kNN graph can have (it pads small domains to ``min_rows``)."""
     if "kema" not in config["methods"]:
         return
-    from .kema import kema
-
-    min_rows = inspect.signature(kema).parameters["min_rows"].default
+    min_rows = KEMA_MIN_ROWS
     k = config["kema"]["k"]
     if k >= min_rows:
         raise ConfigError(
