@@ -7,7 +7,7 @@
 # One job per projection, not per projection and setting: each job start imports torch and
 # loads both contexts (about 2 s, a fifth of a default-run alignment; docs/performance.md).
 # mem_mb and runtime are sized from a paper-size projection job (docs/performance.md): its
-# alignment peaked at 1,333 MB and took 5.7 min with the exact early exit (about 21 min of
+# alignment peaked at 1.45 GB and took 5.7 min with the exact early exit (about 21 min of
 # full training without it), its classification 304 MB and 35 s, on one thread of an AMD EPYC
 # (AVX-512, no AMX; fp32); runtime with a margin for slower cluster CPUs and data on which
 # the exit skips nothing.
