@@ -412,14 +412,13 @@ class StackedMLP:
 
     def adam_state(self):
         """``(m, v, step)``: Adam's flat float32 moments and its step count (None before a step)."""
-        if self.opt is None:
-            return (self.m, self.v, self.t) if self.t else None
-        if isinstance(self.opt, FlatAdam):
-            return (self.opt.exp_avg, self.opt.exp_avg_sq, int(self.opt.t)) if self.opt.t else None
-        state = self.opt.state.get(self.P)
-        if not state:
-            return None
-        return state["exp_avg"], state["exp_avg_sq"], int(state["step"])
+        if self.opt is not None and not isinstance(self.opt, FlatAdam):  # torch.optim.Adam
+            state = self.opt.state.get(self.P)
+            if not state:
+                return None
+            return state["exp_avg"], state["exp_avg_sq"], int(state["step"])
+        m, v, step = self._adam_buffers()
+        return (m, v, int(step)) if step else None
 
     def per_entry(self, fn, flats, entries=None, *, reduce: str = "max", stop_at=None) -> np.ndarray:
         """Per entry (all, or the indices ``entries``): ``fn(*views)`` of the flat buffers ``flats``
@@ -490,7 +489,8 @@ class StackedMLP:
         return new
 
     def _adam_buffers(self):
-        """Adam's flat moments (allocated before the first step) and its step count."""
+        """Adam's flat moments (allocated before the first step) and its step count, for the
+        compiled update and :class:`FlatAdam`."""
         if self.opt is None:
             return self.m, self.v, self.t
         return self.opt.exp_avg, self.opt.exp_avg_sq, self.opt.t

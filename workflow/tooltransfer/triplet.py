@@ -387,7 +387,7 @@ def fit_triplet_encoders(
     # an epoch_end hook measures every entry in every epoch: its stack keeps them all
     compact = exit_mode == "exact" and epoch_end is None
     compaction = "frozen encoders leave the stack" if compact else "every encoder trains to the stack's end"
-    freeze = _FreezeTracker(stack, E, per_context)
+    freeze = _FreezeTracker(E, per_context)
     left = {}  # entry -> its exported layers, for the entries that left the stack frozen
     history, last, epochs_run, encoder_epochs = [], None, epochs, 0
     with torch.no_grad():
@@ -416,6 +416,7 @@ def fit_triplet_encoders(
                 remaining = (epochs - epoch) * steps
                 exit_mode = freeze.end_epoch(
                     epoch,
+                    stack,
                     active,
                     remaining,
                     exit_mode,
@@ -428,7 +429,7 @@ def fit_triplet_encoders(
                         {
                             "active_fraction": active / n_s,
                             "drift_ulps": freeze.drift.copy(),
-                            **freeze.changes(before),
+                            **freeze.changes(stack.model, before),
                             "frozen": freeze.frozen_after > 0,
                         },
                     )
@@ -455,7 +456,7 @@ def fit_triplet_encoders(
                         compaction = f"frozen encoders kept in the stack: {why}"
                     else:
                         left.update(stack.exported(np.setdiff1d(live, keep)))
-                        stack = freeze.stack = smaller
+                        stack = smaller
 
     left.update(stack.exported(stack.live))
     layers = [left[e] for e in range(E)]
@@ -540,8 +541,9 @@ class _Stack:
         and gradients of those entries differ between the two stacks, or a row's latent
         depends on its batch in the smaller one."""
         pos = np.searchsorted(self.live, keep)
+        members = self.members(pos)
         try:
-            smaller = _Stack(self.model.select(self.members(pos)), self.X[pos], keep, self.per_context, self.n_s)
+            smaller = _Stack(self.model.select(members), self.X[pos], keep, self.per_context, self.n_s)
         except ValueError as err:  # a device without the fused Adam (torch.optim.Adam)
             return None, str(err)
         positions, n_valid = batches[0]
@@ -549,7 +551,6 @@ class _Stack:
         _, _, z = self.gradients(t, margin, n_valid)
         _, _, z_small = smaller.gradients(t[pos], margin, n_valid)
         same = torch.equal(z[pos], z_small)
-        members = self.members(pos)
         for big, small in zip(self.model.gradient_views(), smaller.model.gradient_views()):
             same = same and torch.equal(big[members], small)
         if not same:
@@ -560,42 +561,38 @@ class _Stack:
 
 
 class _FreezeTracker:
-    """Which entries of a stacked TL training are frozen (module doc), epoch by epoch; ``stack``
-    (:class:`_Stack`) holds the entries still training."""
+    """Which entries of a stacked TL training are frozen (module doc), epoch by epoch."""
 
-    def __init__(self, stack: _Stack, E: int, per_context: bool):
-        self.stack, self.E, self.per_context = stack, E, per_context
+    def __init__(self, E: int, per_context: bool):
+        self.E, self.per_context = E, per_context
         self.frozen_after = np.zeros(E, dtype=np.int64)
         self.fixed = np.zeros(E, dtype=bool)  # drift bound below 0.5 at the end of the last epoch
         self.drift = np.full(E, np.inf)
         self.rows_checked = False
-
-    @property
-    def model(self) -> StackedMLP:
-        return self.stack.model
 
     def combine(self, per_model_entry: np.ndarray, how=np.maximum) -> np.ndarray:
         """Per training entry from per stacked entry (the two encoders of a per-context entry)."""
         v = np.asarray(per_model_entry, dtype=np.float64)
         return how(v[: self.E], v[self.E :]) if self.per_context else v
 
-    def changes(self, before: torch.Tensor) -> dict:
-        """Per entry: how many parameters differ from ``before`` and the largest change in float32
-        spacings at the old value (toward zero; 2**-149 at 0); every entry must be in the stack."""
+    def changes(self, model: StackedMLP, before: torch.Tensor) -> dict:
+        """Per entry: how many parameters of ``model`` (holding every entry) differ from ``before``
+        and the largest change in float32 spacings at the old value (toward zero; 2**-149 at 0)."""
 
         def ulps(p, q):
             a = q.abs()
             spacing = (a - torch.nextafter(a, torch.zeros_like(a))).clamp_min(2.0**-149)
             return (p - q).abs() / spacing
 
-        flats = (self.model.P, before)
+        flats = (model.P, before)
         return {
-            "changed": self.combine(self.model.per_entry(torch.ne, flats, reduce="sum"), np.add),
-            "max_change_ulps": self.combine(self.model.per_entry(ulps, flats)),
+            "changed": self.combine(model.per_entry(torch.ne, flats, reduce="sum"), np.add),
+            "max_change_ulps": self.combine(model.per_entry(ulps, flats)),
         }
 
-    def end_epoch(self, epoch, n_active, remaining, mode, rows_independent, *, exact_drift=False):
-        """Update after ``epoch`` given each entry's count of non-negative hinges; returns the
+    def end_epoch(self, epoch, stack: _Stack, n_active, remaining, mode, rows_independent, *, exact_drift=False):
+        """Update after ``epoch`` of ``stack`` (:class:`_Stack`, the entries still training) given
+        each entry's count of non-negative hinges; returns the
         early-exit mode (switched off, with its reason, where an assumption fails). The drift
         bound is only refined to its maximum with ``exact_drift``."""
         quiet = n_active == 0
@@ -618,9 +615,9 @@ class _FreezeTracker:
         want = np.flatnonzero(quiet & (self.frozen_after == 0))  # where a freeze could follow
         self.drift = np.full(self.E, np.inf)
         if len(want):  # (entries not yet frozen are all in the stack)
-            members = self.stack.members(np.searchsorted(self.stack.live, want))
+            members = stack.members(np.searchsorted(stack.live, want))
             # only "< 0.5 or not" decides; the exact maximum only for an epoch_end hook
-            d = self.model.drift_ulps(remaining, members, stop_at=None if exact_drift else 0.5)
+            d = stack.model.drift_ulps(remaining, members, stop_at=None if exact_drift else 0.5)
             self.drift[want] = np.maximum(d[: len(want)], d[len(want) :]) if self.per_context else d
         self.fixed = quiet & (self.drift < 0.5)
         return mode

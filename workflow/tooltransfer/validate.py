@@ -127,12 +127,11 @@ def check_kema(config: dict) -> None:
     """``kema.k`` within what KEMA's kNN graph can have (it pads small domains to ``min_rows``)."""
     if "kema" not in config["methods"]:
         return
-    min_rows = KEMA_MIN_ROWS
     k = config["kema"]["k"]
-    if k >= min_rows:
+    if k >= KEMA_MIN_ROWS:
         raise ConfigError(
-            f"kema.k = {k} must be at most {min_rows - 1}: a domain smaller than {min_rows} rows "
-            f"is padded to {min_rows}, as the authors' code does, and the kNN graph needs k + 1 rows"
+            f"kema.k = {k} must be at most {KEMA_MIN_ROWS - 1}: a domain smaller than {KEMA_MIN_ROWS} rows "
+            f"is padded to {KEMA_MIN_ROWS}, as the authors' code does, and the kNN graph needs k + 1 rows"
         )
 
 
