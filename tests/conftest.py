@@ -23,6 +23,9 @@ import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+#: seconds any process a test starts may run, the shared run included; past it the process
+#: (and its process group) is killed and the test fails with the tail of its output
+DEADLINE = float(os.environ.get("TOOLTRANSFER_TEST_DEADLINE", "1800"))
 #: the configs of the shared run: the tiny grid, one setting, one repeat
 SHARED_RUN_CONFIGS = (ROOT / "config" / "tiny.yaml", ROOT / "tests" / "small_run.yaml")
 
@@ -41,6 +44,40 @@ def snakemake_command(workdir, *configfiles, root=ROOT) -> list[str]:
         str(Path(root) / "config" / "config.yaml"),
         *map(str, configfiles),
     ]
+
+
+def _tail(text, n=4000) -> str:
+    if text is None:
+        return ""
+    if isinstance(text, bytes):
+        text = text.decode(errors="replace")
+    return text[-n:]
+
+
+def run_process(cmd, *, timeout=None, check=False, input=None, capture_output=False, **kwargs):
+    """:func:`subprocess.run` with a deadline (:data:`DEADLINE` unless ``timeout``): a process
+    still running at it is killed with its process group and the test fails with its output."""
+    timeout = DEADLINE if timeout is None else timeout
+    if capture_output:
+        kwargs["stdout"] = kwargs["stderr"] = subprocess.PIPE
+    if input is not None:
+        kwargs["stdin"] = subprocess.PIPE
+    kwargs.setdefault("start_new_session", True)
+    with subprocess.Popen(cmd, **kwargs) as proc:
+        try:
+            out, err = proc.communicate(input, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
+            out, err = proc.communicate()
+            pytest.fail(
+                f"{' '.join(map(str, cmd))[:300]}: still running after {timeout:.0f} s "
+                f"(TOOLTRANSFER_TEST_DEADLINE), killed; its output ended:\n{_tail(out)}\n{_tail(err)}"
+            )
+    res = subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+    if check:
+        res.check_returncode()
+    return res
 
 
 def load_config(*overlays):
@@ -69,7 +106,7 @@ def config():
 def run_snakemake(workdir, *args, configfiles=SHARED_RUN_CONFIGS, check=True):
     """Snakemake in ``workdir`` (PYTHONHASHSEED fixed); fails the test with its output if ``check``."""
     env = dict(os.environ, PYTHONHASHSEED="0")
-    res = subprocess.run([*snakemake_command(workdir, *configfiles), *args], capture_output=True, text=True, env=env)
+    res = run_process([*snakemake_command(workdir, *configfiles), *args], capture_output=True, text=True, env=env)
     if check and res.returncode != 0:
         pytest.fail(f"snakemake {' '.join(args)} failed:\n{res.stdout[-3000:]}\n{res.stderr[-6000:]}")
     return res
@@ -107,8 +144,14 @@ def _coordination_dir(tmp_path_factory) -> Path:
 
 
 def _write_when_done(proc, path: Path) -> None:
-    """Write the shared run's exit status to ``path`` (atomically) once it ends."""
-    rc = proc.wait()
+    """Write the shared run's exit status to ``path`` (atomically) once it ends; past
+    :data:`DEADLINE` kill it (and its jobs) and write the kill's status."""
+    try:
+        rc = proc.wait(timeout=DEADLINE)
+    except subprocess.TimeoutExpired:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        rc = proc.wait()
     tmp = path.with_suffix(".tmp")
     tmp.write_text(str(rc))
     tmp.replace(path)
@@ -169,11 +212,17 @@ def shared_run(_shared_run_started):
     import time
 
     workdir, done = _shared_run_started
+    log = workdir / "snakemake.log"
+    start = time.monotonic()
     while not done.exists():
+        if time.monotonic() - start > DEADLINE:
+            pytest.fail(
+                f"the shared run has not ended after {DEADLINE:.0f} s (TOOLTRANSFER_TEST_DEADLINE); "
+                f"its log ends:\n{_tail(log.read_text(errors='replace'), 6000)}"
+            )
         time.sleep(0.5)
     rc = int(done.read_text())
     if rc != 0:
-        log = workdir / "snakemake.log"
         pytest.fail(f"the shared run failed (exit {rc}):\n{log.read_text()[-6000:]}")
     return workdir
 

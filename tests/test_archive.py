@@ -3,12 +3,11 @@
 import json
 import os
 import shutil
-import subprocess
 import sys
 import tarfile
 
 import pytest
-from conftest import ROOT, run_snakemake
+from conftest import ROOT, run_process, run_snakemake
 
 from tooltransfer import archive, rerun
 
@@ -86,7 +85,7 @@ def test_an_archive_reruns_itself_from_the_unpacked_archive_alone(shared_run, tm
     # Outside the repository, with only the archive's source on the path (not the checkout's).
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     env["PYTHONHASHSEED"] = "0"
-    res = subprocess.run(
+    res = run_process(
         [sys.executable, "-m", "tooltransfer.rerun", str(unpacked), str(tmp_path / "again")],
         cwd=tmp_path,
         env={**env, "PYTHONPATH": str(unpacked / "source" / "workflow")},

@@ -3,13 +3,12 @@ line, and the same results on other CPU kinds (the reproducible digests of the s
 
 import json
 import os
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT, SHARED_RUN_CONFIGS, snakemake_command
+from conftest import ROOT, SHARED_RUN_CONFIGS, run_process, snakemake_command
 
 from tooltransfer import arithmetic, digests
 from tooltransfer.provenance import describe
@@ -98,7 +97,7 @@ def test_reproducible_jobs_compute_on_one_thread():
     for mode, n in (("reproducible", 1), ("fast", 2)):
         env = {k: v for k, v in os.environ.items() if k not in arithmetic.ONE_THREAD}
         env.update(arithmetic.environment(mode))
-        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+        out = run_process([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
         assert out.stdout.startswith(f"{n} ") and f"('blas', {n})" in out.stdout, (mode, out.stdout)
 
 
@@ -163,7 +162,7 @@ def test_another_cpu_kind_and_two_threads_give_the_same_bits(shared_run, tmp_pat
     two = [f"{rule}=2" for rule in TRAINING_RULES]
     work = tmp_path / "other"
     env = dict(os.environ, **OTHER_CPU_KIND)
-    res = subprocess.run(
+    res = run_process(
         [*snakemake_command(work, *SHARED_RUN_CONFIGS), "--cores", "2", "--set-threads", *two],
         capture_output=True,
         text=True,

@@ -15,7 +15,6 @@ import os
 import pickle
 import re
 import shutil
-import subprocess
 import tarfile
 import zipfile
 from pathlib import Path
@@ -24,7 +23,7 @@ import numpy as np
 import pytest
 import soundfile as sf
 import yaml
-from conftest import ROOT, load_config, merge, serve_folder, snakemake_command
+from conftest import ROOT, load_config, merge, run_process, serve_folder, snakemake_command
 
 from tooltransfer import provenance, steps, validate, vocabulary
 from tooltransfer.download import DownloadError, fetch
@@ -870,7 +869,7 @@ def snakemake(workdir, overlay, *args):
         "2",
         *args,
     ]
-    res = subprocess.run(cmd, capture_output=True, text=True)
+    res = run_process(cmd, capture_output=True, text=True)
     return res.returncode, res.stdout + res.stderr
 
 

@@ -1,6 +1,6 @@
 import pytest
 import yaml
-from conftest import ROOT, load_config
+from conftest import ROOT, load_config, run_process
 
 from tooltransfer.plan import ConfigError, make_plan, validate_config
 
@@ -186,12 +186,11 @@ def test_command_line_strings_that_do_not_parse_still_name_the_key(overlay, mess
 
 
 def _dry_run(tmp_path, *config_args):
-    import subprocess
 
     from conftest import snakemake_command
 
     cmd = [*snakemake_command(tmp_path), "-n", "--config", *config_args]
-    return subprocess.run(cmd, capture_output=True, text=True)
+    return run_process(cmd, capture_output=True, text=True)
 
 
 def test_nested_config_overrides_on_the_command_line(tmp_path):
@@ -221,11 +220,10 @@ def test_the_schema_and_the_wildcards_take_the_dataset_names_from_the_vocabulary
 
 def test_the_checks_do_not_import_the_planner():
     """plan imports validate; validate (and the error they share) never import plan."""
-    import subprocess
     import sys
 
     code = "import sys, tooltransfer.validate, tooltransfer.errors; sys.exit('tooltransfer.plan' in sys.modules)"
-    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+    assert run_process([sys.executable, "-c", code]).returncode == 0
     from tooltransfer import errors, plan
 
     assert plan.ConfigError is errors.ConfigError

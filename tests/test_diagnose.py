@@ -2,9 +2,11 @@
 
 import numpy as np
 import pytest
+from scipy.stats import ortho_group
 from test_protocol import FAST, context, turned
 
 from tooltransfer import diagnose
+from tooltransfer import kema as km
 from tooltransfer.protocol import ProtocolParams
 
 
@@ -48,6 +50,35 @@ def test_kema_correlations_of_a_rotated_target():
         assert np.all(np.isfinite(C[:, 0])) and np.all(np.abs(C[np.isfinite(C)]) <= 1 + 1e-12)
     # the first latent dimension orders the shared objects alike in both contexts
     assert np.all(out["shared"][:, 0] > 0.9)
+
+
+def test_rank_routes_count_by_matlabs_rule_and_measure_the_margin():
+    # exact singular values 3, 1e-3 and 1e-13 (ten times the tolerance 20 * eps(3)), rotated symmetric
+    Q = ortho_group.rvs(20, random_state=np.random.default_rng(3))
+    tol = 20 * np.spacing(3.0)
+    M = Q @ np.diag(np.r_[3.0, -1e-3, 10 * tol, np.zeros(17)]) @ Q.T
+    M = (M + M.T) / 2
+    out = diagnose.rank_routes(M)
+    assert out["svd"] == out["eigh"] == 3 == km.matlab_rank(M)
+    assert out["decades"] == pytest.approx(1.0, abs=0.05)  # the 10 x tol value; the zeros round to ~eps
+
+
+def test_kema_ranks_of_every_call_of_a_projection():
+    params = ProtocolParams(repeats=2, **FAST)
+    problem = dict(
+        source="metal-scissor_2-stirring-slow",
+        target="plastic-spoon_2-stirring-slow",
+        setting="aug",
+        modalities=["audio", "force"],
+        params=params,
+    )
+    records = diagnose.kema_ranks(context(1), context(2, turned), **problem)
+    assert [r["modality"] for r in records] == ["audio", "force"] * 2
+    summary = diagnose.rank_summary(records)
+    assert summary["problems"] == 4
+    # the ranks KEMA used are the SVD route's
+    for (_, _, (*_, info), _), r in zip(diagnose.kema_problems(context(1), context(2, turned), **problem), records):
+        assert info["ranks"]["KAK"] == r["KAK"]["svd"] and info["ranks"]["B"] == r["B"]["svd"]
 
 
 def test_diagnose_config_resolves_tl_for_the_arithmetic(tmp_path):

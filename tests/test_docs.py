@@ -12,11 +12,10 @@ citations either.
 """
 
 import re
-import subprocess
 from pathlib import Path
 
 import pytest
-from conftest import ROOT
+from conftest import ROOT, run_process
 
 #: the documentation the README points to, each in its own words
 DOCS = (
@@ -42,7 +41,7 @@ OUTPUTS = ("results/", "resources/", "logs/", "benchmarks/", ".snakemake/")
 
 def tracked_text_files() -> list[Path]:
     """The repository's text files (``git ls-files`` plus untracked, not ignored)."""
-    res = subprocess.run(
+    res = run_process(
         ["git", "ls-files", "--cached", "--others", "--exclude-standard"],
         cwd=ROOT,
         capture_output=True,

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import ROOT, snakemake_command
+from conftest import ROOT, run_process, snakemake_command
 
 from tooltransfer.io import atomic, locks
 
@@ -169,7 +169,7 @@ def test_a_new_run_supersedes_a_dead_one_but_not_a_live_one(tmp_path, run_env):
     assert locks.begin_run(tmp_path) == locks.run_token()  # the dead run is superseded
     assert run_file.read_text() == locks.run_token() + "\n"
     code = "from tooltransfer.io.locks import begin_run; print(begin_run())"
-    other = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True)
+    other = run_process([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True)
     assert other.stdout.strip() == "None"  # this (live) process's run keeps the token
     assert run_file.read_text() == locks.run_token() + "\n"
 
@@ -256,7 +256,7 @@ def _race_snakemake(workdir, epochs, *args, background=False):
     if background:
         with open(workdir.parent / "background.out", "w") as out:
             return subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
-    res = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    res = run_process(cmd, capture_output=True, text=True, check=False)
     return res.returncode, res.stdout + res.stderr
 
 
@@ -370,7 +370,7 @@ def step(log):
 
 run_logged({str(tmp_path / "job.log")!r}, step)
 """
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
+    res = run_process([sys.executable, "-c", code], capture_output=True, text=True, check=False)
     assert res.returncode == 1 and res.stderr == "ERROR: data/x.csv: no valid row\n"
     assert not marker.exists()  # the interpreter was not unwound
     text = (tmp_path / "job.log").read_text()

@@ -149,42 +149,54 @@ def test_matlab_rank_tolerance_differs_from_numpy():
     assert km.matlab_tolerance(s, A.shape) == n * np.spacing(1.99) == n * EPS
 
 
-def test_symmetric_rank_from_eigenvalues_equals_svd_rank():
-    rng = np.random.default_rng(4)
-    n = 60
-    Q = ortho_group.rvs(n, random_state=rng)
-    ev = np.r_[3.0, -2.5, 1.0, -1e-3, 1e-9, -1e-11, np.zeros(n - 6)]
-    M = Q @ np.diag(ev) @ Q.T
-    M = (M + M.T) / 2.0
-    assert np.array_equal(M, M.T)
-    sv = scipy.linalg.svdvals(M)
-    w = scipy.linalg.eigvalsh(M)
-    np.testing.assert_allclose(np.sort(np.abs(w))[::-1], sv, rtol=0, atol=n * EPS * sv[0])
-    assert matlab_rank(M) == matlab_rank(M, symmetric=True) == 6
-    with pytest.raises(ValueError, match="symmetric"):
-        matlab_rank(M + np.triu(np.full((n, n), 1e-3), 1), symmetric=True)
-
-
-def test_kema_matrices_symmetric_and_ranks_match_literal_svd():
-    X1, y1, X2, y2, Xt = small_problem(5)
+def kema_matrices(X1, y1, X2, y2, sigma_scale=15.0):
+    """KEMA's KAK and B as formed, and MATLAB's literal ``K*A*K`` / ``K*B*K``."""
     D1, S1 = km._distances(X1)
     D2, S2 = km._distances(X2)
-    K1 = km.rbf_kernel(S1, km.rbf_sigma(D1))
-    K2 = km.rbf_kernel(S2, km.rbf_sigma(D2))
+    K1 = km.rbf_kernel(S1, km.rbf_sigma(D1, sigma_scale))
+    K2 = km.rbf_kernel(S2, km.rbf_sigma(D2, sigma_scale))
     W = scipy.linalg.block_diag(km.knn_graph(D1), km.knn_graph(D2))
     _, Y = np.unique(np.r_[y1, y2], return_inverse=True)
     Ws, Wd = km.class_graphs(Y + 1, W.sum())
     A = 0.5 * km.laplacian(W) + 0.5 * km.laplacian(Ws)
     Bm = km.laplacian(Wd)
-    KAK, B = km._sandwich(K1, K2, A), km._sandwich(K1, K2, Bm)
-    assert np.array_equal(KAK, KAK.T) and np.array_equal(B, B.T)
     Kb = scipy.linalg.block_diag(K1, K2)
-    KAK_lit, KBK_lit = Kb @ A @ Kb, Kb @ Bm @ Kb  # MATLAB's K*A*K, not exactly symmetric
+    return km._sandwich(K1, K2, A), km._sandwich(K1, K2, Bm), Kb @ A @ Kb, Kb @ Bm @ Kb
+
+
+def decades_from_tolerance(M):
+    """How far (in decades) the singular value nearest MATLAB's tolerance sits from it."""
+    s = scipy.linalg.svdvals(M)
+    s = s[s > 0]
+    return float(np.min(np.abs(np.log10(s / km.matlab_tolerance(s, M.shape)))))
+
+
+def test_kema_matrices_symmetric_and_ranks_match_literal_svd():
+    # a narrow kernel: every singular value sits over a decade from MATLAB's tolerance, so
+    # KEMA's blockwise-symmetric matrices and MATLAB's literal products must have one rank
+    X1, y1, X2, y2, Xt = small_problem(5)
+    KAK, B, KAK_lit, KBK_lit = kema_matrices(X1, y1, X2, y2, sigma_scale=0.5)
+    assert np.array_equal(KAK, KAK.T) and np.array_equal(B, B.T)
     np.testing.assert_allclose(KAK, KAK_lit, rtol=0, atol=1e-12 * np.abs(KAK_lit).max())
     np.testing.assert_allclose(B, (KBK_lit + KBK_lit.T) / 2, rtol=0, atol=1e-12 * np.abs(B).max())
-    _, _, _, info = kema(X1, y1, X2, y2, Xt, return_info=True)
+    assert min(decades_from_tolerance(M) for M in (KAK, B, KAK_lit, KBK_lit)) > 1.0
+    _, _, _, info = kema(X1, y1, X2, y2, Xt, sigma_scale=0.5, return_info=True)
     assert info["ranks"]["KAK"] == matlab_rank(KAK) == matlab_rank(KAK_lit)
     assert info["ranks"]["KBK"] == info["ranks"]["B"] == matlab_rank(B) == matlab_rank(KBK_lit)
+
+
+def test_ranks_follow_matlabs_svd_rule_where_a_value_sits_at_the_tolerance():
+    # the paper's kernel on this problem puts a singular value of KAK within 0.001 decade of
+    # the tolerance: counted from eigenvalue magnitudes, the rank depends on the CPU and the
+    # LAPACK kernels (17 on some AMD EPYC CPUs under OpenBLAS's Haswell/Zen kernels, 16 by the
+    # SVD); KEMA counts by the SVD, as MATLAB's rank does
+    X1, y1, X2, y2, Xt = small_problem(5)
+    KAK, B, _, _ = kema_matrices(X1, y1, X2, y2)
+    assert decades_from_tolerance(KAK) < 0.01
+    _, _, _, info = kema(X1, y1, X2, y2, Xt, return_info=True)
+    assert info["ranks"]["KAK"] == matlab_rank(KAK)
+    assert info["ranks"]["KBK"] == info["ranks"]["B"] == matlab_rank(B)
+    assert info["n_eig"] == min(matlab_rank(KAK), matlab_rank(B))
 
 
 def test_pencil_keeps_the_largest_magnitude_pairs_then_sorts_ascending():
@@ -195,10 +207,10 @@ def test_pencil_keeps_the_largest_magnitude_pairs_then_sorts_ascending():
     B = (B + B.T) / 2
     KAK = rng.normal(size=(n, n))
     KAK = KAK @ KAK.T
-    lam_all, _, r, fallback = km._solve_pencil(KAK, B, rank_kak=n)
-    assert r == 8 and not fallback and lam_all.size == 8
+    lam_all, _, fallback = km._solve_pencil(KAK, B, rank_kak=n, rank_b=km.matlab_rank(B))
+    assert km.matlab_rank(B) == 8 and not fallback and lam_all.size == 8
     assert np.all(np.diff(lam_all) >= 0)
-    lam5, U5, _, _ = km._solve_pencil(KAK, B, rank_kak=5)
+    lam5, U5, _ = km._solve_pencil(KAK, B, rank_kak=5, rank_b=8)
     np.testing.assert_allclose(lam5, lam_all[-5:], rtol=1e-10)  # as eigs(..., 'LM') deflation
     # generalized eigenpairs of the reduced pencil, normalised to u' B u = 1
     np.testing.assert_allclose(U5.T @ B @ U5, np.eye(5), atol=1e-9)
@@ -216,8 +228,8 @@ def test_pencil_falls_back_to_general_solver_when_reduced_b_is_indefinite():
     B = (B + B.T) / 2
     KAK = rng.normal(size=(n, n))
     KAK = KAK @ KAK.T
-    lam, U, r, fallback = km._solve_pencil(KAK, B, rank_kak=n)
-    assert fallback and r == 3 and lam.size == 3
+    lam, U, fallback = km._solve_pencil(KAK, B, rank_kak=n, rank_b=km.matlab_rank(B))
+    assert fallback and km.matlab_rank(B) == 3 and lam.size == 3
     assert np.all(np.diff(lam.real) >= 0)
     w, E = scipy.linalg.eigh(B)
     P = E[:, np.abs(w) > 1e-8]

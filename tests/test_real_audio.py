@@ -8,14 +8,13 @@ The file itself cannot be fetched from the test machines: the tests serve a file
 import hashlib
 import json
 import shutil
-import subprocess
 import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
-from conftest import ROOT, load_config, planned_jobs, run_snakemake, serve_folder, write_numpy1_pickle
+from conftest import ROOT, load_config, planned_jobs, run_process, run_snakemake, serve_folder, write_numpy1_pickle
 
 from tooltransfer import vocabulary
 from tooltransfer.download import fetch
@@ -141,8 +140,8 @@ def test_dev_split_is_tracked_with_the_checksum_docs_data_gives():
     path = ROOT / DEV_FILE
     assert hashlib.sha256(path.read_bytes()).hexdigest() == DEV_SHA256
     assert DEV_SHA256 in (ROOT / "docs" / "data.md").read_text()
-    tracked = subprocess.run(["git", "ls-files", "--error-unmatch", DEV_FILE], cwd=ROOT, capture_output=True)
-    ignored = subprocess.run(["git", "check-ignore", "-q", DEV_FILE], cwd=ROOT)
+    tracked = run_process(["git", "ls-files", "--error-unmatch", DEV_FILE], cwd=ROOT, capture_output=True)
+    ignored = run_process(["git", "check-ignore", "-q", DEV_FILE], cwd=ROOT)
     assert ignored.returncode == 1, f"{DEV_FILE} is hidden by .gitignore"
     assert tracked.returncode == 0, f"{DEV_FILE} is not tracked"
     contexts = load_discretized(path)

@@ -6,11 +6,10 @@ Both tests are slow.
 """
 
 import os
-import subprocess
 import sys
 
 import pytest
-from conftest import ROOT, skip_or_fail
+from conftest import ROOT, run_process, skip_or_fail
 
 sys.path.insert(0, str(ROOT / "tests" / "report"))
 import check_report  # noqa: E402
@@ -28,7 +27,7 @@ def chromium():
 
 def test_report_renders_every_table_and_figure_in_chromium(chromium, tmp_path):
     shots = tmp_path / "screenshots"
-    res = subprocess.run(
+    res = run_process(
         [
             sys.executable,
             str(ROOT / "tests" / "report" / "check_report.py"),

@@ -16,7 +16,7 @@ import subprocess
 import sys
 
 import pytest
-from conftest import ROOT, skip_or_fail, snakemake_command
+from conftest import ROOT, run_process, skip_or_fail, snakemake_command
 
 pytestmark = pytest.mark.slow
 
@@ -41,9 +41,9 @@ def dry_run(tmp_path, *configs, extra=()):
         str(ROOT / "profiles" / "slurm"),
         *extra,
     ]
-    res = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path)
+    res = run_process(cmd, capture_output=True, text=True, cwd=tmp_path)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
-    counted = subprocess.run(
+    counted = run_process(
         [sys.executable, str(ROOT / "tests" / "slurm" / "count_jobs.py")],
         input=res.stdout + res.stderr,
         capture_output=True,

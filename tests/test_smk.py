@@ -1,11 +1,11 @@
 """run_step: a workflow script's one way to call its step, with the rule's names as keywords."""
 
 import json
-import subprocess
 import sys
 import textwrap
 
 import pytest
+from conftest import run_process
 
 SNAKEFILE = """
 rule all:
@@ -45,6 +45,7 @@ import json
 from pathlib import Path
 
 from tooltransfer.smk import run_step
+from conftest import run_process
 
 
 def step(*, one, many, result, k, table, name, threads, log):
@@ -58,7 +59,7 @@ run_step(snakemake, step)  # noqa: F821
 
 
 def snakemake(tmp_path, *targets):
-    return subprocess.run(
+    return run_process(
         [sys.executable, "-m", "snakemake", "--cores", "1", *targets], cwd=tmp_path, capture_output=True, text=True
     )
 

@@ -3,14 +3,13 @@ shared run (tests/conftest.py), the slow ones make runs of their own."""
 
 import json
 import shutil
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
-from conftest import ROOT, SHARED_RUN_CONFIGS, load_config, planned_jobs, run_snakemake, snakemake_command
+from conftest import ROOT, SHARED_RUN_CONFIGS, load_config, planned_jobs, run_process, run_snakemake, snakemake_command
 
 # The tiny smoke-test config shipped with the workflow (also used by the scripts).
 TINY = yaml.safe_load((ROOT / "config" / "tiny.yaml").read_text())
@@ -251,7 +250,7 @@ MS_JOBS = {"align_multi_source", "classify_multi_source", "make_multi_source_tab
 def test_planning_imports_neither_torch_nor_the_signal_model(tmp_path):
     """A dry run parses the workflow without torch or scipy (its signal processing or linear algebra)."""
     python, *rest = snakemake_command(tmp_path, ROOT / "config" / "tiny.yaml")
-    res = subprocess.run([python, "-X", "importtime", *rest, "-n", "-q"], capture_output=True, text=True)
+    res = run_process([python, "-X", "importtime", *rest, "-n", "-q"], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr[-3000:]
     imported = {line.rsplit("|", 1)[1].strip() for line in res.stderr.splitlines() if line.startswith("import time:")}
     assert "tooltransfer.plan" in imported  # the workflow was parsed
@@ -309,10 +308,10 @@ def test_multi_source_group_runs_and_is_compared_with_its_sources(shared_run, tm
 
 
 def test_lint_is_clean_and_rules_are_snakefmt_formatted():
-    lint = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], cwd=ROOT, capture_output=True, text=True)
+    lint = run_process([sys.executable, "-m", "snakemake", "--lint"], cwd=ROOT, capture_output=True, text=True)
     assert lint.returncode == 0 and "Lints for" not in lint.stdout + lint.stderr, lint.stdout[-3000:]
     files = [str(ROOT / "Snakefile"), *map(str, sorted((ROOT / "workflow" / "rules").glob("*.smk")))]
-    fmt = subprocess.run(["snakefmt", "--check", *files], capture_output=True, text=True)
+    fmt = run_process(["snakefmt", "--check", *files], capture_output=True, text=True)
     assert fmt.returncode == 0, fmt.stderr[-2000:]
 
 

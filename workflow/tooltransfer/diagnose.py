@@ -69,12 +69,11 @@ def paired_summary(base: list[dict], other: list[dict]) -> list[dict]:
     return out
 
 
-def kema_correlations(source_data, target_data, *, source, target, setting, modalities, params) -> dict:
-    """Class-mean correlations of faithful KEMA's latent dimensions, per repeat and modality.
+def kema_problems(source_data, target_data, *, source, target, setting, modalities, params):
+    """Every KEMA call of one projection in one setting, as the alignment job makes it.
 
-    Returns ``{"shared": C, "novel": C, "novel_aligned": C}``, each ``(repeats * modalities,
-    n_components)`` with NaN beyond the dimensions KEMA kept; ``novel_aligned`` after the sign
-    alignment (learnt on the shared classes) of the aligned variant.
+    Yields ``(split, modality, (Z1, Z2, Zt, info), sets)`` per repeat and modality; ``sets``
+    holds the alignment rows (``align_source``, ``align_target``, ``target_novel``).
     """
     from . import kema
     from .protocol import alignment_sets, projection_split_plan
@@ -83,8 +82,6 @@ def kema_correlations(source_data, target_data, *, source, target, setting, moda
     objects, trials, splits, _ = projection_split_plan(
         source_data, target_data, source=source, target=target, params=params, modalities=modalities
     )
-    width = params.kema.get("n_components", 100)
-    out = {"shared": [], "novel": [], "novel_aligned": []}
     for r, sp in enumerate(splits):
         for m in modalities:
             st = alignment_sets(
@@ -101,7 +98,7 @@ def kema_correlations(source_data, target_data, *, source, target, setting, moda
                 repeat=r,
             )
             a, b, nt = st["align_source"], st["align_target"], st["target_novel"]
-            Z1, Z2, Zt = kema.kema(
+            out = kema.kema(
                 a.X,
                 a.y,
                 b.X,
@@ -109,19 +106,76 @@ def kema_correlations(source_data, target_data, *, source, target, setting, moda
                 nt.X,
                 rng=stable_seed("kema", params.seed, source, target, r, m),
                 sigma_mean=params.kema_sigma_mean,
+                return_info=True,
                 **params.kema,
             )
-            test = np.isin(nt.trial, sp.for_modality(m).test_trials)
-            signs = kema.sign_alignment(Z1, a.y, Z2, b.y)
-            for name, c in (
-                ("shared", kema.class_mean_correlations(Z1, a.y, Z2, b.y)),
-                ("novel", kema.class_mean_correlations(Z1, a.y, Zt[test], nt.y[test])),
-                ("novel_aligned", kema.class_mean_correlations(Z1, a.y, Zt[test] * signs, nt.y[test])),
-            ):
-                row = np.full(width, np.nan)
-                row[: len(c)] = c
-                out[name].append(row)
+            yield sp, m, out, st
+
+
+def kema_correlations(source_data, target_data, **problem) -> dict:
+    """Class-mean correlations of faithful KEMA's latent dimensions, per repeat and modality.
+
+    ``problem``: :func:`kema_problems`' keywords. Returns ``{"shared": C, "novel": C,
+    "novel_aligned": C}``, each ``(repeats * modalities, n_components)`` with NaN beyond the
+    dimensions KEMA kept; ``novel_aligned`` after the sign alignment (learnt on the shared
+    classes) of the aligned variant.
+    """
+    from . import kema
+
+    width = problem["params"].kema.get("n_components", 100)
+    out = {"shared": [], "novel": [], "novel_aligned": []}
+    for sp, m, (Z1, Z2, Zt, _), st in kema_problems(source_data, target_data, **problem):
+        a, b, nt = st["align_source"], st["align_target"], st["target_novel"]
+        test = np.isin(nt.trial, sp.for_modality(m).test_trials)
+        signs = kema.sign_alignment(Z1, a.y, Z2, b.y)
+        for name, c in (
+            ("shared", kema.class_mean_correlations(Z1, a.y, Z2, b.y)),
+            ("novel", kema.class_mean_correlations(Z1, a.y, Zt[test], nt.y[test])),
+            ("novel_aligned", kema.class_mean_correlations(Z1, a.y, Zt[test] * signs, nt.y[test])),
+        ):
+            row = np.full(width, np.nan)
+            row[: len(c)] = c
+            out[name].append(row)
     return {k: np.array(v) for k, v in out.items()}
+
+
+def rank_routes(M) -> dict:
+    """MATLAB's rank rule on M two ways: on the SVD (KEMA's, MATLAB's) and on the magnitudes
+    of ``eigh``'s eigenvalues (equal for an exactly symmetric M up to rounding), and how
+    many decades from the tolerance the value nearest it sits."""
+    import scipy.linalg
+
+    from . import kema
+
+    s = scipy.linalg.svdvals(M)
+    w = np.abs(scipy.linalg.eigh(M, eigvals_only=True, driver="evd", check_finite=False))
+    tol = kema.matlab_tolerance(s, M.shape)
+    pos = s[s > 0]
+    return {
+        "svd": int(np.count_nonzero(s > tol)),
+        "eigh": int(np.count_nonzero(w > kema.matlab_tolerance(w, M.shape))),
+        "decades": float(np.min(np.abs(np.log10(pos / tol)))) if pos.size else float("inf"),
+    }
+
+
+def kema_ranks(source_data, target_data, **problem) -> list[dict]:
+    """:func:`rank_routes` of KAK and B for every KEMA call of one projection and setting."""
+    return [
+        {"modality": m, "KAK": rank_routes(info["pencil"]["KAK"]), "B": rank_routes(info["pencil"]["B"])}
+        for _, m, (*_, info), _ in kema_problems(source_data, target_data, **problem)
+    ]
+
+
+def rank_summary(records: list[dict]) -> dict:
+    """Counts over :func:`kema_ranks` records: problems, values within 0.1 decade of the
+    tolerance, and where the two routes count differently, per matrix."""
+    out = {"problems": len(records)}
+    for name in ("KAK", "B"):
+        out[name] = {
+            "within_0.1_decade": sum(r[name]["decades"] < 0.1 for r in records),
+            "eigh_differs_from_svd": sum(r[name]["eigh"] != r[name]["svd"] for r in records),
+        }
+    return out
 
 
 def band_summary(C: np.ndarray, bands=BANDS) -> list[dict]:
@@ -212,15 +266,15 @@ def _run_one(job):
     return res["task"], fused_means(res)
 
 
-def _correlations_one(job):
+def _kema_one(job):
     from .protocol import ProtocolParams
     from .threads import limited_threads
 
-    results, config, source, target, setting = job
+    what, results, config, source, target, setting = job
     with limited_threads(1):
         src, tgt = _features(results, source), _features(results, target)
         mods = [m for m in vocabulary.MODALITIES if m in config["contexts"]["modalities"] and m in src.X]
-        return kema_correlations(
+        return {"kema-correlations": kema_correlations, "kema-ranks": kema_ranks}[what](
             src,
             tgt,
             source=source,
@@ -231,9 +285,17 @@ def _correlations_one(job):
         )
 
 
+def _openblas_kernels() -> str:
+    """The kernels OpenBLAS runs with in a worker: its core name, as threadpoolctl reports it."""
+    from threadpoolctl import threadpool_info
+
+    names = {i.get("architecture") for i in threadpool_info() if i.get("internal_api") == "openblas"}
+    return ", ".join(sorted(n for n in names if n)) or "unknown"
+
+
 def main(argv=None) -> int:  # pragma: no cover - exercised by hand
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("command", choices=["compare", "kema-correlations"])
+    ap.add_argument("command", choices=["compare", "kema-correlations", "kema-ranks"])
     ap.add_argument("arms", nargs="*", help="SECTION.KEY=VALUE[,SECTION.KEY=VALUE...], one per arm (compare)")
     ap.add_argument("--configfile", nargs="*", default=[])
     ap.add_argument("--results", default="results")
@@ -285,8 +347,14 @@ def main(argv=None) -> int:  # pragma: no cover - exercised by hand
                     {"overrides": arm.split(","), "summary": by_group(base, [m for _, m in runs(other)])}
                 )
         else:
-            parts = list(ex.map(_correlations_one, [(args.results, config, s, t, args.setting) for s, t in pairs]))
+            jobs = [(args.command, args.results, config, s, t, args.setting) for s, t in pairs]
+            parts = list(ex.map(_kema_one, jobs))
             out = {"setting": args.setting, "variant": config["protocol"]["variant"], "projections": len(pairs)}
+        if args.command == "kema-ranks":
+            out["arithmetic"] = config["arithmetic"]
+            out["openblas"] = ex.submit(_openblas_kernels).result()  # in a worker, as computed
+            out |= rank_summary([r for p in parts for r in p])
+        elif args.command == "kema-correlations":
             for name in ("shared", "novel", "novel_aligned"):
                 C = np.concatenate([p[name] for p in parts])
                 out[name] = {

@@ -16,10 +16,10 @@ quirks included. Rows are samples. The decisions the original leaves open:
 * **Symmetry and ranks.** ``KAK`` and ``KBK`` are formed blockwise (``K`` is block
   diagonal) and made exactly symmetric (diagonal blocks ``(P + P.T) / 2``, lower block = the
   upper one transposed; MATLAB's ``K*A*K`` differs from this by rounding only), so
-  ``KBK`` *is* ``B = (KBK + KBK.T) / 2``. For an exactly symmetric matrix the singular values
-  are the absolute eigenvalues, so the MATLAB-rule ranks (:func:`matlab_rank`) are counted
-  from ``eigh`` magnitudes: ``rank KBK = rank B`` from the same ``eigh(B)`` that gives ``V``,
-  ``rank KAK`` from ``eigvalsh(KAK)``.
+  ``KBK`` *is* ``B = (KBK + KBK.T) / 2``. Both ranks are MATLAB's rule on an SVD
+  (:func:`matlab_rank`), as MATLAB's ``rank`` computes them: the absolute eigenvalues of a
+  symmetric matrix equal its singular values only up to rounding, and in real runs a value
+  sits close enough to the tolerance for the two routes to count differently.
 * **Reduced pencil.** ``V`` = eigenvectors of ``B`` whose ``|eigenvalue| > tol`` (the top
   ``r`` by magnitude, as ``eigs(B, r)``); ``eigh(Ar, Br)`` gives all ``r`` pairs. Of these the
   ``n_eig = min(rank KAK, rank KBK)`` of largest magnitude are kept (what MATLAB's deflation
@@ -74,23 +74,14 @@ def _rank_from_singular_values(singular_values, shape) -> int:
     return int(np.count_nonzero(s > matlab_tolerance(s, shape)))
 
 
-def matlab_rank(M, *, symmetric: bool = False) -> int:
-    """Numerical rank by MATLAB's rule: singular values above ``max(shape) * eps(s_max)``.
-
-    ``symmetric=True`` takes the singular values as the absolute eigenvalues (valid only for
-    an exactly symmetric matrix, which is checked).
-    """
+def matlab_rank(M) -> int:
+    """Numerical rank by MATLAB's rule: singular values (SVD) above ``max(shape) * eps(s_max)``."""
     M = np.asarray(M, dtype=np.float64)
     if M.ndim != 2:
         raise ValueError(f"M: expected a 2-D matrix, got shape {M.shape}")
     if M.size == 0:
         return 0
-    if symmetric:
-        if M.shape[0] != M.shape[1] or not np.array_equal(M, M.T):
-            raise ValueError("M: symmetric=True needs an exactly symmetric matrix")
-        s = scipy.linalg.eigh(M, eigvals_only=True, check_finite=False)
-    else:
-        s = scipy.linalg.svd(M, compute_uv=False, check_finite=False)
+    s = scipy.linalg.svd(M, compute_uv=False, check_finite=False)
     return _rank_from_singular_values(s, M.shape)
 
 
@@ -245,16 +236,16 @@ def _pad(X, y, min_rows, rng):
 
 
 # ----------------------------------------------------------------------------- KEMA
-def _solve_pencil(KAK, B, rank_kak):
+def _solve_pencil(KAK, B, rank_kak, rank_b):
     """Reduced generalized eigenproblem ``KAK u = lambda B u`` (docs/kema.md, steps 5-6).
 
-    Returns the kept eigenvalues (ascending, ``min(rank KAK, rank B)`` of largest magnitude),
-    their eigenvectors U in the full space (columns, ``u' Br u = 1``), ``rank B`` and whether
-    the non-symmetric fallback solver was needed.
+    ``V`` is the ``rank_b`` eigenvectors of ``B`` of largest magnitude. Returns the kept
+    eigenvalues (ascending, ``min(rank_kak, rank_b)`` of largest magnitude), their
+    eigenvectors U in the full space (columns, ``u' Br u = 1``) and whether the non-symmetric
+    fallback solver was needed.
     """
     w, V = scipy.linalg.eigh(B, driver="evd", check_finite=False)
-    r = _rank_from_singular_values(w, B.shape)  # singular values of symmetric B = |w|
-    V = V[:, np.argsort(-np.abs(w), kind="stable")[:r]]
+    V = V[:, np.argsort(-np.abs(w), kind="stable")[:rank_b]]
     Ar = V.T @ KAK @ V
     Br = V.T @ B @ V
     Ar = (Ar + Ar.T) / 2.0
@@ -268,10 +259,10 @@ def _solve_pencil(KAK, B, rank_kak):
         u = u / np.sqrt(np.einsum("ij,ij->j", u.conj(), Br @ u).astype(complex))
     else:
         u = u / np.sqrt(np.einsum("ij,ij->j", u, Br @ u))
-    n_eig = min(rank_kak, r)
+    n_eig = min(rank_kak, rank_b)
     keep = np.argsort(-np.abs(lam), kind="stable")[:n_eig]
     keep = keep[np.argsort(lam[keep].real, kind="stable")]
-    return lam[keep], V @ u[:, keep], r, fallback
+    return lam[keep], V @ u[:, keep], fallback
 
 
 def kema(
@@ -302,7 +293,7 @@ def kema(
     ``n_components`` (nV), ``classes`` (label of class 1, 2, ...), ``pad_index`` (rows
     duplicated per domain), ``projections`` (P1, P2, Pt before z-scoring, padded rows
     included), ``zscore`` ((mean1, std1), (mean2, std2)), ``signs`` (applied to domain 2),
-    ``general_solver``.
+    ``general_solver``, ``pencil`` (the ``KAK`` and ``B`` whose ranks were counted).
     ``rng`` (Generator or seed; None = seed 0) draws the rows duplicated in a domain with
     fewer than ``min_rows`` rows. ``blas_threads`` limits the BLAS thread pool during the call
     (None: leave it); at these sizes threading costs more than it gains.
@@ -396,9 +387,8 @@ def _kema(
     B = _sandwich(K1, K2, Bm)  # = (KBK + KBK.T) / 2
 
     # 5.-6. reduced generalized eigenproblem
-    ev_kak = scipy.linalg.eigh(KAK, eigvals_only=True, driver="evd", check_finite=False)
-    rank_kak = _rank_from_singular_values(ev_kak, KAK.shape)
-    lam, U, rank_b, fallback = _solve_pencil(KAK, B, rank_kak)
+    rank_kak, rank_b = matlab_rank(KAK), matlab_rank(B)
+    lam, U, fallback = _solve_pencil(KAK, B, rank_kak, rank_b)
     rank_kbk = rank_b  # KBK is formed symmetric, so it is B
     nV = min(n_components, rank_kbk, rank_kak, lam.shape[0])
     if nV == 0:
@@ -434,6 +424,7 @@ def _kema(
         "projections": (P1, P2, Pt),
         "zscore": ((mean1, std1), (mean2, std2)),
         "signs": signs,
+        "pencil": {"KAK": KAK, "B": B},
     }
     return Z1, Z2, Zt, info
 
