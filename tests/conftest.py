@@ -130,10 +130,12 @@ def planned_jobs(res) -> dict[str, int]:
 
 def pytest_collection_modifyitems(config, items):
     """Under pytest-xdist, every test of the shared run goes to one worker (``--dist loadgroup``),
-    so that the tests which change it and put it back never overlap."""
+    so that the tests which change it and put it back never overlap; they are marked
+    ``shared_run`` (``-m "not shared_run"`` selects the unit tests alone)."""
     for item in items:
         if "shared_run" in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.xdist_group("shared_run"))
+            item.add_marker(pytest.mark.shared_run)
 
 
 def _coordination_dir(tmp_path_factory) -> Path:

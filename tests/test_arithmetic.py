@@ -35,7 +35,14 @@ def test_environment_pins_every_library_under_reproducible_only():
     env = arithmetic.environment("reproducible")
     assert env[arithmetic.MODE_VARIABLE] == "reproducible"
     assert {k: env[k] for k in arithmetic.PINS} == arithmetic.PINS
-    assert set(arithmetic.PINS) == {"MKL_CBWR", "ATEN_CPU_CAPABILITY", "ONEDNN_MAX_CPU_ISA", "OPENBLAS_CORETYPE"}
+    assert set(arithmetic.PINS) == {
+        "MKL_CBWR",
+        "ATEN_CPU_CAPABILITY",
+        "ONEDNN_MAX_CPU_ISA",
+        "OPENBLAS_CORETYPE",
+        "NPY_DISABLE_CPU_FEATURES",
+        "NUMBA_CPU_NAME",
+    }
     assert {k: env[k] for k in arithmetic.ONE_THREAD} == {k: "1" for k in arithmetic.ONE_THREAD}
     assert arithmetic.environment("fast") == {arithmetic.MODE_VARIABLE: "fast"}
     with pytest.raises(ValueError, match="config arithmetic: 'exact' is not one of reproducible, fast"):
@@ -54,12 +61,30 @@ def test_reproducible_resolves_auto_to_fp32_on_the_cpu_and_refuses_the_rest():
 
 def test_a_job_without_its_pins_or_without_avx2_is_refused():
     env = arithmetic.environment("reproducible")
-    arithmetic.check_job(env, flags={"avx2", "fma", "sse2"})
+    arithmetic.check_job(env, flags={"avx2", "fma", "sse2"}, dispatch=())
     arithmetic.check_job({arithmetic.MODE_VARIABLE: "fast"}, flags=set())  # fast: nothing to check
     with pytest.raises(RuntimeError, match=r"OPENBLAS_CORETYPE='Zen' instead of the pins"):
-        arithmetic.check_job({**env, "OPENBLAS_CORETYPE": "Zen"}, flags={"avx2", "fma"})
+        arithmetic.check_job({**env, "OPENBLAS_CORETYPE": "Zen"}, flags={"avx2", "fma"}, dispatch=())
+    with pytest.raises(RuntimeError, match=r"NPY_DISABLE_CPU_FEATURES=None instead of the pins"):
+        arithmetic.check_job({k: v for k, v in env.items() if k != "NPY_DISABLE_CPU_FEATURES"}, dispatch=())
+    with pytest.raises(RuntimeError, match=r"numpy dispatches to AVX512_SKX in this job although"):
+        arithmetic.check_job(env, flags={"avx2", "fma"}, dispatch=["AVX512_SKX"])
     with pytest.raises(RuntimeError, match=r"needs a CPU with avx2/fma; .* lacks avx2: set arithmetic: fast"):
-        arithmetic.check_job(env, flags={"sse2", "fma"})
+        arithmetic.check_job(env, flags={"sse2", "fma"}, dispatch=())
+
+
+def test_the_pins_switch_numpys_dispatch_beyond_avx2_off():
+    """A process started under the pins dispatches numpy's loops to nothing beyond AVX2
+    (X86_V3), whatever the CPU offers; numpy names every pinned-off target it knows."""
+    code = (
+        "import json, numpy\nfrom tooltransfer import arithmetic\n"
+        "print(json.dumps([arithmetic.numpy_dispatch(), numpy._core._multiarray_umath.__cpu_dispatch__]))"
+    )
+    env = {**os.environ, **arithmetic.environment("reproducible")}
+    out = run_process([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    beyond, targets = json.loads(out.stdout)
+    assert beyond == []
+    assert set(arithmetic.PINS["NPY_DISABLE_CPU_FEATURES"].split()) <= set(targets)
 
 
 def test_isa_levels_known_answers(tmp_path):

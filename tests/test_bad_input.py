@@ -10,6 +10,7 @@ downloads at the end go through to Table I.
 
 import copy
 import hashlib
+import io
 import json
 import os
 import pickle
@@ -1074,6 +1075,39 @@ def test_desktop_zip_with_archiver_cruft_unpacks(simulated, tmp_path):
     assert [p.name for p in dest.iterdir()] == [f"ur5_{TOOL}"]
     assert not [p for p in dest.rglob("*") if p.name in (".DS_Store", "__MACOSX") or p.name.startswith("._")]
     assert len(raw.scan_context(dest, TOOL, FAST)) == len(OBJECTS) * TRIALS
+
+
+@pytest.mark.parametrize(
+    ("kind", "member", "link", "message"),
+    [
+        ("zip", "top/../../evil.wav", None, "refusing unsafe member path 'top/../../evil.wav'"),
+        ("zip", "/etc/evil.wav", None, "refusing unsafe member path '/etc/evil.wav'"),
+        ("zip", "../.hidden", None, "refusing unsafe member path '../.hidden'"),
+        ("tar", "top/../../evil.wav", None, "refusing unsafe member path 'top/../../evil.wav'"),
+        ("tar", "/tmp/evil.wav", None, "refusing unsafe member path '/tmp/evil.wav'"),
+        ("tar", "top/ur5_x/link", "../../../etc/passwd", "refusing member 'top/ur5_x/link': its link"),
+        ("tar", "top/ur5_x/abs", "/etc/passwd", "refusing member 'top/ur5_x/abs': its link '/etc/passwd'"),
+    ],
+)
+def test_archive_members_leaving_the_folder_are_refused_by_name(simulated, tmp_path, kind, member, link, message):
+    """A ``..``, absolute or escaping-link member is refused naming it, never dropped as cruft."""
+    archive = tmp_path / f"ur5.{kind}"
+    if kind == "zip":
+        archive = _zip_tree(simulated, archive, prefix="top/", extra=[(member, b"x")])
+    else:
+        with tarfile.open(archive, "w") as tf:
+            tf.add(simulated, arcname="top")
+            info = tarfile.TarInfo(member)
+            if link is None:
+                info.size = 1
+                tf.addfile(info, io.BytesIO(b"x"))
+            else:
+                info.type, info.linkname = tarfile.SYMTYPE, link
+                tf.addfile(info)
+    with pytest.raises(ValueError) as err:
+        _unpack(archive, tmp_path / "unpacked")
+    assert one_line(err).startswith(f"{archive}: {message}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [archive.name]
 
 
 def test_raw_folder_inside_a_wrapping_folder_plans(data, tmp_path):

@@ -44,7 +44,14 @@ PINS = {
     "ONEDNN_MAX_CPU_ISA": "AVX2",
     # numpy's and scipy's OpenBLAS (KEMA, the encoders' transforms, features)
     "OPENBLAS_CORETYPE": "Haswell",
+    # numpy's own SIMD loops (log, exp, power, ...: the features' dB scale, KEMA's kernels):
+    # its AVX2 level (X86_V3) at most, the dispatch targets beyond it switched off
+    "NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR",
+    # numba's code generation (librosa's jitted helpers): for an AVX2 CPU, not the host's
+    "NUMBA_CPU_NAME": "haswell",
 }
+#: numpy's run-time dispatch targets beyond the pinned AVX2 level (numpy 2.4's names)
+NUMPY_BEYOND_AVX2 = ("X86_V4", "AVX512_ICL", "AVX512_SPR", "AVX512F", "AVX512_SKX", "AVX512_CLX", "AVX512_CNL")
 #: CPU flags (as in /proc/cpuinfo) that the pinned code path needs
 PINNED_FLAGS = ("avx2", "fma")
 #: the libraries whose versions decide the arithmetic
@@ -142,8 +149,17 @@ def isa_level(flags) -> str:
     return "below AVX2"
 
 
-def check_job(environ=None, flags=None) -> None:
-    """Refuse, in one line, a ``reproducible`` job whose pins are missing or whose CPU lacks AVX2."""
+def numpy_dispatch() -> list[str]:
+    """The SIMD targets numpy dispatches to in this process beyond the pinned AVX2 level."""
+    import numpy as np
+
+    features = np._core._multiarray_umath.__cpu_features__
+    return [name for name in NUMPY_BEYOND_AVX2 if features.get(name)]
+
+
+def check_job(environ=None, flags=None, dispatch=None) -> None:
+    """Refuse, in one line, a ``reproducible`` job whose pins are missing or not in effect, or
+    whose CPU lacks AVX2. ``dispatch``: numpy's targets beyond AVX2 (default: this process's)."""
     environ = os.environ if environ is None else environ
     if environ.get(MODE_VARIABLE) != "reproducible":
         return
@@ -152,6 +168,12 @@ def check_job(environ=None, flags=None) -> None:
         raise RuntimeError(
             f"arithmetic reproducible: this job's environment has {', '.join(wrong)} instead of the pins "
             f"{', '.join(f'{k}={v}' for k, v in PINS.items())} (run it through the Snakefile, which sets them)"
+        )
+    dispatch = numpy_dispatch() if dispatch is None else list(dispatch)
+    if dispatch:
+        raise RuntimeError(
+            f"arithmetic reproducible: numpy dispatches to {', '.join(dispatch)} in this job although "
+            f"NPY_DISABLE_CPU_FEATURES is set (numpy was imported before the pins were set)"
         )
     flags = cpu_flags() if flags is None else set(flags)
     missing = [f for f in PINNED_FLAGS if f not in flags]

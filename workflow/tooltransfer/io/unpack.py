@@ -11,7 +11,7 @@ from __future__ import annotations
 import shutil
 import tarfile
 import zipfile
-from pathlib import Path, PurePosixPath
+from pathlib import Path, PurePosixPath, PureWindowsPath
 
 from .raw import RawFormatError, check_root, dataset_root, is_cruft
 
@@ -24,6 +24,30 @@ def partial_path(dest) -> Path:
 
 def _is_cruft_member(name: str) -> bool:
     return any(is_cruft(part) for part in PurePosixPath(name).parts)
+
+
+def _escapes(path: str) -> bool:
+    """Whether a member path (or a link target, from the archive's top) leaves the archive's
+    top folder: absolute, a drive, or more ``..`` than folders above it."""
+    if PurePosixPath(path).is_absolute() or PureWindowsPath(path).anchor:
+        return True
+    depth = 0
+    for part in PurePosixPath(path.replace("\\", "/")).parts:
+        depth += -1 if part == ".." else part != "."
+        if depth < 0:
+            return True
+    return False
+
+
+def _check_member(archive, name: str, link: str | None = None, *, hard: bool = False) -> None:
+    """Refuse, naming it, a member whose path or link target escapes the unpacking folder
+    (checked before archiver cruft is dropped: a ``..`` member is not cruft)."""
+    if ".." in PurePosixPath(name.replace("\\", "/")).parts or _escapes(name):
+        raise ValueError(f"{archive}: refusing unsafe member path {name!r}")
+    if link is not None:
+        target = link if hard else str(PurePosixPath(name).parent / link)
+        if PurePosixPath(link).is_absolute() or _escapes(target):
+            raise ValueError(f"{archive}: refusing member {name!r}: its link {link!r} points out of the archive")
 
 
 def _check_bounds(archive, n_members: int, n_bytes: int, max_members: int, max_bytes: int) -> None:
@@ -39,11 +63,9 @@ def _check_bounds(archive, n_members: int, n_bytes: int, max_members: int, max_b
 
 def _extract_zip(archive, tmp: Path, max_members: int, max_bytes: int) -> None:
     with zipfile.ZipFile(archive) as zf:
+        for m in zf.infolist():
+            _check_member(archive, m.filename)
         members = [m for m in zf.infolist() if not _is_cruft_member(m.filename)]
-        for m in members:
-            p = PurePosixPath(m.filename)
-            if p.is_absolute() or ".." in p.parts or Path(m.filename).is_absolute():
-                raise ValueError(f"{archive}: refusing unsafe member path {m.filename!r}")
         # a member's declared size bounds what zipfile writes of it
         _check_bounds(archive, len(members), sum(m.file_size for m in members), max_members, max_bytes)
         for m in members:
@@ -52,6 +74,8 @@ def _extract_zip(archive, tmp: Path, max_members: int, max_bytes: int) -> None:
 
 def _extract_tar(archive, tmp: Path, max_members: int, max_bytes: int) -> None:
     with tarfile.open(archive) as tf:
+        for m in tf.getmembers():
+            _check_member(archive, m.name, m.linkname if m.issym() or m.islnk() else None, hard=m.islnk())
         members = [m for m in tf.getmembers() if not _is_cruft_member(m.name)]
         _check_bounds(archive, len(members), sum(m.size for m in members if m.isfile()), max_members, max_bytes)
         tf.extractall(tmp, members=members, filter="data")
