@@ -5,9 +5,10 @@ import os
 from snakemake.utils import min_version
 
 from tooltransfer import arithmetic
+from tooltransfer.code import BASEDIR_VARIABLE as CODE_VARIABLE
 from tooltransfer.io.locks import begin_run, claim as claim_lock
 from tooltransfer.overrides import typed_config
-from tooltransfer.plan import validate_config
+from tooltransfer.plan import schema_ordered, validate_config
 from tooltransfer.variants import resolve as resolve_variant
 
 min_version("9.0")
@@ -27,11 +28,18 @@ validate_config(config)
 # Decisions left null take protocol.variant's value (tooltransfer/variants.py); rules, result
 # files and the config hash of the provenance line all see the resolved values.
 config.update(resolve_variant(config))
+# Every mapping in the schema's key order: the same values give the same job params, whatever
+# order the config files gave them in.
+_ordered = schema_ordered(config)
+config.clear()
+config.update(_ordered)
 # The arithmetic (workflow/tooltransfer/arithmetic.py): tl.device/precision resolved for it,
 # and its library pins in the environment that every job inherits (a cluster job re-reads
 # this file, so it sets them there too).
 config["tl"] = arithmetic.resolve_tl(config["arithmetic"], config["tl"])
 os.environ.update(arithmetic.environment(config["arithmetic"]))
+# Jobs record the digest of this workflow's code in their files (workflow/tooltransfer/code.py).
+os.environ[CODE_VARIABLE] = str(workflow.basedir)
 
 
 # Once this run executes, jobs of an earlier (killed) run can no longer replace its outputs,

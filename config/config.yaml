@@ -22,7 +22,9 @@ dataset:
   path: null
   # URL for source download (e.g. a direct link to a file in the authors' Tufts Box folder).
   url: null
-  # Required sha256 (64 hex digits) of the file at `url`; the download is refused otherwise.
+  # sha256 (64 hex digits) of the input file: required for a download (refused otherwise);
+  # for a local archive or features pickle (source raw/features) optional, and then checked at
+  # planning (a file of other content is refused, naming it).
   sha256: null
   # What the downloaded file is: raw (an archive of the raw layout) or features (a pickle).
   format: raw

@@ -13,6 +13,8 @@ dataset:
   # dataset[behavior][tool]['audio'][object] = {'X': (10, 744) float32, 'Y': (10, 1) labels}.
   source: features
   path: resources/real/real_audio_dev.bin
+  # Its content, checked at planning: another file at this path is refused.
+  sha256: 2cd365e834fad16ed9c2e77c56ff6600fa99575044114b44d3e1976898a03f4d
 
 contexts:
   # The three development tools, the one behavior the file holds, audio only: 3 contexts.

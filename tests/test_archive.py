@@ -10,6 +10,7 @@ import pytest
 from conftest import ROOT, run_process, run_snakemake
 
 from tooltransfer import archive, rerun
+from tooltransfer.provenance import layered_configfiles
 
 
 def _members(path):
@@ -56,9 +57,22 @@ def test_archive_holds_source_configs_overrides_and_rerun_instructions(tmp_path,
     assert '--configfile run/config/config.yaml run/config/mine.yaml --config \'protocol={"repeats": "3"}\'' in rerun_md
 
 
-def test_two_config_files_of_one_name_are_refused():
-    with pytest.raises(ValueError, match=r"two are named config.yaml; rename one"):
-        archive.run_config_names(["a/config.yaml", "b/config.yaml"])
+def test_two_config_files_of_one_name_are_numbered_by_position():
+    assert archive.run_config_names(["a/config.yaml", "t.yaml", "b/config.yaml"]) == [
+        "run/config/config.yaml",
+        "run/config/t.yaml",
+        "run/config/3-config.yaml",
+    ]
+
+
+def test_config_files_are_recorded_in_the_order_they_were_layered(tmp_path):
+    """Snakemake lists the Snakefile's ``configfile:`` after the command line's, but layers it
+    first; a file given twice counts where it was given last."""
+    default, tiny = str(tmp_path / "config.yaml"), str(tmp_path / "tiny.yaml")
+    assert layered_configfiles([tiny, default], [tiny]) == [default, tiny]
+    assert layered_configfiles([default, tiny, default], [default, tiny]) == [default, tiny]
+    assert layered_configfiles([tiny, default, default], [tiny, default]) == [tiny, default]
+    assert layered_configfiles([default], []) == [default]
 
 
 def test_rerun_command_layers_the_archived_configs_and_overrides(tmp_path):

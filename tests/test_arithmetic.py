@@ -87,6 +87,24 @@ def test_the_pins_switch_numpys_dispatch_beyond_avx2_off():
     assert set(arithmetic.PINS["NPY_DISABLE_CPU_FEATURES"].split()) <= set(targets)
 
 
+def test_features_made_in_another_arithmetic_are_refused(tmp_path, monkeypatch):
+    from tooltransfer import steps
+    from tooltransfer.io.store import save_context
+
+    path = tmp_path / "f.npz"
+    X = {"audio": np.arange(12.0).reshape(4, 3)}
+    monkeypatch.setenv(arithmetic.MODE_VARIABLE, "fast")
+    save_context(path, X, ["chickpea", "chickpea", "chia-seed", "chia-seed"], [0, 1, 0, 1], meta=steps._made_here())
+    assert steps.load_features(path).meta["arithmetic"]["mode"] == "fast"
+    monkeypatch.setenv(arithmetic.MODE_VARIABLE, "reproducible")
+    with pytest.raises(
+        ValueError, match=rf"^{path}: made in arithmetic fast \(fp32, .*this job computes in reproducible"
+    ):
+        steps.load_features(path)
+    save_context(path, X, ["chickpea", "chickpea", "chia-seed", "chia-seed"], [0, 1, 0, 1])  # no record: passes
+    assert steps.load_features(path).meta == {}
+
+
 def test_isa_levels_known_answers(tmp_path):
     assert arithmetic.isa_level({"avx2", "fma"}) == "AVX2"
     assert arithmetic.isa_level({"avx2", "fma", "avx512f", "avx512bw", "avx512vl"}) == "AVX512"

@@ -1197,6 +1197,42 @@ def test_a_download_altered_after_verification_is_refused(served, tmp_path):
     )
 
 
+def test_a_local_features_pickle_of_other_content_than_its_sha256_is_refused(features_pickle, tmp_path):
+    good = hashlib.sha256(features_pickle.read_bytes()).hexdigest()
+    config = _features_config(features_pickle)
+    config["dataset"]["sha256"] = good
+    plan = make_plan(config)
+    assert input_fingerprint(plan, config, cache=tmp_path / "cache.json") == good
+    config["dataset"]["sha256"] = "0" * 64
+    with pytest.raises(ConfigError) as err:
+        input_fingerprint(plan, config, cache=tmp_path / "cache.json")
+    assert one_line(err) == (
+        f"dataset.sha256: {features_pickle} has content sha256 {good}, not {'0' * 64} (another file, or "
+        "altered?); put the file the config names there, or correct dataset.sha256"
+    )
+
+
+def test_the_development_split_pins_its_files_content():
+    config = yaml.safe_load((ROOT / "config" / "real_audio_dev.yaml").read_text())
+    path = ROOT / config["dataset"]["path"]
+    assert config["dataset"]["sha256"] == hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def test_a_raw_folders_content_digest_follows_its_recordings_not_their_mtimes(data, tmp_path):
+    from tooltransfer.io.fingerprint import tree_digest
+
+    files = sorted(p for p in (data / f"ur5_{TOOL}").rglob("*") if p.is_file())
+    cache = tmp_path / "cache.json"
+    first = tree_digest(data, files, cache)
+    assert tree_digest(data, files, cache) == first
+    wav = recording(data, "chickpea", 0) / raw.AUDIO_FILE
+    before = wav.stat()
+    samples, sr = raw.read_wav(wav)
+    raw.write_wav(wav, samples[::-1], sr)  # another recording ...
+    os.utime(wav, ns=(before.st_atime_ns, before.st_mtime_ns))  # ... with the old mtime kept (cp -p)
+    assert tree_digest(data, files, cache) != first
+
+
 @pytest.mark.slow
 def test_an_archive_replaced_with_an_older_mtime_replans(simulated, tmp_path):
     archive = make_archive(simulated, tmp_path / "ur5-tools.zip")

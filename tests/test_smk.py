@@ -45,7 +45,6 @@ import json
 from pathlib import Path
 
 from tooltransfer.smk import run_step
-from conftest import run_process
 
 
 def step(*, one, many, result, k, table, name, threads, log):

@@ -2,6 +2,7 @@
 shared run (tests/conftest.py), the slow ones make runs of their own."""
 
 import json
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -103,6 +104,20 @@ def test_nothing_to_do_after_a_complete_run(shared_run):
     assert planned_jobs(res) == {}, res.stdout[-2000:]
 
 
+def test_the_same_values_in_another_layering_change_nothing(shared_run, tmp_path):
+    """The Snakefile's own config left implicit, or the values given in another key order:
+    the same config, so nothing reruns."""
+    tiny, small = SHARED_RUN_CONFIGS
+    shuffled = tmp_path / "small_shuffled.yaml"
+    values = yaml.safe_load(small.read_text())
+    shuffled.write_text(yaml.safe_dump(dict(reversed(list(values.items()))), sort_keys=False))
+    for files in ((tiny, small), (tiny, shuffled)):
+        cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile")]
+        cmd += ["--directory", str(shared_run), "--configfile", *map(str, files), "-n"]
+        res = run_process(cmd, capture_output=True, text=True, env=dict(os.environ, PYTHONHASHSEED="0"))
+        assert res.returncode == 0 and planned_jobs(res) == {}, res.stdout[-2000:]
+
+
 def test_command_line_overrides_equal_to_the_config_change_nothing(shared_run):
     """Typed as the config file's values: a job's params compare equal, so nothing reruns."""
     res = run_snakemake(shared_run, "-n", "--config", "protocol={repeats: 1}", "tl={epochs: 3, lr: 1.0e-4}")
@@ -147,10 +162,11 @@ def test_changing_one_contexts_raw_file_reruns_only_that_context(shared_run, raw
             "trial-1_*/3-stirring-fast/audio/audio.wav"
         )
     )
-    original = wav.read_bytes()
+    original, st = wav.read_bytes(), wav.stat()
     samples, sr = read_wav(wav)
     try:
-        write_wav(wav, 0.5 * samples, sr)  # new content (Snakemake ignores a bare touch: same checksum)
+        write_wav(wav, 0.5 * samples, sr)  # new content (Snakemake ignores a bare touch: same checksum) ...
+        os.utime(wav, ns=(st.st_atime_ns, st.st_mtime_ns))  # ... with its old mtime kept (cp -p, rsync -a)
         assert planned_jobs(run_snakemake(workdir, "-n", "features", configfiles=configs)) == {
             "featurize": 1,
             "features": 1,
@@ -169,6 +185,14 @@ def test_a_feature_override_reruns_only_that_context(shared_run, tmp_path):
     )
     jobs = planned_jobs(run_snakemake(shared_run, "-n", "features", configfiles=(*SHARED_RUN_CONFIGS, over)))
     assert jobs == {"featurize": 1, "features": 1}, jobs
+
+
+def test_another_arithmetic_remakes_the_recordings_and_features(shared_run):
+    """Features made in one arithmetic are not reused by a run in the other."""
+    jobs = planned_jobs(run_snakemake(shared_run, "-n", "features", "--config", "arithmetic=fast"))
+    n_tools = len({p.parent.name for p in (shared_run / "results" / "features").glob("*/*.npz")})
+    n_contexts = len(list((shared_run / "results" / "features").glob("*/*.npz")))
+    assert jobs == {"simulate_tool": n_tools, "featurize": n_contexts, "features": 1}, jobs
 
 
 def test_one_projection_can_be_rebuilt_alone(shared_run):

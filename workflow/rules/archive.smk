@@ -25,7 +25,7 @@ rule make_archive:
         config=config,
         provenance=PROVENANCE,
         repo=workflow.basedir,
-        configfiles=[str(f) for f in workflow.configfiles],
+        configfiles=CONFIGFILES,
         overrides=dict(workflow.config_settings.config),
     script:
         "../scripts/make_archive.py"
@@ -52,7 +52,7 @@ rule report:
         mem_mb=1000,
         runtime=10,
     params:
-        configfiles=" ".join(str(f) for f in workflow.configfiles),
+        configfiles=" ".join(CONFIGFILES),
         snakefile=workflow.main_snakefile,
     shell:
         "snakemake --snakefile {params.snakefile} --configfile {params.configfiles} "

@@ -11,14 +11,20 @@ from tooltransfer.plan import (
     classify_config,
     curve_plan,
     figures_plan,
+    FINGERPRINT_CACHE,
     input_fingerprint,
     make_plan,
     plan_groups,
     recognition_config,
     skipped_tasks,
 )
+from tooltransfer.io.fingerprint import tree_digest
 from tooltransfer.splits import object_splits_used
-from tooltransfer.provenance import config_name_from_paths, make_provenance
+from tooltransfer.provenance import (
+    config_name_from_paths,
+    layered_configfiles,
+    make_provenance,
+)
 from tooltransfer.validate import (
     left_out_warning,
     max_recording_seconds,
@@ -140,9 +146,12 @@ def context_files(root, tool, behavior):
     return [str(p) for tf in files for p in (tf.audio, tf.effort, tf.force)]
 
 
+# The run's config files in the order their values were layered (the Snakefile's own first):
+# what the archive records and its rerun gives again (workflow/tooltransfer/provenance.py).
+CONFIGFILES = layered_configfiles(workflow.configfiles, workflow.overwrite_configfiles)
 PROVENANCE = make_provenance(
     config,
-    config_name_from_paths(workflow.configfiles),
+    config_name_from_paths(CONFIGFILES),
     config["dataset"]["source"],
     left_out=PLAN.left_out,
 )
@@ -175,6 +184,17 @@ def transfer_results(wildcards):
     """The transfer result files; a task without a projection is refused (naming tasks)."""
     check_tasks(PLAN, config["tasks"], config)
     return transfer_outputs()
+
+
+def raw_content(wildcards):
+    """One sha256 over a user's raw folder's files of a context, by content (a rerun trigger:
+    a recording replaced with its old mtime kept reruns its context); None where the workflow
+    made or unpacked the files itself (the simulator; an archive, fingerprinted whole).
+    """
+    if PLAN.source != "raw" or PLAN.archive:
+        return None
+    files = context_files(raw_root(), wildcards.tool, wildcards.behavior)
+    return tree_digest(raw_root(), files, FINGERPRINT_CACHE)
 
 
 def raw_context_files(wildcards):

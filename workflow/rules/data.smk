@@ -28,6 +28,9 @@ if PLAN.source == "simulated":
             trials=config["simulation"]["trials"],
             seed=config["simulation"]["seed"],
             length_scale=config["simulation"]["length_scale"],
+            # the simulator's numpy loops compute in the run's arithmetic: a change of mode
+            # rewrites the recordings
+            arithmetic_mode=config["arithmetic"],
         script:
             "../scripts/simulate.py"
 

@@ -28,6 +28,10 @@ if PLAN.data_format == "raw":
             min_seconds=lambda wildcards: min_recording_seconds(
                 wildcards.behavior, config
             ),
+            # features made in another arithmetic differ: a change of mode remakes them
+            arithmetic_mode=config["arithmetic"],
+            # the recordings' content, not their mtimes, decides whether they changed
+            content=raw_content,
         script:
             "../scripts/featurize.py"
 

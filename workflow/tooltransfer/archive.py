@@ -26,6 +26,7 @@ import tarfile
 import time
 from pathlib import Path
 
+from .code import code_digest
 from .io.atomic import atomic_path
 
 
@@ -92,14 +93,10 @@ def source_files(basedir) -> list[str]:
 
 
 def run_config_names(configfiles) -> list[str]:
-    """``run/config/<name>`` of each config file, by its original name (two of one name are refused)."""
+    """``run/config/<name>`` of each config file, by its original name; of two files of one name,
+    the later ones are numbered by position (``run/config/2-config.yaml``)."""
     names = [Path(str(f)).name for f in configfiles]
-    twice = sorted({n for n in names if names.count(n) > 1})
-    if twice:
-        raise ValueError(
-            f"config files {', '.join(map(str, configfiles))}: two are named {twice[0]}; rename one to archive the run"
-        )
-    return [f"run/config/{n}" for n in names]
+    return [f"run/config/{n}" if n not in names[:i] else f"run/config/{i + 1}-{n}" for i, n in enumerate(names)]
 
 
 def config_arguments(overrides: dict) -> list[str]:
@@ -165,7 +162,7 @@ def write_archive(
     manifest = {
         "provenance": provenance,
         "arithmetic": arithmetic,
-        "code": code_version(repo),
+        "code": {**code_version(repo), "sha256": code_digest(repo)},
         "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(now)),
         "configfiles": configs,
         "overrides": overrides,

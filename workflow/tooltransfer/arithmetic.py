@@ -29,6 +29,8 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
+from . import code
+
 MODES = ("reproducible", "fast")
 #: the environment variable that tells a job its mode (set by :func:`environment`)
 MODE_VARIABLE = "TOOLTRANSFER_ARITHMETIC"
@@ -205,7 +207,8 @@ def code_path(device: str, precision: str) -> str:
 
 
 def record(*, device: str = "cpu", precision: str = "fp32", update: str | None = None, threads: int = 1) -> dict:
-    """The ``arithmetic`` and ``machine`` entries of a file a job writes (see the module doc)."""
+    """The ``arithmetic``, ``machine`` and ``code`` (:mod:`tooltransfer.code`) entries of a file
+    a job writes (see the module doc)."""
     arith = {
         "mode": mode(),
         "device": str(device),
@@ -217,7 +220,21 @@ def record(*, device: str = "cpu", precision: str = "fp32", update: str | None =
     if arith["mode"] == "reproducible":
         arith["pins"] = dict(PINS)
     machine = {"cpu": cpu_model(), "isa": isa_level(cpu_flags()), "threads": job_threads(threads)}
-    return {"arithmetic": arith, "machine": machine}
+    return {"arithmetic": arith, "machine": machine, "code": code.recorded()}
+
+
+def check_made_in_this_arithmetic(meta: dict, where) -> None:
+    """Refuse, in one line, an input file (features) that records another arithmetic than this
+    job's mode (under ``reproducible``: other pins too); a file that records none passes."""
+    made = (meta or {}).get("arithmetic")
+    if not made:
+        return
+    now = mode()
+    if made.get("mode") != now or (now == "reproducible" and made.get("pins") != PINS):
+        raise ValueError(
+            f"{where}: made in arithmetic {label(made)}, but this job computes in {now}: "
+            f"rerun what made it in this arithmetic (snakemake --forcerun featurize import_features)"
+        )
 
 
 def label(arith: dict) -> str:

@@ -1,9 +1,10 @@
 """Content digests of a run's results: what "the same results" means, file by file.
 
-A file's digest is the sha256 of its bytes, except that the ``machine`` entry a result JSON
-file or a latent npz records (the CPU model, its ISA level, the job's threads:
-:mod:`tooltransfer.arithmetic`) is left out: two machines that computed the same bits differ
-only there. Arrays of an npz enter with their name, dtype and shape; its write digest
+A file's digest is the sha256 of its bytes, except that the ``machine`` and ``code`` entries
+a result JSON file or an npz records (the CPU model, its ISA level, the job's threads:
+:mod:`tooltransfer.arithmetic`; the digest of the code that made it: :mod:`tooltransfer.code`)
+are left out: two machines that computed the same bits differ only there, and a change of
+code that changes no bit is no change of results. Arrays of an npz enter with their name, dtype and shape; its write digest
 (:data:`tooltransfer.io.results.DIGEST`, a function of the other entries, the machine's
 included) is left out with it.
 """
@@ -33,6 +34,8 @@ RESULT_GLOBS = (
 #: what an archive's rerun compares byte for byte
 TABLES_AND_FIGURES = ("results/tables/*", "results/figures/*")
 MACHINE = "machine"
+#: the entries a digest leaves out
+LEFT_OUT = (MACHINE, "code")
 
 
 def _without_machine(text: str, where) -> bytes:
@@ -41,7 +44,8 @@ def _without_machine(text: str, where) -> bytes:
     except ValueError as err:
         raise ValueError(f"{where}: not valid JSON ({err})") from None
     if isinstance(data, dict):
-        data.pop(MACHINE, None)
+        for key in LEFT_OUT:
+            data.pop(key, None)
     return json.dumps(data, sort_keys=True).encode()
 
 
@@ -56,8 +60,8 @@ def canonical_bytes(path) -> bytes:
             with np.load(path, allow_pickle=False) as data:
                 for name in sorted(set(data.files) - {DIGEST}):
                     a = data[name]
-                    if name == "meta" or name == MACHINE:
-                        body = b"" if name == MACHINE else _without_machine(str(a), f"{path}[meta]")
+                    if name == "meta" or name in LEFT_OUT:
+                        body = b"" if name in LEFT_OUT else _without_machine(str(a), f"{path}[meta]")
                     else:
                         body = np.ascontiguousarray(a).tobytes()
                     out.append(f"{name}|{a.dtype.str}|{a.shape}|".encode() + body)

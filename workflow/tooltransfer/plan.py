@@ -101,6 +101,24 @@ def validate_config(config: dict, schema=SCHEMA) -> None:
     raise ConfigError(f"config{' ' + key if key else ''}: {msg}{more}")
 
 
+def schema_ordered(config, schema=SCHEMA):
+    """``config`` with every mapping's keys in the schema's order (keys it does not name after,
+    sorted): the same values give the same config, and the same job params, whatever order the
+    config files or ``--config`` gave them in."""
+    spec = load_schema(schema)
+
+    def order(value, node):
+        if not isinstance(value, dict):
+            return value
+        props = (node or {}).get("properties", {})
+        extra = (node or {}).get("additionalProperties")
+        known = [k for k in props if k in value]
+        rest = sorted((k for k in value if k not in props), key=str)
+        return {k: order(value[k], props.get(k, extra if isinstance(extra, dict) else None)) for k in known + rest}
+
+    return order(config, spec)
+
+
 def _features_keys(path: str):
     """Contexts, modalities, objects and data of a features pickle, validated whole (errors name it)."""
     from .io.store import load_discretized
@@ -277,8 +295,8 @@ def input_fingerprint(plan: Plan, config: dict, cache=FINGERPRINT_CACHE) -> str 
 
     The jobs reading the file take it as a parameter: any change of content replans them,
     whatever its modification time (:mod:`tooltransfer.io.fingerprint`). A download not yet
-    fetched has its required ``dataset.sha256``; one on disk whose content differs from it is
-    refused (ConfigError naming the file).
+    fetched has its required ``dataset.sha256``; a file on disk whose content differs from a
+    given ``dataset.sha256`` (downloaded or local) is refused (ConfigError naming the file).
     """
     from .io.fingerprint import fingerprint
 
@@ -288,11 +306,14 @@ def input_fingerprint(plan: Plan, config: dict, cache=FINGERPRINT_CACHE) -> str 
     if plan.download and not Path(path).exists():
         return str(config["dataset"]["sha256"]).lower()
     digest = fingerprint(path, cache)
-    if plan.download and digest != str(config["dataset"]["sha256"]).lower():
-        raise ConfigError(
-            f"dataset.sha256: {path} has content sha256 {digest}, not {config['dataset']['sha256'].lower()} "
+    expected = config["dataset"]["sha256"]
+    if expected and digest != str(expected).lower():
+        fix = (
             "(altered since it was downloaded?); delete it to download it again"
+            if plan.download
+            else "(another file, or altered?); put the file the config names there, or correct dataset.sha256"
         )
+        raise ConfigError(f"dataset.sha256: {path} has content sha256 {digest}, not {str(expected).lower()} {fix}")
     return digest
 
 

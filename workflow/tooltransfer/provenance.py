@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 from pathlib import PurePath
 
 from . import variants
@@ -95,6 +96,22 @@ def describe(prov: dict) -> str:
     if prov.get("arithmetic"):
         parts.append(f"arithmetic {prov['arithmetic']}")
     return " · ".join(parts)
+
+
+def layered_configfiles(configfiles, command_line) -> list[str]:
+    """The config files of a run in the order their values were layered: the Snakefile's own
+    ``configfile:`` (Snakemake lists it after the command line's) first, then the command line's
+    in order; a file given twice counts where it was given last (the values are the same)."""
+    files = [str(f) for f in configfiles]
+    n = len(list(command_line))
+    ordered = files[n:] + files[:n]
+    seen, out = set(), []
+    for f in reversed(ordered):
+        key = os.path.realpath(f)
+        if key not in seen:
+            seen.add(key)
+            out.append(f)
+    return out[::-1]
 
 
 def config_name_from_paths(configfiles) -> str:

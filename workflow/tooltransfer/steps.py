@@ -18,8 +18,9 @@ from .threads import limited_threads
 
 
 # ---------------------------------------------------------------- data sources
-def simulate_tool(*, manifest, root, tool, behaviors, objects, trials, seed, length_scale, log):
-    """Write the simulated raw recordings of one tool, then the manifest of the files written."""
+def simulate_tool(*, manifest, root, tool, behaviors, objects, trials, seed, length_scale, arithmetic_mode=None, log):
+    """Write the simulated raw recordings of one tool, then the manifest of the files written;
+    ``arithmetic_mode``: the run's (a rerun trigger: the simulator computes in it)."""
     from .io.atomic import write_text
     from .simulate import write_tool
 
@@ -59,9 +60,39 @@ def unpack_raw(*, archive, raw, max_members, max_bytes, log, sha256=None, finger
 
 
 # ---------------------------------------------------------------- features
-def featurize(*, raw, features, root, tool, behavior, objects, modalities, recipe, min_seconds=0.0, log):
+def _made_here() -> dict:
+    """What a features file records of how it was made: this job's arithmetic and machine."""
+    return arithmetic.record()
+
+
+def load_features(path):
+    """One context's features file, refused if it records another arithmetic than this job's."""
+    from .io.store import load_context
+
+    data = load_context(path)
+    arithmetic.check_made_in_this_arithmetic(data.meta, path)
+    return data
+
+
+def featurize(
+    *,
+    raw,
+    features,
+    root,
+    tool,
+    behavior,
+    objects,
+    modalities,
+    recipe,
+    min_seconds=0.0,
+    arithmetic_mode=None,
+    content=None,
+    log,
+):
     """Discretized features of one context from its raw recordings under ``root`` (none shorter than
-    ``min_seconds``), written to ``features``. ``raw``: the context's files as the DAG sees them.
+    ``min_seconds``), written to ``features``. ``raw``: the context's files as the DAG sees them;
+    ``arithmetic_mode``: the run's (a rerun trigger; the file records the arithmetic it was made in);
+    ``content``: the recordings' content digest (a rerun trigger).
 
     Features with nothing to learn (a constant modality, one recording twice) are refused.
     """
@@ -74,14 +105,14 @@ def featurize(*, raw, features, root, tool, behavior, objects, modalities, recip
     trials = scan_context(root, tool, behavior, objects)
     feats = featurize_trials(trials, modalities, recipe, min_seconds)
     check_features(feats["X"], feats["object"], feats["trial"], f"{Path(root) / f'ur5_{tool}'}/…/{behavior}")
-    save_context(features, feats["X"], feats["object"], feats["trial"])
+    save_context(features, feats["X"], feats["object"], feats["trial"], meta=_made_here())
     dims = {m: x.shape[1] for m, x in feats["X"].items()}
     log.info(f"{tool} {behavior}: {len(trials)} trials -> {dims} in {time.perf_counter() - t0:.1f} s")
 
 
 def import_features(*, pickle, features, contexts, objects, modalities, folds, log, sha256=None, fingerprint=None):
     """Per-context feature files (``features``, one per context) from a released (or compatible)
-    discretized pickle.
+    discretized pickle (copied, not computed: they record no arithmetic).
 
     The data are checked as planning checks a local pickle (a downloaded one is first seen here,
     and verified against its ``sha256``); ``fingerprint``: the pickle's content sha256 as
@@ -108,11 +139,10 @@ def import_features(*, pickle, features, contexts, objects, modalities, folds, l
 def recognize_context(*, features, json, folds, tool, behavior, config, modalities, dataset_source, threads, log):
     """Table I accuracy of one context; the folds' probabilities for the all-behaviors fusion."""
     from .device import select_device
-    from .io.store import load_context
     from .protocol import ProtocolParams
     from .protocol import recognize_context as recognize
 
-    data = load_context(features)
+    data = load_features(features)
     params = ProtocolParams.from_config(config)
     mods = [m for m in modalities if m in data.X]
     context = vocabulary.context_id(tool, behavior)
@@ -238,11 +268,10 @@ def align(
     """
     if n_shared is not None:
         n_shared = int(n_shared)
-    from .io.store import load_context
     from .protocol import ProtocolParams, align_projection
 
     params = ProtocolParams.from_config(_logging(config, log_every))
-    src, tgt = load_context(source_features), load_context(target_features)
+    src, tgt = load_features(source_features), load_features(target_features)
     mods = [m for m in modalities if m in src.X and m in tgt.X]
     for setting_, latent_path in zip(_settings(settings, setting), latent, strict=True):
         t0 = time.perf_counter()
@@ -292,9 +321,8 @@ def classify(
     classification's part of the config (:func:`tooltransfer.plan.classify_config`);
     ``n_shared``: the curve's count, only named in the log (the latents carry it).
     """
-    from .io.store import load_context
 
-    src, tgt = load_context(source_features), load_context(target_features)
+    src, tgt = load_features(source_features), load_features(target_features)
     _classify_latents(
         src,
         tgt,
@@ -368,7 +396,9 @@ def _classify_latents(
             **{k: config[k] for k in SECTIONS},
         }
         res["arithmetic"] = meta.get("arithmetic")
-        res["machine"] = {"align": meta.get("machine"), "classify": arithmetic.record(threads=threads)["machine"]}
+        made = arithmetic.record(threads=threads)
+        res["machine"] = {"align": meta.get("machine"), "classify": made["machine"]}
+        res["code"] = {"align": meta.get("code"), "classify": made["code"]}
         res.update(extra or {})
         write_json(output, res)  # no timings inside: same config and seed give the same bytes
         fused = {}
@@ -389,13 +419,12 @@ def illustrative_latents(
 ):
     """Latent features of the illustrative projection (Fig. 2) in ``setting``, as one npz ``illustrative``."""
     from . import protocol
-    from .io.store import load_context
 
     params = protocol.ProtocolParams.from_config(_logging(config, log_every))
     with limited_threads(threads):
         res = protocol.illustrative_latents(
-            load_context(source_features),
-            load_context(target_features),
+            load_features(source_features),
+            load_features(target_features),
             source=figure["illustrative_source"],
             target=figure["illustrative_target"],
             modality=figure["illustrative_modality"],
@@ -418,10 +447,9 @@ def illustrative_latents(
 # ---------------------------------------------------------------- multi-source transfer
 def _load_group(source_features, target_features):
     """The sources' and the target's features, and the sources pooled over their common rows."""
-    from .io.store import load_context
     from .multi_source import group_rows, pool_contexts
 
-    srcs, tgt = [load_context(p) for p in source_features], load_context(target_features)
+    srcs, tgt = [load_features(p) for p in source_features], load_features(target_features)
     return srcs, tgt, pool_contexts(srcs, *group_rows(srcs, tgt), names=[str(p) for p in source_features])
 
 
@@ -694,12 +722,11 @@ def fig3_context_map(*, summary, png, pdf, contexts, provenance, log):
 def features_figure(*, features, png, pdf, contexts, object_name, provenance, log):
     """Discretized audio/effort/force of one object in several contexts (one ``features`` file each)."""
     from . import figures
-    from .io.store import load_context
     from .provenance import describe
 
     panels = []
     for letter, (ctx, path) in zip("ABCDEFGH", zip(contexts, features)):
-        c = load_context(path)
+        c = load_features(path)
         panels.append((figures.context_title(ctx, letter), figures.select_example(c.X, c.object, c.trial, object_name)))
     line = describe({**provenance, "arithmetic": arithmetic.label(arithmetic.record()["arithmetic"])})
     figures.save_figure(figures.features_figure(panels, footer=line), png, pdf)
@@ -714,6 +741,7 @@ def make_archive(*, results, data, archive, config, provenance, repo, configfile
     ``configfiles``/``overrides``: the run's config files and ``--config`` values.
     """
     from .archive import write_archive
+    from .code import check_code, code_digest
     from .tables import read_json
 
     kinds = {"transfer": "results/transfer/", "recognition": "results/recognition/"}
@@ -722,6 +750,7 @@ def make_archive(*, results, data, archive, config, provenance, repo, configfile
         files = [p for p in results if p.startswith(folder) and p.endswith(".json") and "/all_behaviors/" not in p]
         if files:
             arith[kind] = arithmetic.common((p, read_json(p).get("arithmetic")) for p in files)
+            check_code(((p, read_json(p).get("code")) for p in files), code_digest(repo))
 
     inputs = []
     for p in data:
@@ -753,12 +782,11 @@ def benchmark_early_exit(*, source, target, result, bench, config, modalities, l
     """One paper-size projection job (features of the ``source`` and ``target`` contexts) trained
     with tl.early_exit never and exact, as the JSON ``result``."""
     from .freeze import early_exit_benchmark, projection_tl_job
-    from .io.store import load_context
     from .protocol import ProtocolParams
 
     params = ProtocolParams.from_config({**config, "protocol": {**config["protocol"], "repeats": bench["repeats"]}})
     tl = {**params.tl, "epochs": bench["epochs"]}
-    src, tgt = load_context(source), load_context(target)
+    src, tgt = load_features(source), load_features(target)
     mods = [m for m in modalities if m in src.X and m in tgt.X]
     job = projection_tl_job(
         src, tgt, source=bench["source"], target=bench["target"], modalities=mods, params=params, setting="aug"

@@ -36,21 +36,42 @@ def fingerprint(path, cache) -> str:
 
     The cache is updated (atomically) when the file was hashed; an unreadable cache is rebuilt.
     """
-    path = Path(path)
+    return fingerprints([path], cache)[0]
+
+
+def fingerprints(paths, cache) -> list[str]:
+    """:func:`fingerprint` of each of ``paths``, reading and writing the cache once."""
     cache = Path(cache)
-    key = str(path.resolve())
-    st = os.stat(path)
     entries = _read_cache(cache)
-    hit = entries.get(key)
-    if isinstance(hit, dict) and hit.get("stat") == _stat_key(st) and isinstance(hit.get("sha256"), str):
-        return hit["sha256"]
-    digest = file_sha256(path)
-    after = os.stat(path)
-    if _stat_key(after) == _stat_key(st):  # not written to while it was hashed
+    out, new = [], {}
+    for path in map(Path, paths):
+        key = str(path.resolve())
+        st = os.stat(path)
+        hit = entries.get(key)
+        if isinstance(hit, dict) and hit.get("stat") == _stat_key(st) and isinstance(hit.get("sha256"), str):
+            out.append(hit["sha256"])
+            continue
+        digest = file_sha256(path)
+        if _stat_key(os.stat(path)) == _stat_key(st):  # not written to while it was hashed
+            new[key] = {"stat": _stat_key(st), "sha256": digest}
+        out.append(digest)
+    if new:
         entries = _read_cache(cache)  # another run may have added entries meanwhile
-        entries[key] = {"stat": _stat_key(st), "sha256": digest}
+        entries.update(new)
         _write_cache(cache, entries)
-    return digest
+    return out
+
+
+def tree_digest(root, paths, cache) -> str:
+    """One sha256 over ``paths`` (files under ``root``): their relative names and contents."""
+    import hashlib
+
+    root = Path(root)
+    h = hashlib.sha256()
+    pairs = sorted(zip((Path(p).relative_to(root).as_posix() for p in paths), fingerprints(paths, cache)))
+    for rel, digest in pairs:
+        h.update(f"{rel}\0{digest}\n".encode())
+    return h.hexdigest()
 
 
 def _write_cache(cache: Path, entries: dict) -> None:

@@ -4,9 +4,10 @@ discretized-features pickle (``dataset[behavior][tool][modality][object] = {'X',
 
 from __future__ import annotations
 
+import json
 import pickle
 import zipfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -20,11 +21,13 @@ _OBJECT_INDEX = {o: i for i, o in enumerate(vocabulary.OBJECTS)}
 
 @dataclass
 class ContextData:
-    """Features of one context: ``X[modality]`` (n_rows, D), and each row's object and trial."""
+    """Features of one context: ``X[modality]`` (n_rows, D), and each row's object and trial;
+    ``meta``: what the file records of how it was made (the arithmetic; empty if nothing)."""
 
     X: dict[str, np.ndarray]
     object: np.ndarray
     trial: np.ndarray
+    meta: dict = field(default_factory=dict)
 
     def __post_init__(self):
         self.object = np.asarray(self.object, dtype=str)
@@ -77,13 +80,16 @@ def _named(path, build) -> ContextData:
         raise ValueError(f"{path}: {str(err).removeprefix('ContextData: ')}") from None
 
 
-def save_context(path, X: dict, objects, trials) -> None:
-    """Atomically write one context's features; rows are stored sorted by (object index, trial)."""
+def save_context(path, X: dict, objects, trials, meta: dict | None = None) -> None:
+    """Atomically write one context's features; rows are stored sorted by (object index, trial).
+    ``meta`` (JSON-serialisable) is stored beside them as the ``meta`` entry."""
     data = _named(path, lambda: ContextData(X, objects, trials))
     order = _sort_order(data.object, data.trial, str(path))
     arrays = {f"X_{m}": x[order] for m, x in data.X.items()}
     arrays["object"] = data.object[order]
     arrays["trial"] = data.trial[order]
+    if meta:
+        arrays["meta"] = np.array(json.dumps(meta, sort_keys=True))
     with atomic_path(path, suffix=".npz") as tmp, open(tmp, "wb") as fh:
         np.savez(fh, **arrays)
 
@@ -102,10 +108,18 @@ def load_context(path) -> ContextData:
         if key not in arrays:
             raise ValueError(f"{path}: missing array {key!r} (has {sorted(arrays)})")
     X = {k[2:]: v for k, v in arrays.items() if k.startswith("X_")}
-    extra = sorted(set(arrays) - {"object", "trial"} - {f"X_{m}" for m in X})
+    extra = sorted(set(arrays) - {"object", "trial", "meta"} - {f"X_{m}" for m in X})
     if extra:
         raise ValueError(f"{path}: unexpected array {extra[0]!r}")
-    data = _named(path, lambda: ContextData(X, arrays["object"], arrays["trial"]))
+    meta = {}
+    if "meta" in arrays:
+        try:
+            meta = json.loads(str(arrays["meta"]))
+        except ValueError:
+            raise ValueError(f"{path}: its 'meta' entry is not JSON") from None
+        if not isinstance(meta, dict):
+            raise ValueError(f"{path}: its 'meta' entry is not a JSON object")
+    data = _named(path, lambda: ContextData(X, arrays["object"], arrays["trial"], meta))
     order = _sort_order(data.object, data.trial, str(path))
     if not np.array_equal(order, np.arange(order.size)):
         raise ValueError(f"{path}: rows not sorted by (object, trial)")
