@@ -1281,6 +1281,18 @@ def test_a_tool_folder_linked_or_copied_to_another_tools_is_refused(data, how):
     )
 
 
+def test_a_tool_folder_of_another_tools_recordings_re_encoded_is_refused(data):
+    import soundfile as sf
+
+    config = _two_tools(data, "copy")
+    for wav in (data / "ur5_plastic-spoon").rglob("audio.wav"):  # the same samples, 24-bit
+        samples, sr = sf.read(wav, dtype="int16")
+        sf.write(wav, samples, sr, subtype="PCM_24")
+    with pytest.raises(ConfigError) as err:
+        make_plan(config)
+    assert "(a copy, re-encoded): plastic-spoon_3-stirring-fast and " in one_line(err)
+
+
 def test_two_tools_recorded_apart_plan(data):
     config = _two_tools(data, "copy")
     for wav in (data / "ur5_plastic-spoon").rglob("audio.wav"):  # recorded apart: other samples

@@ -534,25 +534,39 @@ def scan_context(
     return out
 
 
-def _head_digest(path: Path, nbytes: int = 1 << 16) -> bytes:
+def _wav_shape(path: Path):
+    """``(frames, samplerate, channels)`` from a wav's header, None if it cannot be read."""
+    import soundfile as sf
+
+    try:
+        info = sf.info(str(path))
+    except (RuntimeError, OSError):
+        return None  # reported when the recording is read
+    return info.frames, info.samplerate, info.channels
+
+
+def _samples_digest(path: Path, frames: int | None = None) -> bytes:
+    """sha256 of a wav's decoded samples (the first ``frames``, or all): the same for one
+    recording re-encoded without loss (PCM_16 as PCM_24, as float)."""
     import hashlib
 
-    with open(path, "rb") as fh:
-        return hashlib.sha256(fh.read(nbytes)).digest()
+    import soundfile as sf
+
+    samples, _ = sf.read(str(path), frames=-1 if frames is None else frames, dtype="float64", always_2d=True)
+    return hashlib.sha256(np.ascontiguousarray(samples).tobytes()).digest()
 
 
 def check_distinct_contexts(root, contexts, objects=None) -> None:
     """Refuse one recording in two contexts: a tool folder linked to another's (the same files)
-    or copied (a wav with the same bytes). Cheap: ``stat`` of every file; only wavs whose size
-    another context's wav shares are read (their first 64 KiB, then whole where those agree).
+    or copied (a wav with the same samples, whatever its encoding). Cheap: ``stat`` and the
+    header of every file; only wavs whose length another context's wav shares are decoded
+    (their first 16,384 frames, then whole where those agree).
 
     ``contexts``: (tool, behavior) pairs; a context that cannot be listed is skipped (its
     listing says why). Raises :class:`RawFormatError` naming both files.
     """
-    from .fingerprint import file_sha256
-
     inodes: dict[tuple[int, int], tuple[str, Path]] = {}
-    by_size: dict[int, list[tuple[str, Path]]] = {}
+    by_length: dict[tuple, list[tuple[str, Path]]] = {}
     for tool, behavior in contexts:
         context = vocabulary.context_id(tool, behavior)
         try:
@@ -566,15 +580,18 @@ def check_distinct_contexts(root, contexts, objects=None) -> None:
                 if first[0] != context:
                     raise _twin_error(f, context, first, "a link")
                 if f is tf.audio:
-                    by_size.setdefault(st.st_size, []).append((context, f))
-    for group in by_size.values():
+                    shape = _wav_shape(f)
+                    if shape is not None:
+                        by_length.setdefault(shape, []).append((context, f))
+    for group in by_length.values():
         if len({c for c, _ in group}) < 2:
             continue
         seen: dict[bytes, tuple[str, Path]] = {}
         for context, f in group:
-            first = seen.setdefault(_head_digest(f), (context, f))
-            if first[0] != context and file_sha256(f) == file_sha256(first[1]):
-                raise _twin_error(f, context, first, "a copy")
+            first = seen.setdefault(_samples_digest(f, 1 << 14), (context, f))
+            if first[0] != context and _samples_digest(f) == _samples_digest(first[1]):
+                how = "a copy" if f.stat().st_size == first[1].stat().st_size else "a copy, re-encoded"
+                raise _twin_error(f, context, first, how)
 
 
 def _twin_error(f: Path, context: str, first: tuple[str, Path], how: str) -> RawFormatError:
