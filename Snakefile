@@ -7,9 +7,7 @@ from snakemake.utils import min_version
 from tooltransfer import arithmetic
 from tooltransfer.code import BASEDIR_VARIABLE as CODE_VARIABLE
 from tooltransfer.io.locks import begin_run, claim as claim_lock
-from tooltransfer.overrides import typed_config
-from tooltransfer.plan import schema_ordered, validate_config
-from tooltransfer.variants import resolve as resolve_variant
+from tooltransfer.plan import resolve_config
 
 min_version("9.0")
 
@@ -20,23 +18,17 @@ configfile: "config/config.yaml"
 # A run killed with SIGKILL leaves its lock behind: remove it if its owner and the owner's
 # jobs are gone, so the same command resumes without --unlock (workflow/tooltransfer/io/locks.py).
 claim_lock()
-# Nested --config values arrive as strings ('protocol={repeats: 10}' gives "10"): type them
-# as the schema says (workflow/tooltransfer/overrides.py), then one line naming the config
-# key and what is wrong (workflow/tooltransfer/plan.py).
-config.update(typed_config(config))
-validate_config(config)
-# Decisions left null take protocol.variant's value (tooltransfer/variants.py); rules, result
-# files and the config hash of the provenance line all see the resolved values.
-config.update(resolve_variant(config))
-# Every mapping in the schema's key order: the same values give the same job params, whatever
-# order the config files gave them in.
-_ordered = schema_ordered(config)
+# The config every rule sees (workflow/tooltransfer/plan.py, resolve_config): nested --config
+# values typed as the schema says ('protocol={repeats: 10}' gives "10"), then validated (one
+# line naming the config key and what is wrong); decisions left null take protocol.variant's
+# value (tooltransfer/variants.py); tl.device/precision resolved for the arithmetic; keys in
+# the schema's order, so the same values give the same job params whatever order the config
+# files gave them in. Rules, result files and the config hash all see the resolved values.
+_resolved = resolve_config(config)
 config.clear()
-config.update(_ordered)
-# The arithmetic (workflow/tooltransfer/arithmetic.py): tl.device/precision resolved for it,
-# and its library pins in the environment that every job inherits (a cluster job re-reads
-# this file, so it sets them there too).
-config["tl"] = arithmetic.resolve_tl(config["arithmetic"], config["tl"])
+config.update(_resolved)
+# The arithmetic's library pins (workflow/tooltransfer/arithmetic.py) in the environment that
+# every job inherits (a cluster job re-reads this file, so it sets them there too).
 os.environ.update(arithmetic.environment(config["arithmetic"]))
 # Jobs record the digest of this workflow's code in their files (workflow/tooltransfer/code.py).
 os.environ[CODE_VARIABLE] = str(workflow.basedir)

@@ -7,7 +7,8 @@ import sys
 import tarfile
 
 import pytest
-from conftest import ROOT, run_process, run_snakemake
+import yaml
+from conftest import ROOT, load_config, run_process, run_snakemake
 
 from tooltransfer import archive, rerun
 from tooltransfer.provenance import layered_configfiles
@@ -73,6 +74,31 @@ def test_config_files_are_recorded_in_the_order_they_were_layered(tmp_path):
     assert layered_configfiles([default, tiny, default], [default, tiny]) == [default, tiny]
     assert layered_configfiles([tiny, default, default], [tiny, default]) == [tiny, default]
     assert layered_configfiles([default], []) == [default]
+
+
+def test_a_rerun_whose_config_is_not_the_archived_runs_is_refused(tmp_path):
+    from tooltransfer.plan import resolve_config
+    from tooltransfer.provenance import config_sha256
+
+    (tmp_path / "run" / "config").mkdir(parents=True)
+    for name in ("config.yaml", "tiny.yaml"):
+        shutil.copy(ROOT / "config" / name, tmp_path / "run" / "config" / name)
+    config = load_config(yaml.safe_load((ROOT / "config" / "tiny.yaml").read_text()))
+    manifest = {
+        "configfiles": ["run/config/config.yaml", "run/config/tiny.yaml"],
+        "provenance": {"config_sha256": config_sha256(resolve_config(config))},
+    }
+    (tmp_path / "MANIFEST.json").write_text(json.dumps(manifest))
+    (tmp_path / "run" / "overrides.json").write_text("{}")
+    assert rerun.check_config(tmp_path) == manifest["provenance"]["config_sha256"]
+    # the default layered over tiny (the order Snakemake lists them in) is another run
+    (tmp_path / "MANIFEST.json").write_text(json.dumps({**manifest, "configfiles": manifest["configfiles"][::-1]}))
+    with pytest.raises(ValueError, match=r"its config files and --config values give config [0-9a-f]{12}, not the"):
+        rerun.check_config(tmp_path)
+    (tmp_path / "MANIFEST.json").write_text(json.dumps(manifest))
+    (tmp_path / "run" / "overrides.json").write_text(json.dumps({"protocol": {"repeats": "3"}}))
+    with pytest.raises(ValueError, match=r"not the archived run's [0-9a-f]{12} \(MANIFEST.json\)"):
+        rerun.check_config(tmp_path)
 
 
 def test_rerun_command_layers_the_archived_configs_and_overrides(tmp_path):

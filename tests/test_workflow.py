@@ -105,17 +105,23 @@ def test_nothing_to_do_after_a_complete_run(shared_run):
 
 
 def test_the_same_values_in_another_layering_change_nothing(shared_run, tmp_path):
-    """The Snakefile's own config left implicit, or the values given in another key order:
-    the same config, so nothing reruns."""
+    """The Snakefile's own config left implicit (found in the working directory, as in a
+    checkout), or the values given in another key order: the same config, nothing reruns."""
     tiny, small = SHARED_RUN_CONFIGS
-    shuffled = tmp_path / "small_shuffled.yaml"
+    shuffled = tmp_path / small.name  # the same name: a config is named after its last file
     values = yaml.safe_load(small.read_text())
     shuffled.write_text(yaml.safe_dump(dict(reversed(list(values.items()))), sort_keys=False))
-    for files in ((tiny, small), (tiny, shuffled)):
-        cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile")]
-        cmd += ["--directory", str(shared_run), "--configfile", *map(str, files), "-n"]
-        res = run_process(cmd, capture_output=True, text=True, env=dict(os.environ, PYTHONHASHSEED="0"))
-        assert res.returncode == 0 and planned_jobs(res) == {}, res.stdout[-2000:]
+    own = shared_run / "config" / "config.yaml"
+    own.parent.mkdir()
+    shutil.copy(ROOT / "config" / "config.yaml", own)
+    try:
+        for files in ((tiny, small), (tiny, shuffled)):
+            cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile")]
+            cmd += ["--directory", str(shared_run), "--configfile", *map(str, files), "-n"]
+            res = run_process(cmd, capture_output=True, text=True, env=dict(os.environ, PYTHONHASHSEED="0"))
+            assert res.returncode == 0 and planned_jobs(res) == {}, res.stdout[-2000:] + res.stderr[-2000:]
+    finally:
+        shutil.rmtree(own.parent)
 
 
 def test_command_line_overrides_equal_to_the_config_change_nothing(shared_run):

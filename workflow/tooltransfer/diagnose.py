@@ -203,16 +203,12 @@ def load_config(configfiles=()) -> dict:
     and resolved (the protocol variant's decisions, ``tl`` for the arithmetic), as the workflow's."""
     from snakemake.utils import update_config
 
-    from .plan import validate_config
-    from .variants import resolve
+    from .plan import resolve_config
 
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     for f in configfiles:
         update_config(config, yaml.safe_load(Path(f).read_text()) or {})
-    validate_config(config)
-    config = resolve(config)
-    config["tl"] = arithmetic.resolve_tl(config["arithmetic"], config["tl"])
-    return config
+    return resolve_config(config)
 
 
 def _set(config: dict, assignment: str) -> dict:

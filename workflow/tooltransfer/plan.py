@@ -101,6 +101,21 @@ def validate_config(config: dict, schema=SCHEMA) -> None:
     raise ConfigError(f"config{' ' + key if key else ''}: {msg}{more}")
 
 
+def resolve_config(config: dict) -> dict:
+    """The config every rule sees, from the layered one: ``--config`` strings typed by the
+    schema, validated (ConfigError naming the key), ``null`` decisions set from
+    ``protocol.variant``, ``tl`` resolved for the arithmetic, keys in the schema's order."""
+    from . import arithmetic
+    from .overrides import typed_config
+    from .variants import resolve
+
+    out = {**config, **typed_config(config)}
+    validate_config(out)
+    out = resolve(out)
+    out["tl"] = arithmetic.resolve_tl(out["arithmetic"], out["tl"])
+    return schema_ordered(out)
+
+
 def schema_ordered(config, schema=SCHEMA):
     """``config`` with every mapping's keys in the schema's order (keys it does not name after,
     sorted): the same values give the same config, and the same job params, whatever order the

@@ -43,6 +43,35 @@ def command(archive, workdir, cores: int = 2) -> list[str]:
     return cmd
 
 
+def check_config(archive) -> str:
+    """Refuse, in one line, a rerun whose resolved config (its hash) is not the archived run's:
+    the archived config files layered in order, the ``--config`` values over them, resolved as
+    the Snakefile resolves them. Returns the hash."""
+    import yaml
+    from snakemake.utils import update_config
+
+    from .plan import resolve_config
+    from .provenance import config_sha256
+
+    archive = Path(archive).resolve()
+    manifest = _read_json(archive / "MANIFEST.json")
+    config: dict = {}
+    for rel in manifest.get("configfiles", []):
+        try:
+            update_config(config, yaml.safe_load((archive / rel).read_text(encoding="utf-8")) or {})
+        except (OSError, yaml.YAMLError) as err:
+            raise ValueError(f"{archive / rel}: cannot read ({' '.join(str(err).split())})") from None
+    update_config(config, _read_json(archive / "run" / "overrides.json"))
+    digest = config_sha256(resolve_config(config))
+    expected = (manifest.get("provenance") or {}).get("config_sha256")
+    if digest != expected:
+        raise ValueError(
+            f"{archive}: its config files and --config values give config {digest}, not the archived run's "
+            f"{expected} (MANIFEST.json): run/config or run/overrides.json changed since it was archived"
+        )
+    return digest
+
+
 def compare(archive, workdir) -> list[str]:
     """One line per archived table or figure that the rerun in ``workdir`` lacks or made otherwise
     (the first difference of each); empty if every one is the same, byte for byte."""
@@ -82,10 +111,15 @@ def main(argv=None) -> int:
         if archive.is_file():
             archive = _unpack(archive, workdir.parent / f"{workdir.name}.archive")
         cmd = command(archive, workdir, args.cores)
+        check_config(archive)
     except (OSError, ValueError, tarfile.TarError) as err:
         print(f"ERROR: {err}", file=sys.stderr)
         return 2
-    workdir.mkdir(parents=True, exist_ok=True)
+    try:
+        workdir.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        print(f"ERROR: {workdir}: cannot create it ({err.strerror or err})", file=sys.stderr)
+        return 2
     source = str(archive / "source" / "workflow")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in (source, os.environ.get("PYTHONPATH")) if p))
     print("rerun:", " ".join(cmd), flush=True)
