@@ -42,6 +42,9 @@ dataset:
   # written. Lower both to what the disk holds.
   max_unpacked_bytes: 4000000000000
   max_unpacked_members: 50000000
+  # ... or to more than this many times its own size (recordings and CSVs compress a few
+  # times at most; an archive that expands far more is a bomb, refused before anything is written).
+  max_unpacked_ratio: 20
   # A download that has not finished after this many seconds is abandoned (a server that
   # trickles bytes would otherwise keep it going for ever; each read also times out after 60 s).
   download_deadline_s: 86400

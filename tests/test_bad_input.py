@@ -1148,6 +1148,26 @@ def test_archive_beyond_the_unpacking_bounds_is_refused(simulated, tmp_path, kin
     assert (dest / f"ur5_{TOOL}").is_dir()
 
 
+def test_an_archive_expanding_far_beyond_its_size_is_refused(simulated, tmp_path):
+    archive = make_archive(simulated, tmp_path / "ur5.tar.gz")
+    size = archive.stat().st_size
+    n_bytes = sum(p.stat().st_size for p in simulated.rglob("*") if p.is_file())
+    ratio = n_bytes / size
+    assert 1 < ratio < 20  # recordings compress a little: the default bound passes them
+    with pytest.raises(ValueError) as err:
+        _unpack(archive, tmp_path / "unpacked", max_ratio=ratio / 2)
+    assert one_line(err).startswith(f"{archive}: unpacks to {n_bytes} bytes, {ratio:.0f} times its own {size}")
+    assert one_line(err).endswith(f"more than dataset.max_unpacked_ratio = {ratio / 2:g} allows")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [archive.name]
+    _unpack(archive, tmp_path / "unpacked", max_ratio=20)
+    bomb = tmp_path / "bomb.zip"  # 50 MB of zeros in some 50 kB, under the byte and member bounds
+    with zipfile.ZipFile(bomb, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        zf.writestr(f"ur5_{TOOL}/salt/zeros.bin", bytes(50 << 20))
+    with pytest.raises(ValueError, match=r"times its own \d+, more than dataset.max_unpacked_ratio = 20 allows$"):
+        _unpack(bomb, tmp_path / "unpacked2", max_ratio=20)
+    assert not (tmp_path / "unpacked2").exists()
+
+
 # ------------------------------------------------------------------ inputs judged by content
 def test_fingerprint_is_cached_while_the_file_is_unchanged(tmp_path):
     from tooltransfer.io.fingerprint import fingerprint

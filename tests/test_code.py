@@ -53,3 +53,22 @@ def test_a_job_records_the_workflow_it_runs_in(tmp_path, monkeypatch):
         assert code.recorded() == {"sha256": code.code_digest(base)}
     finally:
         code.recorded.cache_clear()
+
+
+def test_planning_names_results_made_by_other_code(tmp_path):
+    import json
+    import os
+
+    base = _tree(tmp_path / "wf")
+    work = tmp_path / "work"
+    (work / "results" / "transfer" / "aug").mkdir(parents=True)
+    result = work / "results" / "transfer" / "aug" / "a__b.json"
+    result.write_text(json.dumps({"code": {"align": {"sha256": code.code_digest(base)}}}))
+    os.utime(result, (1, 1))  # older than the code, made by it: no note
+    assert code.code_note(work, base) is None
+    (base / "workflow" / "tooltransfer" / "kema.py").write_text("X = 3\n")  # an edit
+    note = code.code_note(work, base)
+    assert note.startswith("note: 1 result files are older than the workflow's code, and 1 of the 1 oldest")
+    assert str(result) in note
+    os.utime(result)  # newer than the code: not read at all
+    assert code.code_note(work, base) is None

@@ -91,3 +91,13 @@ def test_diagnose_config_resolves_tl_for_the_arithmetic(tmp_path):
     fast = tmp_path / "fast.yaml"
     fast.write_text("arithmetic: fast\n")
     assert diagnose.load_config([fast])["tl"]["precision"] == "auto"
+
+
+def test_compare_arms_are_validated_before_anything_trains():
+    config = diagnose.load_config()
+    (arm,) = diagnose.arm_configs(config, ["tl.epochs=7,kema.mu=0.25"])
+    assert arm["tl"]["epochs"] == 7 and arm["kema"]["mu"] == 0.25 and config["tl"]["epochs"] != 7
+    with pytest.raises(SystemExit, match=r"^arm tl.epochs=0: config tl.epochs: 0 is less than the minimum of 1"):
+        diagnose.arm_configs(config, ["tl.epochs=0"])
+    with pytest.raises(SystemExit, match=r"^tl.nothing=1: expected SECTION.KEY=VALUE with a key of the config"):
+        diagnose.arm_configs(config, ["tl.nothing=1"])

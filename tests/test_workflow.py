@@ -47,7 +47,9 @@ def test_shared_run_produces_every_output(shared_run):
     assert len(data["splits"]) == 1 and all(len(s["novel"]) == 2 for s in data["splits"])
     rec = json.loads((shared_run / "results/recognition/metal-scissor/2-stirring-slow.json").read_text())
     assert 0.0 <= rec["accuracy"] <= 1.0
-    assert (shared_run / "results/recognition/all_behaviors/plastic-spoon.json").exists()
+    fused = json.loads((shared_run / "results/recognition/all_behaviors/plastic-spoon.json").read_text())
+    assert fused["arithmetic"] == rec["arithmetic"] and fused["arithmetic"]["mode"] == "reproducible"
+    assert set(fused["machine"]) == {"cpu", "isa", "threads"} and fused["code"] == rec["code"]
     tables = {p.name for p in shared_run.glob("results/tables/*")}
     assert {
         f"{t}.{ext}"

@@ -18,6 +18,7 @@ from tooltransfer.plan import (
     recognition_config,
     skipped_tasks,
 )
+from tooltransfer.code import code_note
 from tooltransfer.io.fingerprint import tree_digest
 from tooltransfer.splits import object_splits_used
 from tooltransfer.provenance import (
@@ -157,6 +158,10 @@ PROVENANCE = make_provenance(
 )
 if PLAN.left_out:
     print(left_out_warning(PLAN, config), file=sys.stderr)
+# Results made by other code than the workflow's now are named, not rerun (tooltransfer/code.py).
+CODE_NOTE = code_note(basedir=workflow.basedir)
+if CODE_NOTE:
+    print(CODE_NOTE, file=sys.stderr)
 
 # Released object splits that cannot serve this run's objects fall back to seeded ones; say so
 # once here (each transfer job's log says it too).

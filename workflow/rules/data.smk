@@ -74,6 +74,7 @@ if PLAN.archive:
         params:
             max_members=config["dataset"]["max_unpacked_members"],
             max_bytes=config["dataset"]["max_unpacked_bytes"],
+            max_ratio=config["dataset"]["max_unpacked_ratio"],
             # a download is verified against its checksum whenever it is used
             sha256=config["dataset"]["sha256"] if PLAN.download else None,
             # its content's sha256: a changed archive replans, whatever its mtime

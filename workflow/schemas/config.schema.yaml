@@ -29,7 +29,7 @@ properties:
   dataset:
     type: object
     additionalProperties: false
-    required: [source, path, url, sha256, format, min_length_fraction, max_length_factor, max_unpacked_bytes, max_unpacked_members,
+    required: [source, path, url, sha256, format, min_length_fraction, max_length_factor, max_unpacked_bytes, max_unpacked_members, max_unpacked_ratio,
                download_deadline_s]
     properties:
       source: {enum: [simulated, raw, features, download]}
@@ -44,6 +44,7 @@ properties:
       max_length_factor: {type: number, minimum: 1}
       max_unpacked_bytes: {type: integer, minimum: 1}
       max_unpacked_members: {type: integer, minimum: 1}
+      max_unpacked_ratio: {type: number, exclusiveMinimum: 0}
       download_deadline_s: {type: number, exclusiveMinimum: 0}
     allOf:
       - if: {properties: {source: {enum: [raw, features]}}}

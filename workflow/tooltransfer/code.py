@@ -76,3 +76,39 @@ def digests_in(entry) -> set[str]:
     if isinstance(entry, dict):
         return set().union(*(digests_in(v) for v in entry.values())) if entry else set()
     return set()
+
+
+#: the result files whose code the planning note checks (globs under the working directory)
+RESULT_GLOBS = ("results/transfer/*/*.json", "results/recognition/*/*.json")
+
+
+def code_note(workdir=".", basedir=None, globs=RESULT_GLOBS, sample: int = 5) -> str | None:
+    """A planning note where results were made by other code than the workflow's now, else None.
+
+    Cheap where nothing changed: only result files older than the newest code file are
+    candidates (``stat`` only), and of those the ``sample`` oldest are read.
+    """
+    import json
+
+    base = Path(basedir or os.environ.get(BASEDIR_VARIABLE) or BASEDIR)
+    newest = max((os.stat(base / f).st_mtime for f in code_files(base)), default=0.0)
+    older = sorted((p.stat().st_mtime, p) for g in globs for p in Path(workdir).glob(g) if p.stat().st_mtime < newest)
+    if not older:
+        return None
+    current = code_digest(base)
+    other = []
+    for _, path in older[:sample]:
+        try:
+            entry = json.loads(path.read_text(encoding="utf-8")).get("code")
+        except (OSError, ValueError, AttributeError):
+            continue
+        if digests_in(entry) != {current}:
+            other.append(path)
+    if not other:
+        return None
+    return (
+        f"note: {len(older)} result files are older than the workflow's code, and {len(other)} of the "
+        f"{min(sample, len(older))} oldest (e.g. {other[0]}) were made by other code: a change of code "
+        "reruns nothing by itself; rerun what the change affects (snakemake --forcerun RULE ...) or "
+        "everything (--forceall); `snakemake archive` refuses results of other code"
+    )

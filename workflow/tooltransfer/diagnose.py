@@ -227,6 +227,23 @@ def _set(config: dict, assignment: str) -> dict:
     return config
 
 
+def arm_configs(config: dict, arms) -> list[dict]:
+    """The config of each arm (``SECTION.KEY=VALUE[,...]``), validated and resolved as the
+    workflow's: a bad key or value is refused in one line before anything trains."""
+    from .plan import resolve_config
+
+    out = []
+    for arm in arms:
+        other = json.loads(json.dumps(config))
+        for a in arm.split(","):
+            _set(other, a)
+        try:
+            out.append(resolve_config(other))
+        except ValueError as err:
+            raise SystemExit(f"arm {arm}: {err}") from None
+    return out
+
+
 def _projections(config, tasks):
     from .plan import make_plan
 
@@ -302,6 +319,7 @@ def main(argv=None) -> int:  # pragma: no cover - exercised by hand
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args(argv)
     config = load_config(args.configfile)
+    arms = arm_configs(config, args.arms)
     pairs = _projections(config, args.tasks)
     # The workers compute in the config's arithmetic, as the workflow's jobs do: its pins in the
     # environment of freshly started processes (the libraries read them when they load).
@@ -335,10 +353,7 @@ def main(argv=None) -> int:  # pragma: no cover - exercised by hand
                 "projections": len(pairs),
                 "arms": [],
             }
-            for arm in args.arms:
-                other = json.loads(json.dumps(config))
-                for a in arm.split(","):
-                    _set(other, a)
+            for arm, other in zip(args.arms, arms):
                 out["arms"].append(
                     {"overrides": arm.split(","), "summary": by_group(base, [m for _, m in runs(other)])}
                 )

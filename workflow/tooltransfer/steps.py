@@ -42,11 +42,11 @@ def download(*, dataset, url, sha256, log, deadline_s=None):
     log.info("checksum verified")
 
 
-def unpack_raw(*, archive, raw, max_members, max_bytes, log, sha256=None, fingerprint=None):
+def unpack_raw(*, archive, raw, max_members, max_bytes, log, max_ratio=None, sha256=None, fingerprint=None):
     """Unpack a .zip/.tar(.gz) of the raw layout into the folder ``raw``
     (:func:`tooltransfer.io.unpack.unpack_archive`: its ``ur5_<tool>`` folders found inside any
     single wrapping folder, archiver cruft left out, at most ``max_members`` members and
-    ``max_bytes`` bytes). ``sha256``: the archive's required checksum (a download), verified
+    ``max_bytes`` bytes, at most ``max_ratio`` times the archive's own size). ``sha256``: the archive's required checksum (a download), verified
     first; ``fingerprint``: its content's, as planning saw it (a rerun trigger only).
     """
     from .io.unpack import unpack_archive
@@ -55,7 +55,7 @@ def unpack_raw(*, archive, raw, max_members, max_bytes, log, sha256=None, finger
         from .download import verify
 
         verify(archive, sha256)
-    unpack_archive(archive, raw, max_members=max_members, max_bytes=max_bytes)
+    unpack_archive(archive, raw, max_members=max_members, max_bytes=max_bytes, max_ratio=max_ratio)
     log.info(f"unpacked {archive} into {raw}")
 
 
@@ -156,7 +156,8 @@ def recognize_context(*, features, json, folds, tool, behavior, config, modaliti
             augment_train=config["recognition"]["augment"],
             device=config["tl"]["device"],
         )
-    write_npz(folds, **_folds_arrays(res["folds"], mods))
+    made = arithmetic.record(device=select_device(config["tl"]["device"]).type, threads=threads)
+    write_npz(folds, **_folds_arrays(res["folds"], mods), meta=_meta_array(made))
     write_json(
         json,
         {
@@ -167,13 +168,23 @@ def recognize_context(*, features, json, folds, tool, behavior, config, modaliti
             "objects": res["objects"],
             "records": res["records"],
             "accuracy": res["accuracy"],
-            **arithmetic.record(device=select_device(config["tl"]["device"]).type, threads=threads),
+            **made,
         },
     )
     log.info(
         f"{context}: fused accuracy {100 * res['accuracy']:.2f} % over {params.folds} folds "
         f"in {time.perf_counter() - t0:.1f} s"
     )
+
+
+def _meta_array(meta: dict) -> np.ndarray:
+    """A JSON record as an npz entry (digests leave its ``machine`` and ``code`` out)."""
+    return np.array(json.dumps(meta, sort_keys=True))
+
+
+def _meta_from_array(arrays) -> dict:
+    """The JSON record of an npz's ``meta`` entry ({} if it has none)."""
+    return json.loads(str(arrays["meta"])) if "meta" in arrays else {}
 
 
 def _folds_arrays(folds, modalities):
@@ -206,8 +217,11 @@ def recognize_all_behaviors(*, folds, json, tool, objects, dataset_source, log):
     """All-behaviors fusion of one tool (Table I, bottom row) from its contexts' ``folds`` files."""
     from .protocol import fuse_contexts
 
-    per_context = [_folds_from_arrays(read_npz(p)) for p in folds]
+    arrays = [read_npz(p) for p in folds]
+    per_context = [_folds_from_arrays(a) for a in arrays]
+    made = {str(p): _meta_from_array(a) for p, a in zip(folds, arrays)}
     res = fuse_contexts(per_context, list(objects))
+    own = arithmetic.record()
     write_json(
         json,
         {
@@ -216,6 +230,10 @@ def recognize_all_behaviors(*, folds, json, tool, objects, dataset_source, log):
             "n_contexts": len(per_context),
             "records": res["records"],
             "accuracy": res["accuracy"],
+            # the contexts' arithmetic (one, or refused), this job's machine and code
+            "arithmetic": arithmetic.common((p, m.get("arithmetic")) for p, m in made.items()),
+            "machine": own["machine"],
+            "code": own["code"],
         },
     )
     log.info(f"{tool}: all-behaviors fused accuracy {100 * res['accuracy']:.2f} %")

@@ -50,7 +50,7 @@ def _check_member(archive, name: str, link: str | None = None, *, hard: bool = F
             raise ValueError(f"{archive}: refusing member {name!r}: its link {link!r} points out of the archive")
 
 
-def _check_bounds(archive, n_members: int, n_bytes: int, max_members: int, max_bytes: int) -> None:
+def _check_bounds(archive, n_members: int, n_bytes: int, max_members: int, max_bytes: int, max_ratio=None) -> None:
     if n_members > max_members:
         raise ValueError(
             f"{archive}: {n_members} members, more than dataset.max_unpacked_members = {max_members} allows"
@@ -59,31 +59,39 @@ def _check_bounds(archive, n_members: int, n_bytes: int, max_members: int, max_b
         raise ValueError(
             f"{archive}: unpacks to {n_bytes} bytes, more than dataset.max_unpacked_bytes = {max_bytes} allows"
         )
+    size = Path(archive).stat().st_size
+    if max_ratio is not None and n_bytes > max_ratio * max(size, 1):
+        raise ValueError(
+            f"{archive}: unpacks to {n_bytes} bytes, {n_bytes / max(size, 1):.0f} times its own {size}, more than "
+            f"dataset.max_unpacked_ratio = {max_ratio:g} allows"
+        )
 
 
-def _extract_zip(archive, tmp: Path, max_members: int, max_bytes: int) -> None:
+def _extract_zip(archive, tmp: Path, max_members: int, max_bytes: int, max_ratio=None) -> None:
     with zipfile.ZipFile(archive) as zf:
         for m in zf.infolist():
             _check_member(archive, m.filename)
         members = [m for m in zf.infolist() if not _is_cruft_member(m.filename)]
         # a member's declared size bounds what zipfile writes of it
-        _check_bounds(archive, len(members), sum(m.file_size for m in members), max_members, max_bytes)
+        _check_bounds(archive, len(members), sum(m.file_size for m in members), max_members, max_bytes, max_ratio)
         for m in members:
             zf.extract(m, tmp)
 
 
-def _extract_tar(archive, tmp: Path, max_members: int, max_bytes: int) -> None:
+def _extract_tar(archive, tmp: Path, max_members: int, max_bytes: int, max_ratio=None) -> None:
     with tarfile.open(archive) as tf:
         for m in tf.getmembers():
             _check_member(archive, m.name, m.linkname if m.issym() or m.islnk() else None, hard=m.islnk())
         members = [m for m in tf.getmembers() if not _is_cruft_member(m.name)]
-        _check_bounds(archive, len(members), sum(m.size for m in members if m.isfile()), max_members, max_bytes)
+        n_bytes = sum(m.size for m in members if m.isfile())
+        _check_bounds(archive, len(members), n_bytes, max_members, max_bytes, max_ratio)
         tf.extractall(tmp, members=members, filter="data")
 
 
-def unpack_archive(archive, dest, *, max_members: int, max_bytes: int) -> Path:
+def unpack_archive(archive, dest, *, max_members: int, max_bytes: int, max_ratio: float | None = None) -> Path:
     """Unpack ``archive`` so that ``dest`` holds its ``ur5_<tool>`` folders; returns ``dest``.
 
+    ``max_ratio``: the most bytes it may unpack to per byte of its own (None: no such bound).
     Raises ValueError with one line naming the archive (unreadable, unsafe, beyond the bounds,
     no ``ur5_<tool>`` folder, an unknown tool or object folder); ``dest`` is then untouched
     and nothing unpacked is left.
@@ -97,9 +105,9 @@ def unpack_archive(archive, dest, *, max_members: int, max_bytes: int) -> Path:
     try:
         try:
             if str(archive).lower().endswith(".zip"):
-                _extract_zip(archive, tmp, max_members, max_bytes)
+                _extract_zip(archive, tmp, max_members, max_bytes, max_ratio)
             else:
-                _extract_tar(archive, tmp, max_members, max_bytes)
+                _extract_tar(archive, tmp, max_members, max_bytes, max_ratio)
         except (tarfile.TarError, zipfile.BadZipFile, EOFError) as err:
             raise ValueError(f"{archive}: not a readable archive ({' '.join(str(err).split())})") from None
         except OSError as err:  # a full disk, a read error: named, not a bare [Errno 28]
