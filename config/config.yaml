@@ -149,7 +149,11 @@ protocol:
 # below; only while it is listed are its groups planned and its table
 # results/tables/multi_source.* part of `all`).
 tasks: [cross_tool, cross_behavior, all_pairs, multi_source]
-# Alignment methods: tl (triplet loss, the paper's) and kema (the baseline).
+# Alignment methods, in the tables' order: tl (triplet loss, the paper's) and kema (the
+# baseline); beyond the paper, shipped: coral (correlation alignment) and procrustes (orthogonal
+# Procrustes on the shared objects); or a method of your own, named under `plugins:` (optional:
+# name: FILE.py:OBJECT or MODULE:OBJECT), with its options under `method_params:` (optional:
+# name: {option: value}); docs/methods.md.
 methods: [tl, kema]
 # Object classifiers (docs/classifiers.md), by config id: mlp (the paper's main classifier),
 # svm (the harness's SVM-RBF; the paper's ablation), and the released harness's others: svm-lin

@@ -771,7 +771,7 @@ def test_download_with_a_different_checksum(served, tmp_path):
             {"tasks": ["cross_tool", "cross_everything"]},
             "config tasks[1]: 'cross_everything' is not one of ['cross_tool', 'cross_behavior', 'all_pairs', 'multi_source']",
         ),
-        ({"methods": ["tl", "pca"]}, "config methods[1]: 'pca' is not one of ['tl', 'kema']"),
+        ({"methods": ["tl", "PCA"]}, "config methods[1]: 'PCA' does not match '^[a-z][a-z0-9_]*$'"),
         ({"protocol": {"repeats": 0}}, "config protocol.repeats: 0 is less than the minimum of 1"),
         (
             {"contexts": {"tools": ["golden-spoon"]}},
@@ -785,6 +785,22 @@ def test_invalid_config_values_name_the_key(overlay, message):
     with pytest.raises(ConfigError) as err:
         validate_config(load_config(TINY, overlay))
     assert one_line(err) == message
+
+
+def test_a_method_neither_shipped_nor_plugged_in_is_refused_at_planning():
+    from tooltransfer.plan import check_methods
+
+    config = load_config(TINY, {"methods": ["tl", "pca"]})
+    validate_config(config)  # a well-formed name: the plan knows the methods
+    with pytest.raises(ConfigError) as err:
+        check_methods(config)
+    assert one_line(err) == (
+        "config methods: 'pca' is neither a shipped method (tl, kema, coral, procrustes) nor named in plugins"
+    )
+    config = load_config(TINY, {"methods": ["tl", "mine"], "plugins": {"mine": "nowhere.py:example"}})
+    with pytest.raises(ConfigError) as err:
+        check_methods(config)
+    assert one_line(err) == "config plugins.mine: nowhere.py: no such file"
 
 
 @pytest.mark.parametrize("shared", [5, 4])

@@ -29,7 +29,7 @@ def test_every_layered_config_is_valid_over_the_default(name):
         ({"protocol": {"repeats": 0}}, "repeats"),
         ({"protocol": {"repeats": "ten"}}, "repeats"),
         ({"tasks": ["cross_everything"]}, "tasks"),
-        ({"methods": ["tl", "pca"]}, "methods"),
+        ({"methods": ["tl", "PCA"]}, "methods"),
         ({"contexts": {"tools": ["golden-spoon"]}}, "tools"),
         ({"dataset": {"source": "features", "path": None}}, "path"),
         ({"dataset": {"source": "download", "url": "http://x/y.zip", "sha256": "abc"}}, "sha256"),

@@ -101,3 +101,15 @@ def test_compare_arms_are_validated_before_anything_trains():
         diagnose.arm_configs(config, ["tl.epochs=0"])
     with pytest.raises(SystemExit, match=r"^tl.nothing=1: expected SECTION.KEY=VALUE with a key of the config"):
         diagnose.arm_configs(config, ["tl.nothing=1"])
+
+
+def test_method_differences_are_paired_per_projection():
+    base = [
+        {("mlp", "baseline1"): 0.9, ("mlp", "tl"): 0.5, ("mlp", "kema"): 0.25, ("mlp", "coral"): 0.75},
+        {("mlp", "baseline1"): 0.9, ("mlp", "tl"): 0.75, ("mlp", "kema"): 0.25, ("mlp", "coral"): 0.5},
+    ]
+    out = {r["condition"]: r for r in diagnose.method_differences(base, ["tl"])}
+    assert set(out) == {"kema - tl", "coral - tl"}
+    assert out["coral - tl"]["difference"] == 0.0 and out["coral - tl"]["n_projections"] == 2
+    assert out["kema - tl"]["difference"] == pytest.approx(-0.375)
+    assert out["kema - tl"]["difference_se"] == pytest.approx(np.std([-0.25, -0.5], ddof=1) / np.sqrt(2))

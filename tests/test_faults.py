@@ -378,7 +378,7 @@ run_logged({str(tmp_path / "job.log")!r}, step)
 
 
 def test_tl_progress_names_projection_epoch_loss_and_repeat():
-    from tooltransfer.protocol import _tl_progress
+    from tooltransfer.methods.tl import _progress as _tl_progress
 
     entries = [(r, m) for r in range(2) for m in ("audio", "effort")]
     line = _tl_progress("a_2-stirring-slow -> b_3-stirring-fast [aug]", 25, 500, [0.5, 0.3, 0.2, 0.2], entries)

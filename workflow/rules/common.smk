@@ -6,6 +6,7 @@ from tooltransfer import vocabulary
 from tooltransfer.features import context_recipe
 from tooltransfer.plan import (
     align_config,
+    check_methods,
     check_raw_data,
     check_tasks,
     classify_config,
@@ -38,6 +39,9 @@ INPUT_FINGERPRINT = input_fingerprint(PLAN, config)
 CONTEXTS = PLAN.contexts
 MODALITIES = PLAN.modalities
 PROJECTIONS = PLAN.projections(config["tasks"])
+# Every configured method is shipped or a plug-in meeting the interface (loaded and tried on a
+# tiny problem), before any training (workflow/tooltransfer/methods/).
+check_methods(config)
 # The config parts the alignment and classification jobs read (their rerun triggers).
 ALIGN_CONFIG = align_config(config)
 CLASSIFY_CONFIG = classify_config(config)

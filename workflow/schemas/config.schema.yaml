@@ -122,7 +122,13 @@ properties:
     type: array
     minItems: 1
     uniqueItems: true
-    items: {enum: [tl, kema]}
+    items: {type: string, pattern: "^[a-z][a-z0-9_]*$"}
+  plugins:
+    type: object
+    additionalProperties: {type: string, pattern: "^.+:[A-Za-z_][A-Za-z0-9_]*$"}
+  method_params:
+    type: object
+    additionalProperties: {type: object}
   classifiers:
     type: array
     minItems: 1

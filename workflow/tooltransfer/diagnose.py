@@ -69,6 +69,26 @@ def paired_summary(base: list[dict], other: list[dict]) -> list[dict]:
     return out
 
 
+def method_differences(base: list[dict], against) -> list[dict]:
+    """Paired differences between the methods of one run, per classifier: every other method's
+    fused accuracy minus each of ``against`` (e.g. ``tl``, ``kema``), over the projections
+    (:func:`paired_summary`'s fields; ``condition`` reads ``<method> - <against>``)."""
+    out = []
+    classifiers = list(dict.fromkeys(c for c, _ in base[0]))
+    conditions = [c for _, c in base[0] if not c.startswith("baseline")]
+    for ref in against:
+        for cond in dict.fromkeys(conditions):
+            if cond == ref:
+                continue
+            for clf in classifiers:
+                if (clf, ref) not in base[0] or (clf, cond) not in base[0]:
+                    continue
+                a = [{(clf, f"{cond} - {ref}"): b[clf, ref]} for b in base]
+                o = [{(clf, f"{cond} - {ref}"): b[clf, cond]} for b in base]
+                out += paired_summary(a, o)
+    return out
+
+
 def kema_problems(source_data, target_data, *, source, target, setting, modalities, params):
     """Every KEMA call of one projection in one setting, as the alignment job makes it.
 
@@ -317,6 +337,7 @@ def main(argv=None) -> int:  # pragma: no cover - exercised by hand
     ap.add_argument("--classifiers", nargs="*", default=["mlp"])
     ap.add_argument("--methods", nargs="*", default=None, help="compare: these methods only (default: the config's)")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--versus", nargs="*", default=[], help="compare: every method minus each of these, paired")
     args = ap.parse_args(argv)
     config = load_config(args.configfile)
     arms = arm_configs(config, args.arms)
@@ -347,12 +368,19 @@ def main(argv=None) -> int:  # pragma: no cover - exercised by hand
                 }
 
             base = [m for _, m in base]
+            if args.versus:
+                versus = {
+                    g: method_differences([x for x, k in zip(base, keep) if k], args.versus)
+                    for g, keep in groups.items()
+                }
             out = {
                 "setting": args.setting,
                 "variant": config["protocol"]["variant"],
                 "projections": len(pairs),
                 "arms": [],
             }
+            if args.versus:
+                out["versus"] = versus
             for arm, other in zip(args.arms, arms):
                 out["arms"].append(
                     {"overrides": arm.split(","), "summary": by_group(base, [m for _, m in runs(other)])}

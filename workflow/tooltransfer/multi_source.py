@@ -116,7 +116,7 @@ def align_group(
     name = f"{gid} -> {target} [{setting}, {len(sources)} sources]"
     log_splits(name, splits, log)
     out = Latents({})
-    tl_run = tl_latents(out, sets, novel_ids, source=gid, target=target, name=name, params=params, log=log)
+    tl_run = tl_latents(out, sets, novel_ids, splits, source=gid, target=target, name=name, params=params, log=log)
     drawn = ["input"] if setting == "aug" and params.augment_trials else []
     first = modalities[0]
     out.meta = latent_meta(gid, target, setting, modalities, METHODS, objects, trials, splits, kind, params)

@@ -347,13 +347,47 @@ def align_config(config: dict) -> dict:
     (``tl.log_every`` reaches the job as a resource: logging reruns nothing)."""
     protocol = {k: v for k, v in config["protocol"].items() if k not in _CLASSIFY_ONLY}
     kema = {k: v for k, v in config["kema"].items() if k != "variants"}
-    return {
+    out = {
         "protocol": protocol,
         "tl": recognition_config(config)["tl"],
         "kema": kema,
         "methods": list(config["methods"]),
         "arithmetic": config["arithmetic"],
     }
+    # a plug-in's source digest and the methods' options, where configured: editing either reruns
+    if config.get("plugins"):
+        from .methods import source_digest
+
+        used = {n: s for n, s in config["plugins"].items() if n in config["methods"]}
+        out["plugins"] = used
+        out["plugin_sha256"] = {n: source_digest(s) for n, s in used.items()}
+    if config.get("method_params"):
+        out["method_params"] = config["method_params"]
+    return out
+
+
+def check_methods(config: dict) -> None:
+    """Refuse, in one line (ConfigError), a configured method that is neither shipped nor a
+    plug-in meeting the interface (:func:`tooltransfer.methods.resolve`). Plug-ins are loaded
+    and tried on a tiny problem here, before any training."""
+    from . import methods
+
+    unknown = [m for m in config["methods"] if m not in methods.BUILTIN and m not in (config.get("plugins") or {})]
+    if unknown:
+        raise ConfigError(
+            f"config methods: {unknown[0]!r} is neither a shipped method ({', '.join(methods.BUILTIN)}) "
+            "nor named in plugins"
+        )
+    plugged = [m for m in config["methods"] if m not in methods.BUILTIN]
+    if not plugged:
+        return
+    from .protocol import ProtocolParams  # torch: only where a plug-in is configured
+
+    params = ProtocolParams.from_config(config)
+    try:
+        methods.resolve(plugged, config["plugins"], params)
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
 
 
 def recognition_config(config: dict) -> dict:
@@ -377,6 +411,8 @@ def classify_config(config: dict) -> dict:
     from .classify import SECTIONS
 
     out.update({s: dict(config[s]) for s in SECTIONS})
+    # a plug-in method's conditions come from its object: the classifiers load it too
+    out.update({k: v for k, v in align_config(config).items() if k in ("plugins", "plugin_sha256", "method_params")})
     return out
 
 

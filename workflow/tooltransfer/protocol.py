@@ -15,14 +15,13 @@ from itertools import product
 
 import numpy as np
 
-from . import classify, fuse, kema, triplet, variants
+from . import classify, fuse, triplet, variants
 from .augment import augment
 from .latent import Latents
 from .splits import Split, object_splits_used, projection_splits, stable_seed, trial_folds
 from .vocabulary import projection_task
 
 BASELINES = ("baseline1", "baseline2")
-KEMA_VARIANTS = {"faithful": "kema", "aligned": "kema_aligned"}  # variant -> condition
 AUGMENTED = -1  # the trial number recorded for an augmented row
 
 # config (section, key) -> ProtocolParams field, for the decisions a variant sets
@@ -70,6 +69,9 @@ class ProtocolParams:
     kema_variants: tuple = ("faithful", "aligned")
     tl: dict = field(default_factory=dict)
     kema: dict = field(default_factory=dict)
+    #: plug-in methods: name -> "FILE.py:OBJECT" or "MODULE:OBJECT"; options per method name
+    plugins: dict = field(default_factory=dict)
+    method_params: dict = field(default_factory=dict)
     mlp: dict = field(default_factory=dict)
     svm: dict = field(default_factory=dict)
     #: settings of the harness's other classifiers, as ``<section>_<key>`` (knn, dt, rf, ab, gn)
@@ -107,6 +109,8 @@ class ProtocolParams:
             kema_variants=tuple(config.get("kema", {}).get("variants", ("faithful", "aligned"))),
             tl=tl,
             kema=kema_opts,
+            plugins=dict(config.get("plugins") or {}),
+            method_params={k: dict(v) for k, v in (config.get("method_params") or {}).items()},
             mlp={f"mlp_{k}": v for k, v in config.get("mlp", {}).items() if k not in own},
             svm={f"svm_{k}": v for k, v in config.get("svm", {}).items() if k not in own},
             sklearn={
@@ -381,28 +385,11 @@ def align_projection(
 
     out = Latents({})
     tl_run = None
-    if "tl" in methods:
-        tl_run = tl_latents(out, sets, novel_ids, source=source, target=target, name=name, params=params, log=log)
-    if "kema" in methods:
-        log(f"{name}: {len(entries)} KEMA alignments")
-        for r, m in entries:
-            st = sets[r, m]
-            a, b, novel_t = st["align_source"], st["align_target"], st["target_novel"]
-            Z1, Z2, Z2t = kema.kema(
-                a.X,
-                a.y,
-                b.X,
-                b.y,
-                novel_t.X,
-                rng=stable_seed("kema", params.seed, source, target, r, m),
-                sigma_mean=params.kema_sigma_mean,
-                **params.kema,
-            )
-            take = np.isin(a.y, novel_ids[r])
-            out.train["kema", r, m] = (Z1[take], a.y[take], a.trial[take])
-            test = Z2t[np.isin(novel_t.trial, splits[r].for_modality(m).test_trials)]
-            out.test["kema", r, m] = test
-            out.test["kema_aligned", r, m] = test * kema.sign_alignment(Z1, a.y, Z2, b.y)
+    for method in _methods(methods, params):
+        run = method_latents(
+            out, method, sets, novel_ids, splits, source=source, target=target, name=name, params=params, log=log
+        )
+        tl_run = run if method.name == "tl" else tl_run
     first = modalities[0]
     drawn = ["input"] if setting == "aug" and params.augment_trials else []
     out.meta = latent_meta(source, target, setting, modalities, methods, objects, trials, splits, kind, params)
@@ -448,34 +435,56 @@ def latent_meta(source, target, setting, modalities, methods, objects, trials, s
     }
 
 
-def tl_latents(out: Latents, sets: dict, novel_ids, *, source, target, name, params: ProtocolParams, log) -> dict:
-    """Train the TL encoders of every ``(repeat, modality)`` of ``sets`` together and put their
-    latent rows into ``out``: the projection of the source's novel-object alignment rows
-    (``novel_ids[repeat]``) and of the target's test rows. Encoder seeds derive from
-    ``source`` and ``target`` (a multi-source group passes its id as ``source``). Returns
-    where and how they trained (:meth:`tooltransfer.triplet.TripletEncoders.arithmetic`)."""
-    entries = list(sets)
-    epochs = params.tl.get("epochs", "?")
-    n_r, n_m = len({r for r, _ in entries}), len({m for _, m in entries})
-    log(f"{name}: training {len(entries)} TL encoders together ({n_r} repeats x {n_m} modalities, {epochs} epochs)")
-    align = [(sets[e]["align_source"], sets[e]["align_target"]) for e in entries]
-    enc = triplet.fit_triplet_encoders(
-        [a.X for a, _ in align],
-        [a.y for a, _ in align],
-        [b.X for _, b in align],
-        [b.y for _, b in align],
-        [stable_seed("tl", params.seed, source, target, r, m) for r, m in entries],
-        progress=lambda epoch, losses: log(_tl_progress(name, epoch, epochs, losses, entries)),
-        **params.tl,
+def _methods(methods, params: ProtocolParams) -> list:
+    """The method objects of ``methods`` (names of shipped methods or of ``params.plugins``)."""
+    from . import methods as registry
+
+    return registry.resolve(methods, params.plugins, params)
+
+
+def method_latents(out: Latents, method, sets: dict, novel_ids, splits, *, source, target, name, params, log):
+    """Align every ``(repeat, modality)`` of ``sets`` by ``method`` and put its latent rows into
+    ``out``: the projection of the source's novel-object alignment rows (``novel_ids[repeat]``)
+    and of the target's test rows, per condition. Seeds derive from the method's name,
+    ``source`` and ``target`` (a multi-source group passes its id as ``source``). Returns the
+    method's record of where and how it computed (TL's arithmetic), or None."""
+    from .methods import Problem
+
+    problems = []
+    for r, m in sets:
+        st = sets[r, m]
+        a, novel_t = st["align_source"], st["target_novel"]
+        problems.append(
+            Problem(
+                key=(r, m),
+                align_source=a,
+                align_target=st["align_target"],
+                source_novel=np.isin(a.y, novel_ids[r]),
+                target_test=st["target_test"],
+                target_novel=novel_t,
+                test_mask=np.isin(novel_t.trial, splits[r].for_modality(m).test_trials),
+                seed=stable_seed(method.name, params.seed, source, target, r, m),
+            )
+        )
+    options = {**getattr(method, "defaults", {}), **params.method_params.get(method.name, {})}
+    context = {"source": source, "target": target, "name": name}
+    answers, record = method.align(problems, params=params, options=options, context=context, log=log)
+    for p in problems:
+        got = answers[p.key]
+        a = p.align_source
+        out.train[method.name, *p.key] = (got.train, a.y[p.source_novel], a.trial[p.source_novel])
+        for cond, X in got.test.items():
+            out.test[cond, *p.key] = X
+    return record
+
+
+def tl_latents(out: Latents, sets: dict, novel_ids, splits, *, source, target, name, params: ProtocolParams, log):
+    """:func:`method_latents` of TL (the multi-source group trains its encoders so)."""
+    from .methods import BUILTIN
+
+    return method_latents(
+        out, BUILTIN["tl"], sets, novel_ids, splits, source=source, target=target, name=name, params=params, log=log
     )
-    log(f"{name}: TL trained on {enc.device} in {enc.dtype}, {enc.update} Adam update")
-    log(f"{name}: TL {enc.early_exit_summary()}")
-    for i, (r, m) in enumerate(entries):
-        a = sets[r, m]["align_source"]
-        src = a.take(np.isin(a.y, novel_ids[r]))
-        out.train["tl", r, m] = (enc.transform(i, src.X, "source"), src.y, src.trial)
-        out.test["tl", r, m] = enc.transform(i, sets[r, m]["target_test"].X, "target")
-    return enc.arithmetic()
 
 
 def classify_projection(
@@ -527,7 +536,7 @@ def classify_projection(
 
     # every condition of every (repeat, modality), trained together; a method's variants that
     # differ only in their test rows (KEMA's) share one classifier
-    expand = {"tl": ["tl"], "kema": [KEMA_VARIANTS[v] for v in KEMA_VARIANTS if v in params.kema_variants]}
+    expand = {m.name: list(m.conditions(params)) for m in _methods(methods, params)}
     trained = list(BASELINES) + list(methods)
     conditions = list(BASELINES) + [c for m in methods for c in expand[m]]
     jobs, train_sets, test_sets, y_tests, composition = [], [], [], [], {}
@@ -638,18 +647,6 @@ def _fused_labels(sets, r, modalities) -> np.ndarray:
         if not np.array_equal(sets[r, m]["target_test"].y, y):
             raise ValueError(f"repeat {r}: the {m} test rows are not those of {modalities[0]} object for object")
     return y
-
-
-def _tl_progress(name, epoch, epochs, losses, entries) -> str:
-    """One progress line of a projection's stacked TL training: the loss overall and per repeat."""
-    losses = np.asarray(losses, dtype=np.float64)
-    repeats = sorted({r for r, _ in entries})
-    by_repeat = [float(np.mean([losses[i] for i, (r, _) in enumerate(entries) if r == rr])) for rr in repeats]
-    return (
-        f"{name} TL epoch {epoch}/{epochs}: mean loss {float(np.mean(losses)):.4f} "
-        f"(min {float(np.min(losses)):.4f}, max {float(np.max(losses)):.4f}); by repeat "
-        + " ".join(f"{rr + 1}:{v:.4f}" for rr, v in zip(repeats, by_repeat))
-    )
 
 
 def _record(repeat, classifier, condition, modality, accuracy, train_accuracy):

@@ -252,7 +252,8 @@ def _logging(config, log_every) -> dict:
 
 def _aligned_config(config) -> dict:
     """The config sections a latent file records of its alignment."""
-    return {k: config[k] for k in ("protocol", "tl", "kema")}
+    keys = ("protocol", "tl", "kema", "plugins", "plugin_sha256", "method_params")
+    return {k: config[k] for k in keys if k in config}
 
 
 def _record_arithmetic(meta: dict, threads) -> None:
@@ -412,6 +413,8 @@ def _classify_latents(
             "tl": aligned["tl"],
             "kema": {**aligned["kema"], **config["kema"]},
             **{k: config[k] for k in SECTIONS},
+            # a plug-in method's spec, source digest and options, where configured
+            **{k: aligned[k] for k in ("plugins", "plugin_sha256", "method_params") if k in aligned},
         }
         res["arithmetic"] = meta.get("arithmetic")
         made = arithmetic.record(threads=threads)

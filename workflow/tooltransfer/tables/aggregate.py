@@ -112,6 +112,8 @@ def projection_summary(df: pd.DataFrame) -> pd.DataFrame:
     summary = summary.reset_index()
     summary.columns.name = None
     summary.attrs["table"] = "summary"
+    # the conditions of methods beyond the paper's (plug-ins), each a block of its own in the tables
+    summary.attrs["other_methods"] = [c for c in extra if c not in BASELINES and c not in ALL_METHODS]
     return summary
 
 
@@ -441,10 +443,11 @@ def transfer_tables(
     by :data:`TRANSFER_TABLES` name; ``chance`` and ``alpha`` flag chance-level conditions."""
     projections = projection_summary(summary)
     flags = {"ddof": ddof, "chance": chance, "alpha": alpha}
+    other = projections.attrs["other_methods"]
     return {
-        "table2_transfer": table2(projections, **flags),
+        "table2_transfer": table2(projections, methods=[*METHODS, *other], **flags),
         "table3_delta": table3(projections, **flags),
-        "ablations": ablations(projections, **flags),
+        "ablations": ablations(projections, methods=[*ALL_METHODS, *other], **flags),
         "fusion": fusion_table(fusion_summary(summary), setting=main_setting(summary), **flags),
     }
 

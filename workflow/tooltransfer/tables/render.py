@@ -14,11 +14,12 @@ import numpy as np
 import pandas as pd
 
 from ..classify import LABELS as CLASSIFIER_LABELS
+from ..methods import LABELS
 from ..vocabulary import GROUP_SEP, TRANSFER_TASKS, behavior_label, split_context, tool_label
 from .aggregate import ALL_BEHAVIORS_ROW, MULTI_SOURCE_VALUES, QUANTITIES, _ordered
 from .summary import ALL_METHODS
 
-METHOD_LABELS = {"kema": "KEMA", "kema_aligned": "KEMA, signs aligned", "tl": "TL"}
+METHOD_LABELS = LABELS
 TASK_LABELS = {"cross_tool": "Cross-Tool", "cross_behavior": "Cross-Behavior"}
 FUSION_LABELS = {
     "train_accuracy": "training accuracy",
