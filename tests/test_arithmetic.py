@@ -94,7 +94,7 @@ def test_features_made_in_another_arithmetic_are_refused(tmp_path, monkeypatch):
     path = tmp_path / "f.npz"
     X = {"audio": np.arange(12.0).reshape(4, 3)}
     monkeypatch.setenv(arithmetic.MODE_VARIABLE, "fast")
-    save_context(path, X, ["chickpea", "chickpea", "chia-seed", "chia-seed"], [0, 1, 0, 1], meta=steps._made_here())
+    save_context(path, X, ["chickpea", "chickpea", "chia-seed", "chia-seed"], [0, 1, 0, 1], meta=arithmetic.record())
     assert steps.load_features(path).meta["arithmetic"]["mode"] == "fast"
     monkeypatch.setenv(arithmetic.MODE_VARIABLE, "reproducible")
     with pytest.raises(

@@ -52,19 +52,24 @@ def test_class_means_in_order():
     np.testing.assert_array_equal(class_means(X, [1, 1, 0, 0], [0, 1]), [[15.0], [1.0]])
 
 
-@pytest.mark.parametrize("method", ["coral", "procrustes"])
-def test_a_shipped_baseline_runs_through_the_protocol(method):
-    res = run_projection(
+def _projection(names, modalities, params=PARAMS):
+    """One projection of the protocol's test contexts (a rotated target) with ``names`` only."""
+    return run_projection(
         context(1),
         context(2, turned),
         source="metal-scissor_2-stirring-slow",
         target="plastic-spoon_2-stirring-slow",
         setting="aug",
-        modalities=["audio", "force"],
-        methods=[method],
+        modalities=modalities,
+        methods=names,
         classifiers=["mlp"],
-        params=PARAMS,
+        params=params,
     )
+
+
+@pytest.mark.parametrize("method", ["coral", "procrustes"])
+def test_a_shipped_baseline_runs_through_the_protocol(method):
+    res = _projection([method], ["audio", "force"])
     assert res["conditions"] == ["baseline1", "baseline2", method]
     fused = [r["accuracy"] for r in res["records"] if r["condition"] == method and r["modality"] == "fused"]
     assert len(fused) == 1 and 0.0 <= fused[0] <= 1.0
@@ -99,17 +104,7 @@ def test_a_plugin_from_a_file_is_loaded_checked_and_runs(tmp_path):
     (m,) = methods.resolve(["mean"], plugins, PARAMS)
     assert m.name == "mean" and m.conditions(PARAMS) == ("mean",)
     assert len(methods.source_digest(_plugin(tmp_path))) == 64
-    res = run_projection(
-        context(1),
-        context(2, turned),
-        source="metal-scissor_2-stirring-slow",
-        target="plastic-spoon_2-stirring-slow",
-        setting="aug",
-        modalities=["audio"],
-        methods=["tl", "mean"],
-        classifiers=["mlp"],
-        params=replace(PARAMS, plugins=plugins),
-    )
+    res = _projection(["tl", "mean"], ["audio"], replace(PARAMS, plugins=plugins))
     assert res["conditions"] == ["baseline1", "baseline2", "tl", "mean"]
 
 

@@ -221,14 +221,9 @@ def band_summary(C: np.ndarray, bands=BANDS) -> list[dict]:
 def load_config(configfiles=()) -> dict:
     """config/config.yaml with ``configfiles`` merged in (as Snakemake merges them), validated
     and resolved (the protocol variant's decisions, ``tl`` for the arithmetic), as the workflow's."""
-    from snakemake.utils import update_config
+    from .plan import layered_config, resolve_config
 
-    from .plan import resolve_config
-
-    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    for f in configfiles:
-        update_config(config, yaml.safe_load(Path(f).read_text()) or {})
-    return resolve_config(config)
+    return resolve_config(layered_config([ROOT / "config" / "config.yaml", *configfiles]))
 
 
 def _set(config: dict, assignment: str) -> dict:

@@ -23,6 +23,7 @@ import numpy as np
 
 from .io.store import ContextData
 from .latent import Latents
+from .methods import BUILTIN
 from .plan import group_id
 from .protocol import (
     ProtocolParams,
@@ -31,8 +32,8 @@ from .protocol import (
     classifier_sets,
     latent_meta,
     log_splits,
+    method_latents,
     projection_split_plan,
-    tl_latents,
 )
 
 #: the alignment methods that extend to several sources
@@ -116,7 +117,9 @@ def align_group(
     name = f"{gid} -> {target} [{setting}, {len(sources)} sources]"
     log_splits(name, splits, log)
     out = Latents({})
-    tl_run = tl_latents(out, sets, novel_ids, splits, source=gid, target=target, name=name, params=params, log=log)
+    tl_run = method_latents(
+        out, BUILTIN["tl"], sets, novel_ids, splits, source=gid, target=target, name=name, params=params, log=log
+    )
     drawn = ["input"] if setting == "aug" and params.augment_trials else []
     first = modalities[0]
     out.meta = latent_meta(gid, target, setting, modalities, METHODS, objects, trials, splits, kind, params)

@@ -101,6 +101,23 @@ def validate_config(config: dict, schema=SCHEMA) -> None:
     raise ConfigError(f"config{' ' + key if key else ''}: {msg}{more}")
 
 
+def layered_config(paths, overrides=None) -> dict:
+    """The config Snakemake layers from the YAML files ``paths`` (in order) with the ``--config``
+    values ``overrides`` over them, before :func:`resolve_config`; a file that cannot be read
+    is named in one line (ValueError)."""
+    import yaml
+    from snakemake.utils import update_config
+
+    config: dict = {}
+    for path in paths:
+        try:
+            update_config(config, yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {})
+        except (OSError, yaml.YAMLError) as err:
+            raise ValueError(f"{path}: cannot read ({' '.join(str(err).split())})") from None
+    update_config(config, dict(overrides or {}))
+    return config
+
+
 def resolve_config(config: dict) -> dict:
     """The config every rule sees, from the layered one: ``--config`` strings typed by the
     schema, validated (ConfigError naming the key), ``null`` decisions set from
@@ -372,12 +389,10 @@ def check_methods(config: dict) -> None:
     and tried on a tiny problem here, before any training."""
     from . import methods
 
-    unknown = [m for m in config["methods"] if m not in methods.BUILTIN and m not in (config.get("plugins") or {})]
-    if unknown:
-        raise ConfigError(
-            f"config methods: {unknown[0]!r} is neither a shipped method ({', '.join(methods.BUILTIN)}) "
-            "nor named in plugins"
-        )
+    try:
+        methods.check_names(config["methods"], config.get("plugins"))
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
     plugged = [m for m in config["methods"] if m not in methods.BUILTIN]
     if not plugged:
         return

@@ -478,15 +478,6 @@ def method_latents(out: Latents, method, sets: dict, novel_ids, splits, *, sourc
     return record
 
 
-def tl_latents(out: Latents, sets: dict, novel_ids, splits, *, source, target, name, params: ProtocolParams, log):
-    """:func:`method_latents` of TL (the multi-source group trains its encoders so)."""
-    from .methods import BUILTIN
-
-    return method_latents(
-        out, BUILTIN["tl"], sets, novel_ids, splits, source=source, target=target, name=name, params=params, log=log
-    )
-
-
 def classify_projection(
     source_data,
     target_data,

@@ -47,21 +47,13 @@ def check_config(archive) -> str:
     """Refuse, in one line, a rerun whose resolved config (its hash) is not the archived run's:
     the archived config files layered in order, the ``--config`` values over them, resolved as
     the Snakefile resolves them. Returns the hash."""
-    import yaml
-    from snakemake.utils import update_config
-
-    from .plan import resolve_config
+    from .plan import layered_config, resolve_config
     from .provenance import config_sha256
 
     archive = Path(archive).resolve()
     manifest = _read_json(archive / "MANIFEST.json")
-    config: dict = {}
-    for rel in manifest.get("configfiles", []):
-        try:
-            update_config(config, yaml.safe_load((archive / rel).read_text(encoding="utf-8")) or {})
-        except (OSError, yaml.YAMLError) as err:
-            raise ValueError(f"{archive / rel}: cannot read ({' '.join(str(err).split())})") from None
-    update_config(config, _read_json(archive / "run" / "overrides.json"))
+    files = [archive / rel for rel in manifest.get("configfiles", [])]
+    config = layered_config(files, _read_json(archive / "run" / "overrides.json"))
     digest = config_sha256(resolve_config(config))
     expected = (manifest.get("provenance") or {}).get("config_sha256")
     if digest != expected:

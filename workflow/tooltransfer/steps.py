@@ -60,11 +60,6 @@ def unpack_raw(*, archive, raw, max_members, max_bytes, log, max_ratio=None, sha
 
 
 # ---------------------------------------------------------------- features
-def _made_here() -> dict:
-    """What a features file records of how it was made: this job's arithmetic and machine."""
-    return arithmetic.record()
-
-
 def load_features(path):
     """One context's features file, refused if it records another arithmetic than this job's."""
     from .io.store import load_context
@@ -105,7 +100,7 @@ def featurize(
     trials = scan_context(root, tool, behavior, objects)
     feats = featurize_trials(trials, modalities, recipe, min_seconds)
     check_features(feats["X"], feats["object"], feats["trial"], f"{Path(root) / f'ur5_{tool}'}/…/{behavior}")
-    save_context(features, feats["X"], feats["object"], feats["trial"], meta=_made_here())
+    save_context(features, feats["X"], feats["object"], feats["trial"], meta=arithmetic.record())
     dims = {m: x.shape[1] for m, x in feats["X"].items()}
     log.info(f"{tool} {behavior}: {len(trials)} trials -> {dims} in {time.perf_counter() - t0:.1f} s")
 
@@ -177,7 +172,7 @@ def recognize_context(*, features, json, folds, tool, behavior, config, modaliti
     )
 
 
-def _meta_array(meta: dict) -> np.ndarray:
+def _meta_array(meta) -> np.ndarray:
     """A JSON record as an npz entry (digests leave its ``machine`` and ``code`` out)."""
     return np.array(json.dumps(meta, sort_keys=True))
 
@@ -460,7 +455,7 @@ def illustrative_latents(
             k: (np.asarray(v).astype(str) if k.endswith("object") or isinstance(v, (str, list)) else v)
             for k, v in res.items()
         },
-        **{k: np.array(json.dumps(v, sort_keys=True)) for k, v in rec.items()},
+        **{k: _meta_array(v) for k, v in rec.items()},
     )
     log.info(f"illustrative latents of {res['source']} -> {res['target']} ({res['modality']}) written")
 

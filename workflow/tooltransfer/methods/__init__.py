@@ -25,6 +25,7 @@ __all__ = [
     "RowMethod",
     "RowSet",
     "BUILTIN",
+    "check_names",
     "load",
     "resolve",
     "source_digest",
@@ -146,22 +147,22 @@ def check(method, name: str, *, where: str, params) -> None:
             raise ValueError(f"{where}: test rows of {c!r} of shape {t.shape}, expected ({n_test}, {train.shape[1]})")
 
 
-def resolve(names, plugins, params) -> list:
-    """The configured methods, in order: shipped ones by name, the others from ``plugins``
-    (loaded and checked; ``params``: the run's :class:`tooltransfer.protocol.ProtocolParams`)."""
-    plugins = dict(plugins or {})
-    for name in plugins:
+def check_names(names, plugins) -> None:
+    """Refuse, in one line, a plug-in under a taken name and a configured name that is neither
+    shipped nor a plug-in (cheap: nothing is loaded)."""
+    for name in plugins or {}:
         if name in BUILTIN or name in RESERVED:
             what = "a baseline" if name in RESERVED else "a shipped method"
             raise ValueError(f"config plugins.{name}: the name {name!r} is taken (by {what})")
-    out = []
     for name in names:
-        if name in BUILTIN:
-            out.append(BUILTIN[name])
-        elif name in plugins:
-            out.append(load(name, plugins[name], params))
-        else:
+        if name not in BUILTIN and name not in (plugins or {}):
             raise ValueError(
                 f"config methods: {name!r} is neither a shipped method ({', '.join(BUILTIN)}) nor named in plugins"
             )
-    return out
+
+
+def resolve(names, plugins, params) -> list:
+    """The configured methods, in order: shipped ones by name, the others from ``plugins``
+    (loaded and checked; ``params``: the run's :class:`tooltransfer.protocol.ProtocolParams`)."""
+    check_names(names, plugins)
+    return [BUILTIN[n] if n in BUILTIN else load(n, plugins[n], params) for n in names]
