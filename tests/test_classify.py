@@ -30,6 +30,22 @@ def test_well_separated_classes_are_recognised(kind):
     np.testing.assert_array_equal(pred.predict(), yt)
 
 
+def test_an_mlp_classifier_computes_the_same_bits_whatever_trains_beside_it():
+    """Known answer: an entry trained alone, beside one entry of its stack width or beside five
+    of other widths and row counts gives bitwise the same probabilities and training accuracy
+    (so adding a method to a run changes no other method's cell)."""
+    rng = np.random.default_rng(7)
+    y = np.repeat(np.arange(5), 8)
+    sets = [(rng.normal(size=(40, d)), y) for d in (10, 12, 300, 3, 16)] + [(rng.normal(size=(30, 10)), y[:30])]
+    tests = [rng.normal(size=(7, X.shape[1])) for X, _ in sets]
+    kw = dict(mlp_hidden=32, mlp_lr=1e-2, mlp_epochs=30, mlp_batch_size=16)
+    (alone,) = classify.fit_predict("mlp", sets[:1], tests[:1], [1], **kw)
+    assert classify.stack_width(10) == classify.stack_width(12) == classify.stack_width(16) == 16
+    for k in (2, 6):
+        beside = classify.fit_predict("mlp", sets[:k], tests[:k], [1, *range(2, k + 1)], **kw)[0]
+        assert np.array_equal(beside.proba, alone.proba) and beside.train_accuracy == alone.train_accuracy
+
+
 @pytest.mark.parametrize("kind", ["mlp", "svm"])
 def test_test_rows_use_the_training_statistics(kind):
     # two objects at x = -3 and x = +3 (feature 2 is noise); the test set holds object 0 only,

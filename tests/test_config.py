@@ -131,6 +131,18 @@ def test_each_transfer_step_reads_only_its_part_of_the_config():
     changed = load_config({"mlp": {"epochs": 7}, "classifiers": ["knn"]})
     assert align_config(changed) == align
     assert classify_config(load_config({"tl": {"epochs": 3}})) == cls
+    # each method's alignment reads its own part: one method's options change no other's
+    tl, kema = align_config(config, ["tl"]), align_config(config, ["kema"])
+    assert set(tl) == {"protocol", "tl", "methods", "arithmetic"} and set(kema) == {
+        "protocol",
+        "kema",
+        "methods",
+        "arithmetic",
+    }
+    assert align_config(load_config({"kema": {"mu": 0.25}}), ["tl"]) == tl
+    assert align_config(load_config({"tl": {"epochs": 3}}), ["kema"]) == kema
+    assert align_config(load_config({"methods": ["tl", "kema", "coral"]}), ["tl"]) == tl
+    assert align_config(load_config({"tl": {"epochs": 3}}), ["tl"]) != tl
 
 
 # ------------------------------------------------------------- typed command-line values

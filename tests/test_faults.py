@@ -241,7 +241,7 @@ RACE_GRID = {
 }
 RACE_TARGET = "results/transfer/aug/metal-scissor_2-stirring-slow__metal-scissor_3-stirring-fast.json"
 # the alignment job the race stops (the expensive one, whose output the classification reads)
-RACE_LATENT = "results/latent/aug/metal-scissor_2-stirring-slow__metal-scissor_3-stirring-fast.npz"
+RACE_LATENT = "results/latent/aug/tl/metal-scissor_2-stirring-slow__metal-scissor_3-stirring-fast.npz"
 
 
 def _race_snakemake(workdir, epochs, *args, background=False):
@@ -308,7 +308,7 @@ def test_a_job_left_running_by_a_killed_snakemake_cannot_replace_a_later_result(
     # the old-config latents did not replace the new ones, nor did anything change the result
     assert (work / RACE_LATENT).read_bytes() == latent and (work / RACE_TARGET).read_bytes() == result
     # the orphaned alignment job refused to replace its file
-    log = (work / "logs" / "align_projection" / Path(RACE_LATENT).with_suffix(".log").name).read_text()
+    log = (work / "logs" / "align_projection" / "tl" / Path(RACE_LATENT).with_suffix(".log").name).read_text()
     assert (
         f"{RACE_LATENT}: not replaced: this job belongs to the Snakemake run pid {first.pid}, which has been "
         "superseded by the run pid " in log

@@ -5,9 +5,10 @@ import json
 import numpy as np
 import pytest
 
+from tooltransfer import latent
 from tooltransfer.io.atomic import WriteError
 from tooltransfer.io.results import DIGEST, DigestMismatch, arrays_digest, read_intermediate, read_npz, write_npz
-from tooltransfer.latent import Latents
+from tooltransfer.latent import Latents, merge
 
 
 def test_round_trip_through_an_npz(tmp_path):
@@ -18,7 +19,7 @@ def test_round_trip_through_an_npz(tmp_path):
     lat.test["kema_aligned", 1, "force"] = rng.normal(size=(2, 2))
     write_npz(tmp_path / "l.npz", **lat.to_arrays())
     back = Latents.from_arrays(read_npz(tmp_path / "l.npz"))
-    assert back.meta == dict(lat.meta, format=1)
+    assert back.meta == dict(lat.meta, format=latent.FORMAT)
     assert set(back.train) == set(lat.train) and set(back.test) == set(lat.test)
     for k, (X, y, t) in lat.train.items():
         for a, b in zip(back.train[k], (X, y, t)):
@@ -31,7 +32,7 @@ def test_malformed_files_name_the_file():
         Latents.from_arrays({}, where="f.npz")
     with pytest.raises(ValueError, match="f.npz: latent format 7"):
         Latents.from_arrays({"meta": np.array(json.dumps({"format": 7}))}, where="f.npz")
-    meta = np.array(json.dumps({"format": 1}))
+    meta = np.array(json.dumps({"format": latent.FORMAT}))
     with pytest.raises(ValueError, match="lacks labels or trials of its 3 rows"):
         Latents.from_arrays(
             {"meta": meta, "train__tl__0__audio__X": np.zeros((3, 2)), "train__tl__0__audio__y": np.zeros(2)},
@@ -103,3 +104,43 @@ def test_a_full_disk_names_the_file(tmp_path):
         signal.signal(signal.SIGXFSZ, old)
     assert str(err.value) == f"{path}: cannot write (File too large)"
     assert list(path.parent.iterdir()) == []  # no temporary left
+
+
+def test_each_methods_latents_merge_into_one_projections():
+    """Two methods' files of one projection merge: rows together, methods in order, config
+    sections joined, each method's arithmetic kept; latents of other splits are refused."""
+    shared = {"source": "a", "target": "b", "setting": "aug", "splits": [{"shared": ["x"], "repeat": 0}]}
+    tl = Latents(
+        dict(
+            shared,
+            methods=["tl"],
+            config={"protocol": {"seed": 0}, "tl": {"epochs": 5}},
+            arithmetic={"mode": "r", "update": "eager"},
+            run_recorded=True,
+        )
+    )
+    kema = Latents(
+        dict(
+            shared,
+            methods=["kema"],
+            config={"protocol": {"seed": 0}, "kema": {"mu": 0.5}},
+            arithmetic={"mode": "r", "update": None},
+            run_recorded=False,
+        )
+    )
+    tl.train["tl", 0, "audio"] = (np.ones((2, 3)), np.arange(2), np.arange(2))
+    tl.test["tl", 0, "audio"] = np.ones((1, 3))
+    kema.train["kema", 0, "audio"] = (np.zeros((2, 4)), np.arange(2), np.arange(2))
+    kema.test["kema", 0, "audio"] = np.zeros((1, 4))
+    both = merge([tl, kema], ["tl.npz", "kema.npz"])
+    assert both.meta["methods"] == ["tl", "kema"] and set(both.train) == {("tl", 0, "audio"), ("kema", 0, "audio")}
+    assert both.meta["config"] == {"protocol": {"seed": 0}, "tl": {"epochs": 5}, "kema": {"mu": 0.5}}
+    assert (
+        both.meta["by_method"]["tl"]["arithmetic"]["update"] == "eager"
+        and both.meta["by_method"]["kema"]["run_recorded"] is False
+    )
+    other = Latents(dict(kema.meta, splits=[{"shared": ["y"], "repeat": 0}]), kema.train, kema.test)
+    with pytest.raises(ValueError, match=r"^kema.npz: aligned on other splits than tl.npz"):
+        merge([tl, other], ["tl.npz", "kema.npz"])
+    with pytest.raises(ValueError, match=r"^again.npz: holds rows of 'tl', as tl.npz does"):
+        merge([tl, tl], ["tl.npz", "again.npz"])

@@ -162,3 +162,33 @@ def test_the_docs_example_method_runs_through_the_workflow(tmp_path):
     assert "example" in table
     summary = (work / "results" / "tables" / "transfer_summary.csv").read_text()
     assert ",example," in summary
+
+
+@pytest.mark.slow
+def test_adding_a_method_to_a_finished_run_leaves_the_other_methods_as_they_were(shared_run, tmp_path):
+    """CORAL added to a copy of the finished shared run: TL's and KEMA's latent files are not
+    rewritten and every baseline, TL and KEMA cell of the summary stays bitwise; CORAL's rows
+    join; removing it again drops its block from the tables."""
+    import shutil
+
+    work = tmp_path / "work"
+    shutil.copytree(shared_run, work, symlinks=True)
+    latents = sorted(work.glob("results/latent/aug/*/*.npz"))
+    before = {p: (p.stat().st_mtime_ns, p.read_bytes()) for p in latents}
+    summary = work / "results" / "tables" / "transfer_summary.csv"
+    old_rows = set(summary.read_text().splitlines()[1:])  # under the provenance line
+
+    (work / "coral.yaml").write_text("methods: [tl, kema, coral]\n")
+    run_snakemake(work, "--cores", "2", "tables", configfiles=(*SHARED_RUN_CONFIGS, work / "coral.yaml"))
+    assert {p: (p.stat().st_mtime_ns, p.read_bytes()) for p in latents} == before
+    assert len(list(work.glob("results/latent/aug/coral/*.npz"))) == len(latents) // 2
+    new_rows = summary.read_text().splitlines()[1:]
+    header, *rows = new_rows
+    kept = [r for r in rows if ",coral," not in r]
+    assert {header, *kept} <= old_rows | {header} and len(kept) == len(old_rows) - 1
+    assert any(",coral," in r for r in rows)
+    assert "CORAL" in (work / "results" / "tables" / "table2_transfer.md").read_text()
+
+    run_snakemake(work, "--cores", "2", "tables")
+    assert "CORAL" not in (work / "results" / "tables" / "table2_transfer.md").read_text()
+    assert set(summary.read_text().splitlines()[1:]) == old_rows

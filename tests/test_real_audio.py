@@ -76,12 +76,11 @@ def test_preset_fetches_the_published_file_and_plans_every_cross_tool_projection
     assert config["protocol"]["repeats"] == 10 and config["tl"]["epochs"] == 500  # the paper's
 
 
-def test_preset_dry_run_downloads_imports_and_runs_60_projection_jobs(tmp_path):
+def test_preset_dry_run_downloads_imports_and_plans_30_projections(tmp_path):
     jobs = planned_jobs(run_snakemake(tmp_path, "-n", configfiles=(PRESET,)))
     assert jobs["download"] == 1 and jobs["import_features"] == 1, jobs
-    assert jobs["align_projection"] == 30 and jobs["classify_projection"] == 30 and jobs["recognize_context"] == 6, (
-        jobs
-    )  # 30 x aug, noaug
+    # 30 projections x aug, noaug: one alignment per method (TL, KEMA), one classification
+    assert jobs["align_projection"] == 60 and jobs["classify_projection"] == 30 and jobs["recognize_context"] == 6, jobs
     assert "features_figure" not in jobs and jobs["fig2_illustrative"] == 1, jobs
 
 

@@ -34,7 +34,7 @@ def test_shared_run_produces_every_output(shared_run):
     assert conds == {(c, k) for c in ("mlp", "svm") for k in ("baseline1", "baseline2", "tl", "kema", "kema_aligned")}
     # the tiny grid's 5 objects are not the released folds' 15: seeded splits, said in the log
     assert data["protocol"]["object_splits_used"] == "seeded"
-    log = (shared_run / "logs/align_projection" / f"{res[0].stem}.log").read_text()
+    log = (shared_run / "logs/align_projection/tl" / f"{res[0].stem}.log").read_text()
     assert "the released splits cannot apply" in log
     modalities = {"audio", "effort", "force", "fused", "fused:uniform", "fused:test_accuracy"}
     assert {r["modality"] for r in data["records"]} == modalities
@@ -62,8 +62,11 @@ def test_shared_run_produces_every_output(shared_run):
         "features.png",
     }
     # the latent rows each alignment job cached; every job wrote its log
-    assert len(sorted(shared_run.glob("results/latent/aug/*__*.npz"))) == 12
-    assert "TL epoch" in next(shared_run.glob("logs/align_projection/*.log")).read_text()
+    # (one file per projection and method)
+    assert len(sorted(shared_run.glob("results/latent/aug/tl/*__*.npz"))) == 12
+    assert len(sorted(shared_run.glob("results/latent/aug/kema/*__*.npz"))) == 12
+    assert "TL epoch" in next(shared_run.glob("logs/align_projection/tl/*.log")).read_text()
+    assert "KEMA alignments" in next(shared_run.glob("logs/align_projection/kema/*.log")).read_text()
     assert "classified in" in next(shared_run.glob("logs/classify_projection/*.log")).read_text()
 
 
@@ -181,7 +184,8 @@ def test_changing_one_contexts_raw_file_reruns_only_that_context(shared_run, raw
         }
         jobs = planned_jobs(run_snakemake(workdir, "-n", "transfer", configfiles=configs))
         # one featurization; the raw run made no projection yet, so all 12 are planned
-        assert jobs == {"featurize": 1, "align_projection": 12, "classify_projection": 12, "transfer": 1}, jobs
+        # (one alignment per projection and method: TL, KEMA)
+        assert jobs == {"featurize": 1, "align_projection": 24, "classify_projection": 12, "transfer": 1}, jobs
     finally:
         wav.write_bytes(original)  # the shared run's recordings as they were
 
@@ -195,6 +199,21 @@ def test_a_feature_override_reruns_only_that_context(shared_run, tmp_path):
     assert jobs == {"featurize": 1, "features": 1}, jobs
 
 
+def test_adding_or_changing_one_method_plans_that_methods_alignments_only(shared_run):
+    """Latents are cached per method: adding CORAL to the finished run, or changing one KEMA
+    option, plans one alignment per projection (of that method) and the classifications; TL
+    is not retrained."""
+    n = len(list(shared_run.glob("results/transfer/aug/*__*.json")))
+    added = run_snakemake(shared_run, "-n", "transfer", "--config", "methods=[tl,kema,coral]")
+    assert planned_jobs(added) == {"align_projection": n, "classify_projection": n, "transfer": 1}
+    assert "output: results/latent/aug/coral/" in added.stdout and "output: results/latent/aug/tl/" not in added.stdout
+    changed = run_snakemake(shared_run, "-n", "transfer", "--config", "kema={'mu': 0.25}")
+    assert planned_jobs(changed) == {"align_projection": n, "classify_projection": n, "transfer": 1}
+    assert (
+        "output: results/latent/aug/kema/" in changed.stdout and "output: results/latent/aug/tl/" not in changed.stdout
+    )
+
+
 def test_another_arithmetic_remakes_the_recordings_and_features(shared_run):
     """Features made in one arithmetic are not reused by a run in the other."""
     jobs = planned_jobs(run_snakemake(shared_run, "-n", "features", "--config", "arithmetic=fast"))
@@ -205,7 +224,8 @@ def test_another_arithmetic_remakes_the_recordings_and_features(shared_run):
 
 def test_one_projection_can_be_rebuilt_alone(shared_run):
     name = "metal-scissor_2-stirring-slow__plastic-spoon_2-stirring-slow"
-    files = [shared_run / f"results/transfer/aug/{name}.json", shared_run / f"results/latent/aug/{name}.npz"]
+    files = [shared_run / f"results/transfer/aug/{name}.json"]
+    files += [shared_run / f"results/latent/aug/{method}/{name}.npz" for method in ("tl", "kema")]
     before = [p.read_bytes() for p in files]
     for p in files:
         p.unlink()
@@ -302,7 +322,7 @@ def test_multi_source_jobs_are_planned_only_with_the_task(tmp_path):
     # task off: nothing planned, and a group the run could not use is not checked
     off = {"groups": [{"target": "wooden-fork_6-poke", "sources": ["metal-scissor_6-poke", "plastic-spoon_6-poke"]}]}
     jobs = planned_jobs(dry(dict(TINY, multi_source=off, tasks=["cross_tool", "all_pairs"])))
-    assert not MS_JOBS & set(jobs) and jobs["align_projection"] == 12, jobs
+    assert not MS_JOBS & set(jobs) and jobs["align_projection"] == 24, jobs
     assert planned_jobs(dry(dict(TINY, multi_source=off, tasks=["cross_tool", "all_pairs"]), "multi_source")) == {
         "multi_source": 1
     }
@@ -354,7 +374,7 @@ def test_paper_config_plans_the_full_protocol_quickly(tmp_path):
     res = run_snakemake(tmp_path, "-n", configfiles=(ROOT / "config" / "paper.yaml",))
     elapsed = time.perf_counter() - t0
     jobs = planned_jobs(res)
-    assert jobs["align_projection"] == 870 and jobs["classify_projection"] == 870, jobs
+    assert jobs["align_projection"] == 2 * 870 and jobs["classify_projection"] == 870, jobs  # TL, KEMA
     assert jobs["featurize"] == 30, jobs
     print(f"paper dry run: {elapsed:.1f} s")  # recorded, not asserted (timings are noisy here)
 
@@ -384,7 +404,7 @@ def test_features_source_runs_exactly_what_the_file_holds(tmp_path):
     )
     configs = (write_config(tmp_path, cfg, "features.yaml"),)
     jobs = planned_jobs(run_snakemake(tmp_path, "-n", "transfer", configfiles=configs))
-    assert jobs == {"import_features": 1, "align_projection": 2, "classify_projection": 2, "transfer": 1}, jobs
+    assert jobs == {"import_features": 1, "align_projection": 4, "classify_projection": 2, "transfer": 1}, jobs
     run_snakemake(tmp_path, "--cores", "2", "transfer", configfiles=configs)
     out = sorted(p.name for p in tmp_path.glob("results/transfer/aug/*.json"))
     assert out == [
@@ -399,7 +419,7 @@ def test_features_source_runs_exactly_what_the_file_holds(tmp_path):
 def test_logging_changes_rerun_no_computation(shared_run, tmp_path):
     """tl.log_every reaches the alignment jobs as a resource: changing it reruns no alignment,
     classification or recognition (only what carries the config hash in its provenance line)."""
-    logs = sorted((shared_run / "logs" / "align_projection").glob("*.log"))
+    logs = sorted((shared_run / "logs" / "align_projection" / "tl").glob("*.log"))
     assert logs and " TL epoch 2/3: " in logs[0].read_text()  # the tiny config logs every epoch
     changed = write_config(tmp_path, {"tl": {"log_every": 2}}, "changed.yaml")
     jobs = planned_jobs(run_snakemake(shared_run, "-n", configfiles=(*SHARED_RUN_CONFIGS, changed)))

@@ -41,9 +41,12 @@ MODALITIES = PLAN.modalities
 PROJECTIONS = PLAN.projections(config["tasks"])
 # Every configured method is shipped or a plug-in meeting the interface (loaded and tried on a
 # tiny problem), before any training (workflow/tooltransfer/methods/).
-check_methods(config)
+METHODS = check_methods(config)
 # The config parts the alignment and classification jobs read (their rerun triggers).
 ALIGN_CONFIG = align_config(config)
+ALIGN_CONFIGS = {m: align_config(config, [m]) for m in config["methods"]}
+# the methods that train with torch: their alignment jobs request the configured GPUs
+GPU_METHODS = {m.name for m in METHODS if getattr(m, "uses_gpu", False)}
 CLASSIFY_CONFIG = classify_config(config)
 RECOGNITION_CONFIG = recognition_config(config)
 # The shared-object curve: its projections, and its classification (one classifier, the
@@ -74,12 +77,19 @@ wildcard_constraints:
     n_shared="[0-9]+",
     source=vocabulary.CONTEXT_PATTERN,
     target=vocabulary.CONTEXT_PATTERN,
+    method=vocabulary.one_of(config["methods"]),
     group="same_tool|same_behavior|explicit",
 
 
 def features_path(context):
     tool, behavior = vocabulary.split_context(context)
     return f"results/features/{tool}/{behavior}.npz"
+
+
+def method_gpus(method):
+    """The GPUs an alignment job of ``method`` requests: the configured ones where it trains with
+    torch, none otherwise."""
+    return config["resources"]["gpu"] if method in GPU_METHODS else 0
 
 
 def feature_params(wildcards):

@@ -1,16 +1,13 @@
-# Transfer, split at the latent rows: per projection, one alignment job trains the TL encoders
-# (all repeats × modalities of a setting as one stack) and runs KEMA, setting after setting, and
-# writes the projected rows the classifiers need (results/latent/{setting}/); per projection,
-# one classification job reads them (every setting) with the features (for the baselines), fits
-# every classifier of every condition and fuses the modalities. Classifier and fusion settings
-# are parameters of the classification rule only, so changing them reruns no alignment.
-# One job per projection, not per projection and setting: each job start imports torch and
-# loads both contexts (about 2 s, a fifth of a default-run alignment; docs/performance.md).
-# mem_mb and runtime are sized from a paper-size projection job (docs/performance.md): its
-# alignment peaked at 1.45 GB and took 5.7 min with the exact early exit (about 21 min of
-# full training without it), its classification 304 MB and 35 s, on one thread of an AMD EPYC
-# (AVX-512, no AMX; fp32); runtime with a margin for slower cluster CPUs and data on which
-# the exit skips nothing.
+# Transfer, split at the latent rows: per projection and method, one alignment job (TL: all
+# repeats × modalities of a setting trained as one stack; KEMA; any other configured method)
+# writes the projected rows the classifiers need, setting after setting
+# (results/latent/{setting}/{method}/); its params are the protocol and that method's own config
+# part, so adding a method or changing one method's options realigns that method only. Per
+# projection, one classification job reads every method's latents (every setting) with the
+# features (for the baselines), fits every classifier of every condition and fuses the
+# modalities; an MLP classifier's bits depend on its own rows only, so the other methods' cells
+# stay as they were. Classifier and fusion settings are parameters of the classification rule
+# only: changing them reruns no alignment. Resources: docs/performance.md.
 
 
 rule align_projection:
@@ -19,23 +16,24 @@ rule align_projection:
         target_features=lambda wildcards: features_path(wildcards.target),
     output:
         latent=expand(
-            "results/latent/{setting}/{{source}}__{{target}}.npz",
+            "results/latent/{setting}/{{method}}/{{source}}__{{target}}.npz",
             setting=config["settings"],
         ),
     log:
-        "logs/align_projection/{source}__{target}.log",
+        "logs/align_projection/{method}/{source}__{target}.log",
     benchmark:
-        "benchmarks/align_projection/{source}__{target}.tsv"
+        "benchmarks/align_projection/{method}/{source}__{target}.tsv"
     conda:
         "../../envs/tooltransfer.yaml"
     threads: config["resources"]["threads"]
     resources:
+        # sized from a paper-size TL projection job, with a margin (docs/performance.md)
         mem_mb=2000,
         runtime=70,
-        gpu=config["resources"]["gpu"],
+        gpu=lambda wildcards: method_gpus(wildcards.method),
         log_every=config["tl"]["log_every"],  # logging only: no rerun trigger
     params:
-        config=lambda wildcards: ALIGN_CONFIG,
+        config=lambda wildcards: ALIGN_CONFIGS[wildcards.method],
         settings=config["settings"],
         modalities=MODALITIES,
     script:
@@ -44,9 +42,11 @@ rule align_projection:
 
 rule classify_projection:
     input:
+        # setting after setting, each with every configured method's latents (in order)
         latent=expand(
-            "results/latent/{setting}/{{source}}__{{target}}.npz",
+            "results/latent/{setting}/{method}/{{source}}__{{target}}.npz",
             setting=config["settings"],
+            method=config["methods"],
         ),
         source_features=lambda wildcards: features_path(wildcards.source),
         target_features=lambda wildcards: features_path(wildcards.target),

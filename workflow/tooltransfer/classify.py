@@ -193,16 +193,21 @@ def fit_mlp_stack(
     import torch  # here, so that the registry loads without torch (tables, planning)
 
     from .device import select_device, select_precision
-    from .stacked import StackedMLP, init_mlp
+    from .stacked import FLAT_ALIGN, StackedMLP, init_mlp
 
-    E = len(seeds)
     n = len(X_train[0])
     if any(len(X) != n for X in X_train):
         raise ValueError("X_train: entries have different numbers of rows; one stack needs equal rows")
+    alone = len(seeds) == 1
+    if alone:  # a stack of one computes in other kernels than a stack of many: a zero twin joins it
+        X_train, y_train = [*X_train, np.zeros_like(X_train[0])], [*y_train, np.zeros_like(y_train[0])]
+        n_classes, seeds = [*n_classes, n_classes[0]], [*seeds, 0]
+    E = len(seeds)
     dev = select_device(device)
     dtype = select_precision(precision, dev)
     D = [X.shape[1] for X in X_train]
-    X_all = np.zeros((E, n, max(D)), dtype=np.float32)
+    width = stack_width(max(D))
+    X_all = np.zeros((E, n, width), dtype=np.float32)
     for e in range(E):
         X_all[e, :, : D[e]] = X_train[e]
     X_dev = torch.from_numpy(X_all).to(device=dev, dtype=dtype)
@@ -212,10 +217,13 @@ def fit_mlp_stack(
     for e, c in enumerate(n_classes):
         mask[e, 0, c:] = float("-inf")
 
-    layers = [
-        init_mlp(torch.Generator().manual_seed(int(s)), [D[e], hidden, n_classes[e]]) for e, s in enumerate(seeds)
-    ]
-    model = StackedMLP(layers, lr=lr, device=dev, dtype=dtype)
+    layers = []
+    for e, s in enumerate(seeds):
+        (W1, b1), *rest = init_mlp(torch.Generator().manual_seed(int(s)), [D[e], hidden, n_classes[e]])
+        # zero weights on the padded input columns: they stay zero, and every entry computes
+        # at the stack's width whatever the other entries' widths
+        layers.append([(torch.nn.functional.pad(W1, (0, width - D[e])), b1), *rest])
+    model = StackedMLP(layers, lr=lr, device=dev, dtype=dtype, flat_align=FLAT_ALIGN)
     rngs = [np.random.default_rng(s) for s in seeds]
     rows = torch.arange(E, device=dev)[:, None]
     with torch.no_grad():
@@ -229,7 +237,19 @@ def fit_mlp_stack(
                 p.scatter_add_(2, Y.gather(1, idx).unsqueeze(-1), torch.full((E, b, 1), -1.0, device=dev))
                 model.backward(p.div_(b), cache)  # d(mean cross-entropy)/d(logits)
                 model.step()
-    return model.export()
+    out = [[(W[: D[e]], b) if i == 0 else (W, b) for i, (W, b) in enumerate(ls)] for e, ls in enumerate(model.export())]
+    return out[:1] if alone else out
+
+
+#: an MLP classifier stack computes at a multiple of this input width
+STACK_WIDTH = 16
+
+
+def stack_width(d: int) -> int:
+    """The input width an entry of ``d`` features computes at in an MLP stack (``d`` rounded up
+    to a multiple of :data:`STACK_WIDTH`): entries stack by their number of rows and this width,
+    so a classifier's bits depend on its own rows alone, not on what else trains beside it."""
+    return -(-int(d) // STACK_WIDTH) * STACK_WIDTH
 
 
 def fit_predict(
@@ -246,7 +266,8 @@ def fit_predict(
     instead: the ``equalized`` protocol's weight).
 
     * ``mlp``: one hidden ReLU layer of ``hidden`` units, softmax output, Adam; entries with
-      equal numbers of training rows train together in one stack.
+      equal numbers of training rows and equal :func:`stack_width` train together in one
+      stack (an entry's answer is the same whatever else trains beside it).
     * ``svm`` / ``svm-lin``: ``SVC(kernel="rbf" | "linear", gamma="auto", C, probability=True)``.
     * ``knn``: ``KNeighborsClassifier(n_neighbors)``; ``dt``: ``DecisionTreeClassifier``;
       ``rf``: ``RandomForestClassifier``; ``ab``: ``AdaBoostClassifier`` (SAMME, the only
@@ -298,10 +319,10 @@ def _fit_mlp_entries(prepared, seeds, opts, device, precision) -> list[Predictio
     from .stacked import mlp_apply
 
     out: list[Prediction | None] = [None] * len(prepared)
-    by_rows: dict[int, list[int]] = {}
+    stacks: dict[tuple, list[int]] = {}
     for e, (X, *_rest) in enumerate(prepared):
-        by_rows.setdefault(len(X), []).append(e)
-    for group in by_rows.values():
+        stacks.setdefault((len(X), stack_width(X.shape[1])), []).append(e)
+    for group in stacks.values():
         layers = fit_mlp_stack(
             [prepared[e][0] for e in group],
             [prepared[e][1] for e in group],

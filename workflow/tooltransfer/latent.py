@@ -1,8 +1,8 @@
 """The latent rows of one projection in one setting: what the alignment hands the classifiers.
 
-An alignment job (TL encoders, KEMA) writes them once; the classification jobs read them,
-however often the classifiers or the fusion change. Arrays only (no pickles): the metadata
-travel as one JSON string.
+An alignment job writes them once per method (TL's encoders, KEMA, …); the classification
+jobs read every method's (:meth:`Latents.merge`), however often the classifiers or the fusion
+change. Arrays only (no pickles): the metadata travel as one JSON string.
 """
 
 from __future__ import annotations
@@ -13,7 +13,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 SEP = "__"
-FORMAT = 1
+FORMAT = 2
+#: what each method's latent file records of its own alignment (the rest of its record is the
+#: projection's: its splits, objects and rows, the same in every method's file)
+OWN = ("methods", "config", "arithmetic", "machine", "code", "run_recorded")
 
 
 @dataclass
@@ -66,3 +69,37 @@ class Latents:
             elif parts[0] not in ("meta", "train"):
                 raise ValueError(f"{where}: unexpected entry {name!r}")
         return cls(meta, train, test)
+
+
+def merge(parts: list, where: list) -> Latents:
+    """One projection's latents in one setting from each method's (``parts``, read from the
+    files ``where``): their rows together, ``methods`` in order, ``config`` sections joined,
+    ``arithmetic``/``machine``/``code`` per method under ``by_method``. Latents of other splits,
+    objects or rows than the first's are refused in one line naming both files."""
+    first = parts[0]
+    shared = {k: v for k, v in first.meta.items() if k not in OWN}
+    for part, path in zip(parts[1:], where[1:]):
+        other = {k: v for k, v in part.meta.items() if k not in OWN}
+        if other != shared:
+            keys = sorted(k for k in set(other) | set(shared) if other.get(k) != shared.get(k))
+            raise ValueError(
+                f"{path}: aligned on other {', '.join(keys)} than {where[0]} (made by another config? "
+                f"rerun the projection's alignments)"
+            )
+        clash = set(part.train) & set(first.train) or set(part.test) & set(first.test)
+        if clash:
+            raise ValueError(f"{path}: holds rows of {sorted(clash)[0][0]!r}, as {where[0]} does")
+    meta = dict(shared, methods=[m for p in parts for m in p.meta.get("methods", [])])
+    config: dict = {}
+    for p in parts:
+        for key, part in (p.meta.get("config") or {}).items():
+            config[key] = {**config[key], **part} if isinstance(part, dict) and key in config else part
+    meta["config"] = config
+    meta["by_method"] = {
+        m: {k: p.meta.get(k) for k in ("arithmetic", "machine", "code", "run_recorded")}
+        for p in parts
+        for m in p.meta.get("methods", [])
+    }
+    train = {k: v for p in parts for k, v in p.train.items()}
+    test = {k: v for p in parts for k, v in p.test.items()}
+    return Latents(meta, train, test)

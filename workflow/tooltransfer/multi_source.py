@@ -124,7 +124,7 @@ def align_group(
     first = modalities[0]
     out.meta = latent_meta(gid, target, setting, modalities, METHODS, objects, trials, splits, kind, params)
     out.meta["sources"] = sources
-    out.meta["tl_run"] = tl_run
+    out.meta["run"] = tl_run
     out.meta["alignment_rows"] = [
         {
             "alignment_sources": {

@@ -359,48 +359,38 @@ def _raw_has_context(root: str, tool: str, behavior: str) -> bool:
 _CLASSIFY_ONLY = ("transfer_rows", "augment_baselines", "augment_transfer")
 
 
-def align_config(config: dict) -> dict:
-    """The config an alignment job (TL encoders, KEMA, the illustrative latents) reads
-    (``tl.log_every`` reaches the job as a resource: logging reruns nothing)."""
-    protocol = {k: v for k, v in config["protocol"].items() if k not in _CLASSIFY_ONLY}
-    kema = {k: v for k, v in config["kema"].items() if k != "variants"}
-    out = {
-        "protocol": protocol,
-        "tl": recognition_config(config)["tl"],
-        "kema": kema,
-        "methods": list(config["methods"]),
-        "arithmetic": config["arithmetic"],
-    }
-    # a plug-in's source digest and the methods' options, where configured: editing either reruns
-    if config.get("plugins"):
-        from .methods import source_digest
+def align_config(config: dict, names=None) -> dict:
+    """The config an alignment job of the methods ``names`` (default: every configured one)
+    reads: the protocol, the arithmetic and each method's own part (:func:`tooltransfer.methods.own_config`),
+    so that a method's jobs rerun when its part changes, and only then."""
+    from .methods import own_config
 
-        used = {n: s for n, s in config["plugins"].items() if n in config["methods"]}
-        out["plugins"] = used
-        out["plugin_sha256"] = {n: source_digest(s) for n, s in used.items()}
-    if config.get("method_params"):
-        out["method_params"] = config["method_params"]
+    names = list(config["methods"] if names is None else names)
+    protocol = {k: v for k, v in config["protocol"].items() if k not in _CLASSIFY_ONLY}
+    out = {"protocol": protocol, "methods": names, "arithmetic": config["arithmetic"]}
+    for name in names:
+        for key, part in own_config(config, name).items():
+            out[key] = {**out[key], **part} if key in out else part
     return out
 
 
-def check_methods(config: dict) -> None:
-    """Refuse, in one line (ConfigError), a configured method that is neither shipped nor a
-    plug-in meeting the interface (:func:`tooltransfer.methods.resolve`). Plug-ins are loaded
-    and tried on a tiny problem here, before any training."""
+def check_methods(config: dict) -> list:
+    """The configured methods' objects, in order; a method that is neither shipped nor a plug-in
+    meeting the interface (:func:`tooltransfer.methods.resolve`) is refused in one line
+    (ConfigError). Plug-ins are loaded and tried on a tiny problem here, before any training."""
     from . import methods
 
     try:
         methods.check_names(config["methods"], config.get("plugins"))
     except ValueError as err:
         raise ConfigError(str(err)) from None
-    plugged = [m for m in config["methods"] if m not in methods.BUILTIN]
-    if not plugged:
-        return
+    if all(m in methods.BUILTIN for m in config["methods"]):
+        return [methods.BUILTIN[m] for m in config["methods"]]
     from .protocol import ProtocolParams  # torch: only where a plug-in is configured
 
     params = ProtocolParams.from_config(config)
     try:
-        methods.resolve(plugged, config["plugins"], params)
+        return methods.resolve(config["methods"], config["plugins"], params)
     except ValueError as err:
         raise ConfigError(str(err)) from None
 

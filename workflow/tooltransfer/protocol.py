@@ -344,11 +344,11 @@ def align_projection(
 ) -> Latents:
     """The alignment of every repeat and modality of one projection in one setting.
 
-    Trains the TL encoders (all of them in one stacked model) and runs KEMA, and returns what
-    the classifiers need (:class:`tooltransfer.latent.Latents`): per method, repeat and
+    Aligns by each of ``methods`` (TL trains its encoders in one stacked model) and returns
+    what the classifiers need (:class:`tooltransfer.latent.Latents`): per method, repeat and
     modality, the projection of every alignment row of the source's novel objects (augmented
-    ones included, trial ``AUGMENTED``) and the projection of the target's test rows (KEMA's
-    faithful and sign-aligned variants both). ``n_shared``: the target's alignment data hold
+    ones included, trial ``AUGMENTED``) and the projection of the target's test rows, per
+    condition of the method (KEMA's faithful and sign-aligned variants both). ``n_shared``: the target's alignment data hold
     only the first ``n_shared`` of each repeat's shared objects (the shared-object curve).
     """
     log = log or (lambda msg: None)
@@ -384,16 +384,17 @@ def align_projection(
     log_splits(name, splits, log)
 
     out = Latents({})
-    tl_run = None
-    for method in _methods(methods, params):
-        run = method_latents(
+    runs = [
+        method_latents(
             out, method, sets, novel_ids, splits, source=source, target=target, name=name, params=params, log=log
         )
-        tl_run = run if method.name == "tl" else tl_run
+        for method in _methods(methods, params)
+    ]
     first = modalities[0]
     drawn = ["input"] if setting == "aug" and params.augment_trials else []
     out.meta = latent_meta(source, target, setting, modalities, methods, objects, trials, splits, kind, params)
-    out.meta["tl_run"] = tl_run
+    # where and how the methods computed (TL: device, precision), from the first that says
+    out.meta["run"] = next((r for r in runs if r is not None), None)
     out.meta["alignment_rows"] = [
         {
             "alignment_source": sets[r, first]["align_source"].composition(objects, drawn),

@@ -36,6 +36,11 @@ import shutil
 import numpy as np
 import torch
 
+#: a stack's flat parameter buffer is a multiple of this many floats (64: every CPU and GPU
+#: vector width), so that no parameter's Adam update depends on the stack's size
+#: (:class:`StackedMLP`'s ``flat_align``)
+FLAT_ALIGN = 64
+
 UPDATES = ("auto", "eager", "compiled")
 #: "auto" compiles the update when a training makes at least this many parameter updates: below
 #: it the compile costs more than the single-pass update saves (the measurement behind the

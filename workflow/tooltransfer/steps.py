@@ -241,8 +241,10 @@ def _settings(settings, setting) -> list:
 
 
 def _logging(config, log_every) -> dict:
-    """``config`` with ``tl.log_every`` (the job's resource) where the rule gives it."""
-    return config if log_every is None else {**config, "tl": {**config["tl"], "log_every": int(log_every)}}
+    """``config`` with ``tl.log_every`` (the job's resource) where the rule gives it and TL aligns."""
+    if log_every is None or "tl" not in config:
+        return config
+    return {**config, "tl": {**config["tl"], "log_every": int(log_every)}}
 
 
 def _aligned_config(config) -> dict:
@@ -252,8 +254,10 @@ def _aligned_config(config) -> dict:
 
 
 def _record_arithmetic(meta: dict, threads) -> None:
-    """Replace a latent file's ``tl_run`` (where its TL trained, if it has TL) by its arithmetic record."""
-    meta.update(arithmetic.record(**(meta.pop("tl_run", None) or {}), threads=threads))
+    """Replace a latent file's ``run`` (where its method computed, where it says) by its arithmetic record."""
+    run = meta.pop("run", None)
+    meta["run_recorded"] = run is not None
+    meta.update(arithmetic.record(**(run or {}), threads=threads))
 
 
 def align(
@@ -271,8 +275,10 @@ def align(
     setting=None,
     n_shared=None,
     log_every=None,
+    method=None,
 ):
-    """The latent rows of one projection (TL encoders and KEMA), one npz per setting.
+    """The latent rows of one projection by its methods (``config["methods"]``: the one
+    ``method`` of the wildcard, or all of them), one npz per setting.
 
     ``latent``: the latent files, one per setting of ``settings`` (or of the one ``setting``, as
     the curve's wildcard gives it), each aligned on its own as if in a job of its own;
@@ -284,6 +290,8 @@ def align(
         n_shared = int(n_shared)
     from .protocol import ProtocolParams, align_projection
 
+    if method is not None and list(config["methods"]) != [method]:
+        raise ValueError(f"config: the alignment of {method} reads the config of {config['methods']}")
     params = ProtocolParams.from_config(_logging(config, log_every))
     src, tgt = load_features(source_features), load_features(target_features)
     mods = [m for m in modalities if m in src.X and m in tgt.X]
@@ -374,22 +382,33 @@ def _classify_latents(
     """:func:`classify` of loaded features (``src``: one source context, or a group's sources
     pooled); ``note``: added to the log line; ``extra``: fields added to every result file."""
     from .classify import SECTIONS
-    from .latent import Latents
+    from .latent import Latents, merge
     from .protocol import ProtocolParams, classify_projection
 
     params = ProtocolParams.from_config(config)
     first = config["classifiers"][0]
-    for setting, latent_path, output in zip(settings, latent, transfer, strict=True):
-        latents = Latents.from_arrays(read_intermediate(latent_path), where=str(latent_path))
+    latent = [str(p) for p in latent]
+    per, rest = divmod(len(latent), len(settings))
+    if rest or not per:
+        raise ValueError(f"latent: {len(latent)} files do not divide into the {len(settings)} settings {settings}")
+    for i, (setting, output) in enumerate(zip(settings, transfer, strict=True)):
+        paths = latent[i * per : (i + 1) * per]  # this setting's, one file per method (or one for all)
+        parts = []
+        for latent_path in paths:
+            part = Latents.from_arrays(read_intermediate(latent_path), where=latent_path)
+            meta = part.meta
+            if (meta["source"], meta["target"], meta["setting"]) != (source, target, setting):
+                raise ValueError(
+                    f"{latent_path}: latents of {meta['source']} -> {meta['target']} [{meta['setting']}], "
+                    f"not of {source} -> {target} [{setting}]"
+                )
+            missing = [m for m in meta["modalities"] if m not in modalities]
+            if missing:
+                raise ValueError(f"{latent_path}: modality {missing[0]} is not one of the run's {list(modalities)}")
+            parts.append(part)
+        latents = merge(parts, paths)
         meta = latents.meta
-        if (meta["source"], meta["target"], meta["setting"]) != (source, target, setting):
-            raise ValueError(
-                f"{latent_path}: latents of {meta['source']} -> {meta['target']} [{meta['setting']}], "
-                f"not of {source} -> {target} [{setting}]"
-            )
-        missing = [m for m in meta["modalities"] if m not in modalities]
-        if missing:
-            raise ValueError(f"{latent_path}: modality {missing[0]} is not one of the run's {list(modalities)}")
+        _check_methods_aligned(meta, config, paths)
         t0 = time.perf_counter()
         with limited_threads(threads):
             res = classify_projection(
@@ -405,16 +424,20 @@ def _classify_latents(
         aligned = meta["config"]
         res["params"] = {
             "protocol": config["protocol"],
-            "tl": aligned["tl"],
-            "kema": {**aligned["kema"], **config["kema"]},
+            # each method's own config part (its section, a plug-in's spec, digest and options),
+            # with what the classification reads of it (KEMA's variants)
+            **{
+                k: {**v, **config.get(k, {})} if isinstance(v, dict) else v
+                for k, v in aligned.items()
+                if k not in ("protocol", "methods", "arithmetic")
+            },
             **{k: config[k] for k in SECTIONS},
-            # a plug-in method's spec, source digest and options, where configured
-            **{k: aligned[k] for k in ("plugins", "plugin_sha256", "method_params") if k in aligned},
         }
-        res["arithmetic"] = meta.get("arithmetic")
+        by_method = meta["by_method"]
+        res["arithmetic"] = _arithmetic_of_methods(by_method, paths)
         made = arithmetic.record(threads=threads)
-        res["machine"] = {"align": meta.get("machine"), "classify": made["machine"]}
-        res["code"] = {"align": meta.get("code"), "classify": made["code"]}
+        res["machine"] = {"align": _per_method(by_method, "machine"), "classify": made["machine"]}
+        res["code"] = {"align": _per_method(by_method, "code"), "classify": made["code"]}
         res.update(extra or {})
         write_json(output, res)  # no timings inside: same config and seed give the same bytes
         fused = {}
@@ -428,6 +451,33 @@ def _classify_latents(
             f"{time.perf_counter() - t0:.1f} s: {summary} (fused {first.upper()}, mean ± std over "
             f"{len(res['splits'])} repeats, ddof 0)"
         )
+
+
+def _check_methods_aligned(meta: dict, config: dict, paths) -> None:
+    """Refuse latents that are not those of exactly the configured methods."""
+    if sorted(meta["methods"]) != sorted(config["methods"]):
+        raise ValueError(
+            f"{paths[0]}: latents of the methods {meta['methods']}, but the run classifies {list(config['methods'])}"
+        )
+
+
+def _arithmetic_of_methods(by_method: dict, paths) -> dict:
+    """The one ``arithmetic`` entry of a projection's result: that of the methods that said
+    where they computed (TL: device, precision), else every method's (which must agree); the
+    methods of one result file must share the arithmetic's mode and pins."""
+    said = [(m, r) for m, r in by_method.items() if r.get("run_recorded")]
+    entries = said or list(by_method.items())
+    modes = {(r["arithmetic"] or {}).get("mode") for r in by_method.values()}
+    if len(modes) > 1:
+        raise ValueError(f"{paths[0]}: its methods were aligned in different arithmetics ({sorted(map(str, modes))})")
+    return arithmetic.common((f"latents of {m}", r["arithmetic"]) for m, r in entries)
+
+
+def _per_method(by_method: dict, key: str):
+    """``{method: record[key]}``, or the one record where all methods share it (one file)."""
+    values = {m: r.get(key) for m, r in by_method.items()}
+    distinct = {json.dumps(v, sort_keys=True) for v in values.values()}
+    return next(iter(values.values())) if len(distinct) == 1 else values
 
 
 def illustrative_latents(

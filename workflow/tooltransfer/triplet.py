@@ -39,7 +39,7 @@ import torch
 
 from .classify import standardizer
 from .device import select_device, select_precision
-from .stacked import StackedMLP, init_mlp, mlp_apply, mlp_params, resolve_update
+from .stacked import FLAT_ALIGN, StackedMLP, init_mlp, mlp_apply, mlp_params, resolve_update
 
 STANDARDIZE = ("pooled", "per_context", "none")
 #: how a positive / negative is drawn: rows (uniform over the rows of both contexts) | contexts
@@ -50,10 +50,6 @@ EARLY_EXIT = ("never", "exact")
 SIDES = ("source", "target")
 #: ``torch.nn.functional.pairwise_distance``'s default eps, added to the difference
 PAIRWISE_EPS = 1e-6
-#: the TL stack's flat parameter buffer is a multiple of this many floats (64: every CPU and GPU
-#: vector width), so that no parameter's Adam update depends on the stack's size
-#: (:class:`tooltransfer.stacked.StackedMLP`'s ``flat_align``)
-FLAT_ALIGN = 64
 
 
 def draw_triplets(y_source, y_target, rng: np.random.Generator, pair_draw: str = "rows"):

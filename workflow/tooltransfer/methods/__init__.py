@@ -30,6 +30,7 @@ __all__ = [
     "resolve",
     "source_digest",
     "check",
+    "own_config",
 ]
 
 #: the methods the package ships, by name (TL and KEMA are the paper's)
@@ -159,6 +160,23 @@ def check_names(names, plugins) -> None:
             raise ValueError(
                 f"config methods: {name!r} is neither a shipped method ({', '.join(BUILTIN)}) nor named in plugins"
             )
+
+
+def own_config(config: dict, name: str) -> dict:
+    """The config an alignment of method ``name`` reads besides the protocol: a shipped method's
+    section (less the keys it skips), a plug-in's spec and source digest (editing the file reruns
+    its alignments), and its ``method_params`` entry, each under its config key."""
+    out = {}
+    shipped = BUILTIN.get(name)
+    if shipped is not None and shipped.section:
+        out[shipped.section] = {k: v for k, v in config[shipped.section].items() if k not in shipped.section_skip}
+    spec = (config.get("plugins") or {}).get(name)
+    if spec is not None:
+        out["plugins"] = {name: spec}
+        out["plugin_sha256"] = {name: source_digest(spec)}
+    if name in (config.get("method_params") or {}):
+        out["method_params"] = {name: config["method_params"][name]}
+    return out
 
 
 def resolve(names, plugins, params) -> list:

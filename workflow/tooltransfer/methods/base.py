@@ -61,11 +61,18 @@ class Aligned:
 class Method:
     """Base of a transfer method: a ``name`` (its condition in the tables), a ``label`` (how the
     tables print it), its ``defaults`` (config ``method_params.<name>`` overrides them), the
-    ``conditions`` it produces, and :meth:`align`."""
+    ``conditions`` it produces, and :meth:`align`; a shipped method may read a config
+    ``section`` of its own."""
 
     name = ""
     label = ""
     defaults: dict = {}
+    #: the config section holding the method's options (TL: ``tl``), if any, and the keys of it
+    #: its alignment does not read (logging, classification-time choices)
+    section: str | None = None
+    section_skip: tuple = ()
+    #: trains with torch (its alignment jobs request the configured GPUs)
+    uses_gpu = False
 
     def conditions(self, params) -> tuple[str, ...]:
         """The classifier conditions this method produces (one classifier, trained on its

@@ -13,6 +13,8 @@ VARIANTS = {"faithful": "kema", "aligned": "kema_aligned"}
 class KEMA(Method):
     name = "kema"
     label = "KEMA"
+    section = "kema"
+    section_skip = ("variants",)  # which conditions the classifiers test: not the alignment's
 
     def conditions(self, params):
         return tuple(VARIANTS[v] for v in VARIANTS if v in params.kema_variants)

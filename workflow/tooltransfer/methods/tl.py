@@ -23,6 +23,9 @@ def _progress(name, epoch, epochs, losses, entries) -> str:
 class TL(Method):
     name = "tl"
     label = "TL"
+    section = "tl"
+    section_skip = ("log_every",)  # a job resource: logging reruns nothing
+    uses_gpu = True
 
     def align(self, problems, *, params, options, context, log):
         from .. import triplet  # torch: not imported at planning
