@@ -3,8 +3,8 @@ import json
 import numpy as np
 import pytest
 
-from tooltransfer.bench import ncm_transfer_accuracy, synthetic_projection, tl_throughput
 from tooltransfer.device import cpu_has_bf16
+from tooltransfer.lab.bench import ncm_transfer_accuracy, synthetic_projection, tl_throughput
 from tooltransfer.stacked import cpp_compiler_available
 
 
@@ -70,7 +70,7 @@ def test_benchmark_runs_and_reports_json(update):
 
 
 def test_step_flops_and_bytes_known_answer():
-    from tooltransfer.bench import step_bytes, step_flops
+    from tooltransfer.lab.bench import step_bytes, step_flops
 
     # 2 layers 3 -> 4 -> 5 on 6 rows: forward 2*6*(12 + 20), weight gradients the same,
     # input gradient of the second layer only 2*6*20
@@ -92,7 +92,7 @@ def _result(source, accs, condition="tl"):
 
 
 def test_precision_agreement_known_answer():
-    from tooltransfer.bench import precision_agreement
+    from tooltransfer.lab.bench import precision_agreement
 
     a = [_result("p", [0.5, 0.7]), _result("q", [0.4, 0.4]), _result("only_a", [1.0, 1.0])]
     b = [_result("p", [0.4, 0.6]), _result("q", [0.4, 0.4])]
@@ -106,7 +106,7 @@ def test_precision_agreement_known_answer():
 
 
 def test_benchmark_summary_from_snakemake_files(tmp_path):
-    from tooltransfer.bench import read_benchmark_dir, summarize_benchmarks
+    from tooltransfer.lab.bench import read_benchmark_dir, summarize_benchmarks
 
     header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
     for rel, sec, rss in [
@@ -148,7 +148,7 @@ def _contexts():
 def test_projection_tl_job_is_the_protocols_training():
     """Known answer: the job's repeat-0 encoder of a modality, trained alone, gives bitwise the
     latent features the protocol's own repeat-0 training gives (Fig. 2's illustrative_latents)."""
-    from tooltransfer.freeze import projection_tl_job
+    from tooltransfer.lab.freeze import projection_tl_job
     from tooltransfer.protocol import ProtocolParams, illustrative_latents
     from tooltransfer.triplet import fit_triplet_encoders
 
@@ -170,7 +170,7 @@ def test_projection_tl_job_is_the_protocols_training():
 
 
 def test_freeze_epochs_known_answer():
-    from tooltransfer.freeze import freeze_epochs
+    from tooltransfer.lab.freeze import freeze_epochs
 
     # encoder 0: quiet from epoch 2, bound < 0.5 from epoch 3 -> frozen after epoch 4;
     # encoder 1: quiet and fixed at epoch 2, a hinge >= 0 at epoch 3, again quiet 4-5 -> after 5;
@@ -182,7 +182,7 @@ def test_freeze_epochs_known_answer():
 
 def test_freeze_profile_and_early_exit_benchmark_report_json():
     """Smoke run of both (no timing is asserted): a stack that freezes within 300 epochs."""
-    from tooltransfer.freeze import early_exit_benchmark, freeze_profile
+    from tooltransfer.lab.freeze import early_exit_benchmark, freeze_profile
 
     rng = np.random.default_rng(0)
     ys, yt = np.repeat(np.arange(5), 6), np.repeat(np.arange(3), 6)

@@ -5,8 +5,8 @@ import pytest
 from scipy.stats import ortho_group
 from test_protocol import FAST, context, turned
 
-from tooltransfer import diagnose
 from tooltransfer import kema as km
+from tooltransfer.lab import diagnose
 from tooltransfer.protocol import ProtocolParams
 
 

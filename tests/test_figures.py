@@ -6,7 +6,7 @@ import pytest
 from matplotlib.legend import Legend
 from matplotlib.text import Text
 
-from tooltransfer import figures
+from tooltransfer.reporting import figures
 from tooltransfer.vocabulary import INTERACTIVE_BEHAVIORS, OBJECTS, TOOLS, contexts
 
 FOOTER = "SIMULATED data · config default (3f2a1b…) · 2 repeats · seed 0"

@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 from test_protocol import FAST, SOURCE, TARGET, context, turned
 
-from tooltransfer import multi_source, tables, triplet
+from tooltransfer import multi_source, triplet
 from tooltransfer.multi_source import align_group, group_rows, pool_contexts
 from tooltransfer.plan import ConfigError, Group, plan_groups
 from tooltransfer.protocol import AUGMENTED, ProtocolParams, align_projection, classify_projection
+from tooltransfer.reporting import tables
 from tooltransfer.vocabulary import OBJECTS, projection_task
 
 SECOND = "metal-whisk_2-stirring-slow"  # a second source with the target's behavior

@@ -13,7 +13,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from tooltransfer import provenance, tables
+from tooltransfer import provenance
+from tooltransfer.reporting import tables
 
 ROOT = Path(__file__).resolve().parents[1]
 MS_SS, MW_SS = "metal-scissor_2-stirring-slow", "metal-whisk_2-stirring-slow"

@@ -68,7 +68,7 @@ def test_shared_run_produces_every_output(shared_run):
 
 
 def test_the_transfer_tables_and_fig3_come_from_the_transfer_summary(shared_run):
-    from tooltransfer import tables
+    from tooltransfer.reporting import tables
     from tooltransfer.variants import resolve
 
     path = shared_run / "results/tables/transfer_summary.csv"
@@ -245,7 +245,7 @@ def test_classifier_changes_rerun_classification_and_no_alignment(shared_run, tm
 
 @pytest.mark.slow
 def test_the_shared_object_curve_is_its_own_target(shared_run):
-    from tooltransfer.tables import read_csv
+    from tooltransfer.reporting.tables import read_csv
 
     # not part of `all`: the complete run planned none of it
     assert not (shared_run / "results/curve").exists()
@@ -314,7 +314,7 @@ def test_multi_source_jobs_are_planned_only_with_the_task(tmp_path):
 
 @pytest.mark.slow
 def test_multi_source_group_runs_and_is_compared_with_its_sources(shared_run, tmp_path):
-    from tooltransfer.tables import read_csv
+    from tooltransfer.reporting.tables import read_csv
 
     configs = (*SHARED_RUN_CONFIGS, write_config(tmp_path, {"multi_source": {"groups": [MS_GROUP]}}, "multi.yaml"))
     made = [shared_run / "results/multi_source"]

@@ -560,7 +560,7 @@ def _provenance_line(provenance: dict, entries) -> str:
 
 def _tapped(paths, entries: list):
     """``(path, result dict)`` of each result file, appending its ``(path, arithmetic entry)`` to ``entries``."""
-    from .tables import read_json
+    from .reporting.tables import read_json
 
     for p in paths:
         data = read_json(p)
@@ -570,7 +570,7 @@ def _tapped(paths, entries: list):
 
 def _write_tables(built: dict, paths: dict, line: str):
     """Write each table of ``built`` to its (csv, md, tex) ``paths[name]``, labelled ``tab:<name>``."""
-    from . import tables
+    from .reporting import tables
 
     for name, table in built.items():
         csv, md, tex = paths[name]
@@ -588,7 +588,7 @@ def make_table1(
     log,
 ):
     """Table I (recognition per context, and per tool over all behaviors) as CSV, Markdown and LaTeX."""
-    from . import tables
+    from .reporting import tables
 
     contexts = tables.read_recognition(recognition)
     table = tables.table1(contexts, tables.read_recognition(all_behaviors))
@@ -600,7 +600,7 @@ def make_table1(
 
 def summarize_transfer(*, transfer, summary, provenance, log):
     """The transfer summary ``summary`` (one tidy CSV, fractions) of the per-projection result files ``transfer``."""
-    from . import tables
+    from .reporting import tables
 
     entries = []
     frame = tables.transfer_summary(tables.records_frame(_tapped(transfer, entries)))
@@ -638,7 +638,7 @@ def make_transfer_tables(
     The provenance line is the summary's (it names the arithmetic of the results);
     ``provenance``, the run's, is what the report's captions read.
     """
-    from . import tables
+    from .reporting import tables
 
     line = tables.read_provenance_line(summary)
     frame = tables.read_summary(summary)
@@ -659,7 +659,7 @@ def make_transfer_tables(
 
 def make_curve(*, curve, csv, png, pdf, provenance, log):
     """The shared-object curve (``csv`` and figure) from its per-count, per-projection result files ``curve``."""
-    from . import figures, tables
+    from .reporting import figures, tables
 
     entries = []
     records = tables.records_frame(_tapped(curve, entries), modalities=["fused"], fields=("n_shared",))
@@ -677,7 +677,8 @@ def make_multi_source_table(
     *, multi, single, multi_source_csv, multi_source_md, multi_source_tex, provenance, classifier, log
 ):
     """The multi-source table from the groups' result files and their sources' single-source ones."""
-    from . import fuse, tables
+    from . import fuse
+    from .reporting import tables
 
     entries = []
     table = tables.multi_source_table(
@@ -699,7 +700,7 @@ def make_multi_source_table(
 
 def fig2_illustrative(*, illustrative, png, pdf, n_objects, provenance, log):
     """Fig. 2: original source, original target and shared latent features in 2-D."""
-    from . import figures
+    from .reporting import figures
 
     d = figures.read_illustrative(illustrative)
     if "arithmetic" not in d:
@@ -727,7 +728,7 @@ def fig2_illustrative(*, illustrative, png, pdf, n_objects, provenance, log):
 def fig3_context_map(*, summary, png, pdf, contexts, provenance, log):
     """Fig. 3: 2-D PCA of the contexts' AΔ rows (the AΔ matrix of the transfer summary ``summary``),
     with the summary's provenance line (``provenance``, the run's, is what the report's caption reads)."""
-    from . import figures, tables
+    from .reporting import figures, tables
 
     matrix = tables.delta_matrix(tables.projection_summary(tables.read_summary(summary)), list(contexts))
     footer = tables.read_provenance_line(summary)
@@ -737,8 +738,8 @@ def fig3_context_map(*, summary, png, pdf, contexts, provenance, log):
 
 def features_figure(*, features, png, pdf, contexts, object_name, provenance, log):
     """Discretized audio/effort/force of one object in several contexts (one ``features`` file each)."""
-    from . import figures
     from .provenance import describe
+    from .reporting import figures
 
     panels = []
     for letter, (ctx, path) in zip("ABCDEFGH", zip(contexts, features)):
@@ -758,7 +759,7 @@ def make_archive(*, results, data, archive, config, provenance, repo, configfile
     """
     from .archive import write_archive
     from .code import check_code, code_digest
-    from .tables import read_json
+    from .reporting.tables import read_json
 
     kinds = {"transfer": "results/transfer/", "recognition": "results/recognition/"}
     arith = {}
@@ -797,7 +798,7 @@ def make_archive(*, results, data, archive, config, provenance, repo, configfile
 def benchmark_early_exit(*, source, target, result, bench, config, modalities, log):
     """One paper-size projection job (features of the ``source`` and ``target`` contexts) trained
     with tl.early_exit never and exact, as the JSON ``result``."""
-    from .freeze import early_exit_benchmark, projection_tl_job
+    from .lab.freeze import early_exit_benchmark, projection_tl_job
     from .protocol import ProtocolParams
 
     params = ProtocolParams.from_config({**config, "protocol": {**config["protocol"], "repeats": bench["repeats"]}})
@@ -841,8 +842,8 @@ def benchmark_early_exit(*, source, target, result, bench, config, modalities, l
 def benchmark(*, result, n_encoders, threads, device, precision, log):
     """TL throughput (naive loop vs stacked model) and KEMA time at paper size, as one JSON
     (``device``/``precision``: the run's ``tl`` values, as the arithmetic resolved them)."""
-    from .bench import tl_throughput
     from .kema import kema_timing
+    from .lab.bench import tl_throughput
 
     log.info("training %d paper-size encoders the naive way and stacked (%d threads)", n_encoders, threads)
     tl = tl_throughput(n_encoders=n_encoders, threads=threads, device=device, precision=precision)

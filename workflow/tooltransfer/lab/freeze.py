@@ -16,11 +16,11 @@ from itertools import product
 
 import numpy as np
 
-from .device import cpu_has_bf16, device_bf16_supported, select_device
-from .protocol import ProtocolParams, alignment_sets, projection_split_plan
-from .splits import stable_seed
-from .threads import limited_threads
-from .triplet import epoch_batches, fit_triplet_encoders
+from ..device import cpu_has_bf16, device_bf16_supported, select_device
+from ..protocol import ProtocolParams, alignment_sets, projection_split_plan
+from ..splits import stable_seed
+from ..threads import limited_threads
+from ..triplet import epoch_batches, fit_triplet_encoders
 
 #: the paper's TL training: 870 projections x 2 settings x 10 repeats x 3 modalities encoders,
 #: 500 epochs of 7 (aug: 150 real source rows + 10 drawn for each of the 5 novel objects = 200

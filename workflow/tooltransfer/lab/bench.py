@@ -9,7 +9,7 @@ Timing: both ways train ``timed_epochs`` epochs after a warm-up epoch and the me
 time is extrapolated to ``epochs``; the stacked model's one-off costs (initialisation, standardisation,
 export) are measured and added once per call.
 
-Run ``python -m tooltransfer.bench [n_encoders]`` to print the result as JSON.
+Run ``python -m tooltransfer.lab.bench [n_encoders]`` to print the result as JSON.
 """
 
 from __future__ import annotations
@@ -22,11 +22,11 @@ import time
 import numpy as np
 import torch
 
-from .classify import standardizer
-from .device import cpu_has_bf16, select_device, select_precision
-from .stacked import StackedMLP, init_mlp, mlp_params, resolve_update
-from .threads import limited_threads
-from .triplet import fit_triplet_encoders, triplet_schedule
+from ..classify import standardizer
+from ..device import cpu_has_bf16, select_device, select_precision
+from ..stacked import StackedMLP, init_mlp, mlp_params, resolve_update
+from ..threads import limited_threads
+from ..triplet import fit_triplet_encoders, triplet_schedule
 
 HIDDEN = (1000, 500, 250)
 LATENT = 125
@@ -667,8 +667,8 @@ def _markdown(summary) -> str:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    if sys.argv[1:2] == ["summary"]:  # python -m tooltransfer.bench summary [benchmarks/]
+    if sys.argv[1:2] == ["summary"]:  # python -m tooltransfer.lab.bench summary [benchmarks/]
         print(_markdown(summarize_benchmarks(read_benchmark_dir(sys.argv[2] if len(sys.argv) > 2 else "benchmarks"))))
-    else:  # python -m tooltransfer.bench [n_encoders]
+    else:  # python -m tooltransfer.lab.bench [n_encoders]
         n = int(sys.argv[1]) if len(sys.argv) > 1 else 30
         print(json.dumps(tl_throughput(n_encoders=n), indent=2))

@@ -1,4 +1,4 @@
-"""Reading result files and writing tables: the only file I/O of :mod:`tooltransfer.tables`.
+"""Reading result files and writing tables: the only file I/O of :mod:`tooltransfer.reporting.tables`.
 
 Decisions:
 
@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import pandas as pd
 
-from ..io.atomic import atomic_path, write_text
-from ..io.results import read_json as _read_json
+from ...io.atomic import atomic_path, write_text
+from ...io.results import read_json as _read_json
 from .render import default_caption, to_latex, to_long, to_markdown
 from .summary import SUMMARY_COLUMNS, records_frame
 

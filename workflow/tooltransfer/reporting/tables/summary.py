@@ -18,8 +18,8 @@ import math
 import numpy as np
 import pandas as pd
 
-from .. import fuse
-from ..vocabulary import projection_task
+from ... import fuse
+from ...vocabulary import projection_task
 
 CONDITIONS = ("baseline1", "baseline2", "tl", "kema")
 BASELINES = ("baseline1", "baseline2")

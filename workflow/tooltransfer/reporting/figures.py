@@ -31,9 +31,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from sklearn.decomposition import PCA
 
-from .io.atomic import atomic_path
-from .tables import context_short_label
-from .vocabulary import (
+from ..io.atomic import atomic_path
+from ..vocabulary import (
     BEHAVIORS,
     MODALITIES,
     OBJECTS,
@@ -42,6 +41,7 @@ from .vocabulary import (
     split_context,
     tool_label,
 )
+from .tables import context_short_label
 
 COLUMN_WIDTH = 3.5  # in
 TEXT_WIDTH = 7.16  # in
@@ -539,7 +539,7 @@ def curve_figure(summary: pd.DataFrame, footer: str = "", width: float = TEXT_WI
     """The shared-object curve: fused accuracy (mean ± std band) against the number of shared
     objects the alignment saw, one panel per task, one line per condition.
 
-    ``summary``: :func:`tooltransfer.tables.curve_summary` (fractions; plotted in percent).
+    ``summary``: :func:`tooltransfer.reporting.tables.curve_summary` (fractions; plotted in percent).
     """
     need = {"task", "n_shared", "condition", "mean", "std", "n_projections"}
     if not need <= set(summary.columns):
@@ -592,7 +592,7 @@ def read_illustrative(path) -> dict:
         "source_X", "source_object", "target_X", "target_object", "latent_source",
         "latent_target",
     )  # fmt: skip
-    from .io.results import read_npz
+    from ..io.results import read_npz
 
     out = read_npz(path)
     missing = [k for k in need if k not in out]

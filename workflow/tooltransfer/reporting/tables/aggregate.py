@@ -32,9 +32,9 @@ import math
 import numpy as np
 import pandas as pd
 
-from .. import fuse
-from ..classify import KINDS as CLASSIFIERS
-from ..vocabulary import BEHAVIORS, GROUP_SEP, TOOLS, TRANSFER_TASKS, behavior_label, split_context, tool_label
+from ... import fuse
+from ...classify import KINDS as CLASSIFIERS
+from ...vocabulary import BEHAVIORS, GROUP_SEP, TOOLS, TRANSFER_TASKS, behavior_label, split_context, tool_label
 from .summary import ALL_METHODS, BASELINES, CONDITIONS, METHODS, RECORD_COLUMNS, SETTINGS
 
 SUMMARY_KEYS = ["setting", "classifier", "source", "target", "task"]

@@ -4,8 +4,8 @@ Both commands read the feature files of a finished run (``results/features``) an
 (``config/config.yaml`` plus any ``--configfile``, validated and resolved like the workflow's),
 and print JSON::
 
-    python -m tooltransfer.diagnose compare mlp.standardize=false [KEY=VALUE[,KEY=VALUE...] ...]
-    python -m tooltransfer.diagnose kema-correlations
+    python -m tooltransfer.lab.diagnose compare mlp.standardize=false [KEY=VALUE[,KEY=VALUE...] ...]
+    python -m tooltransfer.lab.diagnose kema-correlations
 
 ``compare`` reruns the cross-tool and cross-behavior projections of one setting with the config
 as it is and once per arm (each argument: comma-separated overrides), and reports per arm,
@@ -30,9 +30,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from . import arithmetic, vocabulary
+from .. import arithmetic, vocabulary
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 BANDS = ((1, 5), (6, 20), (21, 60), (61, 100))
 
 
@@ -95,9 +95,9 @@ def kema_problems(source_data, target_data, *, source, target, setting, modaliti
     Yields ``(split, modality, (Z1, Z2, Zt, info), sets)`` per repeat and modality; ``sets``
     holds the alignment rows (``align_source``, ``align_target``, ``target_novel``).
     """
-    from . import kema
-    from .protocol import alignment_sets, projection_split_plan
-    from .splits import stable_seed
+    from .. import kema
+    from ..protocol import alignment_sets, projection_split_plan
+    from ..splits import stable_seed
 
     objects, trials, splits, _ = projection_split_plan(
         source_data, target_data, source=source, target=target, params=params, modalities=modalities
@@ -140,7 +140,7 @@ def kema_correlations(source_data, target_data, **problem) -> dict:
     dimensions KEMA kept; ``novel_aligned`` after the sign alignment (learnt on the shared
     classes) of the aligned variant.
     """
-    from . import kema
+    from .. import kema
 
     width = problem["params"].kema.get("n_components", 100)
     out = {"shared": [], "novel": [], "novel_aligned": []}
@@ -165,7 +165,7 @@ def rank_routes(M) -> dict:
     many decades from the tolerance the value nearest it sits."""
     import scipy.linalg
 
-    from . import kema
+    from .. import kema
 
     s = scipy.linalg.svdvals(M)
     w = np.abs(scipy.linalg.eigh(M, eigvals_only=True, driver="evd", check_finite=False))
@@ -221,14 +221,14 @@ def band_summary(C: np.ndarray, bands=BANDS) -> list[dict]:
 def load_config(configfiles=()) -> dict:
     """config/config.yaml with ``configfiles`` merged in (as Snakemake merges them), validated
     and resolved (the protocol variant's decisions, ``tl`` for the arithmetic), as the workflow's."""
-    from .plan import layered_config, resolve_config
+    from ..plan import layered_config, resolve_config
 
     return resolve_config(layered_config([ROOT / "config" / "config.yaml", *configfiles]))
 
 
 def _set(config: dict, assignment: str) -> dict:
     """Apply one SECTION.KEY=VALUE; ``protocol.variant`` also resets every decision to its own."""
-    from .variants import decisions
+    from ..variants import decisions
 
     key, _, text = assignment.partition("=")
     section, _, name = key.partition(".")
@@ -245,7 +245,7 @@ def _set(config: dict, assignment: str) -> dict:
 def arm_configs(config: dict, arms) -> list[dict]:
     """The config of each arm (``SECTION.KEY=VALUE[,...]``), validated and resolved as the
     workflow's: a bad key or value is refused in one line before anything trains."""
-    from .plan import resolve_config
+    from ..plan import resolve_config
 
     out = []
     for arm in arms:
@@ -260,21 +260,21 @@ def arm_configs(config: dict, arms) -> list[dict]:
 
 
 def _projections(config, tasks):
-    from .plan import make_plan
+    from ..plan import make_plan
 
     return make_plan(config).projections(tasks)
 
 
 def _features(results, context):
-    from .io.store import load_context
+    from ..io.store import load_context
 
     tool, behavior = vocabulary.split_context(context)
     return load_context(Path(results) / "features" / tool / f"{behavior}.npz")
 
 
 def _run_one(job):
-    from .protocol import ProtocolParams, run_projection
-    from .threads import limited_threads
+    from ..protocol import ProtocolParams, run_projection
+    from ..threads import limited_threads
 
     results, config, source, target, setting, classifiers, methods = job
     with limited_threads(1):
@@ -295,8 +295,8 @@ def _run_one(job):
 
 
 def _kema_one(job):
-    from .protocol import ProtocolParams
-    from .threads import limited_threads
+    from ..protocol import ProtocolParams
+    from ..threads import limited_threads
 
     what, results, config, source, target, setting = job
     with limited_threads(1):

@@ -1,0 +1,1 @@
+"""Measurement tools a run does not need: benchmarks, the TL freeze measurement, diagnostics."""

@@ -1,0 +1,1 @@
+"""Reporting: the tables (summary -> aggregate -> render) and the figures."""
