@@ -158,10 +158,16 @@ def test_the_docs_example_method_runs_through_the_workflow(tmp_path):
     (work / "my_method.py").write_text(python)
     (work / "mine.yaml").write_text(layer)
     run_snakemake(work, "--cores", "2", "tables", configfiles=(*SHARED_RUN_CONFIGS, work / "mine.yaml"))
-    table = (work / "results" / "tables" / "table2_transfer.csv").read_text()
+    out = work / "results"
+    table = (out / "tables" / "table2_transfer.csv").read_text()
     assert "example" in table
-    summary = (work / "results" / "tables" / "transfer_summary.csv").read_text()
+    summary = (out / "tables" / "transfer_summary.csv").read_text()
     assert ",example," in summary
+    # a block of its own in every table, printed by its label, and its AΔ matrix and Fig. 3
+    for name in ("table2_transfer", "table3_delta", "fusion"):
+        assert "Mean shift" in (out / "tables" / f"{name}.md").read_text(), name
+    assert (out / "tables" / "delta_matrix_example.csv").is_file()
+    assert (out / "figures" / "fig3_context_map_example.png").stat().st_size > 0
 
 
 @pytest.mark.slow

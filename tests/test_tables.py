@@ -883,3 +883,43 @@ def test_the_tables_step_marks_and_warns_of_chance_level_conditions(tmp_path, ca
     assert len(warned) == 4 and warned[0].startswith("mlp, aug, cross_tool: baseline1 27.1 %")
     assert "% §" in names["table2_transfer_md"].read_text() and r"\S{}" in names["ablations_tex"].read_text()
     assert "not_meaningful" in names["table3_delta_csv"].read_text()
+
+
+def test_methods_beyond_the_papers_get_blocks_of_their_own_in_config_order(tmp_path):
+    """Two methods beyond the paper's (a plug-in's label given): Table II, III, the ablations
+    and the fusion table each get their blocks after the paper's, in the configured order (not
+    by name), printed by their labels; the AΔ matrix of each; without them, the paper's layout."""
+    items = [
+        ("aug", key, result(*key, "aug", dict(PROJECTIONS[key], zeta=(0.5, 0.5), alpha=(0.25, 0.75))))
+        for key in PROJECTIONS
+    ]
+    records = tables.load_transfer_records(write_results(tmp_path, items))
+    labels = {"zeta": "Zeta shift", "alpha": "Alpha"}
+    built = tables.transfer_tables(records, ddof=0, methods=["tl", "kema", "zeta", "alpha"], labels=labels)
+    assert list(dict.fromkeys(built["table2_transfer"].method)) == ["kema", "tl", "zeta", "alpha"]
+    t3 = built["table3_delta"]
+    assert list(dict.fromkeys(t3.method)) == ["tl", "zeta", "alpha"]
+    assert (
+        t3[t3.method == "tl"]
+        .drop(columns="method")
+        .reset_index(drop=True)
+        .equals(tables.table3(tables.projection_summary(records), ddof=0))
+    )
+    md = tables.to_markdown(t3, tables.default_caption(t3))
+    head = [ln for ln in md.splitlines() if ln.startswith("|")][0]
+    assert "Cross-Tool · AΔ TL | Cross-Tool · AΔ Zeta shift | Cross-Tool · AΔ Alpha |" in head
+    assert "baseline 1 − TL / Zeta shift / Alpha" in md
+    assert list(tables.to_long(t3).columns)[0] == "method"
+    head2 = tables.to_markdown(built["table2_transfer"]).splitlines()[0]
+    assert head2.index("TL ·") < head2.index("Zeta shift ·") < head2.index("Alpha ·")
+    fusion = built["fusion"]
+    assert {"zeta_mean", "alpha_mean"} <= set(fusion.columns)
+    assert "Zeta shift" in tables.to_markdown(fusion)
+    matrix = tables.delta_matrix(tables.projection_summary(records), [MS_SS, MW_SS], method="zeta")
+    assert matrix.loc[MS_SS, MW_SS] == row(tables.projection_summary(records), MS_SS, MW_SS).delta_b1_zeta
+    # the paper's layout without them
+    paper = tables.transfer_tables(tables.load_transfer_records(write_results(tmp_path / "p", [
+        ("aug", key, result(*key, "aug", accs)) for key, accs in PROJECTIONS.items()
+    ])), ddof=0, methods=["tl", "kema"])  # fmt: skip
+    assert "method" not in paper["table3_delta"].columns
+    assert "Mean AΔ" in tables.to_markdown(paper["table3_delta"])

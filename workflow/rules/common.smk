@@ -20,6 +20,7 @@ from tooltransfer.plan import (
     skipped_tasks,
 )
 from tooltransfer.code import code_note
+from tooltransfer.methods import beyond_paper
 from tooltransfer.io.fingerprint import tree_digest
 from tooltransfer.splits import object_splits_used
 from tooltransfer.provenance import (
@@ -47,6 +48,10 @@ ALIGN_CONFIG = align_config(config)
 ALIGN_CONFIGS = {m: align_config(config, [m]) for m in config["methods"]}
 # the methods that train with torch: their alignment jobs request the configured GPUs
 GPU_METHODS = {m.name for m in METHODS if getattr(m, "uses_gpu", False)}
+# how the tables print each method, and the methods beyond the paper's (each gets a Table III
+# block, an AΔ matrix and a Fig. 3 of its own)
+METHOD_LABELS = {m.name: m.label for m in METHODS}
+OTHER_METHODS = beyond_paper(config["methods"])
 CLASSIFY_CONFIG = classify_config(config)
 RECOGNITION_CONFIG = recognition_config(config)
 # The shared-object curve: its projections, and its classification (one classifier, the

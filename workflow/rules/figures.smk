@@ -53,6 +53,34 @@ rule fig3_context_map:
         "../scripts/fig3_context_map.py"
 
 
+rule fig3_context_map_method:
+    # Fig. 3 of a method beyond the paper's (config methods)
+    input:
+        summary=rules.summarize_transfer.output.summary,
+    output:
+        png=report(
+            "results/figures/fig3_context_map_{method}.png",
+            caption="../report/fig3_context_map_method.rst",
+            category="Figures",
+            labels={"figure": "Fig. 3 ({method})"},
+        ),
+        pdf="results/figures/fig3_context_map_{method}.pdf",
+    log:
+        "logs/fig3_context_map/fig3_context_map_{method}.log",
+    conda:
+        "../../envs/tooltransfer.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        contexts=CONTEXTS,
+        provenance=PROVENANCE,
+        labels=METHOD_LABELS,
+    script:
+        "../scripts/fig3_context_map.py"
+
+
 rule features_figure:
     input:
         features=[features_path(c) for c in FEATURE_FIGURE_CONTEXTS],
@@ -83,5 +111,10 @@ rule features_figure:
 rule figures:
     input:
         rules.fig3_context_map.output,
+        expand(
+            "results/figures/fig3_context_map_{method}.{ext}",
+            method=OTHER_METHODS,
+            ext=("png", "pdf"),
+        ),
         rules.fig2_illustrative.output if HAS_ILLUSTRATIVE else [],
         rules.features_figure.output if FEATURE_FIGURE_CONTEXTS else [],

@@ -54,12 +54,22 @@ rule make_transfer_tables:
         summary=rules.summarize_transfer.output.summary,
     output:
         **table_outputs("table2_transfer", "table3_delta", "ablations", "fusion"),
+        **(
+            {
+                "delta_matrix_methods": expand(
+                    "results/tables/delta_matrix_{method}.csv", method=OTHER_METHODS
+                )
+            }
+            if OTHER_METHODS
+            else {}
+        ),
         delta_matrix_csv=report(
             "results/tables/delta_matrix.csv",
             caption="../report/delta_matrix.rst",
             category="Tables",
             labels={"table": "delta_matrix", "format": "csv"},
         ),
+        # one AΔ matrix per method beyond the paper's (none by default)
     log:
         "logs/make_transfer_tables/make_transfer_tables.log",
     benchmark:
@@ -76,6 +86,8 @@ rule make_transfer_tables:
         std_ddof=config["tables"]["std_ddof"],
         n_novel=len(PLAN.objects) - config["protocol"]["shared_objects"],
         chance_alpha=config["tables"]["chance_alpha"],
+        methods=config["methods"],
+        labels=METHOD_LABELS,
     script:
         "../scripts/make_transfer_tables.py"
 

@@ -680,19 +680,27 @@ def make_transfer_tables(
     n_novel,
     chance_alpha,
     log,
+    methods=(),
+    labels=None,
+    delta_matrix_methods=(),
 ):
     """Tables II and III, the ablations, the fusion rules and the AΔ matrix from the transfer summary.
 
     ``std_ddof`` is the ddof of every ± (a std over projections); a condition not above chance
     (1 / ``n_novel``) at level ``chance_alpha`` is marked in the tables and logged as a warning.
     The provenance line is the summary's (it names the arithmetic of the results);
-    ``provenance``, the run's, is what the report's captions read.
+    ``provenance``, the run's, is what the report's captions read. ``methods``/``labels``: the
+    configured methods in order and how to print them; ``delta_matrix_methods``: the AΔ
+    matrices of the methods beyond the paper's, one per method in ``methods``' order.
     """
+    from .methods import beyond_paper
     from .reporting import tables
 
     line = tables.read_provenance_line(summary)
     frame = tables.read_summary(summary)
-    built = tables.transfer_tables(frame, ddof=std_ddof, chance=1.0 / n_novel, alpha=chance_alpha)
+    built = tables.transfer_tables(
+        frame, ddof=std_ddof, chance=1.0 / n_novel, alpha=chance_alpha, methods=list(methods), labels=labels
+    )
     for warning in tables.chance_conditions(built["ablations"], built["fusion"]):
         log.warning(warning)
     paths = {
@@ -702,8 +710,10 @@ def make_transfer_tables(
         "fusion": (fusion_csv, fusion_md, fusion_tex),
     }
     _write_tables(built, paths, line)
-    matrix = tables.delta_matrix(tables.projection_summary(frame), list(contexts))
-    tables.write_csv(delta_matrix_csv, matrix, line)
+    projections = tables.projection_summary(frame)
+    tables.write_csv(delta_matrix_csv, tables.delta_matrix(projections, list(contexts)), line)
+    for method, path in zip(beyond_paper(methods), delta_matrix_methods, strict=True):
+        tables.write_csv(path, tables.delta_matrix(projections, list(contexts), method=method), line)
     log.info(f"tables from the summary's {len(frame)} rows: {', '.join(built)} + delta_matrix ({line})")
 
 
@@ -775,14 +785,17 @@ def fig2_illustrative(*, illustrative, png, pdf, n_objects, provenance, log):
     log.info(f"Fig. 2 written to {png} and {pdf}")
 
 
-def fig3_context_map(*, summary, png, pdf, contexts, provenance, log):
-    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the AΔ matrix of the transfer summary ``summary``),
-    with the summary's provenance line (``provenance``, the run's, is what the report's caption reads)."""
+def fig3_context_map(*, summary, png, pdf, contexts, provenance, log, method=None, labels=None):
+    """Fig. 3: 2-D PCA of the contexts' AΔ rows (the AΔ matrix of the transfer summary ``summary``;
+    of TL, the paper's, or of ``method``, printed as ``labels`` says), with the summary's
+    provenance line (``provenance``, the run's, is what the report's caption reads)."""
     from .reporting import figures, tables
 
-    matrix = tables.delta_matrix(tables.projection_summary(tables.read_summary(summary)), list(contexts))
+    projections = tables.projection_summary(tables.read_summary(summary))
+    matrix = tables.delta_matrix(projections, list(contexts), **({"method": method} if method else {}))
     footer = tables.read_provenance_line(summary)
-    figures.save_figure(figures.fig3_context_map(matrix, footer=footer), png, pdf)
+    label = (labels or {}).get(method, method) if method else None
+    figures.save_figure(figures.fig3_context_map(matrix, footer=footer, method_label=label), png, pdf)
     log.info(f"Fig. 3 written to {png} and {pdf} ({matrix.shape[0]} contexts)")
 
 

@@ -31,12 +31,19 @@ __all__ = [
     "source_digest",
     "check",
     "own_config",
+    "beyond_paper",
+    "LABELS",
+    "PAPER",
+    "PAPER_CONDITIONS",
 ]
 
 #: the methods the package ships, by name (TL and KEMA are the paper's)
 BUILTIN = {m.name: m for m in (TL(), KEMA(), CORAL(), Procrustes())}
 #: how the tables print each shipped condition
 LABELS = {**{n: m.label for n, m in BUILTIN.items()}, "kema_aligned": "KEMA, signs aligned"}
+#: the paper's methods, in its tables' order, and their conditions (KEMA's two variants)
+PAPER = ("kema", "tl")
+PAPER_CONDITIONS = ("kema", "kema_aligned", "tl")
 #: names no method may take (the baselines' conditions)
 RESERVED = ("baseline1", "baseline2")
 
@@ -184,3 +191,9 @@ def resolve(names, plugins, params) -> list:
     (loaded and checked; ``params``: the run's :class:`tooltransfer.protocol.ProtocolParams`)."""
     check_names(names, plugins)
     return [BUILTIN[n] if n in BUILTIN else load(n, plugins[n], params) for n in names]
+
+
+def beyond_paper(names) -> list:
+    """The methods of ``names`` beyond the paper's, in order: each gets blocks of its own in the
+    tables (Table III, the AΔ matrix, Fig. 3) besides the paper's layout."""
+    return [n for n in names if n not in PAPER]

@@ -331,9 +331,11 @@ def fig3_context_map(
     labels: bool = True,
     width: float = COLUMN_WIDTH,
     height: float = 4.6,
+    method_label: str | None = None,
 ) -> Figure:
     """Fig. 3: 2-D PCA of the rows of the AΔ matrix; one point per context, colour = tool,
-    marker = behavior, each labelled with its tool and behavior initials."""
+    marker = behavior, each labelled with its tool and behavior initials; ``method_label``
+    titles the map of a method other than TL (the paper's)."""
     if not isinstance(delta_matrix, pd.DataFrame):
         raise TypeError(f"delta_matrix: expected a DataFrame, got {type(delta_matrix).__name__}")
     if list(delta_matrix.index) != list(delta_matrix.columns):
@@ -369,6 +371,8 @@ def fig3_context_map(
         ax.set_ylim(Z[:, 1].min() - pad[1], Z[:, 1].max() + pad[1])
         ax.set_xlabel(f"PC 1 ({100 * var[0]:.0f}%)")
         ax.set_ylabel(f"PC 2 ({100 * var[1]:.0f}%)")
+        if method_label:
+            ax.set_title(f"AΔ of {method_label}", fontsize=FONT_SIZE)
         sns.despine(ax=ax)
         tool_handles = [
             Line2D(

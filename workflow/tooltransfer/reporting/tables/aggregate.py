@@ -81,13 +81,14 @@ def _delta_col(baseline: str, method: str) -> str:
     return f"delta_{'b1' if baseline == 'baseline1' else 'b2'}_{method}"
 
 
-def projection_summary(df: pd.DataFrame) -> pd.DataFrame:
+def projection_summary(df: pd.DataFrame, order=()) -> pd.DataFrame:
     """Per (setting, classifier, source, target, task): repeat-means of fused accuracy.
 
     Columns: the keys, ``n_repeats``, ``baseline1``, ``baseline2``, ``tl``, ``kema`` (and any
     other condition present, e.g. ``kema_aligned``) and ``delta_b1_<m>`` = mean over repeats
     of (baseline1 − m), ``delta_b2_<m>`` likewise, for m in {tl, kema} and every other
-    non-baseline condition present. Conditions absent from the records give NaN columns.
+    non-baseline condition present. Conditions absent from the records give NaN columns; the
+    other conditions follow the paper's in ``order`` (the configured methods), then by name.
     """
     missing = [c for c in RECORD_COLUMNS if c not in df.columns]
     if missing:
@@ -100,7 +101,7 @@ def projection_summary(df: pd.DataFrame) -> pd.DataFrame:
         first = fused.loc[dup, index].iloc[0].to_dict()
         raise ValueError(f"records: more than one fused accuracy for {first}")
     wide = fused.set_index(index)["accuracy"].unstack("condition")
-    extra = sorted(set(wide.columns) - set(CONDITIONS))
+    extra = _ordered(set(wide.columns) - set(CONDITIONS), [c for c in order if c not in CONDITIONS])
     wide = wide.reindex(columns=list(CONDITIONS) + extra)
     methods = list(METHODS) + [c for c in extra if c not in BASELINES]
     for b in BASELINES:
@@ -228,8 +229,10 @@ def fusion_table(
     ddof: int = 1,
     chance: float | None = None,
     alpha: float = 0.05,
+    others=(),
 ) -> pd.DataFrame:
-    """Each classifier's fused accuracy under each fusion rule, per task (one setting).
+    """Each classifier's fused accuracy under each fusion rule, per task (one setting);
+    ``others``: the conditions beyond the paper's, after its (where present).
 
     One row per (classifier, fusion, task) present: ``optimistic`` (the rule looks at the test
     labels), ``n_projections``, ``<condition>_mean`` / ``_std`` over projections for
@@ -238,7 +241,7 @@ def fusion_table(
     sub = fsummary[fsummary["setting"] == setting]
     if sub.empty:
         raise ValueError(f"summary: no projections for setting={setting!r}")
-    conds = list(dict.fromkeys(c for c in (*CONDITIONS, *ALL_METHODS) if c in sub.columns or c in CONDITIONS))
+    conds = list(dict.fromkeys(c for c in (*CONDITIONS, *ALL_METHODS, *others) if c in sub.columns or c in CONDITIONS))
     rows = []
     for c in _ordered(sub["classifier"], CLASSIFIERS):
         for rule in _ordered(sub["fusion"], fuse.RULES):
@@ -307,14 +310,26 @@ def table3(
     ddof: int = 1,
     chance: float | None = None,
     alpha: float = 0.05,
+    others=(),
 ) -> pd.DataFrame:
     """Table III: mean ± std AΔ (baseline − method) per behavior over the cross-tool
     projections and per tool over the cross-behavior projections.
 
     Columns: task, group (behavior or tool folder name), label, n_projections, mean, std and
     ``baseline_chance``: the baseline at chance over the group's projections (:func:`at_chance`;
-    its AΔ is then not meaningful).
+    its AΔ is then not meaningful). ``others``: methods beyond the paper's, each a block of its
+    own after ``method``'s (rows with a leading ``method`` column; none: the paper's table).
     """
+    blocks = [m for m in (method, *others) if m in summary.columns and summary[m].notna().any()]
+    if others and len(blocks) > 1:
+        parts = []
+        for m in blocks:
+            part = table3(summary, setting, classifier, m, baseline, ddof, chance, alpha)
+            part.insert(0, "method", m)
+            parts.append(part)
+        out = pd.concat(parts, ignore_index=True)
+        out.attrs = dict(parts[0].attrs, method=None, methods=blocks)
+        return out
     sub = _select(summary, setting, classifier)
     col = _delta_col(baseline, method)
     rows = []
@@ -437,19 +452,33 @@ def main_setting(summary: pd.DataFrame) -> str:
 
 
 def transfer_tables(
-    summary: pd.DataFrame, ddof: int = 1, chance: float | None = None, alpha: float = 0.05
+    summary: pd.DataFrame,
+    ddof: int = 1,
+    chance: float | None = None,
+    alpha: float = 0.05,
+    methods=(),
+    labels=None,
 ) -> dict[str, pd.DataFrame]:
     """Table II, Table III, the ablations and the fusion table of a transfer summary,
-    by :data:`TRANSFER_TABLES` name; ``chance`` and ``alpha`` flag chance-level conditions."""
-    projections = projection_summary(summary)
+    by :data:`TRANSFER_TABLES` name; ``chance`` and ``alpha`` flag chance-level conditions.
+
+    ``methods``: the configured methods, in order (the paper's keep the paper's layout; the
+    others follow in this order, each with blocks of its own); ``labels``: how to print a
+    condition that the package does not know (a plug-in's), recorded in each table's attrs."""
+    projections = projection_summary(summary, order=methods)
     flags = {"ddof": ddof, "chance": chance, "alpha": alpha}
     other = projections.attrs["other_methods"]
-    return {
+    fused = fusion_summary(summary)
+    built = {
         "table2_transfer": table2(projections, methods=[*METHODS, *other], **flags),
-        "table3_delta": table3(projections, **flags),
+        "table3_delta": table3(projections, others=other, **flags),
         "ablations": ablations(projections, methods=[*ALL_METHODS, *other], **flags),
-        "fusion": fusion_table(fusion_summary(summary), setting=main_setting(summary), **flags),
+        "fusion": fusion_table(fused, setting=main_setting(summary), others=other, **flags),
     }
+    for table in built.values():
+        if labels:
+            table.attrs["labels"] = dict(labels)
+    return built
 
 
 def chance_conditions(ablations_table: pd.DataFrame, fusion: pd.DataFrame | None = None) -> list[str]:

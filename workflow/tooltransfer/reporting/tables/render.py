@@ -178,17 +178,22 @@ def _t2_block(t2: pd.DataFrame, cols, target: str):
     return rows, bold, marks
 
 
+def _labels(table: pd.DataFrame) -> dict:
+    """How to print each condition: the package's labels, with a run's plug-ins' (``attrs``)."""
+    return {**METHOD_LABELS, **table.attrs.get("labels", {})}
+
+
 def _t2_columns(t2: pd.DataFrame) -> list[tuple[str, str]]:
     present = set(zip(t2["method"], t2["task"]))
-    methods = _ordered({m for m, _ in present}, ALL_METHODS)
+    methods = _ordered({m for m, _ in present}, list(dict.fromkeys([*ALL_METHODS, *t2["method"]])))
     tasks = _ordered({t for _, t in present}, TRANSFER_TASKS)
     return [(m, t) for m in methods for t in tasks]
 
 
-def _t2_header(cols, label_header: list[str], target: str):
+def _t2_header(cols, label_header: list[str], target: str, labels=METHOD_LABELS):
     top = [("", 1)] * len(label_header)
     for m in dict.fromkeys(m for m, _ in cols):
-        top.append((METHOD_LABELS.get(m, m), sum(1 for mm, _ in cols if mm == m)))
+        top.append((labels.get(m, m), sum(1 for mm, _ in cols if mm == m)))
     bottom = [(h, 1) for h in label_header] + [(TASK_LABELS.get(t, t), 1) for _, t in cols]
     return [[(_label(t, target), s) for t, s in row] for row in (top, bottom)]
 
@@ -199,7 +204,7 @@ def _display_table2(t2: pd.DataFrame, target: str) -> Display:
     rows = [[label] + cells for label, cells in block]
     bold = {(i, j + 1) for i, j in bold}
     notes = _chance_notes(t2, CHANCE_MARK in marks, NOT_MEANINGFUL_MARK in marks)
-    return Display(_t2_header(cols, [""], target), rows, (2, 4), 1, bold, notes=notes)
+    return Display(_t2_header(cols, [""], target, _labels(t2)), rows, (2, 4), 1, bold, notes=notes)
 
 
 def _display_ablations(ab: pd.DataFrame, target: str) -> Display:
@@ -214,32 +219,38 @@ def _display_ablations(ab: pd.DataFrame, target: str) -> Display:
             rows.append([_label(name, target) if i == 0 else "", label] + cells)
         rules.append(len(rows) - 1)
     notes = _chance_notes(ab, CHANCE_MARK in marks, NOT_MEANINGFUL_MARK in marks)
-    return Display(_t2_header(cols, ["Classifier", ""], target), rows, tuple(rules[:-1]), 2, bold, notes=notes)
+    header = _t2_header(cols, ["Classifier", ""], target, _labels(ab))
+    return Display(header, rows, tuple(rules[:-1]), 2, bold, notes=notes)
 
 
 def _display_table3(t3: pd.DataFrame, target: str) -> Display:
     na = _na(target, tex="---")  # an empty cell beside a longer column
+    labels = _labels(t3)
+    # one AΔ column per method (the paper's table: one, "Mean AΔ")
+    methods = list(dict.fromkeys(t3["method"])) if "method" in t3.columns else [None]
+    heads = ["Mean AΔ"] if methods == [None] else [f"AΔ {labels.get(m, m)}" for m in methods]
     head_top, head_bottom, columns = [], [], []
     for task, group_name in (("cross_tool", "Behaviors"), ("cross_behavior", "Tools")):
         part = t3[t3["task"] == task]
         if part.empty:
             continue
-        head_top.append((_label(TASK_LABELS[task], target), 2))
-        head_bottom += [(_label(group_name, target), 1), (_label("Mean AΔ", target), 1)]
-        columns.append(
-            [
-                (
-                    _label(r.label, target),
-                    _marked(
-                        _pm(r.mean, r.std, target), NOT_MEANINGFUL_MARK, getattr(r, "baseline_chance", False), target
-                    ),
-                )
-                for r in part.itertuples()
-            ]
-        )
+        head_top.append((_label(TASK_LABELS[task], target), 1 + len(methods)))
+        head_bottom += [(_label(group_name, target), 1)] + [(_label(h, target), 1) for h in heads]
+        by = {(getattr(r, "method", None), r.group): r for r in part.itertuples()}
+        groups = list(dict.fromkeys(part["group"]))
+        column = []
+        for g in groups:
+            cells = []
+            for m in methods:
+                r = by.get((m, g))
+                on = r is not None and getattr(r, "baseline_chance", False)
+                cells.append(na if r is None else _marked(_pm(r.mean, r.std, target), NOT_MEANINGFUL_MARK, on, target))
+            label = next(r.label for (m, gg), r in by.items() if gg == g)
+            column.append((_label(label, target), *cells))
+        columns.append(column)
     rows = []
-    for parts in zip_longest(*columns, fillvalue=(na, na)):
-        rows.append([x for pair in parts for x in pair])
+    for parts in zip_longest(*columns, fillvalue=(na,) * (1 + len(methods))):
+        rows.append([x for group in parts for x in group])
     marked = "baseline_chance" in t3.columns and bool(t3["baseline_chance"].any())
     notes = (
         (f"{NOT_MEANINGFUL_MARK} The baseline is not distinguishable from chance over the group's projections "
@@ -247,7 +258,7 @@ def _display_table3(t3: pd.DataFrame, target: str) -> Display:
          "its AΔ is not meaningful.",)
         if marked else ()
     )  # fmt: skip
-    return Display([head_top, head_bottom], rows, (), 0, align="lc" * len(columns), notes=notes)
+    return Display([head_top, head_bottom], rows, (), 0, align=("l" + "c" * len(methods)) * len(columns), notes=notes)
 
 
 def _display_table1(t1: pd.DataFrame, target: str) -> Display:
@@ -295,7 +306,8 @@ def _display_fusion(ft: pd.DataFrame, target: str) -> Display:
     conds = [c for c in _fusion_conditions(ft) if ft[f"{c}_mean"].notna().any()]
     top = [("", 1), ("", 1)] + [(_label(TASK_LABELS.get(t, t), target), len(conds)) for t in tasks]
     bottom = [(_label("Classifier", target), 1), (_label("Fusion", target), 1)]
-    bottom += [(_label(_CONDITION_LABELS.get(c, c), target), 1) for _ in tasks for c in conds]
+    labels = {**_CONDITION_LABELS, **ft.attrs.get("labels", {})}
+    bottom += [(_label(labels.get(c, c), target), 1) for _ in tasks for c in conds]
     by = {(r.classifier, r.fusion, r.task): r for r in ft.itertuples(index=False)}
     rows, rules, marked = [], [], False
     for c in dict.fromkeys(ft["classifier"]):
@@ -472,7 +484,8 @@ def to_long(table: pd.DataFrame, kind: str | None = None) -> pd.DataFrame:
     * table1: tool, behavior (``"all"`` for the all-behaviors row), accuracy_percent
     * table2 / ablations: [classifier, setting,] method, task, quantity, statistic
       (mean | std | count), value, unit (percent | projections), flag
-    * table3: task, group, label, n_projections, mean_percent, std_percent, flag
+    * table3: (method, where the table has a block per method) task, group, label, n_projections,
+      mean_percent, std_percent, flag
     * delta_matrix: source, target, delta_percent (diagonal included, missing omitted)
     * fusion: classifier, fusion, optimistic, task, condition, n_projections, mean_percent,
       std_percent, flag
@@ -507,7 +520,8 @@ def to_long(table: pd.DataFrame, kind: str | None = None) -> pd.DataFrame:
         cols = lead + ["method", "task", "quantity", "statistic", "value", "unit", "flag"]
         return pd.DataFrame(rows, columns=cols)
     if kind == "table3":
-        long = table[["task", "group", "label", "n_projections"]].copy()
+        lead = ["method"] if "method" in table.columns else []  # a block per method beyond the paper's
+        long = table[[*lead, "task", "group", "label", "n_projections"]].copy()
         long["mean_percent"] = 100.0 * table["mean"]
         long["std_percent"] = 100.0 * table["std"]
         chance = table["baseline_chance"] if "baseline_chance" in table.columns else pd.Series(False, table.index)
@@ -586,6 +600,6 @@ def default_caption(table: pd.DataFrame, kind: str | None = None) -> str:
     return _CAPTIONS[kind].format(
         cls=CLASSIFIER_LABELS.get(a.get("classifier"), a.get("classifier")),
         setting=SETTING_LABELS.get(a.get("setting"), a.get("setting")),
-        method=METHOD_LABELS.get(a.get("method"), a.get("method")),
+        method=" / ".join(str(_labels(table).get(m, m)) for m in (a.get("methods") or [a.get("method")])),
         std=f"std (ddof {a['ddof']})" if a.get("ddof") is not None else "std",
     )

@@ -19,13 +19,16 @@ import numpy as np
 import pandas as pd
 
 from ... import fuse
+from ...methods import PAPER, PAPER_CONDITIONS
 from ...vocabulary import projection_task
 
-CONDITIONS = ("baseline1", "baseline2", "tl", "kema")
 BASELINES = ("baseline1", "baseline2")
-METHODS = ("kema", "tl")
-#: every method a summary may hold, in display order (kema_aligned: KEMA with sign alignment)
-ALL_METHODS = ("kema", "kema_aligned", "tl")
+#: the paper's methods in its tables' order, and their conditions (kema_aligned: KEMA with sign
+#: alignment); a run's other methods follow them in the config's order
+METHODS = PAPER
+ALL_METHODS = PAPER_CONDITIONS
+#: the summary's leading columns: the baselines, then the paper's methods as the paper names them
+CONDITIONS = (*BASELINES, *PAPER[::-1])
 SETTINGS = ("aug", "noaug")
 RECORD_COLUMNS = (
     "source", "target", "setting", "task", "repeat", "classifier", "condition", "modality",
