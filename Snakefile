@@ -21,7 +21,7 @@ claim_lock()
 # The config every rule sees (workflow/tooltransfer/plan.py, resolve_config): nested --config
 # values typed as the schema says ('protocol={repeats: 10}' gives "10"), then validated (one
 # line naming the config key and what is wrong); decisions left null take protocol.variant's
-# value (tooltransfer/variants.py); tl.device/precision resolved for the arithmetic; keys in
+# value (tooltransfer/evaluation/variants.py); tl.device/precision resolved for the arithmetic; keys in
 # the schema's order, so the same values give the same job params whatever order the config
 # files gave them in. Rules, result files and the config hash all see the resolved values.
 _resolved = resolve_config(config)

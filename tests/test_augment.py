@@ -1,6 +1,6 @@
 import numpy as np
 
-from tooltransfer.augment import augment
+from tooltransfer.evaluation.augment import augment
 
 
 def test_augment_appends_draws_from_each_labels_own_statistics():

@@ -5,7 +5,7 @@ import pytest
 
 from tooltransfer.device import cpu_has_bf16
 from tooltransfer.lab.bench import ncm_transfer_accuracy, synthetic_projection, tl_throughput
-from tooltransfer.stacked import cpp_compiler_available
+from tooltransfer.methods.stacked import cpp_compiler_available
 
 
 def test_ncm_transfer_accuracy_known_answer():
@@ -148,9 +148,10 @@ def _contexts():
 def test_projection_tl_job_is_the_protocols_training():
     """Known answer: the job's repeat-0 encoder of a modality, trained alone, gives bitwise the
     latent features the protocol's own repeat-0 training gives (Fig. 2's illustrative_latents)."""
+    from tooltransfer.evaluation.alignment import illustrative_latents
+    from tooltransfer.evaluation.params import ProtocolParams
     from tooltransfer.lab.freeze import projection_tl_job
-    from tooltransfer.protocol import ProtocolParams, illustrative_latents
-    from tooltransfer.triplet import fit_triplet_encoders
+    from tooltransfer.methods.triplet import fit_triplet_encoders
 
     src, tgt = _contexts()
     tl = dict(hidden=(8,), latent_dim=3, epochs=2, device="cpu", precision="fp32")

@@ -2,8 +2,9 @@ import numpy as np
 import pytest
 import torch
 
-from tooltransfer import classify
-from tooltransfer.stacked import init_mlp
+from tooltransfer.evaluation import classify
+from tooltransfer.methods.stacked import init_mlp
+from tooltransfer.standardize import standardizer
 
 
 def gaussian_classes(rng, n_classes, D, n_per, spread=10.0, noise=1.0, labels=None):
@@ -154,7 +155,7 @@ def test_bad_inputs():
 
 def test_standardizer_zero_std_becomes_one():
     X = np.array([[1.0, 5.0], [3.0, 5.0]])
-    mean, std = classify.standardizer(X)
+    mean, std = standardizer(X)
     np.testing.assert_array_equal(mean, [2.0, 5.0])
     np.testing.assert_array_equal(std, [1.0, 1.0])
 

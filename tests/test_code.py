@@ -6,10 +6,10 @@ from tooltransfer import code
 
 
 def _tree(base):
-    (base / "workflow" / "tooltransfer").mkdir(parents=True)
+    (base / "workflow" / "tooltransfer" / "methods").mkdir(parents=True)
     (base / "docs").mkdir()
     (base / "Snakefile").write_text("rule all:\n")
-    (base / "workflow" / "tooltransfer" / "kema.py").write_text("X = 1\n")
+    (base / "workflow" / "tooltransfer" / "methods" / "kema.py").write_text("X = 1\n")
     (base / "docs" / "kema.md").write_text("# KEMA\n")
     return base
 
@@ -17,16 +17,18 @@ def _tree(base):
 def test_the_digest_follows_the_code_and_not_the_docs(tmp_path):
     base = _tree(tmp_path)
     first = code.code_digest(base)
-    assert code.code_files(base) == ["Snakefile", "workflow/tooltransfer/kema.py"]
+    assert code.code_files(base) == ["Snakefile", "workflow/tooltransfer/methods/kema.py"]
     (base / "docs" / "kema.md").write_text("# KEMA, edited\n")
     (base / "workflow" / "tooltransfer" / "__pycache__").mkdir()
     (base / "workflow" / "tooltransfer" / "__pycache__" / "kema.cpython-311.pyc").write_bytes(b"\0")
     assert code.code_digest(base) == first
-    (base / "workflow" / "tooltransfer" / "kema.py").write_text("X = 2\n")
+    (base / "workflow" / "tooltransfer" / "methods" / "kema.py").write_text("X = 2\n")
     assert code.code_digest(base) != first
-    (base / "workflow" / "tooltransfer" / "kema.py").write_text("X = 1\n")
+    (base / "workflow" / "tooltransfer" / "methods" / "kema.py").write_text("X = 1\n")
     assert code.code_digest(base) == first
-    (base / "workflow" / "tooltransfer" / "kema.py").rename(base / "workflow" / "tooltransfer" / "kema2.py")
+    (base / "workflow" / "tooltransfer" / "methods" / "kema.py").rename(
+        base / "workflow" / "tooltransfer" / "methods" / "kema2.py"
+    )
     assert code.code_digest(base) != first  # a file's name is part of the code
 
 
@@ -66,7 +68,7 @@ def test_planning_names_results_made_by_other_code(tmp_path):
     result.write_text(json.dumps({"code": {"align": {"sha256": code.code_digest(base)}}}))
     os.utime(result, (1, 1))  # older than the code, made by it: no note
     assert code.code_note(work, base) is None
-    (base / "workflow" / "tooltransfer" / "kema.py").write_text("X = 3\n")  # an edit
+    (base / "workflow" / "tooltransfer" / "methods" / "kema.py").write_text("X = 3\n")  # an edit
     note = code.code_note(work, base)
     assert note.startswith("note: 1 result files are older than the workflow's code, and 1 of the 1 oldest")
     assert str(result) in note

@@ -71,13 +71,13 @@ def test_default_plan_is_a_reduced_complete_grid():
 
 
 def test_classifier_and_fusion_names_and_defaults_match_the_library():
-    from tooltransfer import classify, fuse
+    from tooltransfer.evaluation import classify, fuse
     from tooltransfer.plan import load_schema
 
     props = load_schema()["properties"]
     assert props["classifiers"]["items"]["enum"] == list(classify.KINDS)
     assert props["fusion"]["items"]["enum"] == list(fuse.RULES)
-    from tooltransfer.variants import resolve
+    from tooltransfer.evaluation.variants import resolve
 
     config = resolve(load_config())  # the default protocol (released) decides the null keys
     for section, defaults in classify.SECTIONS.items():

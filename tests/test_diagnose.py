@@ -5,9 +5,9 @@ import pytest
 from scipy.stats import ortho_group
 from test_protocol import FAST, context, turned
 
-from tooltransfer import kema as km
+from tooltransfer.evaluation.params import ProtocolParams
 from tooltransfer.lab import diagnose
-from tooltransfer.protocol import ProtocolParams
+from tooltransfer.methods import kema as km
 
 
 def test_paired_summary_and_fused_means():

@@ -6,8 +6,8 @@ import pytest
 import torch
 from test_triplet import STACK_ARITHMETICS, needs_compiler, random_contexts
 
-from tooltransfer import triplet
-from tooltransfer.stacked import StackedMLP, adam_drift_ulps, adam_update, compiled_adam_update, init_mlp
+from tooltransfer.methods import triplet
+from tooltransfer.methods.stacked import StackedMLP, adam_drift_ulps, adam_update, compiled_adam_update, init_mlp
 
 # ------------------------------------------------------------------ the bound
 

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from tooltransfer import fuse as fusion
-from tooltransfer.fuse import accuracy, fuse, fused_accuracy, fused_predict, rule_weights
+from tooltransfer.evaluation import fuse as fusion
+from tooltransfer.evaluation.fuse import accuracy, fuse, fused_accuracy, fused_predict, rule_weights
 
 P1 = np.array([[0.6, 0.3, 0.1], [0.2, 0.2, 0.6]])
 P2 = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])

@@ -1,4 +1,4 @@
-"""KEMA (tooltransfer.kema) against known structure and a step-by-step reference."""
+"""KEMA (tooltransfer.methods.kema) against known structure and a step-by-step reference."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import pytest
 import scipy.linalg
 from scipy.stats import ortho_group
 
-from tooltransfer import kema as km
-from tooltransfer.kema import kema, kema_timing, matlab_rank
+from tooltransfer.methods import kema as km
+from tooltransfer.methods.kema import kema, kema_timing, matlab_rank
 
 EPS = np.finfo(np.float64).eps
 

@@ -5,10 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from tooltransfer import latent
+from tooltransfer.evaluation import latent
+from tooltransfer.evaluation.latent import Latents, merge
 from tooltransfer.io.atomic import WriteError
 from tooltransfer.io.results import DIGEST, DigestMismatch, arrays_digest, read_intermediate, read_npz, write_npz
-from tooltransfer.latent import Latents, merge
 
 
 def test_round_trip_through_an_npz(tmp_path):

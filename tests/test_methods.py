@@ -12,9 +12,10 @@ from scipy.stats import ortho_group
 from test_protocol import FAST, context, turned
 
 from tooltransfer import methods
+from tooltransfer.evaluation.classification import run_projection
+from tooltransfer.evaluation.params import ProtocolParams
 from tooltransfer.methods.coral import coral_map
 from tooltransfer.methods.procrustes import class_means
-from tooltransfer.protocol import ProtocolParams, run_projection
 
 PARAMS = ProtocolParams(repeats=1, **FAST)
 

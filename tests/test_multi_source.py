@@ -6,10 +6,13 @@ import numpy as np
 import pytest
 from test_protocol import FAST, SOURCE, TARGET, context, turned
 
-from tooltransfer import multi_source, triplet
-from tooltransfer.multi_source import align_group, group_rows, pool_contexts
+from tooltransfer.evaluation import multi_source
+from tooltransfer.evaluation.alignment import align_projection
+from tooltransfer.evaluation.classification import classify_projection
+from tooltransfer.evaluation.multi_source import align_group, group_rows, pool_contexts
+from tooltransfer.evaluation.params import AUGMENTED, ProtocolParams
+from tooltransfer.methods import triplet
 from tooltransfer.plan import ConfigError, Group, plan_groups
-from tooltransfer.protocol import AUGMENTED, ProtocolParams, align_projection, classify_projection
 from tooltransfer.reporting import tables
 from tooltransfer.vocabulary import OBJECTS, projection_task
 

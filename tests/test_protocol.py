@@ -5,19 +5,14 @@ import json
 import numpy as np
 import pytest
 
-from tooltransfer import protocol
+from tooltransfer.evaluation import rows as row_selection
+from tooltransfer.evaluation.alignment import align_projection
+from tooltransfer.evaluation.classification import classify_projection, run_projection
+from tooltransfer.evaluation.params import ProtocolParams
+from tooltransfer.evaluation.recognition import fuse_contexts, recognize_context
+from tooltransfer.evaluation.rows import classifier_sets, repeat_sets
+from tooltransfer.evaluation.splits import Split, released_object_splits
 from tooltransfer.io.store import ContextData
-from tooltransfer.protocol import (
-    ProtocolParams,
-    align_projection,
-    classifier_sets,
-    classify_projection,
-    fuse_contexts,
-    recognize_context,
-    repeat_sets,
-    run_projection,
-)
-from tooltransfer.splits import Split, released_object_splits
 from tooltransfer.vocabulary import OBJECTS
 
 FAST = dict(
@@ -291,13 +286,13 @@ def test_no_augmentation_or_classifier_ever_sees_a_target_test_trial_of_a_novel_
 
     src, tgt = tagged(0, 1), tagged(1, 2, turned)
     seen = []
-    real = protocol.augment
+    real = row_selection.augment
 
     def spy(X, y, n_extra, rng, ddof=0, labels=None):
         seen.append(np.asarray(X)[:, 0].copy())
         return real(X, y, n_extra, rng, ddof=ddof, labels=labels)
 
-    monkeypatch.setattr(protocol, "augment", spy)
+    monkeypatch.setattr(row_selection, "augment", spy)
     res = run_projection(
         src,
         tgt,
@@ -326,8 +321,8 @@ def test_no_augmentation_or_classifier_ever_sees_a_target_test_trial_of_a_novel_
 
 def test_classifying_cached_latents_equals_the_whole_projection(tmp_path, result):
     """Alignment and classification as two jobs, through the latent file, give the same result."""
+    from tooltransfer.evaluation.latent import Latents
     from tooltransfer.io.results import read_npz, write_npz
-    from tooltransfer.latent import Latents
 
     src, tgt = context(1), context(2, turned)
     params = ProtocolParams(repeats=2, **FAST)

@@ -1,6 +1,6 @@
 import pytest
 
-from tooltransfer.splits import projection_splits, stable_seed, trial_folds
+from tooltransfer.evaluation.splits import projection_splits, stable_seed, trial_folds
 from tooltransfer.vocabulary import OBJECTS
 
 
@@ -48,7 +48,7 @@ def test_stable_seed_is_stable_and_sensitive():
 def test_released_splits_are_the_ten_folds_of_the_data_file():
     import yaml
 
-    from tooltransfer.splits import RELEASED_SPLITS, released_object_splits
+    from tooltransfer.evaluation.splits import RELEASED_SPLITS, released_object_splits
 
     folds = released_object_splits()
     raw = yaml.safe_load(RELEASED_SPLITS.read_text())
@@ -61,7 +61,7 @@ def test_released_splits_are_the_ten_folds_of_the_data_file():
 
 
 def test_released_repeat_r_is_fold_r_for_every_projection_with_the_seeded_trial_fold():
-    from tooltransfer.splits import released_object_splits
+    from tooltransfer.evaluation.splits import released_object_splits
 
     kw = dict(repeats=10, n_shared=10, n_folds=5, seed=0)
     a = projection_splits("a_1-x", "b_1-x", OBJECTS, range(10), object_splits="released", **kw)
@@ -79,7 +79,7 @@ def test_released_repeat_r_is_fold_r_for_every_projection_with_the_seeded_trial_
 
 
 def test_released_splits_fall_back_to_seeded_where_they_cannot_apply():
-    from tooltransfer.splits import object_splits_problem, object_splits_used
+    from tooltransfer.evaluation.splits import object_splits_problem, object_splits_used
 
     assert object_splits_used("released", OBJECTS, 10, 10) == ("released", None)
     assert object_splits_used("seeded", OBJECTS[:5], 3, 2) == ("seeded", None)
@@ -98,7 +98,7 @@ def test_released_splits_fall_back_to_seeded_where_they_cannot_apply():
 
 
 def test_a_bad_splits_file_is_refused_naming_it(tmp_path):
-    from tooltransfer.splits import released_object_splits
+    from tooltransfer.evaluation.splits import released_object_splits
 
     bad = tmp_path / "splits.yaml"
     bad.write_text("fold_0: {train: [salt, water], test: [water]}\n")
@@ -113,7 +113,7 @@ def test_a_bad_splits_file_is_refused_naming_it(tmp_path):
 
 
 def test_per_modality_trial_folds_are_drawn_per_repeat_and_modality():
-    from tooltransfer.splits import Split
+    from tooltransfer.evaluation.splits import Split
 
     trials, mods = list(range(10)), ("audio", "effort", "force")
     kw = dict(repeats=10, n_shared=10, n_folds=5, seed=0)

@@ -441,7 +441,7 @@ def test_ablations_has_a_block_per_classifier_in_registry_order(tmp_path):
 
 def fusion_result(source, target, rules_accs):
     """Fused records only: rule -> condition -> accuracy per repeat (MLP, aug)."""
-    from tooltransfer.fuse import fused_modality
+    from tooltransfer.evaluation.fuse import fused_modality
 
     records = [{"repeat": r, "classifier": "mlp", "condition": cond, "modality": fused_modality(rule),
                 "fusion": rule, "accuracy": acc, "train_accuracy": None}

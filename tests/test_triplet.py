@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 import torch
 
-from tooltransfer import triplet
-from tooltransfer.stacked import cpp_compiler_available, init_mlp
+from tooltransfer.methods import triplet
+from tooltransfer.methods.stacked import cpp_compiler_available, init_mlp
 
 
 def random_contexts(rng, D, n_per=6, n_src_cls=5, n_tgt_cls=3):
@@ -364,7 +364,7 @@ STACK_ARITHMETICS = pytest.mark.parametrize(
 
 @STACK_ARITHMETICS
 def test_padding_stays_exactly_zero(dtype, update):
-    from tooltransfer.stacked import StackedMLP
+    from tooltransfer.methods.stacked import StackedMLP
 
     gens = [torch.Generator().manual_seed(s) for s in (1, 2)]
     layers = [init_mlp(gens[0], [6, 8, 3]), init_mlp(gens[1], [2, 8, 5])]
@@ -388,7 +388,7 @@ def test_padding_stays_exactly_zero(dtype, update):
 
 
 def test_resolve_update():
-    from tooltransfer.stacked import COMPILE_MIN_UPDATES, resolve_update
+    from tooltransfer.methods.stacked import COMPILE_MIN_UPDATES, resolve_update
 
     bf16, fp32 = torch.bfloat16, torch.float32
     assert resolve_update("auto", "cpu", bf16, COMPILE_MIN_UPDATES, compiler=True) == "compiled"
@@ -410,7 +410,7 @@ def test_cpp_compiler_detection(monkeypatch):
     monkeypatch.setenv("PATH", "/nonexistent")
     monkeypatch.delenv("CXX", raising=False)
     assert cpp_compiler_available() is False
-    from tooltransfer.stacked import COMPILE_MIN_UPDATES, resolve_update
+    from tooltransfer.methods.stacked import COMPILE_MIN_UPDATES, resolve_update
 
     # detected where it decides: without a compiler a large bf16 job stays eager, "compiled" is refused
     assert resolve_update("auto", "cpu", torch.bfloat16, COMPILE_MIN_UPDATES) == "eager"
@@ -419,7 +419,7 @@ def test_cpp_compiler_detection(monkeypatch):
 
 
 def test_resolve_update_asks_for_the_compiler_only_where_it_decides(monkeypatch):
-    import tooltransfer.stacked as stacked
+    import tooltransfer.methods.stacked as stacked
 
     asked = []
     monkeypatch.setattr(stacked, "cpp_compiler_available", lambda: asked.append(1) or True)
@@ -434,7 +434,7 @@ def test_resolve_update_asks_for_the_compiler_only_where_it_decides(monkeypatch)
 
 def test_flat_adam_is_fused_torch_adam_bitwise():
     """Known answer: torch.optim.Adam(fused=True), step for step, on the same gradients."""
-    from tooltransfer.stacked import FlatAdam
+    from tooltransfer.methods.stacked import FlatAdam
 
     gen = torch.Generator().manual_seed(1)
     n, lr = 5000, 1e-4
@@ -461,7 +461,7 @@ def test_flat_adam_is_fused_torch_adam_bitwise():
 @pytest.mark.parametrize("compiled", [False, pytest.param(True, marks=needs_compiler)])
 def test_adam_update_is_torch_adam(compiled):
     """Known answer: torch.optim.Adam on the same (bf16) gradients, and its bf16 copy."""
-    from tooltransfer.stacked import adam_update, compiled_adam_update
+    from tooltransfer.methods.stacked import adam_update, compiled_adam_update
 
     gen = torch.Generator().manual_seed(0)
     n, lr, betas = 1000, 1e-3, (0.9, 0.999)

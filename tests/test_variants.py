@@ -3,9 +3,10 @@
 import pytest
 from conftest import load_config
 
-from tooltransfer import provenance, variants
+from tooltransfer import provenance
+from tooltransfer.evaluation import variants
+from tooltransfer.evaluation.params import ProtocolParams
 from tooltransfer.plan import ConfigError, validate_config
-from tooltransfer.protocol import ProtocolParams
 
 
 def test_the_default_config_leaves_every_decision_to_the_released_variant():

@@ -71,8 +71,8 @@ def test_shared_run_produces_every_output(shared_run):
 
 
 def test_the_transfer_tables_and_fig3_come_from_the_transfer_summary(shared_run):
+    from tooltransfer.evaluation.variants import resolve
     from tooltransfer.reporting import tables
-    from tooltransfer.variants import resolve
 
     path = shared_run / "results/tables/transfer_summary.csv"
     assert path.read_text().startswith("# provenance: SIMULATED data")

@@ -21,7 +21,7 @@ from tooltransfer.plan import (
 )
 from tooltransfer.code import code_note
 from tooltransfer.io.fingerprint import tree_digest
-from tooltransfer.splits import object_splits_used
+from tooltransfer.evaluation.splits import object_splits_used
 from tooltransfer.provenance import (
     config_name_from_paths,
     layered_configfiles,

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from . import validate, vocabulary
 from .errors import ConfigError
+from .vocabulary import group_id
 
 RAW_SIMULATED = "resources/raw/simulated"
 RAW_UNPACKED = "resources/raw/unpacked"
@@ -123,8 +124,8 @@ def resolve_config(config: dict) -> dict:
     schema, validated (ConfigError naming the key), ``null`` decisions set from
     ``protocol.variant``, ``tl`` resolved for the arithmetic, keys in the schema's order."""
     from . import arithmetic
+    from .evaluation.variants import resolve
     from .overrides import typed_config
-    from .variants import resolve
 
     out = {**config, **typed_config(config)}
     validate_config(out)
@@ -386,7 +387,7 @@ def check_methods(config: dict) -> list:
         raise ConfigError(str(err)) from None
     if all(m in methods.BUILTIN for m in config["methods"]):
         return [methods.BUILTIN[m] for m in config["methods"]]
-    from .protocol import ProtocolParams  # torch: only where a plug-in is configured
+    from .evaluation.params import ProtocolParams  # torch: only where a plug-in is configured
 
     params = ProtocolParams.from_config(config)
     try:
@@ -413,7 +414,7 @@ def classify_config(config: dict) -> dict:
         "tl": {"device": config["tl"]["device"]},
         "arithmetic": config["arithmetic"],
     }
-    from .classify import SECTIONS
+    from .evaluation.classify import SECTIONS
 
     out.update({s: dict(config[s]) for s in SECTIONS})
     # a plug-in method's conditions come from its object: the classifiers load it too
@@ -550,11 +551,6 @@ class Group:
     @property
     def id(self) -> str:
         return group_id(self.sources)
-
-
-def group_id(sources) -> str:
-    """The id of a group of ``sources`` (one source: its own id)."""
-    return vocabulary.GROUP_SEP.join(sources)
 
 
 def plan_groups(contexts, multi_source: dict, settings, classifiers) -> tuple[list[Group], str | None]:

@@ -11,7 +11,7 @@ import json
 import os
 from pathlib import PurePath
 
-from . import variants
+from .evaluation import variants
 
 DATASET_SOURCES = ("simulated", "raw", "features", "download")
 KEYS = ("dataset_source", "config_name", "config_sha256", "repeats", "seed", "simulated", "variant", "overrides")

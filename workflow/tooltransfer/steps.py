@@ -134,8 +134,8 @@ def import_features(*, pickle, features, contexts, objects, modalities, folds, l
 def recognize_context(*, features, json, folds, tool, behavior, config, modalities, dataset_source, threads, log):
     """Table I accuracy of one context; the folds' probabilities for the all-behaviors fusion."""
     from .device import select_device
-    from .protocol import ProtocolParams
-    from .protocol import recognize_context as recognize
+    from .evaluation.params import ProtocolParams
+    from .evaluation.recognition import recognize_context as recognize
 
     data = load_features(features)
     params = ProtocolParams.from_config(config)
@@ -210,7 +210,7 @@ def _folds_from_arrays(arrays):
 
 def recognize_all_behaviors(*, folds, json, tool, objects, dataset_source, log):
     """All-behaviors fusion of one tool (Table I, bottom row) from its contexts' ``folds`` files."""
-    from .protocol import fuse_contexts
+    from .evaluation.recognition import fuse_contexts
 
     arrays = [read_npz(p) for p in folds]
     per_context = [_folds_from_arrays(a) for a in arrays]
@@ -288,7 +288,8 @@ def align(
     """
     if n_shared is not None:
         n_shared = int(n_shared)
-    from .protocol import ProtocolParams, align_projection
+    from .evaluation.alignment import align_projection
+    from .evaluation.params import ProtocolParams
 
     if method is not None and list(config["methods"]) != [method]:
         raise ValueError(f"config: the alignment of {method} reads the config of {config['methods']}")
@@ -381,9 +382,10 @@ def _classify_latents(
 ):
     """:func:`classify` of loaded features (``src``: one source context, or a group's sources
     pooled); ``note``: added to the log line; ``extra``: fields added to every result file."""
-    from .classify import SECTIONS
-    from .latent import Latents, merge
-    from .protocol import ProtocolParams, classify_projection
+    from .evaluation.classification import classify_projection
+    from .evaluation.classify import SECTIONS
+    from .evaluation.latent import Latents, merge
+    from .evaluation.params import ProtocolParams
 
     params = ProtocolParams.from_config(config)
     first = config["classifiers"][0]
@@ -484,11 +486,12 @@ def illustrative_latents(
     *, source_features, target_features, illustrative, figure, config, setting, threads, log, log_every=None
 ):
     """Latent features of the illustrative projection (Fig. 2) in ``setting``, as one npz ``illustrative``."""
-    from . import protocol
+    from .evaluation import alignment
+    from .evaluation.params import ProtocolParams
 
-    params = protocol.ProtocolParams.from_config(_logging(config, log_every))
+    params = ProtocolParams.from_config(_logging(config, log_every))
     with limited_threads(threads):
-        res = protocol.illustrative_latents(
+        res = alignment.illustrative_latents(
             load_features(source_features),
             load_features(target_features),
             source=figure["illustrative_source"],
@@ -513,7 +516,7 @@ def illustrative_latents(
 # ---------------------------------------------------------------- multi-source transfer
 def _load_group(source_features, target_features):
     """The sources' and the target's features, and the sources pooled over their common rows."""
-    from .multi_source import group_rows, pool_contexts
+    from .evaluation.multi_source import group_rows, pool_contexts
 
     srcs, tgt = [load_features(p) for p in source_features], load_features(target_features)
     return srcs, tgt, pool_contexts(srcs, *group_rows(srcs, tgt), names=[str(p) for p in source_features])
@@ -534,9 +537,9 @@ def align_multi_source(
     log,
     log_every=None,
 ):
-    """The TL latent rows of one multi-source group in one setting (:func:`tooltransfer.multi_source.align_group`)."""
-    from .multi_source import align_group
-    from .protocol import ProtocolParams
+    """The TL latent rows of one multi-source group in one setting (:func:`tooltransfer.evaluation.multi_source.align_group`)."""
+    from .evaluation.multi_source import align_group
+    from .evaluation.params import ProtocolParams
 
     srcs, tgt, pooled = _load_group(source_features, target_features)
     mods = [m for m in modalities if m in pooled.X and m in tgt.X]
@@ -578,7 +581,7 @@ def classify_multi_source(
 ):
     """Every classifier and condition of one multi-source group, one result file per setting
     (baseline 2 trains on every source's rows; see :func:`classify`)."""
-    from .plan import group_id
+    from .vocabulary import group_id
 
     _, tgt, pooled = _load_group(source_features, target_features)
     extra = {"group": group, "sources": list(sources)}
@@ -727,7 +730,7 @@ def make_multi_source_table(
     *, multi, single, multi_source_csv, multi_source_md, multi_source_tex, provenance, classifier, log
 ):
     """The multi-source table from the groups' result files and their sources' single-source ones."""
-    from . import fuse
+    from .evaluation import fuse
     from .reporting import tables
 
     entries = []
@@ -848,8 +851,8 @@ def make_archive(*, results, data, archive, config, provenance, repo, configfile
 def benchmark_early_exit(*, source, target, result, bench, config, modalities, log):
     """One paper-size projection job (features of the ``source`` and ``target`` contexts) trained
     with tl.early_exit never and exact, as the JSON ``result``."""
+    from .evaluation.params import ProtocolParams
     from .lab.freeze import early_exit_benchmark, projection_tl_job
-    from .protocol import ProtocolParams
 
     params = ProtocolParams.from_config({**config, "protocol": {**config["protocol"], "repeats": bench["repeats"]}})
     tl = {**params.tl, "epochs": bench["epochs"]}
@@ -892,8 +895,8 @@ def benchmark_early_exit(*, source, target, result, bench, config, modalities, l
 def benchmark(*, result, n_encoders, threads, device, precision, log):
     """TL throughput (naive loop vs stacked model) and KEMA time at paper size, as one JSON
     (``device``/``precision``: the run's ``tl`` values, as the arithmetic resolved them)."""
-    from .kema import kema_timing
     from .lab.bench import tl_throughput
+    from .methods.kema import kema_timing
 
     log.info("training %d paper-size encoders the naive way and stacked (%d threads)", n_encoders, threads)
     tl = tl_throughput(n_encoders=n_encoders, threads=threads, device=device, precision=precision)

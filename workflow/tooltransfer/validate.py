@@ -16,15 +16,13 @@ import numpy as np
 
 from . import vocabulary
 from .errors import ConfigError
+from .methods.kema import KEMA_MIN_ROWS
 
 #: fewest novel objects a projection can have: its transfer classifiers need two classes
 MIN_NOVEL_OBJECTS = 2
 #: features beyond this magnitude are no sensor's (the released ones: log-mel dB within
 #: ±100, currents in A, forces of tens of N); squared in a distance they would overflow
 MAX_FEATURE_MAGNITUDE = 1e6
-#: KEMA pads a domain of fewer rows to this many (:func:`tooltransfer.kema.kema`'s ``min_rows``, as
-#: the authors' code does); here so that checking a config does not import scipy's linear algebra
-KEMA_MIN_ROWS = 11
 
 
 @dataclass(frozen=True)

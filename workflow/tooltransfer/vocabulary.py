@@ -56,8 +56,13 @@ TRANSFER_TASKS = ("cross_tool", "cross_behavior")
 TASKS = (*TRANSFER_TASKS, "all_pairs")
 #: joins the source contexts of a multi-source group into its id
 GROUP_SEP = "+"
-#: the task of multi-source groups (:mod:`tooltransfer.multi_source`): groups, not projections
+#: the task of multi-source groups (:mod:`tooltransfer.evaluation.multi_source`): groups, not projections
 MULTI_SOURCE_TASK = "multi_source"
+
+
+def group_id(sources) -> str:
+    """The id of a group of ``sources`` (one source: its own id)."""
+    return GROUP_SEP.join(sources)
 
 
 def one_of(names) -> str:

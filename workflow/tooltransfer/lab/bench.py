@@ -22,11 +22,11 @@ import time
 import numpy as np
 import torch
 
-from ..classify import standardizer
 from ..device import cpu_has_bf16, select_device, select_precision
-from ..stacked import StackedMLP, init_mlp, mlp_params, resolve_update
+from ..methods.stacked import StackedMLP, init_mlp, mlp_params, resolve_update
+from ..methods.triplet import fit_triplet_encoders, triplet_schedule
+from ..standardize import standardizer
 from ..threads import limited_threads
-from ..triplet import fit_triplet_encoders, triplet_schedule
 
 HIDDEN = (1000, 500, 250)
 LATENT = 125

@@ -12,7 +12,7 @@ as it is and once per arm (each argument: comma-separated overrides), and report
 classifier and condition the mean fused accuracy of the base and of the arm and their paired
 difference (mean and standard error over projections).
 ``kema-correlations`` runs KEMA as the transfer jobs do and reports, per latent dimension, the
-correlation between the two domains' class means (:func:`tooltransfer.kema.class_mean_correlations`):
+correlation between the two domains' class means (:func:`tooltransfer.methods.kema.class_mean_correlations`):
 over the shared objects (the classes the alignment saw) and over the novel ones (the source's
 rows that train the transfer classifier against the target's test rows).
 """
@@ -95,9 +95,10 @@ def kema_problems(source_data, target_data, *, source, target, setting, modaliti
     Yields ``(split, modality, (Z1, Z2, Zt, info), sets)`` per repeat and modality; ``sets``
     holds the alignment rows (``align_source``, ``align_target``, ``target_novel``).
     """
-    from .. import kema
-    from ..protocol import alignment_sets, projection_split_plan
-    from ..splits import stable_seed
+    from ..evaluation.alignment import projection_split_plan
+    from ..evaluation.rows import alignment_sets
+    from ..evaluation.splits import stable_seed
+    from ..methods import kema
 
     objects, trials, splits, _ = projection_split_plan(
         source_data, target_data, source=source, target=target, params=params, modalities=modalities
@@ -140,7 +141,7 @@ def kema_correlations(source_data, target_data, **problem) -> dict:
     dimensions KEMA kept; ``novel_aligned`` after the sign alignment (learnt on the shared
     classes) of the aligned variant.
     """
-    from .. import kema
+    from ..methods import kema
 
     width = problem["params"].kema.get("n_components", 100)
     out = {"shared": [], "novel": [], "novel_aligned": []}
@@ -165,7 +166,7 @@ def rank_routes(M) -> dict:
     many decades from the tolerance the value nearest it sits."""
     import scipy.linalg
 
-    from .. import kema
+    from ..methods import kema
 
     s = scipy.linalg.svdvals(M)
     w = np.abs(scipy.linalg.eigh(M, eigvals_only=True, driver="evd", check_finite=False))
@@ -228,7 +229,7 @@ def load_config(configfiles=()) -> dict:
 
 def _set(config: dict, assignment: str) -> dict:
     """Apply one SECTION.KEY=VALUE; ``protocol.variant`` also resets every decision to its own."""
-    from ..variants import decisions
+    from ..evaluation.variants import decisions
 
     key, _, text = assignment.partition("=")
     section, _, name = key.partition(".")
@@ -273,7 +274,8 @@ def _features(results, context):
 
 
 def _run_one(job):
-    from ..protocol import ProtocolParams, run_projection
+    from ..evaluation.classification import run_projection
+    from ..evaluation.params import ProtocolParams
     from ..threads import limited_threads
 
     results, config, source, target, setting, classifiers, methods = job
@@ -295,7 +297,7 @@ def _run_one(job):
 
 
 def _kema_one(job):
-    from ..protocol import ProtocolParams
+    from ..evaluation.params import ProtocolParams
     from ..threads import limited_threads
 
     what, results, config, source, target, setting = job

@@ -17,10 +17,12 @@ from itertools import product
 import numpy as np
 
 from ..device import cpu_has_bf16, device_bf16_supported, select_device
-from ..protocol import ProtocolParams, alignment_sets, projection_split_plan
-from ..splits import stable_seed
+from ..evaluation.alignment import projection_split_plan
+from ..evaluation.params import ProtocolParams
+from ..evaluation.rows import alignment_sets
+from ..evaluation.splits import stable_seed
+from ..methods.triplet import epoch_batches, fit_triplet_encoders
 from ..threads import limited_threads
-from ..triplet import epoch_batches, fit_triplet_encoders
 
 #: the paper's TL training: 870 projections x 2 settings x 10 repeats x 3 modalities encoders,
 #: 500 epochs of 7 (aug: 150 real source rows + 10 drawn for each of the 5 novel objects = 200

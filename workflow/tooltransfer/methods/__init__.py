@@ -1,6 +1,8 @@
 """Transfer methods behind one interface (:mod:`.base`): the paper's TL and KEMA, the classic
 alignment baselines shipped beside them (CORAL, Procrustes), and a user's own, loaded from a
-file or module the config names (``plugins``)."""
+file or module the config names (``plugins``). The paper's algorithms live here too:
+:mod:`.triplet` (TL's triplet-loss encoders) on :mod:`.stacked` (the stacked MLP), and the
+KEMA port in :mod:`.kema`."""
 
 from __future__ import annotations
 
@@ -181,6 +183,6 @@ def own_config(config: dict, name: str) -> dict:
 
 def resolve(names, plugins, params) -> list:
     """The configured methods, in order: shipped ones by name, the others from ``plugins``
-    (loaded and checked; ``params``: the run's :class:`tooltransfer.protocol.ProtocolParams`)."""
+    (loaded and checked; ``params``: the run's :class:`tooltransfer.evaluation.params.ProtocolParams`)."""
     check_names(names, plugins)
     return [BUILTIN[n] if n in BUILTIN else load(n, plugins[n], params) for n in names]

@@ -1,5 +1,5 @@
 """TL, the paper's method: one triplet-loss encoder pair per repeat and modality, every encoder
-of a projection trained together in one stacked model (:mod:`tooltransfer.triplet`)."""
+of a projection trained together in one stacked model (:mod:`tooltransfer.methods.triplet`)."""
 
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ class TL(Method):
     uses_gpu = True
 
     def align(self, problems, *, params, options, context, log):
-        from .. import triplet  # torch: not imported at planning
+        from . import triplet  # torch: not imported at planning
 
         name, tl = context["name"], params.tl
         keys = [p.key for p in problems]

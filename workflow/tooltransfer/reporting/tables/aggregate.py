@@ -32,8 +32,8 @@ import math
 import numpy as np
 import pandas as pd
 
-from ... import fuse
-from ...classify import KINDS as CLASSIFIERS
+from ...evaluation import fuse
+from ...evaluation.classify import KINDS as CLASSIFIERS
 from ...vocabulary import BEHAVIORS, GROUP_SEP, TOOLS, TRANSFER_TASKS, behavior_label, split_context, tool_label
 from .summary import ALL_METHODS, BASELINES, CONDITIONS, METHODS, RECORD_COLUMNS, SETTINGS
 

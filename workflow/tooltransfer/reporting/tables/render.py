@@ -13,7 +13,7 @@ from itertools import zip_longest
 import numpy as np
 import pandas as pd
 
-from ...classify import LABELS as CLASSIFIER_LABELS
+from ...evaluation.classify import LABELS as CLASSIFIER_LABELS
 from ...methods import LABELS
 from ...vocabulary import GROUP_SEP, TRANSFER_TASKS, behavior_label, split_context, tool_label
 from .aggregate import ALL_BEHAVIORS_ROW, MULTI_SOURCE_VALUES, QUANTITIES, _ordered

@@ -6,7 +6,7 @@ Decisions:
   a fraction in [0, 1] (NaN where a record had none). The conditions are the two baselines
   and the methods (``tl``, ``kema``, ``kema_aligned``): a method's accuracy is its condition's.
 * A fused modality keeps the record's name (``"fused"`` for the paper's rule,
-  ``"fused:<rule>"`` for the others, :func:`tooltransfer.fuse.fused_modality`) and names its
+  ``"fused:<rule>"`` for the others, :func:`tooltransfer.evaluation.fuse.fused_modality`) and names its
   rule in ``fusion``; a single modality's ``fusion`` is empty.
 * ``task`` is the file's own or the one its context ids imply.
 """
@@ -18,7 +18,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from ... import fuse
+from ...evaluation import fuse
 from ...vocabulary import projection_task
 
 CONDITIONS = ("baseline1", "baseline2", "tl", "kema")

@@ -8,10 +8,10 @@ released KEMA aligns two domains.
 The alignment is the two-context TL with every source's alignment rows stacked on the source
 side: anchors are the rows of every source, positives and negatives are drawn from the rows
 of every source and of the target's shared objects, by object label
-(:func:`tooltransfer.triplet.draw_triplets`). Each source's rows are augmented from that
+(:func:`tooltransfer.methods.triplet.draw_triplets`). Each source's rows are augmented from that
 source's own rows, with the seeds of its single-source projection; the target's with the
 group's. The transfer classifier trains on the projected novel-object rows of every source
-(:func:`tooltransfer.protocol.classify_projection` reads the group's latents unchanged, with
+(:func:`tooltransfer.evaluation.classification.classify_projection` reads the group's latents unchanged, with
 the sources' feature rows pooled for baseline 2).
 """
 
@@ -21,20 +21,13 @@ from itertools import product
 
 import numpy as np
 
-from .io.store import ContextData
+from ..io.store import ContextData
+from ..methods import BUILTIN
+from ..vocabulary import group_id
+from .alignment import latent_meta, log_splits, method_latents, projection_split_plan
 from .latent import Latents
-from .methods import BUILTIN
-from .plan import group_id
-from .protocol import (
-    ProtocolParams,
-    Rows,
-    alignment_sets,
-    classifier_sets,
-    latent_meta,
-    log_splits,
-    method_latents,
-    projection_split_plan,
-)
+from .params import ProtocolParams
+from .rows import Rows, alignment_sets, classifier_sets
 
 #: the alignment methods that extend to several sources
 METHODS = ("tl",)
@@ -84,7 +77,7 @@ def align_group(
     params: ProtocolParams,
     log=None,
 ) -> Latents:
-    """The TL alignment of one group in one setting, as :class:`tooltransfer.latent.Latents`.
+    """The TL alignment of one group in one setting, as :class:`tooltransfer.evaluation.latent.Latents`.
 
     Per repeat and modality: one encoder for every source and the target (config ``tl``), its
     projection of every source's novel-object alignment rows (stacked in source order) and of

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-RELEASED_SPLITS = Path(__file__).resolve().parent / "data" / "released_object_splits.yaml"
+RELEASED_SPLITS = Path(__file__).resolve().parents[1] / "data" / "released_object_splits.yaml"
 OBJECT_SPLITS = ("released", "seeded")
 TRIAL_FOLDS = ("per_repeat", "per_modality")
 

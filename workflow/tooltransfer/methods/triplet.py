@@ -2,13 +2,13 @@
 shared latent space where rows of the same object lie closer than rows of different objects.
 
 Many independent encoder trainings (e.g. every repeat × modality of a projection) train together
-as one stacked model (:mod:`tooltransfer.stacked`); entry ``e`` of a call is exactly the training
+as one stacked model (:mod:`tooltransfer.methods.stacked`); entry ``e`` of a call is exactly the training
 it would be alone: its own seed gives its initial weights, triplets and batch order.
 
 Exact early exit (``early_exit="exact"``, triplet set drawn once): an entry whose every triplet
 had a strictly negative hinge in every batch of an epoch got exactly zero gradients in it; if
 Adam's remaining zero-gradient moves were provably below half a float32 spacing of each of its
-parameters at the start of that epoch (:func:`tooltransfer.stacked.adam_drift_ulps`), the
+parameters at the start of that epoch (:func:`tooltransfer.methods.stacked.adam_drift_ulps`), the
 parameters did not change during the epoch and cannot change later: the same triplets meet the
 same weights in every remaining epoch, so every remaining step repeats the same arithmetic. Such
 an entry is *frozen*; once all entries are, training stops, and the exported weights, latent
@@ -19,7 +19,7 @@ checked at the first freeze (the exit is switched off where it fails), and a fro
 that shows a non-negative hinge again also switches it off.
 
 A frozen entry also leaves the stack at the end of the epoch it froze in: the others go on in
-a smaller stack (:meth:`tooltransfer.stacked.StackedMLP.select`), its weights are exported as
+a smaller stack (:meth:`tooltransfer.methods.stacked.StackedMLP.select`), its weights are exported as
 they are (bitwise those it would end with). That relies on a second property, that an entry's
 arithmetic does not depend on the other entries of its stack: the batched matrix products
 compute each entry alone, and Adam's update is elementwise with no parameter in its kernel's
@@ -37,8 +37,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
-from .classify import standardizer
-from .device import select_device, select_precision
+from ..device import select_device, select_precision
+from ..standardize import standardizer
 from .stacked import FLAT_ALIGN, StackedMLP, init_mlp, mlp_apply, mlp_params, resolve_update
 
 STANDARDIZE = ("pooled", "per_context", "none")
@@ -316,7 +316,7 @@ def fit_triplet_encoders(
     Triplets from :func:`triplet_schedule` (``pair_draw``); mini-batches of ``batch_size``
     triplets, all of one shape (:func:`epoch_batches`: the last partial batch kept, padded with
     masked triplets); Adam; inputs standardised ``pooled`` | ``per_context`` | ``none``. ``update``:
-    Adam's step ``eager`` | ``compiled`` | ``auto`` (:func:`tooltransfer.stacked.resolve_update`).
+    Adam's step ``eager`` | ``compiled`` | ``auto`` (:func:`tooltransfer.methods.stacked.resolve_update`).
     ``early_exit``: ``never`` | ``exact`` (module doc; no effect with ``redraw_each_epoch``).
     ``progress(epoch, losses)`` is called every ``log_every`` epochs and after the last epoch
     trained with each entry's mean batch loss of that epoch. ``epoch_end(epoch, stats)``, if

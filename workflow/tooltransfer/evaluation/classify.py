@@ -3,7 +3,7 @@
 ``fit_predict`` trains one classifier per entry (e.g. every condition × modality × repeat of a
 projection) and returns each entry's class probabilities on its test rows and its accuracy on its
 own training rows (the fusion weight). MLP entries train together as one stacked model
-(:mod:`tooltransfer.stacked`), each exactly as it would alone: its seed gives its initial
+(:mod:`tooltransfer.methods.stacked`), each exactly as it would alone: its seed gives its initial
 weights and its batch order. The others are scikit-learn estimators, one per entry, seeded.
 
 :data:`REGISTRY` names every classifier by its config id (``mlp``, ``svm``, ``svm-lin``, ``knn``,
@@ -18,6 +18,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from ..standardize import standardizer
 
 
 def _seed32(seed) -> int:
@@ -131,13 +133,6 @@ class Prediction:
         return self.classes[np.argmax(self.proba, axis=1)]
 
 
-def standardizer(X_train: np.ndarray):
-    """Per-dimension mean and std of the training rows (a zero std becomes 1)."""
-    mean = X_train.mean(axis=0)
-    std = X_train.std(axis=0)
-    return mean, np.where(std > 0, std, 1.0)
-
-
 def _check(train_sets, test_X, seeds):
     n = len(seeds)
     if n == 0:
@@ -192,8 +187,8 @@ def fit_mlp_stack(
     """
     import torch  # here, so that the registry loads without torch (tables, planning)
 
-    from .device import select_device, select_precision
-    from .stacked import FLAT_ALIGN, StackedMLP, init_mlp
+    from ..device import select_device, select_precision
+    from ..methods.stacked import FLAT_ALIGN, StackedMLP, init_mlp
 
     n = len(X_train[0])
     if any(len(X) != n for X in X_train):
@@ -316,7 +311,7 @@ def _proba(est, X, n_classes) -> np.ndarray:
 
 
 def _fit_mlp_entries(prepared, seeds, opts, device, precision) -> list[Prediction]:
-    from .stacked import mlp_apply
+    from ..methods.stacked import mlp_apply
 
     out: list[Prediction | None] = [None] * len(prepared)
     stacks: dict[tuple, list[int]] = {}
