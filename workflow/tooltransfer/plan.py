@@ -282,7 +282,7 @@ def _validate(plan: Plan, config: dict, data) -> None:
         else f"in {ds['path'] or ds['url']}"
     )
     validate.check_novel_objects(len(plan.objects), config["protocol"]["shared_objects"], where)
-    validate.check_kema(config)
+    _check_method_configs(config)
     projections = plan.projections(config["tasks"])
     if data is not None:
         validate.check_data(
@@ -375,6 +375,18 @@ def align_config(config: dict, names=None) -> dict:
     return out
 
 
+def _check_method_configs(config: dict) -> None:
+    """Each configured shipped method's own checks of the config (KEMA: ``kema.k``), as ConfigError."""
+    from . import methods
+
+    for name in config["methods"]:
+        if name in methods.BUILTIN:
+            try:
+                methods.BUILTIN[name].check_config(config)
+            except ValueError as err:
+                raise ConfigError(str(err)) from None
+
+
 def check_methods(config: dict) -> list:
     """The configured methods' objects, in order; a method that is neither shipped nor a plug-in
     meeting the interface (:func:`tooltransfer.methods.resolve`) is refused in one line
@@ -387,7 +399,7 @@ def check_methods(config: dict) -> list:
         raise ConfigError(str(err)) from None
     if all(m in methods.BUILTIN for m in config["methods"]):
         return [methods.BUILTIN[m] for m in config["methods"]]
-    from .evaluation.params import ProtocolParams  # torch: only where a plug-in is configured
+    from .evaluation.params import ProtocolParams  # the protocol parameters a plug-in is tried with
 
     params = ProtocolParams.from_config(config)
     try:

@@ -16,7 +16,6 @@ import numpy as np
 
 from . import vocabulary
 from .errors import ConfigError
-from .methods.kema import KEMA_MIN_ROWS
 
 #: fewest novel objects a projection can have: its transfer classifiers need two classes
 MIN_NOVEL_OBJECTS = 2
@@ -118,18 +117,6 @@ def check_novel_objects(n_objects: int, n_shared: int, where: str) -> None:
         raise ConfigError(
             f"protocol.shared_objects = {n_shared} must leave at least {MIN_NOVEL_OBJECTS} of the {n_objects} "
             f"objects used ({where}) novel: the transfer classifiers need {MIN_NOVEL_OBJECTS} classes"
-        )
-
-
-def check_kema(config: dict) -> None:
-    """``kema.k`` within what KEMA's kNN graph can have (it pads small domains to ``min_rows``)."""
-    if "kema" not in config["methods"]:
-        return
-    k = config["kema"]["k"]
-    if k >= KEMA_MIN_ROWS:
-        raise ConfigError(
-            f"kema.k = {k} must be at most {KEMA_MIN_ROWS - 1}: a domain smaller than {KEMA_MIN_ROWS} rows "
-            f"is padded to {KEMA_MIN_ROWS}, as the authors' code does, and the kNN graph needs k + 1 rows"
         )
 
 

@@ -74,6 +74,10 @@ class Method:
     #: trains with torch (its alignment jobs request the configured GPUs)
     uses_gpu = False
 
+    def check_config(self, config: dict) -> None:
+        """Refuse, in one line (ValueError naming the key), a config this method cannot run
+        under; called at planning for each configured method (by default, nothing to check)."""
+
     def conditions(self, params) -> tuple[str, ...]:
         """The classifier conditions this method produces (one classifier, trained on its
         ``train`` rows, is tested on each); by default one, named after the method."""

@@ -535,6 +535,14 @@ class KEMA(Method):
     section = "kema"
     section_skip = ("variants",)  # which conditions the classifiers test: not the alignment's
 
+    def check_config(self, config):
+        k = config["kema"]["k"]
+        if k >= KEMA_MIN_ROWS:
+            raise ValueError(
+                f"kema.k = {k} must be at most {KEMA_MIN_ROWS - 1}: a domain smaller than {KEMA_MIN_ROWS} rows "
+                f"is padded to {KEMA_MIN_ROWS}, as the authors' code does, and the kNN graph needs k + 1 rows"
+            )
+
     def conditions(self, params):
         return tuple(VARIANTS[v] for v in VARIANTS if v in params.kema_variants)
 
