@@ -422,12 +422,18 @@ def classify_config(config: dict) -> dict:
         "methods": list(config["methods"]),
         "classifiers": list(config["classifiers"]),
         "fusion": list(config["fusion"]),
-        "kema": {"variants": list(config["kema"].get("variants", []))},
+        # the MLP classifiers compute on TL's device
         "tl": {"device": config["tl"]["device"]},
         "arithmetic": config["arithmetic"],
     }
     from .evaluation.classify import SECTIONS
+    from .methods import BUILTIN
 
+    # what the classification reads of a configured method's section (KEMA: its variants)
+    for name in config["methods"]:
+        m = BUILTIN.get(name)
+        if m is not None and m.section_classify:
+            out[m.section] = {k: config[m.section][k] for k in m.section_classify if k in config[m.section]}
     out.update({s: dict(config[s]) for s in SECTIONS})
     # a plug-in method's conditions come from its object: the classifiers load it too
     out.update({k: v for k, v in align_config(config).items() if k in ("plugins", "plugin_sha256", "method_params")})

@@ -71,6 +71,8 @@ class Method:
     #: its alignment does not read (logging, classification-time choices)
     section: str | None = None
     section_skip: tuple = ()
+    #: the keys of its section the classification reads (KEMA: which variants are tested)
+    section_classify: tuple = ()
     #: trains with torch (its alignment jobs request the configured GPUs)
     uses_gpu = False
 

@@ -534,6 +534,7 @@ class KEMA(Method):
     label = "KEMA"
     section = "kema"
     section_skip = ("variants",)  # which conditions the classifiers test: not the alignment's
+    section_classify = ("variants",)
 
     def check_config(self, config):
         k = config["kema"]["k"]
