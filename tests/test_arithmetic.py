@@ -88,21 +88,21 @@ def test_the_pins_switch_numpys_dispatch_beyond_avx2_off():
 
 
 def test_features_made_in_another_arithmetic_are_refused(tmp_path, monkeypatch):
-    from tooltransfer import steps
     from tooltransfer.io.store import save_context
+    from tooltransfer.steps.common import load_features
 
     path = tmp_path / "f.npz"
     X = {"audio": np.arange(12.0).reshape(4, 3)}
     monkeypatch.setenv(arithmetic.MODE_VARIABLE, "fast")
     save_context(path, X, ["chickpea", "chickpea", "chia-seed", "chia-seed"], [0, 1, 0, 1], meta=arithmetic.record())
-    assert steps.load_features(path).meta["arithmetic"]["mode"] == "fast"
+    assert load_features(path).meta["arithmetic"]["mode"] == "fast"
     monkeypatch.setenv(arithmetic.MODE_VARIABLE, "reproducible")
     with pytest.raises(
         ValueError, match=rf"^{path}: made in arithmetic fast \(fp32, .*this job computes in reproducible"
     ):
-        steps.load_features(path)
+        load_features(path)
     save_context(path, X, ["chickpea", "chickpea", "chia-seed", "chia-seed"], [0, 1, 0, 1])  # no record: passes
-    assert steps.load_features(path).meta == {}
+    assert load_features(path).meta == {}
 
 
 def test_isa_levels_known_answers(tmp_path):

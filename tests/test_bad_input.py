@@ -26,14 +26,15 @@ import soundfile as sf
 import yaml
 from conftest import ROOT, load_config, merge, run_process, serve_folder, snakemake_command
 
-from tooltransfer import provenance, steps, validate, vocabulary
+from tooltransfer import provenance, validate, vocabulary
 from tooltransfer.download import DownloadError, fetch
 from tooltransfer.io import raw, store
 from tooltransfer.io.raw import RawFormatError
 from tooltransfer.io.safe_pickle import UnsafePickleError
 from tooltransfer.plan import ConfigError, input_fingerprint, make_plan, validate_config
 from tooltransfer.runlog import job_logger
-from tooltransfer.steps import featurize as featurize_step
+from tooltransfer.steps import data as data_steps
+from tooltransfer.steps.features import featurize as featurize_step
 
 TOOL = "metal-scissor"
 SLOW, FAST = "2-stirring-slow", "3-stirring-fast"
@@ -1210,7 +1211,7 @@ def test_a_download_altered_after_verification_is_refused(served, tmp_path):
     dest.write_bytes(dest.read_bytes()[:-1] + b"!")
     actual = hashlib.sha256(dest.read_bytes()).hexdigest()
     with pytest.raises(DownloadError) as err:  # the job using it checks it again
-        steps.unpack_raw(
+        data_steps.unpack_raw(
             archive=dest, raw=tmp_path / "unpacked", max_members=10**6, max_bytes=10**10, sha256=sha, log=None
         )
     assert one_line(err) == (

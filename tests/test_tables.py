@@ -867,7 +867,7 @@ def test_table1_default_caption_names_no_fixed_counts():
 def test_the_tables_step_marks_and_warns_of_chance_level_conditions(tmp_path, caplog):
     import logging
 
-    from tooltransfer import steps
+    from tooltransfer.steps import tables as table_steps
 
     summary = tmp_path / "transfer_summary.csv"
     tables.write_summary(summary, chance_summary(), "the provenance")
@@ -875,7 +875,7 @@ def test_the_tables_step_marks_and_warns_of_chance_level_conditions(tmp_path, ca
     log = logging.getLogger("test_chance_step")
     prov = provenance.make_provenance({"protocol": {"repeats": 2, "seed": 0}}, "default", "features")
     with caplog.at_level(logging.WARNING, logger="test_chance_step"):
-        steps.make_transfer_tables(
+        table_steps.make_transfer_tables(
             summary=summary, **names, delta_matrix_csv=tmp_path / "dm.csv", contexts=[MS_SS, MW_SS, MS_P, MW_P],
             provenance=prov, std_ddof=0, n_novel=4, chance_alpha=0.05, log=log,
         )  # fmt: skip

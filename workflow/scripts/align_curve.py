@@ -1,6 +1,6 @@
 """Snakemake script of rule align_curve."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import transfer
 
-run_step(snakemake, steps.align)  # noqa: F821
+run_step(snakemake, transfer.align)  # noqa: F821

@@ -1,6 +1,6 @@
 """Snakemake script of rule align_multi_source."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import multi_source
 
-run_step(snakemake, steps.align_multi_source)  # noqa: F821
+run_step(snakemake, multi_source.align_multi_source)  # noqa: F821

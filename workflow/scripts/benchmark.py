@@ -1,6 +1,6 @@
 """Snakemake script of rule benchmark."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import bench
 
-run_step(snakemake, steps.benchmark)  # noqa: F821
+run_step(snakemake, bench.benchmark)  # noqa: F821

@@ -1,6 +1,6 @@
 """Snakemake script of rule benchmark_early_exit."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import bench
 
-run_step(snakemake, steps.benchmark_early_exit)  # noqa: F821
+run_step(snakemake, bench.benchmark_early_exit)  # noqa: F821

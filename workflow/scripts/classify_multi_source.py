@@ -1,6 +1,6 @@
 """Snakemake script of rule classify_multi_source."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import multi_source
 
-run_step(snakemake, steps.classify_multi_source)  # noqa: F821
+run_step(snakemake, multi_source.classify_multi_source)  # noqa: F821

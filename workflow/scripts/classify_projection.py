@@ -1,6 +1,6 @@
 """Snakemake script of rule classify_projection."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import transfer
 
-run_step(snakemake, steps.classify)  # noqa: F821
+run_step(snakemake, transfer.classify)  # noqa: F821

@@ -1,6 +1,6 @@
 """Snakemake script of rule download."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import data
 
-run_step(snakemake, steps.download)  # noqa: F821
+run_step(snakemake, data.download)  # noqa: F821

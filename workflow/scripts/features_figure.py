@@ -1,6 +1,6 @@
 """Snakemake script of rule features_figure."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import figures
 
-run_step(snakemake, steps.features_figure)  # noqa: F821
+run_step(snakemake, figures.features_figure)  # noqa: F821

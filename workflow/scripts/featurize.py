@@ -1,6 +1,6 @@
 """Snakemake script of rule featurize."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import features
 
-run_step(snakemake, steps.featurize)  # noqa: F821
+run_step(snakemake, features.featurize)  # noqa: F821

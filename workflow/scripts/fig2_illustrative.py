@@ -1,6 +1,6 @@
 """Snakemake script of rule fig2_illustrative."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import figures
 
-run_step(snakemake, steps.fig2_illustrative)  # noqa: F821
+run_step(snakemake, figures.fig2_illustrative)  # noqa: F821

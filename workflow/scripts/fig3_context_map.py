@@ -1,6 +1,6 @@
 """Snakemake script of rule fig3_context_map."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import figures
 
-run_step(snakemake, steps.fig3_context_map)  # noqa: F821
+run_step(snakemake, figures.fig3_context_map)  # noqa: F821

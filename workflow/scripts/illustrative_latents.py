@@ -1,6 +1,6 @@
 """Snakemake script of rule illustrative_latents."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import transfer
 
-run_step(snakemake, steps.illustrative_latents)  # noqa: F821
+run_step(snakemake, transfer.illustrative_latents)  # noqa: F821

@@ -1,6 +1,6 @@
 """Snakemake script of rule import_features."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import features
 
-run_step(snakemake, steps.import_features)  # noqa: F821
+run_step(snakemake, features.import_features)  # noqa: F821

@@ -1,6 +1,6 @@
 """Snakemake script of rule make_archive."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import archive
 
-run_step(snakemake, steps.make_archive)  # noqa: F821
+run_step(snakemake, archive.make_archive)  # noqa: F821

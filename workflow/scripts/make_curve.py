@@ -1,6 +1,6 @@
 """Snakemake script of rule make_curve."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import curve
 
-run_step(snakemake, steps.make_curve)  # noqa: F821
+run_step(snakemake, curve.make_curve)  # noqa: F821

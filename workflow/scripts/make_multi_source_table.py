@@ -1,6 +1,6 @@
 """Snakemake script of rule make_multi_source_table."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import multi_source
 
-run_step(snakemake, steps.make_multi_source_table)  # noqa: F821
+run_step(snakemake, multi_source.make_multi_source_table)  # noqa: F821

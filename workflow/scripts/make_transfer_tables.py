@@ -1,6 +1,6 @@
 """Snakemake script of rule make_transfer_tables."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import tables
 
-run_step(snakemake, steps.make_transfer_tables)  # noqa: F821
+run_step(snakemake, tables.make_transfer_tables)  # noqa: F821

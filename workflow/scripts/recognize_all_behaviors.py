@@ -1,6 +1,6 @@
 """Snakemake script of rule recognize_all_behaviors."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import recognition
 
-run_step(snakemake, steps.recognize_all_behaviors)  # noqa: F821
+run_step(snakemake, recognition.recognize_all_behaviors)  # noqa: F821

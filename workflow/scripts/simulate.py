@@ -1,6 +1,6 @@
 """Snakemake script of rule simulate_tool."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import data
 
-run_step(snakemake, steps.simulate_tool)  # noqa: F821
+run_step(snakemake, data.simulate_tool)  # noqa: F821

@@ -1,6 +1,6 @@
 """Snakemake script of rule summarize_transfer."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import tables
 
-run_step(snakemake, steps.summarize_transfer)  # noqa: F821
+run_step(snakemake, tables.summarize_transfer)  # noqa: F821

@@ -1,6 +1,6 @@
 """Snakemake script of checkpoint unpack_raw."""
 
-from tooltransfer import steps
 from tooltransfer.smk import run_step
+from tooltransfer.steps import data
 
-run_step(snakemake, steps.unpack_raw)  # noqa: F821
+run_step(snakemake, data.unpack_raw)  # noqa: F821

@@ -16,7 +16,6 @@ Layout under the archive's one top folder:
 
 from __future__ import annotations
 
-import hashlib
 import importlib.metadata
 import io
 import json
@@ -28,15 +27,7 @@ from pathlib import Path
 
 from .code import code_digest
 from .io.atomic import atomic_path
-
-
-def sha256_file(path, chunk: int = 1 << 20) -> str:
-    """Hex sha256 of a file's bytes."""
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        while block := f.read(chunk):
-            h.update(block)
-    return h.hexdigest()
+from .io.fingerprint import sha256_file
 
 
 def package_versions() -> str:

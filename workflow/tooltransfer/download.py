@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 from .io.atomic import replace
-from .io.fingerprint import file_sha256 as sha256sum
+from .io.fingerprint import sha256_file as sha256sum
 
 #: where a user finds the dataset when it cannot be downloaded
 MANUAL_SOURCE = "the Tufts Box folder linked on https://github.com/gtatiya/Tool-Knowledge-Transfer"

@@ -6,6 +6,8 @@ import logging
 import os
 import sys
 
+from .errors import one_line
+
 
 def job_logger(log_path, name: str = "tooltransfer") -> logging.Logger:
     """A logger writing timestamped lines to ``log_path`` (and warnings to stderr).
@@ -62,8 +64,3 @@ def _exit_now(line: str) -> None:
     sys.stdout.flush()
     print(line, file=sys.stderr, flush=True)
     os._exit(1)
-
-
-def one_line(err: BaseException) -> str:
-    """An exception as one line: its message (white space folded), else its type's name."""
-    return " ".join(str(err).split()) or type(err).__name__

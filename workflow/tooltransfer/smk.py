@@ -1,4 +1,5 @@
-"""The one way a workflow script calls its step: ``run_step(snakemake, steps.<rule>)``.
+"""The one way a workflow script calls its step: ``run_step(snakemake, <module>.<step>)``
+(a function of :mod:`tooltransfer.steps`, in the module of the rule's file).
 
 A step is a function of keyword-only arguments named after its rule's ``input``, ``output``,
 ``params`` and ``wildcards`` names (plus ``threads`` where it takes it, and ``log``, the job's

@@ -12,11 +12,19 @@ change of content replans them whatever the file's modification time says.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 from pathlib import Path
 
-from ..archive import sha256_file as file_sha256
+
+def sha256_file(path, chunk: int = 1 << 20) -> str:
+    """Hex sha256 of a file's bytes."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        while block := f.read(chunk):
+            h.update(block)
+    return h.hexdigest()
 
 
 def _stat_key(st: os.stat_result) -> list:
@@ -51,7 +59,7 @@ def fingerprints(paths, cache) -> list[str]:
         if isinstance(hit, dict) and hit.get("stat") == _stat_key(st) and isinstance(hit.get("sha256"), str):
             out.append(hit["sha256"])
             continue
-        digest = file_sha256(path)
+        digest = sha256_file(path)
         if _stat_key(os.stat(path)) == _stat_key(st):  # not written to while it was hashed
             new[key] = {"stat": _stat_key(st), "sha256": digest}
         out.append(digest)

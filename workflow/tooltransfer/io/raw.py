@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from tooltransfer import vocabulary
+from tooltransfer.errors import one_line
 from tooltransfer.io.atomic import atomic_path
-from tooltransfer.runlog import one_line
 
 #: joint order of the ``name.*`` / ``position.*`` / ``velocity.*`` / ``effort.*`` columns
 JOINT_NAMES = (
