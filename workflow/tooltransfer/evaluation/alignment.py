@@ -11,7 +11,6 @@ from itertools import product
 
 import numpy as np
 
-from ..methods import triplet
 from .latent import Latents
 from .params import ProtocolParams
 from .rows import alignment_sets, classifier_sets, common_rows, repeat_sets
@@ -233,6 +232,8 @@ def illustrative_latents(
     name = f"{source} -> {target} [{setting}, {modality}, illustrative]"
     epochs = params.tl.get("epochs", "?")
     log(f"{name}: training one TL encoder ({epochs} epochs)")
+    from ..methods import triplet  # torch: only the illustrative latents train here
+
     enc = triplet.fit_triplet_encoders(
         [Xs],
         [ys_a],
