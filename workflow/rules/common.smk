@@ -46,8 +46,8 @@ METHODS = check_methods(config)
 # The config parts the alignment and classification jobs read (their rerun triggers).
 ALIGN_CONFIG = align_config(config)
 ALIGN_CONFIGS = {m: align_config(config, [m]) for m in config["methods"]}
-# the methods that train with torch: their alignment jobs request the configured GPUs
-GPU_METHODS = {m.name for m in METHODS if getattr(m, "uses_gpu", False)}
+# the methods that compute with torch: their alignment jobs request the configured GPUs
+GPU_METHODS = {m.name for m in METHODS if getattr(m, "uses_torch", False)}
 # how the tables print each method, and the methods beyond the paper's (each gets a Table III
 # block, an AΔ matrix and a Fig. 3 of its own)
 METHOD_LABELS = {m.name: m.label for m in METHODS}

@@ -7,13 +7,13 @@ import functools
 
 
 @contextlib.contextmanager
-def limited_threads(threads: int | None):
-    """Limit torch and BLAS/OpenMP threads of this process to ``threads`` (``None``: leave them).
+def limited_threads(threads: int | None, torch: bool = True):
+    """Limit torch and BLAS/OpenMP threads of this process to ``threads`` (``None``: leave them);
+    with ``torch`` false the BLAS/OpenMP pools alone, and torch is not imported.
 
     Under arithmetic ``reproducible`` every pool gets one thread
     (:func:`tooltransfer.arithmetic.job_threads`).
     """
-    import torch
     from threadpoolctl import threadpool_limits
 
     from .arithmetic import job_threads
@@ -22,6 +22,12 @@ def limited_threads(threads: int | None):
         yield
         return
     threads = job_threads(threads)
+    if not torch:
+        with threadpool_limits(limits=threads):
+            yield
+        return
+    import torch
+
     before = torch.get_num_threads()
     torch.set_num_threads(threads)
     try:

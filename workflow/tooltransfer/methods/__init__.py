@@ -34,6 +34,7 @@ __all__ = [
     "check",
     "own_config",
     "beyond_paper",
+    "uses_torch",
     "LABELS",
     "PAPER",
     "PAPER_CONDITIONS",
@@ -193,6 +194,11 @@ def resolve(names, plugins, params) -> list:
     (loaded and checked; ``params``: the run's :class:`tooltransfer.evaluation.params.ProtocolParams`)."""
     check_names(names, plugins)
     return [BUILTIN[n] if n in BUILTIN else load(n, plugins[n], params) for n in names]
+
+
+def uses_torch(names) -> bool:
+    """Whether any of the methods ``names`` computes with torch (a plug-in: assumed to)."""
+    return any(BUILTIN[n].uses_torch if n in BUILTIN else True for n in names)
 
 
 def beyond_paper(names) -> list:

@@ -73,8 +73,9 @@ class Method:
     section_skip: tuple = ()
     #: the keys of its section the classification reads (KEMA: which variants are tested)
     section_classify: tuple = ()
-    #: trains with torch (its alignment jobs request the configured GPUs)
-    uses_gpu = False
+    #: computes with torch: its alignment jobs request the configured GPUs and limit torch's
+    #: threads; the jobs of a method without it do not import torch
+    uses_torch = False
 
     def check_config(self, config: dict) -> None:
         """Refuse, in one line (ValueError naming the key), a config this method cannot run

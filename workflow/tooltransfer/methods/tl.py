@@ -25,7 +25,7 @@ class TL(Method):
     label = "TL"
     section = "tl"
     section_skip = ("log_every",)  # a job resource: logging reruns nothing
-    uses_gpu = True
+    uses_torch = True
 
     def align(self, problems, *, params, options, context, log):
         from . import triplet  # torch: not imported at planning

@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import arithmetic
 from ..io.results import read_intermediate, write_json, write_npz
+from ..methods import uses_torch
 from ..threads import limited_threads
 from .common import _aligned_config, _logging, _meta_array, _record_arithmetic, load_features
 
@@ -55,9 +56,10 @@ def align(
     params = ProtocolParams.from_config(_logging(config, log_every))
     src, tgt = load_features(source_features), load_features(target_features)
     mods = [m for m in modalities if m in src.X and m in tgt.X]
+    torch = uses_torch(config["methods"])
     for setting_, latent_path in zip(_settings(settings, setting), latent, strict=True):
         t0 = time.perf_counter()
-        with limited_threads(threads):
+        with limited_threads(threads, torch=torch):
             latents = align_projection(
                 src,
                 tgt,
