@@ -158,7 +158,8 @@ def test_the_docs_example_method_runs_through_the_workflow(tmp_path):
     work.mkdir()
     (work / "my_method.py").write_text(python)
     (work / "mine.yaml").write_text(layer)
-    run_snakemake(work, "--cores", "2", "tables", configfiles=(*SHARED_RUN_CONFIGS, work / "mine.yaml"))
+    figure = "results/figures/fig3_context_map_example.png"
+    run_snakemake(work, "--cores", "2", "tables", figure, configfiles=(*SHARED_RUN_CONFIGS, work / "mine.yaml"))
     out = work / "results"
     table = (out / "tables" / "table2_transfer.csv").read_text()
     assert "example" in table

@@ -56,16 +56,16 @@ def dry_run(tmp_path, *configs, extra=()):
 
 @pytest.mark.slurm
 def test_profile_bundles_the_paper_config_into_few_submissions(tmp_path):
-    # 1,819 jobs (870 alignments, 870 classifications) -> 6 data + 6 recognition + 58
-    # transfer (15 projections each: 1 alignment and 1 classification) + 1 summary.
-    assert dry_run(tmp_path, "config/paper.yaml") == (1819, 71)
+    # 2,689 jobs (1,740 alignments: TL and KEMA, 870 classifications) -> 6 data + 6 recognition
+    # + 58 transfer (15 projections each: 2 alignments and 1 classification) + 1 summary.
+    assert dry_run(tmp_path, "config/paper.yaml") == (2689, 71)
 
 
 @pytest.mark.slurm
 def test_profile_bundles_the_tiny_config(tmp_path):
-    # 43 jobs: 2 data groups, 2 recognition groups, 1 transfer group (12 projections: 12
+    # 55 jobs: 2 data groups, 2 recognition groups, 1 transfer group (12 projections: 24
     # alignments and 12 classifications), 1 summary.
-    assert dry_run(tmp_path, "config/tiny.yaml", extra=("--cores", "2")) == (43, 6)
+    assert dry_run(tmp_path, "config/tiny.yaml", extra=("--cores", "2")) == (55, 6)
 
 
 @pytest.mark.slurm

@@ -98,10 +98,11 @@ set-resources:
     gpu: 0
 
 # Job granularity: bundle many small jobs into one submission each (Snakemake groups).
-# The paper config plans 1,819 jobs; without groups that is 1,819 sbatch calls, each job
+# The paper config plans 2,689 jobs; without groups that is 2,689 sbatch calls, each job
 # waiting in the queue and starting Snakemake (parsing the workflow, importing torch) for
 # itself. With these groups it is 71 submissions (6 data, 6 recognition, 58 transfer, 1
-# summary), the tiny config 6 instead of 55 (dry-run counts; timings in docs/cluster.md).
+# summary), the tiny config 6 instead of 55 (dry-run counts, tests/test_slurm.py; timings in
+# docs/cluster.md).
 groups:
   # Per tool: its simulator job and the featurization of its behaviors (connected jobs).
   simulate_tool: data
@@ -109,8 +110,8 @@ groups:
   # Per tool: recognition of each of its contexts and their fusion over behaviors.
   recognize_context: recognition
   recognize_all_behaviors: recognition
-  # A projection's alignment job and its classification job, bundled by the projection
-  # (group-components below).
+  # A projection's alignment jobs (one per method) and its classification job, bundled by
+  # the projection (group-components below).
   align_projection: transfer
   classify_projection: transfer
   # A multi-source group's alignment and classification jobs likewise (task multi_source).
@@ -124,14 +125,16 @@ groups:
   summarize_transfer: summary
   make_transfer_tables: summary
   fig3_context_map: summary
+  fig3_context_map_method: summary
   make_archive: summary
   make_multi_source_table: summary
 group-components:
-  # 15 projections per group job, each its alignment job and its classification job:
-  # 870 projections -> 58 submissions. With cores 10 each runs 10 jobs side by side, asking for
-  # 10 CPUs, one GPU, 10 x 2,000 MB (the rules' mem_mb) and, as Snakemake adds up a group's
-  # layers, 2 x 70 min (15 alignment jobs) + 2 x 30 min (15 classification jobs) = 200 min
-  # (docs/cluster.md). 30 per group would halve the submissions but ask for 5 h.
+  # 15 projections per group job, each its alignment jobs (TL's, KEMA's) and its
+  # classification job: 870 projections -> 58 submissions. With cores 10 each runs 10 jobs
+  # side by side, asking for 10 CPUs, one GPU, the memory of 10 jobs (the rules' mem_mb) and
+  # the runtime Snakemake adds up over the group's layers of jobs (the rules' runtime: 70 min
+  # for a TL alignment, 10 for a KEMA alignment or a classification; docs/cluster.md). 30 per
+  # group would halve the submissions but double the runtime asked for.
   transfer: 15
   # The summary jobs form up to 6 unconnected pieces (Table I; the transfer summary, the
   # transfer tables and Fig. 3; Fig. 2; the features figure; the archive; the multi-source

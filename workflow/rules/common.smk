@@ -20,7 +20,7 @@ from tooltransfer.plan import (
     skipped_tasks,
 )
 from tooltransfer.code import code_note
-from tooltransfer.methods import beyond_paper
+from tooltransfer.methods import beyond_paper, uses_torch
 from tooltransfer.io.fingerprint import tree_digest
 from tooltransfer.evaluation.splits import object_splits_used
 from tooltransfer.provenance import (
@@ -47,7 +47,8 @@ METHODS = check_methods(config)
 ALIGN_CONFIG = align_config(config)
 ALIGN_CONFIGS = {m: align_config(config, [m]) for m in config["methods"]}
 # the methods that compute with torch: their alignment jobs request the configured GPUs
-GPU_METHODS = {m.name for m in METHODS if getattr(m, "uses_torch", False)}
+# (a plug-in is assumed to: its jobs get TL's resources)
+TORCH_METHODS = {m for m in config["methods"] if uses_torch([m])}
 # how the tables print each method, and the methods beyond the paper's (each gets a Table III
 # block, an AΔ matrix and a Fig. 3 of its own)
 METHOD_LABELS = {m.name: m.label for m in METHODS}
@@ -94,7 +95,7 @@ def features_path(context):
 def method_gpus(method):
     """The GPUs an alignment job of ``method`` requests: the configured ones where it trains with
     torch, none otherwise."""
-    return config["resources"]["gpu"] if method in GPU_METHODS else 0
+    return config["resources"]["gpu"] if method in TORCH_METHODS else 0
 
 
 def feature_params(wildcards):

@@ -27,9 +27,10 @@ rule align_projection:
         "../../envs/tooltransfer.yaml"
     threads: config["resources"]["threads"]
     resources:
-        # sized from a paper-size TL projection job, with a margin (docs/performance.md)
-        mem_mb=2000,
-        runtime=70,
+        # a torch method's sized from a paper-size TL projection job, with a margin; the others'
+        # (KEMA's paper-size alignments take seconds) the shortest request (docs/performance.md)
+        mem_mb=lambda wildcards: 2000 if wildcards.method in TORCH_METHODS else 1000,
+        runtime=lambda wildcards: 70 if wildcards.method in TORCH_METHODS else 10,
         gpu=lambda wildcards: method_gpus(wildcards.method),
         log_every=config["tl"]["log_every"],  # logging only: no rerun trigger
     params:

@@ -217,10 +217,13 @@ def _classify_latents(
 
 
 def _check_methods_aligned(meta: dict, config: dict, paths) -> None:
-    """Refuse latents that are not those of exactly the configured methods."""
-    if sorted(meta["methods"]) != sorted(config["methods"]):
+    """Refuse latents of a method the run does not configure (a multi-source group's hold
+    TL's alone)."""
+    other = [m for m in meta["methods"] if m not in config["methods"]]
+    if other:
         raise ValueError(
-            f"{paths[0]}: latents of the methods {meta['methods']}, but the run classifies {list(config['methods'])}"
+            f"{paths[0]}: latents of the method {other[0]!r}, which the run does not configure "
+            f"(methods: {list(config['methods'])})"
         )
 
 
